@@ -1,0 +1,75 @@
+//! The library's one error type.
+//!
+//! Every fallible function in `dsr` returns [`Result`]. Each variant carries
+//! enough context (file, key, line) for a caller to print one clear message;
+//! the library itself never prints or exits.
+
+use std::path::PathBuf;
+
+/// Errors raised by the `dsr` library.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An operating-system error while reading or writing `path`.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file being read or written.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A data file whose content is malformed (bad header, truncated data, ...).
+    #[error("{}: {msg}", path.display())]
+    Format {
+        /// The offending file.
+        path: PathBuf,
+        /// What is wrong with it.
+        msg: String,
+    },
+    /// A scene file that does not parse or does not validate. `msg` names the
+    /// key and, where known, the line and column.
+    #[error("{}: {msg}", path.display())]
+    Scene {
+        /// The scene file.
+        path: PathBuf,
+        /// What is wrong, with the key and location.
+        msg: String,
+    },
+    /// An argument that is out of range or inconsistent (a zero-size image,
+    /// dims that disagree with the data length, a NaN sample, ...).
+    #[error("{0}")]
+    InvalidInput(String),
+    /// An allocation that would exceed the memory limit (see [`crate::limits`]).
+    #[error("{what} needs {} but the limit is {} (raise it with --max-memory)", crate::limits::human_bytes(*bytes), crate::limits::human_bytes(*limit))]
+    TooLarge {
+        /// What was about to be allocated.
+        what: String,
+        /// Bytes needed.
+        bytes: u128,
+        /// Bytes allowed.
+        limit: u128,
+    },
+    /// The operation was cancelled through its cancellation flag.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// `Result` with the library's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// Shorthand for [`Error::InvalidInput`].
+    pub fn invalid(msg: impl Into<String>) -> Self {
+        Error::InvalidInput(msg.into())
+    }
+
+    /// Shorthand for [`Error::Format`].
+    pub fn format(path: impl Into<PathBuf>, msg: impl Into<String>) -> Self {
+        Error::Format { path: path.into(), msg: msg.into() }
+    }
+
+    /// Shorthand for [`Error::Io`].
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+}

@@ -1,0 +1,1 @@
+//! Volume file loaders and writers (placeholder; filled in by the io work).

@@ -1,0 +1,1 @@
+//! Triangle meshes and their loaders (placeholder; filled in by the voxelisation work).

@@ -1,0 +1,20 @@
+//! Regular scalar grids: storage, placement and sampling.
+//!
+//! # Conventions
+//! * Samples sit at grid points (the cell-corner convention of Jones 1997,
+//!   section 3): sample `(i, j, k)` is at index-space point `(i, j, k)`, and
+//!   *cell* `(i, j, k)` is the cube between samples `(i..=i+1, j..=j+1, k..=k+1)`.
+//!   A grid of `dims = [nx, ny, nz]` has `(nx-1)(ny-1)(nz-1)` cells.
+//! * **x varies fastest in memory**: the sample `(i, j, k)` is at
+//!   `data[i + nx * (j + ny * k)]`. A C-order numpy array of shape
+//!   `(nz, ny, nx)` therefore maps onto a grid with no copy.
+//! * World position of sample `(i, j, k)` is `origin + (i*sx, j*sy, k*sz)`
+//!   before any scene transform; see [`Grid::world_from_index`].
+//! * Values are stored as `f32` whatever the file's type; integer types up to
+//!   24 bits convert exactly.
+
+mod grid;
+pub mod sample;
+pub mod stats;
+
+pub use grid::Grid;

@@ -1,0 +1,150 @@
+//! Trilinear reconstruction of values and gradients (Jones 1997, section 3).
+//!
+//! All positions here are in **index space** (sample `(i, j, k)` at point
+//! `(i, j, k)`); gradients are per index unit. Converting a gradient to world
+//! space (dividing by the spacing, applying a scene transform) is the caller's
+//! job: multiply by the inverse-transpose of `world_from_index`.
+
+use super::Grid;
+use glam::DVec3;
+
+/// The eight corner values of cell `c`, ordered by corner bits `x | y<<1 | z<<2`.
+#[inline(always)]
+pub fn cell_corners(grid: &Grid, c: [usize; 3]) -> [f64; 8] {
+    let [nx, ny, _] = grid.dims();
+    let d = grid.data();
+    let base = c[0] + nx * (c[1] + ny * c[2]);
+    let (sy, sz) = (nx, nx * ny);
+    [
+        d[base] as f64,
+        d[base + 1] as f64,
+        d[base + sy] as f64,
+        d[base + 1 + sy] as f64,
+        d[base + sz] as f64,
+        d[base + 1 + sz] as f64,
+        d[base + sy + sz] as f64,
+        d[base + 1 + sy + sz] as f64,
+    ]
+}
+
+/// Trilinear interpolation of corner values `v` at local coordinates `u` in [0, 1]³.
+#[inline(always)]
+pub fn trilinear(v: &[f64; 8], u: DVec3) -> f64 {
+    let x00 = v[0] + (v[1] - v[0]) * u.x;
+    let x10 = v[2] + (v[3] - v[2]) * u.x;
+    let x01 = v[4] + (v[5] - v[4]) * u.x;
+    let x11 = v[6] + (v[7] - v[6]) * u.x;
+    let y0 = x00 + (x10 - x00) * u.y;
+    let y1 = x01 + (x11 - x01) * u.y;
+    y0 + (y1 - y0) * u.z
+}
+
+/// The exact gradient of the trilinear interpolant of `v` at local `u`.
+#[inline]
+pub fn trilinear_gradient(v: &[f64; 8], u: DVec3) -> DVec3 {
+    let (x, y, z) = (u.x, u.y, u.z);
+    let lerp = |a: f64, b: f64, t: f64| a + (b - a) * t;
+    let gx = lerp(lerp(v[1] - v[0], v[3] - v[2], y), lerp(v[5] - v[4], v[7] - v[6], y), z);
+    let gy = lerp(lerp(v[2] - v[0], v[3] - v[1], x), lerp(v[6] - v[4], v[7] - v[5], x), z);
+    let gz = lerp(lerp(v[4] - v[0], v[5] - v[1], x), lerp(v[6] - v[2], v[7] - v[3], x), y);
+    DVec3::new(gx, gy, gz)
+}
+
+/// The cell containing index-space point `p` and the local coordinates in it,
+/// clamped to the grid (points on the far faces belong to the last cell).
+#[inline]
+pub fn locate(grid: &Grid, p: DVec3) -> ([usize; 3], DVec3) {
+    let dims = grid.dims();
+    let mut c = [0usize; 3];
+    let mut u = DVec3::ZERO;
+    for a in 0..3 {
+        let cells = dims[a].saturating_sub(1);
+        if cells == 0 {
+            continue;
+        }
+        let x = p[a].clamp(0.0, cells as f64);
+        let i = (x.floor() as usize).min(cells - 1);
+        c[a] = i;
+        u[a] = x - i as f64;
+    }
+    (c, u)
+}
+
+/// Trilinearly interpolated value at index-space point `p` (clamped to the grid).
+pub fn value_at(grid: &Grid, p: DVec3) -> f64 {
+    if grid.dims().iter().any(|&d| d < 2) {
+        return nearest(grid, p);
+    }
+    let (c, u) = locate(grid, p);
+    trilinear(&cell_corners(grid, c), u)
+}
+
+fn nearest(grid: &Grid, p: DVec3) -> f64 {
+    let dims = grid.dims();
+    let idx = |a: usize| (p[a].round().max(0.0) as usize).min(dims[a] - 1);
+    grid.get(idx(0), idx(1), idx(2)) as f64
+}
+
+/// Central-difference gradient at sample `(i, j, k)`, per index unit;
+/// one-sided differences on the border, zero along an axis of one sample.
+#[inline]
+pub fn sample_gradient(grid: &Grid, i: usize, j: usize, k: usize) -> DVec3 {
+    let dims = grid.dims();
+    let at = [i, j, k];
+    let mut g = DVec3::ZERO;
+    for a in 0..3 {
+        let n = dims[a];
+        if n < 2 {
+            continue;
+        }
+        let (lo, hi) = (at[a].saturating_sub(1), (at[a] + 1).min(n - 1));
+        let mut pl = at;
+        let mut ph = at;
+        pl[a] = lo;
+        ph[a] = hi;
+        let diff = grid.get(ph[0], ph[1], ph[2]) as f64 - grid.get(pl[0], pl[1], pl[2]) as f64;
+        g[a] = diff / (hi - lo) as f64;
+    }
+    g
+}
+
+/// The paper's normal estimate: central-difference gradients at the eight
+/// corners of cell `c`, trilinearly interpolated at local `u` (per index unit).
+pub fn interpolated_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> DVec3 {
+    let mut g = [DVec3::ZERO; 8];
+    for (bit, gi) in g.iter_mut().enumerate() {
+        *gi = sample_gradient(grid, c[0] + (bit & 1), c[1] + ((bit >> 1) & 1), c[2] + (bit >> 2));
+    }
+    let lerp = |a: DVec3, b: DVec3, t: f64| a + (b - a) * t;
+    let y0 = lerp(lerp(g[0], g[1], u.x), lerp(g[2], g[3], u.x), u.y);
+    let y1 = lerp(lerp(g[4], g[5], u.x), lerp(g[6], g[7], u.x), u.y);
+    lerp(y0, y1, u.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn linear_grid() -> Grid {
+        Grid::from_fn([4, 5, 6], [1.0; 3], [0.0; 3], |i, j, k| (2 * i + 3 * j) as f32 - k as f32).unwrap()
+    }
+
+    #[test]
+    fn trilinear_reproduces_linear_field() {
+        let g = linear_grid();
+        let p = DVec3::new(1.3, 2.7, 4.1);
+        assert!((value_at(&g, p) - (2.0 * 1.3 + 3.0 * 2.7 - 4.1)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn gradients_of_linear_field_are_exact() {
+        let g = linear_grid();
+        let want = DVec3::new(2.0, 3.0, -1.0);
+        assert!((sample_gradient(&g, 0, 0, 0) - want).length() < 1e-12, "border one-sided");
+        assert!((sample_gradient(&g, 2, 2, 2) - want).length() < 1e-12);
+        let (c, u) = locate(&g, DVec3::new(2.5, 3.99, 5.0));
+        assert_eq!(c, [2, 3, 4]);
+        assert!((interpolated_gradient(&g, c, u) - want).length() < 1e-12);
+        assert!((trilinear_gradient(&cell_corners(&g, c), u) - want).length() < 1e-12);
+    }
+}
