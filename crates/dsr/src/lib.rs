@@ -14,11 +14,15 @@
 //! The library never prints or exits; every fallible function returns
 //! [`Result`].
 
+pub mod classify;
 pub mod error;
+pub mod intersect;
 pub mod io;
 pub mod mesh;
 pub mod limits;
+pub mod math;
 pub mod output;
+pub mod traverse;
 pub mod volume;
 pub mod voxelize;
 

@@ -1,0 +1,172 @@
+//! Cell classification for an isovalue: the paper's pre-processing step
+//! (Jones 1997, section 3, equation (1), and section 4).
+//!
+//! Each cell (the cube between eight neighbouring samples) gets an 8-bit
+//! corner flag `b8..b1` with bit `i` set where the value of corner `i` is
+//! **greater than** `tau`. A cell is
+//! * *transverse* when its flag is neither 0 nor 255 (it may contain surface),
+//! * *interior* when its flag is 255 (it is wholly inside: trilinear
+//!   interpolation is a convex combination of the corners, so every point of
+//!   the cell is above `tau`; this is what makes the fast shadow test exact),
+//! * *exterior* otherwise.
+//!
+//! Only two bits per cell are kept, in two packed bit sets, so a 512³ volume
+//! costs 32 MiB of classification. Cells are indexed like samples, x fastest:
+//! `cell_index = i + cx * (j + cy * k)` with `[cx, cy, cz] = dims - 1`.
+
+use crate::volume::{sample::cell_corners, Grid};
+use rayon::prelude::*;
+
+/// The paper's corner flag of cell `c`: bit `x | y<<1 | z<<2` is set where that
+/// corner's value is greater than `iso`.
+pub fn corner_flag(grid: &Grid, c: [usize; 3], iso: f64) -> u8 {
+    cell_corners(grid, c)
+        .iter()
+        .enumerate()
+        .fold(0u8, |f, (bit, &v)| if v > iso { f | (1 << bit) } else { f })
+}
+
+/// Transverse and interior bit sets of every cell, for one (grid, iso) pair.
+#[derive(Clone, Debug)]
+pub struct CellClasses {
+    cell_dims: [usize; 3],
+    transverse: Vec<u64>,
+    interior: Vec<u64>,
+    iso: f64,
+}
+
+impl CellClasses {
+    /// Classifies every cell of `grid` against `iso` (in parallel; the result
+    /// does not depend on the thread count).
+    pub fn new(grid: &Grid, iso: f64) -> Self {
+        let cell_dims = grid.cell_dims();
+        let n_cells: usize = cell_dims.iter().product();
+        let n_words = n_cells.div_ceil(64);
+        let data = grid.data();
+        let [nx, ny, _] = grid.dims();
+        let [cx, cy, _] = cell_dims;
+        let words: Vec<(u64, u64)> = (0..n_words)
+            .into_par_iter()
+            .map(|w| {
+                let first = w * 64;
+                let last = (first + 64).min(n_cells);
+                let (mut i, mut j, mut k) = (first % cx, (first / cx) % cy, first / (cx * cy));
+                let (mut tw, mut iw) = (0u64, 0u64);
+                for bit in 0..(last - first) {
+                    let base = i + nx * (j + ny * k);
+                    let (sy, sz) = (nx, nx * ny);
+                    let v = [
+                        data[base],
+                        data[base + 1],
+                        data[base + sy],
+                        data[base + 1 + sy],
+                        data[base + sz],
+                        data[base + 1 + sz],
+                        data[base + sy + sz],
+                        data[base + 1 + sy + sz],
+                    ];
+                    let above = v.iter().filter(|&&x| x as f64 > iso).count();
+                    if above == 8 {
+                        iw |= 1 << bit;
+                    } else if above > 0 {
+                        tw |= 1 << bit;
+                    }
+                    i += 1;
+                    if i == cx {
+                        i = 0;
+                        j += 1;
+                        if j == cy {
+                            j = 0;
+                            k += 1;
+                        }
+                    }
+                }
+                (tw, iw)
+            })
+            .collect();
+        let (transverse, interior) = words.into_iter().unzip();
+        Self { cell_dims, transverse, interior, iso }
+    }
+
+    /// The isovalue these classes were computed for.
+    pub fn iso(&self) -> f64 {
+        self.iso
+    }
+
+    /// Cells per axis.
+    pub fn cell_dims(&self) -> [usize; 3] {
+        self.cell_dims
+    }
+
+    /// Linear index of cell `c`.
+    #[inline(always)]
+    pub fn cell_index(&self, c: [usize; 3]) -> usize {
+        c[0] + self.cell_dims[0] * (c[1] + self.cell_dims[1] * c[2])
+    }
+
+    /// Whether the cell with linear index `idx` is transverse (the paper's bit test).
+    #[inline(always)]
+    pub fn is_transverse(&self, idx: usize) -> bool {
+        (self.transverse[idx >> 6] >> (idx & 63)) & 1 != 0
+    }
+
+    /// Whether the cell with linear index `idx` is wholly interior (flag 255).
+    #[inline(always)]
+    pub fn is_interior(&self, idx: usize) -> bool {
+        (self.interior[idx >> 6] >> (idx & 63)) & 1 != 0
+    }
+
+    /// Numbers of transverse and interior cells.
+    pub fn counts(&self) -> (u64, u64) {
+        let pop = |v: &[u64]| v.iter().map(|w| w.count_ones() as u64).sum();
+        (pop(&self.transverse), pop(&self.interior))
+    }
+
+    /// Bytes used by the two bit sets.
+    pub fn memory_bytes(&self) -> usize {
+        (self.transverse.len() + self.interior.len()) * 8
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sphere(n: usize) -> Grid {
+        let c = (n - 1) as f64 / 2.0;
+        Grid::from_fn([n, n + 1, n + 2], [1.0; 3], [0.0; 3], |i, j, k| {
+            let d = ((i as f64 - c).powi(2) + (j as f64 - c).powi(2) + (k as f64 - c).powi(2)).sqrt();
+            (c * 0.7 - d) as f32
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn classes_agree_with_corner_flags() {
+        let g = sphere(13);
+        let cls = CellClasses::new(&g, 0.0);
+        let [cx, cy, cz] = g.cell_dims();
+        let (mut t, mut i) = (0, 0);
+        for k in 0..cz {
+            for j in 0..cy {
+                for ii in 0..cx {
+                    let f = corner_flag(&g, [ii, j, k], 0.0);
+                    let idx = cls.cell_index([ii, j, k]);
+                    assert_eq!(cls.is_transverse(idx), f != 0 && f != 255);
+                    assert_eq!(cls.is_interior(idx), f == 255);
+                    t += (f != 0 && f != 255) as u64;
+                    i += (f == 255) as u64;
+                }
+            }
+        }
+        assert_eq!(cls.counts(), (t, i));
+        assert!(t > 0 && i > 0);
+    }
+
+    #[test]
+    fn value_equal_to_iso_counts_as_outside() {
+        let g = Grid::new([2, 2, 2], vec![5.0; 8], [1.0; 3], [0.0; 3]).unwrap();
+        assert_eq!(corner_flag(&g, [0, 0, 0], 5.0), 0);
+        assert_eq!(corner_flag(&g, [0, 0, 0], 4.9), 255);
+    }
+}

@@ -1,0 +1,273 @@
+//! The surface test inside one transverse cell: the paper's linear method and
+//! the exact cubic root isolation.
+//!
+//! Local coordinates of a point `p` (index space) in cell `c` are `p - c`, in
+//! [0, 1]³; corner values are ordered by bits `x | y<<1 | z<<2`.
+
+use super::Method;
+use crate::math::{DVec3, Ray};
+use crate::volume::sample::trilinear;
+
+/// Relative tolerance (of a cell) to which exact roots are refined.
+pub const EXACT_TOLERANCE_CELLS: f64 = 1e-7;
+
+/// The first `t` in `[t_enter, t_exit]` where the interpolant of `corners`
+/// crosses `iso` along `ray`, by `method`; `None` if there is none.
+pub fn intersect_cell(
+    corners: &[f64; 8],
+    cell: [usize; 3],
+    ray: &Ray,
+    t_enter: f64,
+    t_exit: f64,
+    iso: f64,
+    method: Method,
+) -> Option<f64> {
+    let c = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
+    let u0 = ray.origin + ray.dir * t_enter - c;
+    match method {
+        Method::Linear => {
+            let u1 = ray.origin + ray.dir * t_exit - c;
+            let fa = trilinear(corners, u0.clamp(DVec3::ZERO, DVec3::ONE)) - iso;
+            let fb = trilinear(corners, u1.clamp(DVec3::ZERO, DVec3::ONE)) - iso;
+            linear_crossing(fa, fb).map(|s| t_enter + s * (t_exit - t_enter))
+        }
+        Method::Exact => {
+            let cubic = Cubic::along_ray(corners, u0, ray.dir, iso);
+            let len_cells = ray.dir.length();
+            if len_cells == 0.0 {
+                return None;
+            }
+            let tol = EXACT_TOLERANCE_CELLS / len_cells;
+            cubic.first_root(0.0, t_exit - t_enter, tol).map(|s| t_enter + s)
+        }
+    }
+}
+
+/// The paper's equation (2) as a fraction of the span: where the line through
+/// `(0, fa)` and `(1, fb)` crosses zero, if the span is transverse.
+#[inline]
+pub fn linear_crossing(fa: f64, fb: f64) -> Option<f64> {
+    if fa == 0.0 {
+        return Some(0.0);
+    }
+    if (fa < 0.0) == (fb < 0.0) && fb != 0.0 {
+        return None;
+    }
+    Some((fa / (fa - fb)).clamp(0.0, 1.0))
+}
+
+/// `a s³ + b s² + c s + d`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cubic {
+    /// Coefficients, highest degree first.
+    pub coef: [f64; 4],
+}
+
+impl Cubic {
+    /// The trilinear interpolant of `corners`, minus `iso`, along
+    /// `u(s) = u0 + s * du` (local coordinates).
+    pub fn along_ray(corners: &[f64; 8], u0: DVec3, du: DVec3, iso: f64) -> Self {
+        // weights of the low and high corner along each axis, as (constant, slope)
+        let w = |u: f64, d: f64| [(1.0 - u, -d), (u, d)];
+        let (wx, wy, wz) = (w(u0.x, du.x), w(u0.y, du.y), w(u0.z, du.z));
+        let mut coef = [0.0; 4];
+        for zb in 0..2 {
+            for yb in 0..2 {
+                let (a, b) = (wy[yb], wz[zb]);
+                // quadratic q0 + q1 s + q2 s²
+                let (q0, q1, q2) = (a.0 * b.0, a.0 * b.1 + a.1 * b.0, a.1 * b.1);
+                let base = (yb << 1) | (zb << 2);
+                let (v0, v1) = (corners[base], corners[base | 1]);
+                // linear in x: l0 + l1 s
+                let l0 = v0 * wx[0].0 + v1 * wx[1].0;
+                let l1 = v0 * wx[0].1 + v1 * wx[1].1;
+                coef[3] += l0 * q0;
+                coef[2] += l0 * q1 + l1 * q0;
+                coef[1] += l0 * q2 + l1 * q1;
+                coef[0] += l1 * q2;
+            }
+        }
+        coef[3] -= iso;
+        Cubic { coef }
+    }
+
+    /// The value at `s` (Horner).
+    #[inline(always)]
+    pub fn eval(&self, s: f64) -> f64 {
+        let [a, b, c, d] = self.coef;
+        ((a * s + b) * s + c) * s + d
+    }
+
+    /// Roots of the derivative strictly inside `(s0, s1)`, ascending.
+    fn extrema(&self, s0: f64, s1: f64) -> ([f64; 2], usize) {
+        let [a, b, c, _] = self.coef;
+        let (qa, qb, qc) = (3.0 * a, 2.0 * b, c);
+        let mut out = [0.0; 2];
+        let mut n = 0;
+        let mut push = |r: f64| {
+            if r > s0 && r < s1 {
+                out[n] = r;
+                n += 1;
+            }
+        };
+        let scale = qa.abs().max(qb.abs()).max(qc.abs());
+        if scale == 0.0 {
+            return (out, 0);
+        }
+        if qa.abs() <= 1e-12 * scale {
+            if qb != 0.0 {
+                push(-qc / qb);
+            }
+        } else {
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc >= 0.0 {
+                // numerically stable quadratic roots
+                let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+                let (mut r1, mut r2) = (q / qa, if q != 0.0 { qc / q } else { q / qa });
+                if r1 > r2 {
+                    std::mem::swap(&mut r1, &mut r2);
+                }
+                push(r1);
+                if r2 != r1 {
+                    push(r2);
+                }
+            }
+        }
+        (out, n)
+    }
+
+    /// The first root in `[s0, s1]` (a sign change, or an exact zero), refined
+    /// to `tol`. Between consecutive extrema the cubic is monotone, so each
+    /// piece holds at most one root and the first piece with a sign change
+    /// holds the first root.
+    pub fn first_root(&self, s0: f64, s1: f64, tol: f64) -> Option<f64> {
+        let (ext, n) = self.extrema(s0, s1);
+        let mut lo = s0;
+        let mut f_lo = self.eval(lo);
+        if f_lo == 0.0 {
+            return Some(lo);
+        }
+        for k in 0..=n {
+            let hi = if k < n { ext[k] } else { s1 };
+            let f_hi = self.eval(hi);
+            if f_hi == 0.0 || (f_hi < 0.0) != (f_lo < 0.0) {
+                return Some(self.refine(lo, hi, f_lo, f_hi, tol));
+            }
+            lo = hi;
+            f_lo = f_hi;
+        }
+        None
+    }
+
+    /// Illinois-modified regula falsi on a bracket `f(lo) f(hi) <= 0`.
+    fn refine(&self, mut lo: f64, mut hi: f64, mut f_lo: f64, mut f_hi: f64, tol: f64) -> f64 {
+        if f_hi == 0.0 {
+            return hi;
+        }
+        let mut side = 0i8;
+        for _ in 0..64 {
+            if hi - lo <= tol {
+                break;
+            }
+            let mut s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+            if !(s > lo && s < hi) {
+                s = 0.5 * (lo + hi);
+            }
+            let f = self.eval(s);
+            if f == 0.0 {
+                return s;
+            }
+            if (f < 0.0) == (f_lo < 0.0) {
+                lo = s;
+                f_lo = f;
+                if side == -1 {
+                    f_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                hi = s;
+                f_hi = f;
+                if side == 1 {
+                    f_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        // the end of the bracket nearer zero
+        if f_lo.abs() <= f_hi.abs() {
+            lo
+        } else {
+            hi
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ray(o: [f64; 3], d: [f64; 3]) -> Ray {
+        Ray::new(DVec3::from(o), DVec3::from(d))
+    }
+
+    #[test]
+    fn cubic_matches_trilinear_along_ray() {
+        let v = [0.3, -1.2, 2.0, 0.7, -0.4, 1.1, 0.9, -2.2];
+        let (u0, du) = (DVec3::new(0.1, 0.2, 0.9), DVec3::new(0.7, 0.5, -0.8));
+        let c = Cubic::along_ray(&v, u0, du, 0.25);
+        for i in 0..=10 {
+            let s = i as f64 / 10.0;
+            assert!((c.eval(s) - (trilinear(&v, u0 + du * s) - 0.25)).abs() < 1e-12);
+        }
+    }
+
+    /// A cell whose value is high only near the middle of the x = 0.5 line:
+    /// a ray along x enters and leaves below iso but crosses it twice.
+    fn double_crossing_cell() -> [f64; 8] {
+        // f = 4 y(1-y)-ish is not trilinear; use a saddle: corners chosen so that
+        // along y = z = 0.5 the value is a - b(x - 0.5)^2 ... trilinear is linear in x
+        // along an axis, so dip with a diagonal ray instead (see test).
+        [0.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0]
+    }
+
+    #[test]
+    fn exact_finds_double_crossing_that_linear_misses() {
+        let v = double_crossing_cell();
+        // along the diagonal x = y = z = s the interpolant is
+        // 3s - 6s^2 + 4s^3 ... evaluate: entry 0, exit 1; iso 0.45 is crossed twice
+        let r = ray([0.0, 0.0, 0.2], [1.0, 1.0, 0.0]);
+        let f = |s: f64| trilinear(&v, DVec3::new(s, s, 0.2));
+        let iso = 0.5 * (f(0.0).max(f(1.0)) + f(0.5));
+        assert!(f(0.0) < iso && f(1.0) < iso && f(0.5) > iso, "{} {} {}", f(0.0), f(0.5), f(1.0));
+        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, iso, Method::Linear), None);
+        let t = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, iso, Method::Exact).unwrap();
+        assert!(t > 0.0 && t < 0.5);
+        assert!((f(t) - iso).abs() < 1e-6);
+    }
+
+    #[test]
+    fn linear_is_the_papers_equation_2() {
+        let v = [0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0]; // f = x
+        let r = ray([0.0, 0.5, 0.5], [1.0, 0.0, 0.0]);
+        let t = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 0.3, Method::Linear).unwrap();
+        assert!((t - 0.3).abs() < 1e-12);
+        let te = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 0.3, Method::Exact).unwrap();
+        assert!((te - 0.3).abs() < 1e-7);
+    }
+
+    #[test]
+    fn exact_takes_first_of_three_roots() {
+        // f(s) = (s-0.2)(s-0.5)(s-0.8) built directly
+        let c = Cubic { coef: [1.0, -1.5, 0.66, -0.08] };
+        let r = c.first_root(0.0, 1.0, 1e-12).unwrap();
+        assert!((r - 0.2).abs() < 1e-9, "{r}");
+    }
+
+    #[test]
+    fn no_root_no_hit() {
+        let v = [1.0; 8];
+        let r = ray([0.0, 0.5, 0.5], [1.0, 0.0, 0.0]);
+        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 2.0, Method::Exact), None);
+        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 2.0, Method::Linear), None);
+    }
+}

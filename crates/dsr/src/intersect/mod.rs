@@ -1,0 +1,105 @@
+//! Ray–isosurface intersection in the cells of one grid.
+//!
+//! [`first_hit`] walks the ray with the [`Dda`](crate::traverse::Dda),
+//! skips non-transverse cells with the paper's bit test, and asks
+//! [`cell::intersect_cell`] for the first crossing of `iso` inside each
+//! transverse cell, by the chosen [`Method`].
+//!
+//! Everything here is in the grid's **index space**; `t` is the ray
+//! parameter, which is the same in world space (see [`crate::math`]).
+
+pub mod cell;
+
+use crate::classify::CellClasses;
+use crate::math::{DVec3, Ray};
+use crate::traverse::Dda;
+use crate::volume::{sample::cell_corners, Grid};
+
+/// How the surface point is found inside a transverse cell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The paper's method (Jones 1997, section 3, equation (2)): the values at
+    /// the ray's entry and exit points (bilinear on the cell facets), and a
+    /// linear interpolation between them when they straddle `iso`.
+    ///
+    /// # Accuracy
+    /// Misses a crossing when the ray enters and leaves the cell on the same
+    /// side of `iso` but dips through the surface inside it (holes at
+    /// silhouettes and in thin sheets), and places the hit off the
+    /// interpolant's surface by O(h² |f''| / |f'|).
+    #[default]
+    Linear,
+    /// The trilinear interpolant along the ray is a cubic in `t`; its roots
+    /// are isolated between the extrema (Marmitt et al. 2004) and the first
+    /// one refined to 1e-6 of a cell. Finds every sign change.
+    Exact,
+}
+
+impl std::str::FromStr for Method {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> crate::Result<Self> {
+        match s {
+            "linear" => Ok(Method::Linear),
+            "exact" => Ok(Method::Exact),
+            _ => Err(crate::Error::invalid(format!(
+                "unknown intersection method {s:?}; expected one of: linear, exact"
+            ))),
+        }
+    }
+}
+
+/// A ray's first crossing of the isosurface in one grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Ray parameter of the hit.
+    pub t: f64,
+    /// The cell holding the hit.
+    pub cell: [usize; 3],
+    /// Local coordinates of the hit inside that cell, in [0, 1]³.
+    pub local: DVec3,
+}
+
+/// Counters of the work done by traversals (summed into render statistics).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraversalStats {
+    /// Cells the DDA stepped through.
+    pub cells_visited: u64,
+    /// Transverse cells in which an intersection test ran.
+    pub cell_tests: u64,
+}
+
+impl std::ops::AddAssign for TraversalStats {
+    fn add_assign(&mut self, o: Self) {
+        self.cells_visited += o.cells_visited;
+        self.cell_tests += o.cell_tests;
+    }
+}
+
+/// The first crossing of `iso` along `ray` (index space) with `t` in `[t_min, t_max]`.
+pub fn first_hit(
+    grid: &Grid,
+    classes: &CellClasses,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> Option<Hit> {
+    let dda = Dda::new(ray, classes.cell_dims(), t_min, t_max)?;
+    let iso = classes.iso();
+    for span in dda {
+        stats.cells_visited += 1;
+        if !classes.is_transverse(classes.cell_index(span.cell)) {
+            continue;
+        }
+        stats.cell_tests += 1;
+        let corners = cell_corners(grid, span.cell);
+        if let Some(t) = cell::intersect_cell(&corners, span.cell, ray, span.t_enter, span.t_exit, iso, method) {
+            let c = DVec3::new(span.cell[0] as f64, span.cell[1] as f64, span.cell[2] as f64);
+            let local = (ray.at(t) - c).clamp(DVec3::ZERO, DVec3::ONE);
+            return Some(Hit { t, cell: span.cell, local });
+        }
+    }
+    None
+}

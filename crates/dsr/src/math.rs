@@ -1,0 +1,83 @@
+//! Rays and axis-aligned boxes (glam's `f64` vectors underneath).
+//!
+//! A ray is `origin + t * dir`; `dir` need not be unit length. Mapping a ray
+//! by an affine transform (world to index space) maps `origin` and `dir`
+//! separately and **keeps `t`**, so hits found in different volumes' index
+//! spaces compare directly in world `t`.
+
+pub use glam::{DAffine3, DMat3, DVec3};
+
+/// A ray `origin + t * dir`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// Start point.
+    pub origin: DVec3,
+    /// Direction (not necessarily normalised).
+    pub dir: DVec3,
+}
+
+impl Ray {
+    /// A ray from `origin` along `dir`.
+    pub fn new(origin: DVec3, dir: DVec3) -> Self {
+        Self { origin, dir }
+    }
+
+    /// The point at parameter `t`.
+    #[inline(always)]
+    pub fn at(&self, t: f64) -> DVec3 {
+        self.origin + self.dir * t
+    }
+
+    /// The same ray in the space `m` maps into (same `t`).
+    pub fn transformed(&self, m: &DAffine3) -> Ray {
+        Ray { origin: m.transform_point3(self.origin), dir: m.transform_vector3(self.dir) }
+    }
+}
+
+/// Clips the ray's interval `[t_min, t_max]` to the box `[lo, hi]` (slab test).
+///
+/// Components of `dir` equal to zero (either sign) are handled explicitly:
+/// the ray is inside that slab for all `t` or for none. Returns `None` when
+/// the clipped interval is empty. Points on the box surface count as inside,
+/// so grazing rays along a face or edge are kept.
+pub fn clip_to_box(ray: &Ray, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+    let (mut t0, mut t1) = (t_min, t_max);
+    for a in 0..3 {
+        let (o, d) = (ray.origin[a], ray.dir[a]);
+        if d == 0.0 {
+            if o < lo[a] || o > hi[a] {
+                return None;
+            }
+            continue;
+        }
+        let inv = 1.0 / d;
+        let (mut ta, mut tb) = ((lo[a] - o) * inv, (hi[a] - o) * inv);
+        if ta > tb {
+            std::mem::swap(&mut ta, &mut tb);
+        }
+        t0 = t0.max(ta);
+        t1 = t1.min(tb);
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some((t0, t1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slab_handles_negative_zero_and_grazing() {
+        let (lo, hi) = (DVec3::ZERO, DVec3::splat(4.0));
+        let r = Ray::new(DVec3::new(-1.0, 2.0, 2.0), DVec3::new(1.0, -0.0, -0.0));
+        assert_eq!(clip_to_box(&r, lo, hi, 0.0, f64::INFINITY), Some((1.0, 5.0)));
+        let graze = Ray::new(DVec3::new(-1.0, 4.0, 0.0), DVec3::new(1.0, 0.0, 0.0));
+        assert_eq!(clip_to_box(&graze, lo, hi, 0.0, f64::INFINITY), Some((1.0, 5.0)));
+        let miss = Ray::new(DVec3::new(-1.0, 4.0001, 0.0), DVec3::new(1.0, 0.0, 0.0));
+        assert_eq!(clip_to_box(&miss, lo, hi, 0.0, f64::INFINITY), None);
+        let inside = Ray::new(DVec3::splat(2.0), DVec3::new(0.0, 0.0, -2.0));
+        assert_eq!(clip_to_box(&inside, lo, hi, 0.0, f64::INFINITY), Some((0.0, 1.0)));
+    }
+}

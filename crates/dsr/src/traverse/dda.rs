@@ -1,0 +1,211 @@
+//! The Amanatides–Woo 3D-DDA over the cells of a grid, in index space.
+//!
+//! Index space has sample `(i, j, k)` at point `(i, j, k)`, so cells are unit
+//! cubes and the grid's box is `[0, dims - 1]`. The ray is clipped to that
+//! box first; then each step moves to the face-adjacent cell whose boundary
+//! the ray crosses first. Consecutive spans tile the clipped interval exactly
+//! (`t_exit` of one span is `t_enter` of the next). When the ray crosses an
+//! edge or corner exactly, the cells touched only at that point are visited
+//! with a zero-length span.
+//!
+//! Direction components equal to `+0.0` or `-0.0` never step along that axis.
+
+use crate::math::{clip_to_box, DVec3, Ray};
+
+/// One cell along a ray and the ray-parameter interval inside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellSpan {
+    /// The cell's integer coordinates.
+    pub cell: [usize; 3],
+    /// Ray parameter where the ray enters the cell.
+    pub t_enter: f64,
+    /// Ray parameter where it leaves.
+    pub t_exit: f64,
+}
+
+/// Iterator over the cells a ray passes through, in order of increasing `t`.
+#[derive(Clone, Debug)]
+pub struct Dda {
+    cell: [i64; 3],
+    step: [i64; 3],
+    t_max: [f64; 3],
+    t_delta: [f64; 3],
+    limit: [i64; 3],
+    t: f64,
+    t_end: f64,
+    done: bool,
+}
+
+impl Dda {
+    /// Starts a traversal of the `cell_dims` cells along `ray` (in index
+    /// space), restricted to `t` in `[t_min, t_max]`. Returns `None` when the
+    /// ray misses the grid box in that interval or the grid has no cells.
+    pub fn new(ray: &Ray, cell_dims: [usize; 3], t_min: f64, t_max: f64) -> Option<Self> {
+        if cell_dims.contains(&0) {
+            return None;
+        }
+        let hi = DVec3::new(cell_dims[0] as f64, cell_dims[1] as f64, cell_dims[2] as f64);
+        let (t0, t1) = clip_to_box(ray, DVec3::ZERO, hi, t_min, t_max)?;
+        let p = ray.at(t0);
+        let mut cell = [0i64; 3];
+        let mut step = [0i64; 3];
+        let mut t_next = [f64::INFINITY; 3];
+        let mut t_delta = [f64::INFINITY; 3];
+        let mut limit = [0i64; 3];
+        for a in 0..3 {
+            let n = cell_dims[a] as i64;
+            let d = ray.dir[a];
+            let mut c = (p[a].floor() as i64).clamp(0, n - 1);
+            if d > 0.0 {
+                // a point exactly on a boundary belongs to the cell ahead
+                step[a] = 1;
+                limit[a] = n;
+                t_delta[a] = 1.0 / d;
+                t_next[a] = (((c + 1) as f64) - ray.origin[a]) / d;
+                if t_next[a] <= t0 && c + 1 < n {
+                    c += 1;
+                    t_next[a] = (((c + 1) as f64) - ray.origin[a]) / d;
+                }
+            } else if d < 0.0 {
+                step[a] = -1;
+                limit[a] = -1;
+                t_delta[a] = -1.0 / d;
+                // moving down: a point on boundary c belongs to cell c - 1
+                if p[a] <= c as f64 && c > 0 && (c as f64 - ray.origin[a]) / d <= t0 {
+                    c -= 1;
+                }
+                t_next[a] = ((c as f64) - ray.origin[a]) / d;
+            }
+            cell[a] = c;
+        }
+        Some(Self { cell, step, t_max: t_next, t_delta, limit, t: t0, t_end: t1, done: false })
+    }
+}
+
+impl Iterator for Dda {
+    type Item = CellSpan;
+
+    #[inline]
+    fn next(&mut self) -> Option<CellSpan> {
+        if self.done {
+            return None;
+        }
+        // axis whose boundary comes first (ties: lowest axis first)
+        let a = if self.t_max[0] <= self.t_max[1] {
+            if self.t_max[0] <= self.t_max[2] {
+                0
+            } else {
+                2
+            }
+        } else if self.t_max[1] <= self.t_max[2] {
+            1
+        } else {
+            2
+        };
+        let t_exit = self.t_max[a].min(self.t_end).max(self.t);
+        let span = CellSpan {
+            cell: [self.cell[0] as usize, self.cell[1] as usize, self.cell[2] as usize],
+            t_enter: self.t,
+            t_exit,
+        };
+        if self.t_max[a] >= self.t_end {
+            self.done = true;
+        } else {
+            self.cell[a] += self.step[a];
+            if self.cell[a] == self.limit[a] {
+                self.done = true;
+            }
+            self.t = t_exit;
+            self.t_max[a] += self.t_delta[a];
+        }
+        Some(span)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cells(ray: Ray, dims: [usize; 3]) -> Vec<CellSpan> {
+        Dda::new(&ray, dims, 0.0, f64::INFINITY).map(|d| d.collect()).unwrap_or_default()
+    }
+
+    fn assert_tiles(spans: &[CellSpan]) {
+        for w in spans.windows(2) {
+            assert_eq!(w[0].t_exit, w[1].t_enter);
+            let manhattan: i64 = (0..3).map(|a| (w[0].cell[a] as i64 - w[1].cell[a] as i64).abs()).sum();
+            assert_eq!(manhattan, 1, "{w:?} not face-adjacent");
+        }
+        for s in spans {
+            assert!(s.t_exit >= s.t_enter);
+        }
+    }
+
+    #[test]
+    fn axis_aligned_ray_with_negative_zero() {
+        let r = Ray::new(DVec3::new(-2.0, 1.5, 2.5), DVec3::new(1.0, -0.0, -0.0));
+        let s = cells(r, [4, 4, 4]);
+        assert_eq!(s.len(), 4);
+        assert_eq!(s[0].cell, [0, 1, 2]);
+        assert_eq!(s[3].cell, [3, 1, 2]);
+        assert_eq!((s[0].t_enter, s[3].t_exit), (2.0, 6.0));
+        assert_tiles(&s);
+    }
+
+    #[test]
+    fn negative_direction_from_inside() {
+        let r = Ray::new(DVec3::new(2.5, 2.5, 2.5), DVec3::new(-1.0, 0.0, 0.0));
+        let s = cells(r, [4, 4, 4]);
+        assert_eq!(s.iter().map(|c| c.cell[0]).collect::<Vec<_>>(), vec![2, 1, 0]);
+        assert_eq!((s[0].t_enter, s[2].t_exit), (0.0, 2.5));
+    }
+
+    #[test]
+    fn ray_on_a_cell_boundary_moving_down_starts_below() {
+        let r = Ray::new(DVec3::new(2.0, 0.5, 0.5), DVec3::new(-1.0, 0.0, 0.0));
+        let s = cells(r, [4, 1, 1]);
+        assert_eq!(s.iter().map(|c| c.cell[0]).collect::<Vec<_>>(), vec![1, 0]);
+    }
+
+    #[test]
+    fn grazing_an_edge_and_diagonal_through_corners() {
+        let r = Ray::new(DVec3::new(-1.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0));
+        let s = cells(r, [3, 3, 3]);
+        assert_eq!(s.len(), 3);
+        let d = Ray::new(DVec3::splat(-1.0), DVec3::splat(1.0));
+        let s = cells(d, [3, 3, 3]);
+        assert_tiles(&s);
+        assert_eq!(s.first().unwrap().cell, [0, 0, 0]);
+        assert_eq!(s.last().unwrap().cell, [2, 2, 2]);
+        let miss = Ray::new(DVec3::new(-1.0, 3.5, 0.0), DVec3::new(1.0, 0.0, 0.0));
+        assert!(cells(miss, [3, 3, 3]).is_empty());
+    }
+
+    #[test]
+    fn random_rays_tile_their_interval() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let o = DVec3::new(rnd() * 12.0 - 3.0, rnd() * 12.0 - 3.0, rnd() * 12.0 - 3.0);
+            let d = DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+            let r = Ray::new(o, d);
+            let dims = [5, 6, 7];
+            let s = cells(r, dims);
+            assert_tiles(&s);
+            if let Some((t0, t1)) = clip_to_box(&r, DVec3::ZERO, DVec3::new(5.0, 6.0, 7.0), 0.0, f64::INFINITY) {
+                assert!(!s.is_empty());
+                assert!((s[0].t_enter - t0).abs() < 1e-12);
+                assert!((s.last().unwrap().t_exit - t1).abs() < 1e-9 * (1.0 + t1));
+                for sp in &s {
+                    let mid = r.at(0.5 * (sp.t_enter + sp.t_exit));
+                    for a in 0..3 {
+                        assert!(mid[a] >= sp.cell[a] as f64 - 1e-9 && mid[a] <= sp.cell[a] as f64 + 1.0 + 1e-9);
+                    }
+                }
+            }
+        }
+    }
+}
