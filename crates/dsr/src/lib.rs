@@ -15,16 +15,24 @@
 //! [`Result`].
 
 pub mod classify;
+pub mod colormap;
 pub mod error;
+pub mod image;
 pub mod intersect;
 pub mod io;
 pub mod mesh;
 pub mod limits;
 pub mod math;
 pub mod output;
+pub mod render;
+pub mod scene;
+pub mod shade;
 pub mod traverse;
 pub mod volume;
 pub mod voxelize;
 
 pub use error::{Error, Result};
+pub use image::Image;
+pub use render::{render, render_scene, Control, Prepared, RenderOutput, RenderStats};
+pub use scene::Scene;
 pub use volume::Grid;

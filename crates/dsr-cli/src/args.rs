@@ -1,0 +1,83 @@
+//! Command-line arguments (clap derive).
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Direct surface rendering of volume isosurfaces (Jones 1997).
+#[derive(Parser, Debug)]
+#[command(name = "dsr", version, about, long_about = None)]
+pub struct Cli {
+    /// Refuse allocations above this many MiB (default: the available memory).
+    #[arg(long, global = true, value_name = "MIB")]
+    pub max_memory: Option<u64>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a scene file to a PNG.
+    Render(RenderArgs),
+    /// Print a volume's dims, type, spacing, value range, histogram and a suggested isovalue.
+    Info(InfoArgs),
+}
+
+/// `dsr render`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// The TOML scene file.
+    pub scene: PathBuf,
+    /// Output PNG.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Override [image] width.
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Override [image] height.
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Override [image] samples (N×N rays per pixel).
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// Override [render] intersection: linear or exact.
+    #[arg(long)]
+    pub intersection: Option<String>,
+    /// Override [render] shadows: fast, naive or off.
+    #[arg(long)]
+    pub shadows: Option<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Write timings and work counters as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    pub stats: Option<PathBuf>,
+    /// Write float32 (H, W) distances to the first hit (inf on a miss) as .npy.
+    #[arg(long, value_name = "FILE.npy")]
+    pub depth: Option<PathBuf>,
+    /// Write float32 (H, W, 3) world-space normals at the first hit as .npy.
+    #[arg(long, value_name = "FILE.npy")]
+    pub normals: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `dsr info`.
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// The volume file.
+    pub volume: PathBuf,
+    /// Raw files: dims as NX,NY,NZ.
+    #[arg(long, value_delimiter = ',', num_args = 3)]
+    pub dims: Option<Vec<usize>>,
+    /// Raw files: sample type (u8 i8 u16 i16 u32 i32 f32 f64).
+    #[arg(long)]
+    pub dtype: Option<String>,
+    /// Raw files: byte order (little or big).
+    #[arg(long, default_value = "little")]
+    pub endian: String,
+    /// Histogram bins.
+    #[arg(long, default_value_t = 16)]
+    pub bins: usize,
+}

@@ -1,0 +1,79 @@
+//! `dsr render SCENE -o OUT.png`.
+
+use crate::args::RenderArgs;
+use crate::progress;
+use anyhow::{bail, Context};
+use dsr::scene::desc::load_scene;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
+    if let Some(n) = a.threads {
+        if n == 0 {
+            bail!("--threads must be at least 1");
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("setting up the thread pool")?;
+    }
+    let t0 = Instant::now();
+    let mut scene = load_scene(&a.scene)?;
+    if let Some(w) = a.width {
+        scene.width = w;
+    }
+    if let Some(h) = a.height {
+        scene.height = h;
+    }
+    if let Some(s) = a.samples {
+        scene.samples = s;
+    }
+    if let Some(m) = &a.intersection {
+        scene.settings.intersection = m.parse().context("--intersection")?;
+    }
+    if let Some(s) = &a.shadows {
+        scene.settings.shadows = match s.as_str() {
+            "fast" => dsr::scene::ShadowMode::Fast,
+            "naive" => dsr::scene::ShadowMode::Naive,
+            "off" => dsr::scene::ShadowMode::Off,
+            other => bail!("--shadows: unknown mode {other:?}; expected one of: fast, naive, off"),
+        };
+    }
+    let load_s = t0.elapsed().as_secs_f64();
+
+    let t1 = Instant::now();
+    let prep = dsr::Prepared::new(&scene)?;
+    let preprocess_s = t1.elapsed().as_secs_f64();
+
+    let t2 = Instant::now();
+    let tiles = (scene.width.div_ceil(dsr::render::TILE) * scene.height.div_ceil(dsr::render::TILE)) as u64;
+    let pb = progress::bar(tiles, a.quiet, "rendering");
+    let progress = |done: u64, _total: u64| pb.set_position(done);
+    let out = dsr::render(&prep, &dsr::Control { cancel: Some(cancel), progress: Some(&progress) })?;
+    pb.finish_and_clear();
+    let render_s = t2.elapsed().as_secs_f64();
+
+    out.image.write_png(&a.output)?;
+    let (w, h) = (scene.width as u64, scene.height as u64);
+    if let Some(p) = &a.depth {
+        dsr::io::write_npy_f32(p, &[h, w], &out.depth)?;
+    }
+    if let Some(p) = &a.normals {
+        let flat: Vec<f32> = out.normals.iter().flatten().copied().collect();
+        dsr::io::write_npy_f32(p, &[h, w, 3], &flat)?;
+    }
+    if let Some(p) = &a.stats {
+        let mut v = serde_json::to_value(out.stats)?;
+        if let Some(m) = v.as_object_mut() {
+            m.insert("load_s".into(), load_s.into());
+            m.insert("preprocess_s".into(), preprocess_s.into());
+            m.insert("render_s".into(), render_s.into());
+            m.insert("width".into(), w.into());
+            m.insert("height".into(), h.into());
+            m.insert("threads".into(), rayon::current_num_threads().into());
+            let (t, i): (u64, u64) = (0..scene.surfaces.len()).map(|s| prep.classes(s).counts()).fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+            m.insert("transverse_cells".into(), t.into());
+            m.insert("interior_cells".into(), i.into());
+        }
+        let text = serde_json::to_string_pretty(&v)?;
+        dsr::output::write_atomic(p, |f| f.write_all(text.as_bytes()).map_err(|e| dsr::Error::io(p, e)))?;
+    }
+    Ok(())
+}

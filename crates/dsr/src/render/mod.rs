@@ -1,0 +1,486 @@
+//! The render loop: primary rays per pixel in tiles across all cores, the
+//! nearest hit over every surface and plane, Phong shading with shadows,
+//! and mirror reflections (Jones 1997, sections 3 and 4).
+//!
+//! # Determinism
+//! Every pixel is computed independently from the scene alone, and the
+//! statistics are integer sums, so the image and the counters are
+//! bit-for-bit identical for any thread count.
+//!
+//! # Secondary-ray offset
+//! Shadow and reflection rays start [`SPAWN_OFFSET_VOXELS`] of the hit
+//! volume's smallest voxel edge off the surface, along the normal on the side
+//! the ray leaves to (for a plane: [`PLANE_OFFSET_RELATIVE`] of the scene's
+//! size), so they do not re-hit the surface they start on.
+
+pub mod shadow;
+
+use crate::classify::CellClasses;
+use crate::image::Image;
+use crate::intersect::{first_hit, Hit, TraversalStats};
+use crate::math::{DVec3, Ray};
+use crate::scene::{NormalMethod, Plane, Scene, ShadowMode};
+use crate::shade::{self, Material};
+use crate::volume::sample::{cell_corners, interpolated_gradient, trilinear_gradient, value_at};
+use crate::{Error, Result};
+use rayon::prelude::*;
+use shadow::FastShadow;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+
+/// Offset of secondary-ray origins from a volume surface, in voxels.
+pub const SPAWN_OFFSET_VOXELS: f64 = 1e-2;
+/// Offset of secondary-ray origins from a plane, relative to the scene's diagonal.
+pub const PLANE_OFFSET_RELATIVE: f64 = 1e-7;
+/// Edge length of the square tiles the image is split into.
+pub const TILE: u32 = 16;
+
+/// Work counters of one render (all rays, all threads).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct RenderStats {
+    /// Rays cast from the camera (pixels × samples²).
+    pub primary_rays: u64,
+    /// Primary rays that hit a surface or plane.
+    pub primary_hits: u64,
+    /// Cells stepped through by every DDA walk (primary, shadow, reflection).
+    pub cells_visited: u64,
+    /// Transverse cells in which the surface test ran.
+    pub cell_tests: u64,
+    /// Reflection rays cast.
+    pub reflection_rays: u64,
+    /// Shadow rays cast (towards lights in front of the surface).
+    pub shadow_rays: u64,
+    /// Shadow rays blocked by a plane.
+    pub shadow_occluded_plane: u64,
+    /// Shadow rays resolved as occluded by an interior cell (fast test).
+    pub shadow_occluded_interior: u64,
+    /// Shadow rays blocked by their own surface in the cells around their start.
+    pub shadow_occluded_shell: u64,
+    /// Shadow rays resolved as lit with no exact test (fast test).
+    pub shadow_lit_empty: u64,
+    /// Shadow rays that needed the exact surface test (all of them, naive).
+    pub shadow_exact_tests: u64,
+}
+
+impl RenderStats {
+    fn add(&mut self, o: &RenderStats) {
+        self.primary_rays += o.primary_rays;
+        self.primary_hits += o.primary_hits;
+        self.cells_visited += o.cells_visited;
+        self.cell_tests += o.cell_tests;
+        self.reflection_rays += o.reflection_rays;
+        self.shadow_rays += o.shadow_rays;
+        self.shadow_occluded_plane += o.shadow_occluded_plane;
+        self.shadow_occluded_interior += o.shadow_occluded_interior;
+        self.shadow_occluded_shell += o.shadow_occluded_shell;
+        self.shadow_lit_empty += o.shadow_lit_empty;
+        self.shadow_exact_tests += o.shadow_exact_tests;
+    }
+
+    fn add_traversal(&mut self, t: TraversalStats) {
+        self.cells_visited += t.cells_visited;
+        self.cell_tests += t.cell_tests;
+    }
+}
+
+/// A scene with its pre-processing done: the cell classes of every surface.
+pub struct Prepared<'s> {
+    scene: &'s Scene,
+    classes: Vec<Arc<CellClasses>>,
+    plane_offset: f64,
+}
+
+impl<'s> Prepared<'s> {
+    /// Classifies the cells of every surface (shared between surfaces with
+    /// the same volume and isovalue).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] if the scene does not validate.
+    pub fn new(scene: &'s Scene) -> Result<Self> {
+        scene.validate()?;
+        let mut classes: Vec<Arc<CellClasses>> = Vec::with_capacity(scene.surfaces.len());
+        for (i, s) in scene.surfaces.iter().enumerate() {
+            let shared = scene.surfaces[..i]
+                .iter()
+                .position(|o| o.volume == s.volume && o.iso == s.iso)
+                .map(|j| classes[j].clone());
+            classes.push(shared.unwrap_or_else(|| Arc::new(CellClasses::new(scene.volumes[s.volume].grid(), s.iso))));
+        }
+        let (lo, hi) = scene.world_bounds();
+        let plane_offset = PLANE_OFFSET_RELATIVE * (hi - lo).length().max(1.0);
+        Ok(Self { scene, classes, plane_offset })
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        self.scene
+    }
+
+    /// The cell classes of surface `i`.
+    pub fn classes(&self, i: usize) -> &CellClasses {
+        &self.classes[i]
+    }
+}
+
+/// The result of a render.
+#[derive(Clone, Debug)]
+pub struct RenderOutput {
+    /// Linear-RGB image.
+    pub image: Image,
+    /// Distance along each pixel-centre ray to the first hit (world units;
+    /// `inf` where the ray misses), row-major.
+    pub depth: Vec<f32>,
+    /// World-space unit normal at that hit, facing the camera (zero on a miss).
+    pub normals: Vec<[f32; 3]>,
+    /// Work counters.
+    pub stats: RenderStats,
+}
+
+/// Cancellation and progress hooks for a render.
+#[derive(Default, Clone, Copy)]
+pub struct Control<'a> {
+    /// Set to `true` (from any thread) to stop the render with [`Error::Cancelled`].
+    pub cancel: Option<&'a AtomicBool>,
+    /// Called with (tiles done, tiles in all) after each tile, from worker threads.
+    pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
+}
+
+/// What a ray hit first.
+#[derive(Clone, Copy, Debug)]
+enum Target {
+    Surface(usize, Hit),
+    Plane(usize),
+}
+
+/// A shaded hit: what a primary ray reports beside its colour.
+struct Shaded {
+    color: DVec3,
+    t: f64,
+    normal: DVec3,
+}
+
+/// Renders the prepared scene.
+///
+/// # Errors
+/// [`Error::Cancelled`] if `control.cancel` was set.
+pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
+    let scene = prep.scene;
+    let (w, h) = (scene.width, scene.height);
+    let tiles_x = w.div_ceil(TILE);
+    let tiles_y = h.div_ceil(TILE);
+    let n_tiles = (tiles_x * tiles_y) as u64;
+    let done = AtomicU64::new(0);
+    let results: Vec<Result<(Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>, RenderStats)>> = (0..n_tiles)
+        .into_par_iter()
+        .map(|tile| {
+            if control.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                return Err(Error::Cancelled);
+            }
+            let (tx, ty) = ((tile as u32) % tiles_x, (tile as u32) / tiles_x);
+            let out = render_tile(prep, tx * TILE, ty * TILE, TILE.min(w - tx * TILE), TILE.min(h - ty * TILE));
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if let Some(p) = control.progress {
+                p(d, n_tiles);
+            }
+            Ok(out)
+        })
+        .collect();
+    let n = (w * h) as usize;
+    let mut pixels = vec![[0f32; 3]; n];
+    let mut depth = vec![f32::INFINITY; n];
+    let mut normals = vec![[0f32; 3]; n];
+    let mut stats = RenderStats::default();
+    for (tile, r) in results.into_iter().enumerate() {
+        let (rgb, dep, nor, st) = r?;
+        let (tx, ty) = ((tile as u32) % tiles_x, (tile as u32) / tiles_x);
+        let (x0, y0) = (tx * TILE, ty * TILE);
+        let tw = TILE.min(w - x0);
+        for (k, ((c, d), nn)) in rgb.into_iter().zip(dep).zip(nor).enumerate() {
+            let (x, y) = (x0 + k as u32 % tw, y0 + k as u32 / tw);
+            let i = (y * w + x) as usize;
+            pixels[i] = c;
+            depth[i] = d;
+            normals[i] = nn;
+        }
+        stats.add(&st);
+    }
+    Ok(RenderOutput { image: Image { width: w, height: h, pixels }, depth, normals, stats })
+}
+
+fn render_tile(prep: &Prepared, x0: u32, y0: u32, tw: u32, th: u32) -> (Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>, RenderStats) {
+    let scene = prep.scene;
+    let mut tracer = Tracer { prep, stats: RenderStats::default() };
+    let n = (tw * th) as usize;
+    let mut rgb = Vec::with_capacity(n);
+    let mut dep = Vec::with_capacity(n);
+    let mut nor = Vec::with_capacity(n);
+    let s = scene.samples;
+    for y in y0..y0 + th {
+        for x in x0..x0 + tw {
+            let centre = scene.camera.ray(x, y, 0.5, 0.5, scene.width, scene.height);
+            let mut sum = DVec3::ZERO;
+            let (t, normal);
+            if s == 1 {
+                let (c, hit) = tracer.primary(&centre);
+                sum = c;
+                (t, normal) = hit;
+            } else {
+                for sy in 0..s {
+                    for sx in 0..s {
+                        let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
+                        let r = scene.camera.ray(x, y, ox, oy, scene.width, scene.height);
+                        sum += tracer.primary(&r).0;
+                    }
+                }
+                sum /= (s * s) as f64;
+                (t, normal) = tracer.geometry(&centre);
+            }
+            rgb.push(sum.as_vec3().to_array());
+            dep.push(t as f32);
+            nor.push(normal.as_vec3().to_array());
+        }
+    }
+    (rgb, dep, nor, tracer.stats)
+}
+
+struct Tracer<'p, 's> {
+    prep: &'p Prepared<'s>,
+    stats: RenderStats,
+}
+
+impl Tracer<'_, '_> {
+    /// Colour of a camera ray, and (distance, normal) of its first hit.
+    fn primary(&mut self, ray: &Ray) -> (DVec3, (f64, DVec3)) {
+        self.stats.primary_rays += 1;
+        match self.trace(ray, 0) {
+            Some(s) => {
+                self.stats.primary_hits += 1;
+                (s.color, (s.t, s.normal))
+            }
+            None => (self.prep.scene.background, (f64::INFINITY, DVec3::ZERO)),
+        }
+    }
+
+    /// Distance and normal of the first hit, without shading.
+    fn geometry(&mut self, ray: &Ray) -> (f64, DVec3) {
+        match self.nearest(ray, 0.0, f64::INFINITY) {
+            Some((t, target)) => (t, self.surface_frame(ray, t, &target).1),
+            None => (f64::INFINITY, DVec3::ZERO),
+        }
+    }
+
+    /// The nearest surface or plane along `ray` in `(t_min, t_max]`.
+    fn nearest(&mut self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, Target)> {
+        let scene = self.prep.scene;
+        let method = scene.settings.intersection;
+        let mut best: Option<(f64, Target)> = None;
+        let mut t_best = t_max;
+        let mut trav = TraversalStats::default();
+        for (si, s) in scene.surfaces.iter().enumerate() {
+            let vol = &scene.volumes[s.volume];
+            let r = ray.transformed(vol.index_from_world());
+            if let Some(hit) = first_hit(vol.grid(), &self.prep.classes[si], &r, t_min, t_best, method, &mut trav) {
+                t_best = hit.t;
+                best = Some((hit.t, Target::Surface(si, hit)));
+            }
+        }
+        self.stats.add_traversal(trav);
+        for (pi, p) in scene.planes.iter().enumerate() {
+            if let Some(t) = plane_hit(p, ray, t_min, t_best) {
+                t_best = t;
+                best = Some((t, Target::Plane(pi)));
+            }
+        }
+        best
+    }
+
+    /// Hit point, unit normal facing the ray, material and base colour.
+    fn surface_frame(&self, ray: &Ray, t: f64, target: &Target) -> (DVec3, DVec3, Material, DVec3, f64) {
+        let scene = self.prep.scene;
+        let p = ray.at(t);
+        let (mut n, material, color, offset) = match *target {
+            Target::Surface(si, hit) => {
+                let s = &scene.surfaces[si];
+                let vol = &scene.volumes[s.volume];
+                let g_index = match scene.settings.normals {
+                    NormalMethod::Central => interpolated_gradient(vol.grid(), hit.cell, hit.local),
+                    NormalMethod::Trilinear => trilinear_gradient(&cell_corners(vol.grid(), hit.cell), hit.local),
+                };
+                let g = *vol.normal_from_index() * g_index;
+                // values above iso are inside: the outward normal is -gradient
+                let n = if g.length_squared() > 0.0 { -g.normalize() } else { -ray.dir.normalize() };
+                let color = match &s.texture {
+                    Some(tex) => {
+                        let tv = &scene.volumes[tex.volume];
+                        let v = value_at(tv.grid(), tv.index_from_world().transform_point3(p));
+                        let (lo, hi) = tex.range;
+                        tex.colormap.lookup(if hi != lo { (v - lo) / (hi - lo) } else { 0.5 })
+                    }
+                    None => s.material.color,
+                };
+                (n, s.material, color, SPAWN_OFFSET_VOXELS * vol.min_spacing_world())
+            }
+            Target::Plane(pi) => {
+                let pl = &scene.planes[pi];
+                (pl.normal, pl.material, plane_color(pl, p), self.prep.plane_offset)
+            }
+        };
+        if n.dot(ray.dir) > 0.0 {
+            n = -n;
+        }
+        (p, n, material, color, offset)
+    }
+
+    /// Traces `ray` recursively; `None` if it hits nothing.
+    fn trace(&mut self, ray: &Ray, depth: u32) -> Option<Shaded> {
+        let (t, target) = self.nearest(ray, 0.0, f64::INFINITY)?;
+        let scene = self.prep.scene;
+        let (p, n, material, color, offset) = self.surface_frame(ray, t, &target);
+        let to_eye = -ray.dir.normalize();
+        let mut local = shade::ambient(&material, color);
+        let own_surface = match target {
+            Target::Surface(si, _) => Some(si),
+            Target::Plane(_) => None,
+        };
+        let origin = p + n * offset;
+        for light in &scene.lights {
+            let (to_light, t_max) = light.shadow_direction(origin);
+            let l = to_light.normalize();
+            if n.dot(l) <= 0.0 {
+                continue;
+            }
+            if scene.settings.shadows != ShadowMode::Off && self.occluded(&Ray::new(origin, to_light), t_max, own_surface) {
+                continue;
+            }
+            local += shade::phong_light(&material, color, n, l, to_eye, light.color());
+        }
+        let r = material.reflectivity;
+        let color = if r > 0.0 && depth < scene.settings.max_depth {
+            self.stats.reflection_rays += 1;
+            let d = ray.dir.normalize();
+            let refl = Ray::new(origin, d - 2.0 * d.dot(n) * n);
+            let reflected = self.trace(&refl, depth + 1).map_or(scene.background, |s| s.color);
+            local * (1.0 - r) + reflected * r
+        } else {
+            local
+        };
+        Some(Shaded { color, t, normal: n })
+    }
+
+    /// Whether anything blocks `ray` for `t` in `(0, t_max)`.
+    fn occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>) -> bool {
+        self.stats.shadow_rays += 1;
+        let scene = self.prep.scene;
+        if scene.planes.iter().any(|p| plane_hit(p, ray, 0.0, t_max).is_some_and(|t| t < t_max)) {
+            self.stats.shadow_occluded_plane += 1;
+            return true;
+        }
+        let method = scene.settings.intersection;
+        let mut trav = TraversalStats::default();
+        let result = match scene.settings.shadows {
+            ShadowMode::Naive | ShadowMode::Off => {
+                self.stats.shadow_exact_tests += 1;
+                scene.surfaces.iter().enumerate().any(|(si, s)| {
+                    let vol = &scene.volumes[s.volume];
+                    let r = ray.transformed(vol.index_from_world());
+                    first_hit(vol.grid(), &self.prep.classes[si], &r, 0.0, t_max, method, &mut trav).is_some()
+                })
+            }
+            ShadowMode::Fast => self.fast_occluded(ray, t_max, own_surface, &mut trav),
+        };
+        self.stats.add_traversal(trav);
+        result
+    }
+
+    /// The paper's fast test over every surface (see [`shadow`]).
+    fn fast_occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>, trav: &mut TraversalStats) -> bool {
+        let scene = self.prep.scene;
+        let method = scene.settings.intersection;
+        // surfaces that need the exact test, with where to start it; at most
+        // a handful of surfaces per scene, so a small fixed array avoids
+        // allocating per ray
+        let mut pending: [(usize, f64); 8] = [(0, 0.0); 8];
+        let mut n_pending = 0;
+        let mut overflow = false;
+        for (si, s) in scene.surfaces.iter().enumerate() {
+            let vol = &scene.volumes[s.volume];
+            let r = ray.transformed(vol.index_from_world());
+            match shadow::fast_scan(vol.grid(), &self.prep.classes[si], &r, 0.0, t_max, method, own_surface == Some(si), trav) {
+                FastShadow::Interior => {
+                    self.stats.shadow_occluded_interior += 1;
+                    return true;
+                }
+                FastShadow::ShellHit => {
+                    self.stats.shadow_occluded_shell += 1;
+                    return true;
+                }
+                FastShadow::Empty => {}
+                FastShadow::Transverse { t_first } => {
+                    if n_pending < pending.len() {
+                        pending[n_pending] = (si, t_first);
+                        n_pending += 1;
+                    } else {
+                        overflow = true;
+                    }
+                }
+            }
+        }
+        if n_pending == 0 && !overflow {
+            self.stats.shadow_lit_empty += 1;
+            return false;
+        }
+        self.stats.shadow_exact_tests += 1;
+        let exact = |si: usize, t_first: f64, trav: &mut TraversalStats| {
+            let vol = &scene.volumes[scene.surfaces[si].volume];
+            let r = ray.transformed(vol.index_from_world());
+            shadow::exact_test(vol.grid(), &self.prep.classes[si], &r, t_first, t_max, method, trav)
+        };
+        if overflow {
+            // more pending surfaces than the fixed array holds: test them all
+            return (0..scene.surfaces.len()).any(|si| exact(si, 0.0, trav));
+        }
+        pending[..n_pending].iter().any(|&(si, t_first)| exact(si, t_first, trav))
+    }
+}
+
+/// Ray–plane intersection with `t` in `(t_min, t_max)`, honouring a finite size.
+fn plane_hit(p: &Plane, ray: &Ray, t_min: f64, t_max: f64) -> Option<f64> {
+    let denom = p.normal.dot(ray.dir);
+    if denom == 0.0 {
+        return None;
+    }
+    let t = p.normal.dot(p.point - ray.origin) / denom;
+    if !(t > t_min && t < t_max) {
+        return None;
+    }
+    if let Some((hw, hh)) = p.half_size {
+        let d = ray.at(t) - p.point;
+        if d.dot(p.axes.0).abs() > hw || d.dot(p.axes.1).abs() > hh {
+            return None;
+        }
+    }
+    Some(t)
+}
+
+fn plane_color(p: &Plane, at: DVec3) -> DVec3 {
+    match p.checker {
+        Some(c) => {
+            let d = at - p.point;
+            let (a, b) = ((d.dot(p.axes.0) / c.tile).floor() as i64, (d.dot(p.axes.1) / c.tile).floor() as i64);
+            if (a + b).rem_euclid(2) == 0 {
+                p.material.color
+            } else {
+                c.color
+            }
+        }
+        None => p.material.color,
+    }
+}
+
+/// Convenience: prepares and renders `scene`.
+///
+/// # Errors
+/// As [`Prepared::new`] and [`render`].
+pub fn render_scene(scene: &Scene, control: &Control) -> Result<RenderOutput> {
+    render(&Prepared::new(scene)?, control)
+}

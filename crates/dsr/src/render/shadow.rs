@@ -1,0 +1,106 @@
+//! Shadow rays: the paper's fast occlusion test (Jones 1997, section 4) and
+//! the naive first-hit search it is compared with.
+//!
+//! # The fast test
+//! A shadow ray is walked through the cells of each surface's grid with the
+//! DDA, using the classification bits computed once per (volume, iso):
+//! * an **interior** cell on the way means occluded at once: all eight
+//!   corners are above iso and trilinear interpolation is a convex
+//!   combination, so the ray has entered the solid;
+//! * a ray that meets **no interior and no transverse** cell is lit with no
+//!   further test;
+//! * only a ray that met a transverse cell and no interior cell gets the
+//!   exact surface test ([`first_hit`] from the first such cell on).
+//!
+//! A shadow ray leaving a surface starts in the transverse cells that hold
+//! that surface (its *shell*). Read literally, the paper's rule would send
+//! nearly every lit ray to the exact test for that reason alone. Here the
+//! shell cells of the ray's own surface are tested on the spot, as the walk
+//! passes them (the same cell test the exact search would run); the three
+//! rules above then apply to the rest of the ray. The result is identical to
+//! the naive search, and the statistics show what the interior and empty
+//! rules saved.
+
+use crate::classify::CellClasses;
+use crate::intersect::{cell::intersect_cell, first_hit, Method, TraversalStats};
+use crate::math::Ray;
+use crate::traverse::Dda;
+use crate::volume::{sample::cell_corners, Grid};
+
+/// What the fast walk of one shadow ray through one grid concluded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FastShadow {
+    /// Met an interior cell: occluded.
+    Interior,
+    /// The surface was crossed inside the ray's starting shell: occluded.
+    ShellHit,
+    /// Met neither interior nor transverse cells (after the shell): lit by this grid.
+    Empty,
+    /// Met transverse cells but no interior one: needs the exact test from `t_first`.
+    Transverse {
+        /// Entry parameter of the first transverse cell after the shell.
+        t_first: f64,
+    },
+}
+
+/// Walks `ray` (index space) over `[t_min, t_max]` with the fast test.
+/// `own_surface` says the ray starts on this grid's surface, so its leading
+/// transverse cells are tested on the spot.
+#[allow(clippy::too_many_arguments)]
+pub fn fast_scan(
+    grid: &Grid,
+    classes: &CellClasses,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    method: Method,
+    own_surface: bool,
+    stats: &mut TraversalStats,
+) -> FastShadow {
+    let Some(dda) = Dda::new(ray, classes.cell_dims(), t_min, t_max) else {
+        return FastShadow::Empty;
+    };
+    let iso = classes.iso();
+    let mut in_shell = own_surface;
+    let mut t_first = None;
+    for span in dda {
+        stats.cells_visited += 1;
+        let idx = classes.cell_index(span.cell);
+        if classes.is_interior(idx) {
+            return FastShadow::Interior;
+        }
+        let transverse = classes.is_transverse(idx);
+        if in_shell {
+            if transverse {
+                stats.cell_tests += 1;
+                let corners = cell_corners(grid, span.cell);
+                if intersect_cell(&corners, span.cell, ray, span.t_enter, span.t_exit, iso, method).is_some() {
+                    return FastShadow::ShellHit;
+                }
+                continue;
+            }
+            in_shell = false;
+        }
+        if transverse && t_first.is_none() {
+            t_first = Some(span.t_enter);
+        }
+    }
+    match t_first {
+        Some(t_first) => FastShadow::Transverse { t_first },
+        None => FastShadow::Empty,
+    }
+}
+
+/// The exact test after [`FastShadow::Transverse`]: whether the surface is
+/// crossed between `t_first` and `t_max`.
+pub fn exact_test(
+    grid: &Grid,
+    classes: &CellClasses,
+    ray: &Ray,
+    t_first: f64,
+    t_max: f64,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> bool {
+    first_hit(grid, classes, ray, t_first, t_max, method, stats).is_some()
+}
