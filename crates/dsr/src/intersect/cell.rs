@@ -11,8 +11,64 @@ use crate::volume::sample::trilinear;
 /// Relative tolerance (of a cell) to which exact roots are refined.
 pub const EXACT_TOLERANCE_CELLS: f64 = 1e-7;
 
+/// What is known of the interpolant (minus iso) where the ray enters a cell,
+/// from the cell it leaves: the paper carries the exit value of one cell over
+/// as the entry value of the next ("a flag is set to indicate the entry point
+/// to the next cube"). Carrying it keeps the inside/outside decision at a
+/// shared facet identical on both sides, so rounding can never let a ray slip
+/// into the solid through a facet whose value equals iso (common with integer
+/// data and integer isovalues).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Entry {
+    /// Nothing known (the first cell of a walk).
+    Unknown,
+    /// The previous cell was exterior: the entry value is at most iso.
+    Outside,
+    /// The previous cell was interior: the entry value is above iso.
+    Inside,
+    /// The previous cell was transverse and left with this value minus iso.
+    Value(f64),
+}
+
+impl Entry {
+    /// The entry value to use given the one computed in this cell.
+    #[inline]
+    fn resolve(self, computed: f64) -> f64 {
+        match self {
+            Entry::Unknown => computed,
+            Entry::Outside => computed.min(0.0),
+            Entry::Inside => {
+                if computed > 0.0 {
+                    computed
+                } else {
+                    f64::MIN_POSITIVE
+                }
+            }
+            Entry::Value(v) => v,
+        }
+    }
+}
+
+/// Inside means above iso; a value equal to iso is outside (as in the
+/// paper's corner flag, equation (1)).
+#[inline(always)]
+fn inside(v: f64) -> bool {
+    v > 0.0
+}
+
+/// The result of testing one cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CellResult {
+    /// The first crossing, at this ray parameter.
+    Hit(f64),
+    /// No crossing; the ray leaves the cell with this value minus iso.
+    Miss(f64),
+}
+
 /// The first `t` in `[t_enter, t_exit]` where the interpolant of `corners`
-/// crosses `iso` along `ray`, by `method`; `None` if there is none.
+/// crosses `iso` along `ray` (index space), by `method`, given what is known
+/// of the entry value.
+#[allow(clippy::too_many_arguments)]
 pub fn intersect_cell(
     corners: &[f64; 8],
     cell: [usize; 3],
@@ -21,39 +77,52 @@ pub fn intersect_cell(
     t_exit: f64,
     iso: f64,
     method: Method,
-) -> Option<f64> {
+    entry: Entry,
+) -> CellResult {
     let c = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
     let u0 = ray.origin + ray.dir * t_enter - c;
+    let u1 = ray.origin + ray.dir * t_exit - c;
+    let fb = trilinear(corners, u1.clamp(DVec3::ZERO, DVec3::ONE)) - iso;
     match method {
         Method::Linear => {
-            let u1 = ray.origin + ray.dir * t_exit - c;
-            let fa = trilinear(corners, u0.clamp(DVec3::ZERO, DVec3::ONE)) - iso;
-            let fb = trilinear(corners, u1.clamp(DVec3::ZERO, DVec3::ONE)) - iso;
-            linear_crossing(fa, fb).map(|s| t_enter + s * (t_exit - t_enter))
+            let fa = entry.resolve(trilinear(corners, u0.clamp(DVec3::ZERO, DVec3::ONE)) - iso);
+            match linear_crossing(fa, fb) {
+                Some(s) => CellResult::Hit(t_enter + s * (t_exit - t_enter)),
+                None => CellResult::Miss(fb),
+            }
         }
         Method::Exact => {
             let cubic = Cubic::along_ray(corners, u0, ray.dir, iso);
+            let f0 = entry.resolve(cubic.eval(0.0));
             let len_cells = ray.dir.length();
-            if len_cells == 0.0 {
-                return None;
+            let tol = if len_cells > 0.0 { EXACT_TOLERANCE_CELLS / len_cells } else { 0.0 };
+            match cubic.first_root(0.0, t_exit - t_enter, f0, fb, tol) {
+                Some(s) => CellResult::Hit(t_enter + s),
+                None => CellResult::Miss(fb),
             }
-            let tol = EXACT_TOLERANCE_CELLS / len_cells;
-            cubic.first_root(0.0, t_exit - t_enter, tol).map(|s| t_enter + s)
         }
     }
 }
 
 /// The paper's equation (2) as a fraction of the span: where the line through
-/// `(0, fa)` and `(1, fb)` crosses zero, if the span is transverse.
+/// `(0, fa)` and `(1, fb)` crosses zero, if the span is transverse (one end
+/// inside, the other not).
 #[inline]
 pub fn linear_crossing(fa: f64, fb: f64) -> Option<f64> {
-    if fa == 0.0 {
-        return Some(0.0);
-    }
-    if (fa < 0.0) == (fb < 0.0) && fb != 0.0 {
+    if inside(fa) == inside(fb) {
         return None;
     }
     Some((fa / (fa - fb)).clamp(0.0, 1.0))
+}
+
+impl CellResult {
+    /// The hit parameter, if any.
+    pub fn hit(self) -> Option<f64> {
+        match self {
+            CellResult::Hit(t) => Some(t),
+            CellResult::Miss(_) => None,
+        }
+    }
 }
 
 /// `a s³ + b s² + c s + d`.
@@ -136,21 +205,18 @@ impl Cubic {
         (out, n)
     }
 
-    /// The first root in `[s0, s1]` (a sign change, or an exact zero), refined
-    /// to `tol`. Between consecutive extrema the cubic is monotone, so each
-    /// piece holds at most one root and the first piece with a sign change
-    /// holds the first root.
-    pub fn first_root(&self, s0: f64, s1: f64, tol: f64) -> Option<f64> {
+    /// The first sign change (inside to outside or back) in `[s0, s1]`,
+    /// refined to `tol`, given the values `f0` at `s0` and `f1` at `s1` (so
+    /// that the caller's view of the ends is used). Between consecutive
+    /// extrema the cubic is monotone, so each piece holds at most one crossing
+    /// and the first piece with a sign change holds the first one.
+    pub fn first_root(&self, s0: f64, s1: f64, f0: f64, f1: f64, tol: f64) -> Option<f64> {
         let (ext, n) = self.extrema(s0, s1);
         let mut lo = s0;
-        let mut f_lo = self.eval(lo);
-        if f_lo == 0.0 {
-            return Some(lo);
-        }
+        let mut f_lo = f0;
         for k in 0..=n {
-            let hi = if k < n { ext[k] } else { s1 };
-            let f_hi = self.eval(hi);
-            if f_hi == 0.0 || (f_hi < 0.0) != (f_lo < 0.0) {
+            let (hi, f_hi) = if k < n { (ext[k], self.eval(ext[k])) } else { (s1, f1) };
+            if inside(f_hi) != inside(f_lo) {
                 return Some(self.refine(lo, hi, f_lo, f_hi, tol));
             }
             lo = hi;
@@ -161,9 +227,6 @@ impl Cubic {
 
     /// Illinois-modified regula falsi on a bracket `f(lo) f(hi) <= 0`.
     fn refine(&self, mut lo: f64, mut hi: f64, mut f_lo: f64, mut f_hi: f64, tol: f64) -> f64 {
-        if f_hi == 0.0 {
-            return hi;
-        }
         let mut side = 0i8;
         for _ in 0..64 {
             if hi - lo <= tol {
@@ -177,7 +240,7 @@ impl Cubic {
             if f == 0.0 {
                 return s;
             }
-            if (f < 0.0) == (f_lo < 0.0) {
+            if inside(f) == inside(f_lo) {
                 lo = s;
                 f_lo = f;
                 if side == -1 {
@@ -239,8 +302,8 @@ mod tests {
         let f = |s: f64| trilinear(&v, DVec3::new(s, s, 0.2));
         let iso = 0.5 * (f(0.0).max(f(1.0)) + f(0.5));
         assert!(f(0.0) < iso && f(1.0) < iso && f(0.5) > iso, "{} {} {}", f(0.0), f(0.5), f(1.0));
-        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, iso, Method::Linear), None);
-        let t = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, iso, Method::Exact).unwrap();
+        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, iso, Method::Linear, Entry::Unknown).hit(), None);
+        let t = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, iso, Method::Exact, Entry::Unknown).hit().unwrap();
         assert!(t > 0.0 && t < 0.5);
         assert!((f(t) - iso).abs() < 1e-6);
     }
@@ -249,9 +312,9 @@ mod tests {
     fn linear_is_the_papers_equation_2() {
         let v = [0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0]; // f = x
         let r = ray([0.0, 0.5, 0.5], [1.0, 0.0, 0.0]);
-        let t = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 0.3, Method::Linear).unwrap();
+        let t = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 0.3, Method::Linear, Entry::Unknown).hit().unwrap();
         assert!((t - 0.3).abs() < 1e-12);
-        let te = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 0.3, Method::Exact).unwrap();
+        let te = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 0.3, Method::Exact, Entry::Unknown).hit().unwrap();
         assert!((te - 0.3).abs() < 1e-7);
     }
 
@@ -259,15 +322,29 @@ mod tests {
     fn exact_takes_first_of_three_roots() {
         // f(s) = (s-0.2)(s-0.5)(s-0.8) built directly
         let c = Cubic { coef: [1.0, -1.5, 0.66, -0.08] };
-        let r = c.first_root(0.0, 1.0, 1e-12).unwrap();
+        let r = c.first_root(0.0, 1.0, c.eval(0.0), c.eval(1.0), 1e-12).unwrap();
         assert!((r - 0.2).abs() < 1e-9, "{r}");
+    }
+
+    #[test]
+    fn entry_at_iso_after_an_exterior_cell_is_a_hit() {
+        // f = 20 + x: the entry facet is exactly at iso 20; rounding must not
+        // hide the crossing when the previous cell was exterior
+        let v = [20.0, 21.0, 20.0, 21.0, 20.0, 21.0, 20.0, 21.0];
+        let r = ray([0.0, 0.5, 0.5], [1.0, 0.0, 0.0]);
+        for m in [Method::Linear, Method::Exact] {
+            let e = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 20.0, m, Entry::Outside);
+            assert_eq!(e.hit(), Some(0.0), "{m:?}");
+            // known inside on entry, inside at exit: no crossing
+            assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 20.0, m, Entry::Inside).hit(), None);
+        }
     }
 
     #[test]
     fn no_root_no_hit() {
         let v = [1.0; 8];
         let r = ray([0.0, 0.5, 0.5], [1.0, 0.0, 0.0]);
-        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 2.0, Method::Exact), None);
-        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 2.0, Method::Linear), None);
+        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 2.0, Method::Exact, Entry::Unknown).hit(), None);
+        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 2.0, Method::Linear, Entry::Unknown).hit(), None);
     }
 }

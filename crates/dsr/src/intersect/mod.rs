@@ -12,7 +12,8 @@ pub mod cell;
 
 use crate::classify::CellClasses;
 use crate::math::{DVec3, Ray};
-use crate::traverse::Dda;
+use crate::traverse::{CellSpan, Dda};
+use cell::{CellResult, Entry};
 use crate::volume::{sample::cell_corners, Grid};
 
 /// How the surface point is found inside a transverse cell.
@@ -87,19 +88,62 @@ pub fn first_hit(
     stats: &mut TraversalStats,
 ) -> Option<Hit> {
     let dda = Dda::new(ray, classes.cell_dims(), t_min, t_max)?;
-    let iso = classes.iso();
-    for span in dda {
-        stats.cells_visited += 1;
-        if !classes.is_transverse(classes.cell_index(span.cell)) {
-            continue;
-        }
-        stats.cell_tests += 1;
-        let corners = cell_corners(grid, span.cell);
-        if let Some(t) = cell::intersect_cell(&corners, span.cell, ray, span.t_enter, span.t_exit, iso, method) {
-            let c = DVec3::new(span.cell[0] as f64, span.cell[1] as f64, span.cell[2] as f64);
-            let local = (ray.at(t) - c).clamp(DVec3::ZERO, DVec3::ONE);
-            return Some(Hit { t, cell: span.cell, local });
+    walk(grid, classes, ray, dda, Entry::Unknown, method, stats)
+}
+
+/// Continues a DDA walk to the first crossing, knowing `entry` of its current cell.
+pub fn walk(
+    grid: &Grid,
+    classes: &CellClasses,
+    ray: &Ray,
+    mut dda: Dda,
+    mut entry: Entry,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> Option<Hit> {
+    while let Some(span) = dda.current() {
+        dda.advance();
+        match test_span(grid, classes, ray, &span, &mut entry, method, stats) {
+            Some(t) => return Some(hit_at(ray, span.cell, t)),
+            None => continue,
         }
     }
     None
+}
+
+/// One step of a walk: the paper's bit test, then the cell test in a
+/// transverse cell; updates `entry` for the next cell.
+#[inline]
+pub fn test_span(
+    grid: &Grid,
+    classes: &CellClasses,
+    ray: &Ray,
+    span: &CellSpan,
+    entry: &mut Entry,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> Option<f64> {
+    stats.cells_visited += 1;
+    let idx = classes.cell_index(span.cell);
+    if !classes.is_transverse(idx) {
+        *entry = if classes.is_interior(idx) { Entry::Inside } else { Entry::Outside };
+        return None;
+    }
+    stats.cell_tests += 1;
+    let corners = cell_corners(grid, span.cell);
+    match cell::intersect_cell(&corners, span.cell, ray, span.t_enter, span.t_exit, classes.iso(), method, *entry) {
+        CellResult::Hit(t) => Some(t),
+        CellResult::Miss(exit) => {
+            *entry = Entry::Value(exit);
+            None
+        }
+    }
+}
+
+/// The [`Hit`] at parameter `t` in `cell`.
+#[inline]
+pub fn hit_at(ray: &Ray, cell: [usize; 3], t: f64) -> Hit {
+    let c = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
+    let local = (ray.at(t) - c).clamp(DVec3::ZERO, DVec3::ONE);
+    Hit { t, cell, local }
 }

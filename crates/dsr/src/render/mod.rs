@@ -399,7 +399,7 @@ impl Tracer<'_, '_> {
         // surfaces that need the exact test, with where to start it; at most
         // a handful of surfaces per scene, so a small fixed array avoids
         // allocating per ray
-        let mut pending: [(usize, f64); 8] = [(0, 0.0); 8];
+        let mut pending: [Option<(usize, crate::traverse::Dda)>; 4] = [None, None, None, None];
         let mut n_pending = 0;
         let mut overflow = false;
         for (si, s) in scene.surfaces.iter().enumerate() {
@@ -415,9 +415,9 @@ impl Tracer<'_, '_> {
                     return true;
                 }
                 FastShadow::Empty => {}
-                FastShadow::Transverse { t_first } => {
+                FastShadow::Transverse(dda) => {
                     if n_pending < pending.len() {
-                        pending[n_pending] = (si, t_first);
+                        pending[n_pending] = Some((si, dda));
                         n_pending += 1;
                     } else {
                         overflow = true;
@@ -430,16 +430,19 @@ impl Tracer<'_, '_> {
             return false;
         }
         self.stats.shadow_exact_tests += 1;
-        let exact = |si: usize, t_first: f64, trav: &mut TraversalStats| {
+        if overflow {
+            // more pending surfaces than the fixed array holds: search them all
+            return scene.surfaces.iter().enumerate().any(|(si, s)| {
+                let vol = &scene.volumes[s.volume];
+                let r = ray.transformed(vol.index_from_world());
+                first_hit(vol.grid(), &self.prep.classes[si], &r, 0.0, t_max, method, trav).is_some()
+            });
+        }
+        pending.into_iter().flatten().any(|(si, dda)| {
             let vol = &scene.volumes[scene.surfaces[si].volume];
             let r = ray.transformed(vol.index_from_world());
-            shadow::exact_test(vol.grid(), &self.prep.classes[si], &r, t_first, t_max, method, trav)
-        };
-        if overflow {
-            // more pending surfaces than the fixed array holds: test them all
-            return (0..scene.surfaces.len()).any(|si| exact(si, 0.0, trav));
-        }
-        pending[..n_pending].iter().any(|&(si, t_first)| exact(si, t_first, trav))
+            shadow::exact_test(vol.grid(), &self.prep.classes[si], &r, dda, method, trav)
+        })
     }
 }
 

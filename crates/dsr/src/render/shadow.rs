@@ -22,13 +22,13 @@
 //! rules saved.
 
 use crate::classify::CellClasses;
-use crate::intersect::{cell::intersect_cell, first_hit, Method, TraversalStats};
+use crate::intersect::{cell::Entry, test_span, walk, Method, TraversalStats};
 use crate::math::Ray;
 use crate::traverse::Dda;
-use crate::volume::{sample::cell_corners, Grid};
+use crate::volume::Grid;
 
 /// What the fast walk of one shadow ray through one grid concluded.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum FastShadow {
     /// Met an interior cell: occluded.
     Interior,
@@ -36,11 +36,9 @@ pub enum FastShadow {
     ShellHit,
     /// Met neither interior nor transverse cells (after the shell): lit by this grid.
     Empty,
-    /// Met transverse cells but no interior one: needs the exact test from `t_first`.
-    Transverse {
-        /// Entry parameter of the first transverse cell after the shell.
-        t_first: f64,
-    },
+    /// Met transverse cells but no interior one: needs the exact test,
+    /// resumed with this walk, which stands at the first such cell.
+    Transverse(Dda),
 }
 
 /// Walks `ray` (index space) over `[t_min, t_max]` with the fast test.
@@ -57,50 +55,42 @@ pub fn fast_scan(
     own_surface: bool,
     stats: &mut TraversalStats,
 ) -> FastShadow {
-    let Some(dda) = Dda::new(ray, classes.cell_dims(), t_min, t_max) else {
+    let Some(mut dda) = Dda::new(ray, classes.cell_dims(), t_min, t_max) else {
         return FastShadow::Empty;
     };
-    let iso = classes.iso();
+    let mut entry = Entry::Unknown;
     let mut in_shell = own_surface;
-    let mut t_first = None;
-    for span in dda {
-        stats.cells_visited += 1;
+    let mut first: Option<Dda> = None;
+    while let Some(span) = dda.current() {
         let idx = classes.cell_index(span.cell);
         if classes.is_interior(idx) {
+            stats.cells_visited += 1;
             return FastShadow::Interior;
         }
-        let transverse = classes.is_transverse(idx);
         if in_shell {
-            if transverse {
-                stats.cell_tests += 1;
-                let corners = cell_corners(grid, span.cell);
-                if intersect_cell(&corners, span.cell, ray, span.t_enter, span.t_exit, iso, method).is_some() {
+            if classes.is_transverse(idx) {
+                if test_span(grid, classes, ray, &span, &mut entry, method, stats).is_some() {
                     return FastShadow::ShellHit;
                 }
+                dda.advance();
                 continue;
             }
             in_shell = false;
         }
-        if transverse && t_first.is_none() {
-            t_first = Some(span.t_enter);
+        stats.cells_visited += 1;
+        if first.is_none() && classes.is_transverse(idx) {
+            first = Some(dda.clone());
         }
+        dda.advance();
     }
-    match t_first {
-        Some(t_first) => FastShadow::Transverse { t_first },
+    match first {
+        Some(d) => FastShadow::Transverse(d),
         None => FastShadow::Empty,
     }
 }
 
 /// The exact test after [`FastShadow::Transverse`]: whether the surface is
-/// crossed between `t_first` and `t_max`.
-pub fn exact_test(
-    grid: &Grid,
-    classes: &CellClasses,
-    ray: &Ray,
-    t_first: f64,
-    t_max: f64,
-    method: Method,
-    stats: &mut TraversalStats,
-) -> bool {
-    first_hit(grid, classes, ray, t_first, t_max, method, stats).is_some()
+/// crossed from the walk's current cell on. The cell before it was exterior.
+pub fn exact_test(grid: &Grid, classes: &CellClasses, ray: &Ray, dda: Dda, method: Method, stats: &mut TraversalStats) -> bool {
+    walk(grid, classes, ray, dda, Entry::Outside, method, stats).is_some()
 }

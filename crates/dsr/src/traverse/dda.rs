@@ -82,16 +82,44 @@ impl Dda {
     }
 }
 
-impl Iterator for Dda {
-    type Item = CellSpan;
-
+impl Dda {
+    /// The span of the current cell, or `None` when the walk is over.
     #[inline]
-    fn next(&mut self) -> Option<CellSpan> {
+    pub fn current(&self) -> Option<CellSpan> {
         if self.done {
             return None;
         }
-        // axis whose boundary comes first (ties: lowest axis first)
-        let a = if self.t_max[0] <= self.t_max[1] {
+        let a = self.next_axis();
+        Some(CellSpan {
+            cell: [self.cell[0] as usize, self.cell[1] as usize, self.cell[2] as usize],
+            t_enter: self.t,
+            t_exit: self.t_max[a].min(self.t_end).max(self.t),
+        })
+    }
+
+    /// Moves to the next cell along the ray.
+    #[inline]
+    pub fn advance(&mut self) {
+        if self.done {
+            return;
+        }
+        let a = self.next_axis();
+        if self.t_max[a] >= self.t_end {
+            self.done = true;
+            return;
+        }
+        self.cell[a] += self.step[a];
+        if self.cell[a] == self.limit[a] {
+            self.done = true;
+        }
+        self.t = self.t_max[a].max(self.t);
+        self.t_max[a] += self.t_delta[a];
+    }
+
+    /// The axis whose cell boundary the ray meets first (ties: lowest axis).
+    #[inline(always)]
+    fn next_axis(&self) -> usize {
+        if self.t_max[0] <= self.t_max[1] {
             if self.t_max[0] <= self.t_max[2] {
                 0
             } else {
@@ -101,23 +129,17 @@ impl Iterator for Dda {
             1
         } else {
             2
-        };
-        let t_exit = self.t_max[a].min(self.t_end).max(self.t);
-        let span = CellSpan {
-            cell: [self.cell[0] as usize, self.cell[1] as usize, self.cell[2] as usize],
-            t_enter: self.t,
-            t_exit,
-        };
-        if self.t_max[a] >= self.t_end {
-            self.done = true;
-        } else {
-            self.cell[a] += self.step[a];
-            if self.cell[a] == self.limit[a] {
-                self.done = true;
-            }
-            self.t = t_exit;
-            self.t_max[a] += self.t_delta[a];
         }
+    }
+}
+
+impl Iterator for Dda {
+    type Item = CellSpan;
+
+    #[inline]
+    fn next(&mut self) -> Option<CellSpan> {
+        let span = self.current()?;
+        self.advance();
         Some(span)
     }
 }
