@@ -69,7 +69,7 @@ pub struct InfoArgs {
     /// The volume file.
     pub volume: PathBuf,
     /// Raw files: dims as NX,NY,NZ.
-    #[arg(long, value_delimiter = ',', num_args = 3)]
+    #[arg(long, value_delimiter = ',')]
     pub dims: Option<Vec<usize>>,
     /// Raw files: sample type (u8 i8 u16 i16 u32 i32 f32 f64).
     #[arg(long)]

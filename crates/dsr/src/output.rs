@@ -30,8 +30,23 @@ pub fn write_atomic(
         write(&mut w)?;
         w.flush().map_err(|e| Error::io(path, e))?;
     }
+    set_readable(tmp.as_file(), path);
     tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
+}
+
+/// Temporary files are created owner-only; give the result the usual
+/// permissions: those of the file it replaces, or `rw-r--r--`.
+fn set_readable(file: &std::fs::File, path: &Path) {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(path).map(|m| m.permissions().mode()).unwrap_or(0o644);
+        // failing to widen permissions is not worth failing the write for
+        let _ = file.set_permissions(std::fs::Permissions::from_mode(mode));
+    }
+    #[cfg(not(unix))]
+    let _ = (file, path);
 }
 
 #[cfg(test)]
