@@ -31,6 +31,15 @@ pub enum Entry {
 }
 
 impl Entry {
+    /// Whether this says the point is inside the solid.
+    pub fn is_inside(self) -> bool {
+        match self {
+            Entry::Inside => true,
+            Entry::Value(v) => inside(v),
+            Entry::Unknown | Entry::Outside => false,
+        }
+    }
+
     /// The entry value to use given the one computed in this cell.
     #[inline]
     fn resolve(self, computed: f64) -> f64 {

@@ -92,7 +92,13 @@ pub fn first_hit(
 }
 
 /// Continues a DDA walk to the first crossing, knowing `entry` of its current cell.
-pub fn walk(
+pub fn walk(grid: &Grid, classes: &CellClasses, ray: &Ray, dda: Dda, entry: Entry, method: Method, stats: &mut TraversalStats) -> Option<Hit> {
+    walk_with_end(grid, classes, ray, dda, entry, method, stats).0
+}
+
+/// As [`walk`], also returning what is known at the end of the walk when
+/// there is no crossing (whether the ray ends inside the solid).
+pub fn walk_with_end(
     grid: &Grid,
     classes: &CellClasses,
     ray: &Ray,
@@ -100,15 +106,14 @@ pub fn walk(
     mut entry: Entry,
     method: Method,
     stats: &mut TraversalStats,
-) -> Option<Hit> {
+) -> (Option<Hit>, Entry) {
     while let Some(span) = dda.current() {
         dda.advance();
-        match test_span(grid, classes, ray, &span, &mut entry, method, stats) {
-            Some(t) => return Some(hit_at(ray, span.cell, t)),
-            None => continue,
+        if let Some(t) = test_span(grid, classes, ray, &span, &mut entry, method, stats) {
+            return (Some(hit_at(ray, span.cell, t)), entry);
         }
     }
-    None
+    (None, entry)
 }
 
 /// One step of a walk: the paper's bit test, then the cell test in a

@@ -116,6 +116,34 @@ impl<'s> Prepared<'s> {
         self.scene
     }
 
+    /// The first hit of a world-space `ray` with `t` in `(t_min, t_max]`
+    /// over every surface and plane, with the unit normal facing the ray.
+    pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<SceneHit> {
+        let mut tracer = Tracer { prep: self, stats: RenderStats::default() };
+        let (t, target) = tracer.nearest(ray, t_min, t_max)?;
+        let (point, normal, ..) = tracer.surface_frame(ray, t, &target);
+        let (surface, plane) = match target {
+            Target::Surface(si, _) => (Some(si), None),
+            Target::Plane(pi) => (None, Some(pi)),
+        };
+        Some(SceneHit { t, point, normal, surface, plane })
+    }
+
+    /// Whether the segment `origin + t·dir`, `t` in `(0, t_max)`, is blocked,
+    /// by the scene's shadow mode (`own_surface`: the surface the ray leaves).
+    pub fn occluded(&self, ray: &Ray, t_max: f64, own_surface: Option<usize>) -> bool {
+        let mut tracer = Tracer { prep: self, stats: RenderStats::default() };
+        tracer.occluded(ray, t_max, own_surface)
+    }
+
+    /// The offset of secondary rays from a hit on surface `surface` (world units).
+    pub fn spawn_offset(&self, surface: Option<usize>) -> f64 {
+        match surface {
+            Some(si) => SPAWN_OFFSET_VOXELS * self.scene.volumes[self.scene.surfaces[si].volume].min_spacing_world(),
+            None => self.plane_offset,
+        }
+    }
+
     /// The cell classes of surface `i`.
     pub fn classes(&self, i: usize) -> &CellClasses {
         &self.classes[i]
@@ -143,6 +171,21 @@ pub struct Control<'a> {
     pub cancel: Option<&'a AtomicBool>,
     /// Called with (tiles done, tiles in all) after each tile, from worker threads.
     pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
+}
+
+/// A ray's first hit in the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneHit {
+    /// Ray parameter.
+    pub t: f64,
+    /// World-space hit point.
+    pub point: DVec3,
+    /// Unit normal, facing the ray.
+    pub normal: DVec3,
+    /// Index of the surface hit, if a surface.
+    pub surface: Option<usize>,
+    /// Index of the plane hit, if a plane.
+    pub plane: Option<usize>,
 }
 
 /// What a ray hit first.
@@ -380,16 +423,22 @@ impl Tracer<'_, '_> {
         let result = match scene.settings.shadows {
             ShadowMode::Naive | ShadowMode::Off => {
                 self.stats.shadow_exact_tests += 1;
-                scene.surfaces.iter().enumerate().any(|(si, s)| {
-                    let vol = &scene.volumes[s.volume];
-                    let r = ray.transformed(vol.index_from_world());
-                    first_hit(vol.grid(), &self.prep.classes[si], &r, 0.0, t_max, method, &mut trav).is_some()
-                })
+                self.naive_occluded(ray, t_max, &mut trav)
             }
             ShadowMode::Fast => self.fast_occluded(ray, t_max, own_surface, &mut trav),
         };
         self.stats.add_traversal(trav);
         result
+    }
+
+    /// The naive test over every surface.
+    fn naive_occluded(&self, ray: &Ray, t_max: f64, trav: &mut TraversalStats) -> bool {
+        let scene = self.prep.scene;
+        scene.surfaces.iter().enumerate().any(|(si, s)| {
+            let vol = &scene.volumes[s.volume];
+            let r = ray.transformed(vol.index_from_world());
+            shadow::naive_blocked(vol.grid(), &self.prep.classes[si], &r, t_max, scene.settings.intersection, trav)
+        })
     }
 
     /// The paper's fast test over every surface (see [`shadow`]).
@@ -399,7 +448,7 @@ impl Tracer<'_, '_> {
         // surfaces that need the exact test, with where to start it; at most
         // a handful of surfaces per scene, so a small fixed array avoids
         // allocating per ray
-        let mut pending: [Option<(usize, crate::traverse::Dda)>; 4] = [None, None, None, None];
+        let mut pending: [Option<(usize, crate::traverse::Dda, crate::intersect::cell::Entry)>; 4] = [None, None, None, None];
         let mut n_pending = 0;
         let mut overflow = false;
         for (si, s) in scene.surfaces.iter().enumerate() {
@@ -415,9 +464,9 @@ impl Tracer<'_, '_> {
                     return true;
                 }
                 FastShadow::Empty => {}
-                FastShadow::Transverse(dda) => {
+                FastShadow::Transverse(dda, entry) => {
                     if n_pending < pending.len() {
-                        pending[n_pending] = Some((si, dda));
+                        pending[n_pending] = Some((si, dda, entry));
                         n_pending += 1;
                     } else {
                         overflow = true;
@@ -432,16 +481,12 @@ impl Tracer<'_, '_> {
         self.stats.shadow_exact_tests += 1;
         if overflow {
             // more pending surfaces than the fixed array holds: search them all
-            return scene.surfaces.iter().enumerate().any(|(si, s)| {
-                let vol = &scene.volumes[s.volume];
-                let r = ray.transformed(vol.index_from_world());
-                first_hit(vol.grid(), &self.prep.classes[si], &r, 0.0, t_max, method, trav).is_some()
-            });
+            return self.naive_occluded(ray, t_max, trav);
         }
-        pending.into_iter().flatten().any(|(si, dda)| {
+        pending.into_iter().flatten().any(|(si, dda, entry)| {
             let vol = &scene.volumes[scene.surfaces[si].volume];
             let r = ray.transformed(vol.index_from_world());
-            shadow::exact_test(vol.grid(), &self.prep.classes[si], &r, dda, method, trav)
+            shadow::exact_test(vol.grid(), &self.prep.classes[si], &r, dda, entry, method, trav)
         })
     }
 }

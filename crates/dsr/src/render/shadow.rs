@@ -20,9 +20,16 @@
 //! rules above then apply to the rest of the ray. The result is identical to
 //! the naive search, and the statistics show what the interior and empty
 //! rules saved.
+//!
+//! # Rays that end inside the solid
+//! A shadow ray that reaches the light, or leaves the grid, while inside
+//! the solid (a hit point slightly inside the surface, on data cut off by
+//! the grid's edge) counts as occluded, in both modes: the solid is taken
+//! to be closed by the grid's box. This is what the interior-cell rule
+//! implies, and it keeps the fast and the naive test identical.
 
 use crate::classify::CellClasses;
-use crate::intersect::{cell::Entry, test_span, walk, Method, TraversalStats};
+use crate::intersect::{cell::Entry, test_span, walk_with_end, Method, TraversalStats};
 use crate::math::Ray;
 use crate::traverse::Dda;
 use crate::volume::Grid;
@@ -37,8 +44,9 @@ pub enum FastShadow {
     /// Met neither interior nor transverse cells (after the shell): lit by this grid.
     Empty,
     /// Met transverse cells but no interior one: needs the exact test,
-    /// resumed with this walk, which stands at the first such cell.
-    Transverse(Dda),
+    /// resumed with this walk, which stands at the first such cell, and
+    /// what is known of the ray's entry into it.
+    Transverse(Dda, Entry),
 }
 
 /// Walks `ray` (index space) over `[t_min, t_max]` with the fast test.
@@ -60,7 +68,8 @@ pub fn fast_scan(
     };
     let mut entry = Entry::Unknown;
     let mut in_shell = own_surface;
-    let mut first: Option<Dda> = None;
+    let mut first: Option<(Dda, Entry)> = None;
+    let mut first_cell = true;
     while let Some(span) = dda.current() {
         let idx = classes.cell_index(span.cell);
         if classes.is_interior(idx) {
@@ -73,24 +82,42 @@ pub fn fast_scan(
                     return FastShadow::ShellHit;
                 }
                 dda.advance();
+                first_cell = false;
                 continue;
             }
             in_shell = false;
         }
         stats.cells_visited += 1;
         if first.is_none() && classes.is_transverse(idx) {
-            first = Some(dda.clone());
+            // the cell before was exterior, unless there was none
+            first = Some((dda.clone(), if first_cell { Entry::Unknown } else { Entry::Outside }));
         }
         dda.advance();
+        first_cell = false;
+    }
+    if in_shell && entry.is_inside() {
+        // the walk ended in the shell while inside the solid
+        return FastShadow::ShellHit;
     }
     match first {
-        Some(d) => FastShadow::Transverse(d),
+        Some((d, e)) => FastShadow::Transverse(d, e),
         None => FastShadow::Empty,
     }
 }
 
+/// The naive test: a full first-hit search along the ray (a ray that ends
+/// inside the solid is blocked too, see the module docs).
+pub fn naive_blocked(grid: &Grid, classes: &CellClasses, ray: &Ray, t_max: f64, method: Method, stats: &mut TraversalStats) -> bool {
+    let Some(dda) = Dda::new(ray, classes.cell_dims(), 0.0, t_max) else {
+        return false;
+    };
+    let (hit, end) = walk_with_end(grid, classes, ray, dda, Entry::Unknown, method, stats);
+    hit.is_some() || end.is_inside()
+}
+
 /// The exact test after [`FastShadow::Transverse`]: whether the surface is
-/// crossed from the walk's current cell on. The cell before it was exterior.
-pub fn exact_test(grid: &Grid, classes: &CellClasses, ray: &Ray, dda: Dda, method: Method, stats: &mut TraversalStats) -> bool {
-    walk(grid, classes, ray, dda, Entry::Outside, method, stats).is_some()
+/// crossed from the walk's current cell on, given the ray's `entry` into it.
+pub fn exact_test(grid: &Grid, classes: &CellClasses, ray: &Ray, dda: Dda, entry: Entry, method: Method, stats: &mut TraversalStats) -> bool {
+    let (hit, end) = walk_with_end(grid, classes, ray, dda, entry, method, stats);
+    hit.is_some() || end.is_inside()
 }

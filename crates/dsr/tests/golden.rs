@@ -1,0 +1,28 @@
+//! Golden images of the example scenes at small sizes
+//! (`UPDATE_GOLDEN=1 cargo test` rewrites them).
+
+use crate::common::*;
+use dsr::{render_scene, Control};
+
+fn golden(name: &str, scene_file: &str, w: u32, h: u32) {
+    let mut s = dsr::scene::desc::load_scene(&repo_root().join("examples").join(scene_file)).unwrap();
+    s.width = w;
+    s.height = h;
+    let out = render_scene(&s, &Control::default()).unwrap();
+    assert_image_close(name, &out.image, Tol::default());
+}
+
+#[test]
+fn golden_hydrogen() {
+    golden("hydrogen", "hydrogen.toml", 96, 96);
+}
+
+#[test]
+fn golden_hydrogen_shadows() {
+    golden("hydrogen_shadows", "hydrogen_shadows.toml", 96, 96);
+}
+
+#[test]
+fn golden_head_mirrors() {
+    golden("head_mirrors", "head_mirrors.toml", 96, 96);
+}

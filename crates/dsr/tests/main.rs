@@ -1,0 +1,8 @@
+//! Integration tests of the dsr library: one test binary (see STYLE.md).
+#![allow(clippy::unwrap_used)]
+
+mod analytic;
+mod common;
+mod golden;
+mod images;
+mod properties;
