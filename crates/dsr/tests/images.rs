@@ -193,7 +193,6 @@ fn rays_spawned_from_a_closed_surface_do_not_rehit_it_at_their_origin() {
         let mut s = one_surface_scene(grid.clone(), Transform::default(), 0.0, perspective(DVec3::new(70.0, 0.0, 0.0), c, 30.0), vec![], 4, 4);
         s.settings.intersection = method;
         let prep = Prepared::new(&s).unwrap();
-        let eps = prep.spawn_offset(Some(0));
         let mut rng = Rng(5);
         let mut tested = 0;
         for _ in 0..2000 {
@@ -207,7 +206,7 @@ fn rays_spawned_from_a_closed_surface_do_not_rehit_it_at_their_origin() {
                 outward = -outward;
             }
             for d in [refl, outward] {
-                let spawned = Ray::new(h.point + h.normal * eps, d);
+                let spawned = Ray::new(prep.spawn_point(&ray, f64::INFINITY).unwrap(), d);
                 if let Some(again) = prep.intersect(&spawned, 0.0, f64::INFINITY) {
                     panic!("{method:?}: spawned ray re-hit the sphere at t = {}", again.t);
                 }
@@ -215,5 +214,28 @@ fn rays_spawned_from_a_closed_surface_do_not_rehit_it_at_their_origin() {
             }
         }
         assert!(tested > 500);
+    }
+}
+
+#[test]
+fn headlight_never_shadows_what_the_eye_sees_on_real_data() {
+    // with the only light at the eye, every shadow ray retraces a view ray,
+    // so shadows must change nothing: any difference is self-shadowing acne
+    for method in [Method::Linear, Method::Exact] {
+        let mut s = load_example("hydrogen.toml");
+        s.width = 96;
+        s.height = 96;
+        s.settings.intersection = method;
+        s.lights = vec![Light::Point { position: s.camera.eye(), color: DVec3::ONE }];
+        s.settings.shadows = ShadowMode::Off;
+        let off = render_scene(&s, &Control::default()).unwrap();
+        s.settings.shadows = ShadowMode::Fast;
+        let on = render_scene(&s, &Control::default()).unwrap();
+        let acne = off.image.pixels.iter().zip(&on.image.pixels).filter(|(a, b)| a != b).count();
+        // the exact method has none; the paper's linear method can misplace a
+        // hit in a grazing silhouette cell (a missed double crossing), which
+        // leaves a rare speckle there: allow 0.1% of the image for it
+        let allowed = if method == Method::Exact { 0 } else { off.image.pixels.len() / 1000 };
+        assert!(acne <= allowed, "{method:?}: {acne} speckles (allowed {allowed})");
     }
 }

@@ -8,10 +8,14 @@
 //! bit-for-bit identical for any thread count.
 //!
 //! # Secondary-ray offset
-//! Shadow and reflection rays start [`SPAWN_OFFSET_VOXELS`] of the hit
-//! volume's smallest voxel edge off the surface, along the normal on the side
-//! the ray leaves to (for a plane: [`PLANE_OFFSET_RELATIVE`] of the scene's
-//! size), so they do not re-hit the surface they start on.
+//! Shadow and reflection rays start off the surface they leave, on the side
+//! the incoming ray came from: a hit on a volume surface is first moved onto
+//! that side of the interpolant's surface (the paper's linear method can
+//! place it slightly inside), then [`SPAWN_OFFSET_VOXELS`] of the volume's
+//! smallest voxel edge further along the interpolant's gradient (see
+//! [`spawn_origin`]); a plane hit moves [`PLANE_OFFSET_RELATIVE`] of the
+//! scene's size along the plane normal. So they do not re-hit the surface at
+//! their origin.
 
 pub mod shadow;
 
@@ -21,7 +25,7 @@ use crate::intersect::{first_hit, Hit, TraversalStats};
 use crate::math::{DVec3, Ray};
 use crate::scene::{NormalMethod, Plane, Scene, ShadowMode};
 use crate::shade::{self, Material};
-use crate::volume::sample::{cell_corners, interpolated_gradient, trilinear_gradient, value_at};
+use crate::volume::sample::{cell_corners, interpolated_gradient, trilinear, trilinear_gradient, value_at};
 use crate::{Error, Result};
 use rayon::prelude::*;
 use shadow::FastShadow;
@@ -121,7 +125,7 @@ impl<'s> Prepared<'s> {
     pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<SceneHit> {
         let mut tracer = Tracer { prep: self, stats: RenderStats::default() };
         let (t, target) = tracer.nearest(ray, t_min, t_max)?;
-        let (point, normal, ..) = tracer.surface_frame(ray, t, &target);
+        let Frame { p: point, n: normal, .. } = tracer.surface_frame(ray, t, &target);
         let (surface, plane) = match target {
             Target::Surface(si, _) => (Some(si), None),
             Target::Plane(pi) => (None, Some(pi)),
@@ -134,6 +138,13 @@ impl<'s> Prepared<'s> {
     pub fn occluded(&self, ray: &Ray, t_max: f64, own_surface: Option<usize>) -> bool {
         let mut tracer = Tracer { prep: self, stats: RenderStats::default() };
         tracer.occluded(ray, t_max, own_surface)
+    }
+
+    /// The origin for secondary rays leaving a hit (see [`spawn_origin`]).
+    pub fn spawn_point(&self, ray: &Ray, t_max: f64) -> Option<DVec3> {
+        let mut tracer = Tracer { prep: self, stats: RenderStats::default() };
+        let (t, target) = tracer.nearest(ray, 0.0, t_max)?;
+        Some(tracer.surface_frame(ray, t, &target).origin)
     }
 
     /// The offset of secondary rays from a hit on surface `surface` (world units).
@@ -193,6 +204,39 @@ pub struct SceneHit {
 enum Target {
     Surface(usize, Hit),
     Plane(usize),
+}
+
+/// What shading needs of a hit.
+struct Frame {
+    /// The hit point.
+    p: DVec3,
+    /// Unit shading normal, facing the incoming ray.
+    n: DVec3,
+    material: Material,
+    /// Base colour (material or texture).
+    color: DVec3,
+    /// Where secondary rays start.
+    origin: DVec3,
+}
+
+/// The origin of secondary rays from a surface hit at `p`, reached along
+/// `dir`, where the interpolant minus iso is `f` and its world gradient `g`.
+///
+/// The hit is first moved onto the side the ray came from (one Newton step
+/// along the gradient: a linear-method hit can lie slightly inside), then
+/// `eps` further along the gradient direction. Returns `None` where the
+/// gradient vanishes. The correction is capped at half a voxel (`voxel`).
+pub fn spawn_origin(p: DVec3, dir: DVec3, f: f64, g: DVec3, eps: f64, voxel: f64) -> Option<DVec3> {
+    let len = g.length();
+    if !(len > 0.0) {
+        return None;
+    }
+    let g_hat = g / len;
+    // entering the solid (f increasing along the ray): came from outside,
+    // so move against the gradient until f <= 0, else along it until f > 0
+    let (side, excess) = if dir.dot(g) > 0.0 { (-1.0, f.max(0.0)) } else { (1.0, (-f).max(0.0)) };
+    let dist = (excess / len).min(0.5 * voxel) + eps;
+    Some(p + g_hat * (side * dist))
 }
 
 /// A shaded hit: what a primary ray reports beside its colour.
@@ -307,7 +351,7 @@ impl Tracer<'_, '_> {
     /// Distance and normal of the first hit, without shading.
     fn geometry(&mut self, ray: &Ray) -> (f64, DVec3) {
         match self.nearest(ray, 0.0, f64::INFINITY) {
-            Some((t, target)) => (t, self.surface_frame(ray, t, &target).1),
+            Some((t, target)) => (t, self.surface_frame(ray, t, &target).n),
             None => (f64::INFINITY, DVec3::ZERO),
         }
     }
@@ -337,17 +381,20 @@ impl Tracer<'_, '_> {
         best
     }
 
-    /// Hit point, unit normal facing the ray, material and base colour.
-    fn surface_frame(&self, ray: &Ray, t: f64, target: &Target) -> (DVec3, DVec3, Material, DVec3, f64) {
+    /// Hit point, unit normal facing the ray, material, base colour and the
+    /// origin for secondary rays.
+    fn surface_frame(&self, ray: &Ray, t: f64, target: &Target) -> Frame {
         let scene = self.prep.scene;
         let p = ray.at(t);
-        let (mut n, material, color, offset) = match *target {
+        let mut frame = match *target {
             Target::Surface(si, hit) => {
                 let s = &scene.surfaces[si];
                 let vol = &scene.volumes[s.volume];
+                let corners = cell_corners(vol.grid(), hit.cell);
+                let g_interp = trilinear_gradient(&corners, hit.local);
                 let g_index = match scene.settings.normals {
                     NormalMethod::Central => interpolated_gradient(vol.grid(), hit.cell, hit.local),
-                    NormalMethod::Trilinear => trilinear_gradient(&cell_corners(vol.grid(), hit.cell), hit.local),
+                    NormalMethod::Trilinear => g_interp,
                 };
                 let g = *vol.normal_from_index() * g_index;
                 // values above iso are inside: the outward normal is -gradient
@@ -361,31 +408,39 @@ impl Tracer<'_, '_> {
                     }
                     None => s.material.color,
                 };
-                (n, s.material, color, SPAWN_OFFSET_VOXELS * vol.min_spacing_world())
+                let eps = SPAWN_OFFSET_VOXELS * vol.min_spacing_world();
+                let origin = spawn_origin(p, ray.dir, trilinear(&corners, hit.local) - s.iso, *vol.normal_from_index() * g_interp, eps, vol.min_spacing_world())
+                    .unwrap_or(p);
+                Frame { p, n, material: s.material, color, origin }
             }
             Target::Plane(pi) => {
                 let pl = &scene.planes[pi];
-                (pl.normal, pl.material, plane_color(pl, p), self.prep.plane_offset)
+                Frame { p, n: pl.normal, material: pl.material, color: plane_color(pl, p), origin: p }
             }
         };
-        if n.dot(ray.dir) > 0.0 {
-            n = -n;
+        if frame.n.dot(ray.dir) > 0.0 {
+            frame.n = -frame.n;
         }
-        (p, n, material, color, offset)
+        if frame.origin == p {
+            frame.origin = p + frame.n * self.prep.spawn_offset(match *target {
+                Target::Surface(si, _) => Some(si),
+                Target::Plane(_) => None,
+            });
+        }
+        frame
     }
 
     /// Traces `ray` recursively; `None` if it hits nothing.
     fn trace(&mut self, ray: &Ray, depth: u32) -> Option<Shaded> {
         let (t, target) = self.nearest(ray, 0.0, f64::INFINITY)?;
         let scene = self.prep.scene;
-        let (p, n, material, color, offset) = self.surface_frame(ray, t, &target);
+        let Frame { n, material, color, origin, .. } = self.surface_frame(ray, t, &target);
         let to_eye = -ray.dir.normalize();
         let mut local = shade::ambient(&material, color);
         let own_surface = match target {
             Target::Surface(si, _) => Some(si),
             Target::Plane(_) => None,
         };
-        let origin = p + n * offset;
         for light in &scene.lights {
             let (to_light, t_max) = light.shadow_direction(origin);
             let l = to_light.normalize();
@@ -418,7 +473,6 @@ impl Tracer<'_, '_> {
             self.stats.shadow_occluded_plane += 1;
             return true;
         }
-        let method = scene.settings.intersection;
         let mut trav = TraversalStats::default();
         let result = match scene.settings.shadows {
             ShadowMode::Naive | ShadowMode::Off => {

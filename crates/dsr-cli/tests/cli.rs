@@ -1,0 +1,252 @@
+//! End-to-end tests of the `dsr` binary: a real render, and the bad-input
+//! suite (exit status 2, one clear message naming the file and problem, no
+//! output file left behind).
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn dsr() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_dsr"))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+}
+
+/// A scene over a small generated u8 raw volume (a ball) in `dir`.
+fn write_ball(dir: &Path) -> PathBuf {
+    let n = 16usize;
+    let mut data = Vec::with_capacity(n * n * n);
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let d = ((i as f64 - 7.5).powi(2) + (j as f64 - 7.5).powi(2) + (k as f64 - 7.5).powi(2)).sqrt();
+                data.push((200.0 - d * 25.0).clamp(0.0, 255.0) as u8);
+            }
+        }
+    }
+    let p = dir.join("ball.raw");
+    std::fs::write(&p, data).unwrap();
+    p
+}
+
+const GOOD_SCENE: &str = r#"
+[image]
+width = 40
+height = 30
+
+[camera]
+eye = [40.0, -30.0, 30.0]
+look_at = [7.5, 7.5, 7.5]
+
+[[lights]]
+type = "point"
+position = [50.0, -40.0, 60.0]
+
+[volumes.ball]
+file = "ball.raw"
+dims = [16, 16, 16]
+dtype = "u8"
+
+[[surfaces]]
+volume = "ball"
+iso = 100.0
+"#;
+
+#[test]
+fn render_writes_png_stats_depth_and_normals() {
+    let dir = tempfile::tempdir().unwrap();
+    write_ball(dir.path());
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, GOOD_SCENE).unwrap();
+    let out = dir.path().join("out.png");
+    let st = dir.path().join("stats.json");
+    let depth = dir.path().join("depth.npy");
+    let normals = dir.path().join("normals.npy");
+    let o = dsr()
+        .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet", "--stats"])
+        .arg(&st)
+        .arg("--depth")
+        .arg(&depth)
+        .arg("--normals")
+        .arg(&normals)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (w, h, rgb) = dsr::image::read_png_srgb8(&out).unwrap();
+    assert_eq!((w, h), (40, 30));
+    let centre = &rgb[3 * (15 * 40 + 20)..3 * (15 * 40 + 20) + 3];
+    let corner = &rgb[0..3];
+    assert_ne!(centre, corner, "the ball should cover the centre");
+    let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&st).unwrap()).unwrap();
+    for key in ["load_s", "preprocess_s", "render_s", "width", "height", "primary_rays", "cells_visited", "shadow_rays", "shadow_occluded_interior", "shadow_lit_empty", "shadow_exact_tests"] {
+        assert!(stats.get(key).is_some(), "stats lack {key}");
+    }
+    assert_eq!(stats["primary_rays"], 1200);
+    // .npy: float32 (30, 40) and (30, 40, 3); header then data
+    let d = std::fs::read(&depth).unwrap();
+    assert_eq!(&d[..6], b"\x93NUMPY");
+    let header = String::from_utf8_lossy(&d[10..128]);
+    assert!(header.contains("(30, 40,") && !header.contains("(30, 40, 3") && header.contains("<f4"), "{header}");
+    let n = std::fs::read(&normals).unwrap();
+    assert!(String::from_utf8_lossy(&n[10..128]).contains("(30, 40, 3"));
+}
+
+#[test]
+fn same_bytes_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    write_ball(dir.path());
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, GOOD_SCENE).unwrap();
+    let mut outs = vec![];
+    for t in ["1", "2"] {
+        let out = dir.path().join(format!("o{t}.png"));
+        let o = dsr().args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--threads", t]).output().unwrap();
+        assert!(o.status.success());
+        outs.push(std::fs::read(out).unwrap());
+    }
+    assert_eq!(outs[0], outs[1]);
+}
+
+#[test]
+fn info_prints_dims_range_and_a_suggested_iso() {
+    let p = repo().join("examples/data/hydrogen_atom_128x128x128_uint8.raw");
+    let o = dsr().args(["info", p.to_str().unwrap(), "--dims", "128,128,128", "--dtype", "u8"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("128 x 128 x 128"), "{text}");
+    assert!(text.contains("suggested iso"), "{text}");
+    assert!(text.contains("0 .. 250"), "{text}");
+}
+
+/// One bad input: how to make it, and words the error must contain.
+struct Bad {
+    name: &'static str,
+    /// Edits the good scene text (or returns a replacement).
+    scene: fn(&str) -> String,
+    /// Writes extra files into the folder.
+    setup: fn(&Path),
+    extra_args: &'static [&'static str],
+    expect: &'static [&'static str],
+}
+
+fn no_setup(_: &Path) {}
+
+fn cases() -> Vec<Bad> {
+    vec![
+        Bad { name: "unknown key", scene: |s| s.replace("width = 40", "widht = 40"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 3", "widht"] },
+        Bad { name: "unknown dtype", scene: |s| s.replace("\"u8\"", "\"u9\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "u9", "u8"] },
+        Bad { name: "unknown volume", scene: |s| s.replace("volume = \"ball\"", "volume = \"balll\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "line", "balll", "ball"] },
+        Bad { name: "missing data file", scene: |s| s.replace("ball.raw", "nothere.raw"), setup: no_setup, extra_args: &[], expect: &["nothere.raw"] },
+        Bad { name: "dims disagree with size", scene: |s| s.replace("dims = [16, 16, 16]", "dims = [16, 16, 17]"), setup: no_setup, extra_args: &[], expect: &["ball.raw", "bytes"] },
+        Bad { name: "dims overflow", scene: |s| s.replace("dims = [16, 16, 16]", "dims = [18446744073709551615, 16, 16]"), setup: no_setup, extra_args: &[], expect: &["ball.raw"] },
+        Bad { name: "dims too large for memory", scene: |s| s.replace("dims = [16, 16, 16]", "dims = [100000, 100000, 100000]"), setup: no_setup, extra_args: &[], expect: &["ball.raw", "bytes"] },
+        Bad {
+            name: "NaN samples",
+            scene: |s| s.replace("ball.raw", "nan.raw").replace("\"u8\"", "\"f32\""),
+            setup: |d| {
+                let mut v: Vec<u8> = Vec::new();
+                for i in 0..16 * 16 * 16 {
+                    let x: f32 = if i == 100 { f32::NAN } else { 1.0 };
+                    v.extend(x.to_le_bytes());
+                }
+                std::fs::write(d.join("nan.raw"), v).unwrap();
+            },
+            extra_args: &[],
+            expect: &["nan.raw", "NaN"],
+        },
+        Bad { name: "zero up vector", scene: |s| s.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [7.5, 7.5, 7.5]\nup = [0.0, 0.0, 0.0]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "up", "zero"] },
+        Bad { name: "up parallel to view", scene: |s| s.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [40.0, -30.0, 0.0]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "parallel"] },
+        Bad { name: "zero-size image", scene: |s| s.replace("width = 40", "width = 0"), setup: no_setup, extra_args: &[], expect: &["s.toml", "image size"] },
+        Bad { name: "zero width override", scene: |s| s.to_string(), setup: no_setup, extra_args: &["--width", "0"], expect: &["image size"] },
+        Bad { name: "reflectivity out of range", scene: |s| s.replace("iso = 100.0", "iso = 100.0\nreflectivity = 1.5"), setup: no_setup, extra_args: &[], expect: &["s.toml", "reflectivity", "[0, 1]"] },
+        Bad { name: "zero plane normal", scene: |s| format!("{s}\n[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 0, 0]\n"), setup: no_setup, extra_args: &[], expect: &["s.toml", "planes[0]", "normal"] },
+        Bad { name: "texture names a missing volume", scene: |s| s.replace("iso = 100.0", "iso = 100.0\ntexture = { volume = \"temp\" }"), setup: no_setup, extra_args: &[], expect: &["s.toml", "texture", "temp"] },
+        Bad { name: "unknown colormap", scene: |s| s.replace("iso = 100.0", "iso = 100.0\ntexture = { volume = \"ball\", colormap = \"jet\" }"), setup: no_setup, extra_args: &[], expect: &["s.toml", "jet", "viridis"] },
+        Bad { name: "zero transform scale", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\ntransform = { scale = 0.0 }"), setup: no_setup, extra_args: &[], expect: &["s.toml", "scale"] },
+        Bad { name: "unknown enum value", scene: |s| format!("[render]\nintersection = \"cubic\"\n{s}"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 2", "cubic", "linear", "exact"] },
+        Bad { name: "unknown intersection override", scene: |s| s.to_string(), setup: no_setup, extra_args: &["--intersection", "cubic"], expect: &["cubic", "linear", "exact"] },
+        Bad { name: "negative spacing", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nspacing = [1.0, -1.0, 1.0]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "spacing"] },
+        Bad { name: "directory instead of data file", scene: |s| s.replace("ball.raw", "adir"), setup: |d| std::fs::create_dir(d.join("adir")).unwrap(), extra_args: &[], expect: &["adir"] },
+        Bad { name: "not TOML", scene: |_| "this is [not toml".to_string(), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 1"] },
+        Bad { name: "point light without position", scene: |s| s.replace("position = [50.0, -40.0, 60.0]", ""), setup: no_setup, extra_args: &[], expect: &["s.toml", "lights[0]", "position"] },
+        Bad { name: "orthographic without height", scene: |s| s.replace("[camera]", "[camera]\nprojection = \"orthographic\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "ortho_height"] },
+        Bad { name: "samples zero", scene: |s| s.replace("height = 30", "height = 30\nsamples = 0"), setup: no_setup, extra_args: &[], expect: &["s.toml", "samples"] },
+        Bad {
+            name: "header claims 10^15 voxels",
+            scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"huge.nrrd\""),
+            setup: |d| std::fs::write(d.join("huge.nrrd"), "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n\n0123").unwrap(),
+            extra_args: &[],
+            expect: &["huge.nrrd", "limit"],
+        },
+        Bad { name: "1x1x1 volume", scene: |s| s.replace("ball.raw", "one.raw").replace("dims = [16, 16, 16]", "dims = [1, 1, 1]"), setup: |d| std::fs::write(d.join("one.raw"), [7u8]).unwrap(), extra_args: &[], expect: &["s.toml", "at least 2 samples"] },
+    ]
+}
+
+#[test]
+fn bad_inputs_exit_2_with_a_clear_message_and_write_nothing() {
+    let mut failures = vec![];
+    for case in cases() {
+        let dir = tempfile::tempdir().unwrap();
+        write_ball(dir.path());
+        (case.setup)(dir.path());
+        let scene = dir.path().join("s.toml");
+        std::fs::write(&scene, (case.scene)(GOOD_SCENE)).unwrap();
+        let out = dir.path().join("out.png");
+        let o = dsr().args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]).args(case.extra_args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        if o.status.code() != Some(2) {
+            failures.push(format!("{}: exit {:?}, stderr {err}", case.name, o.status.code()));
+            continue;
+        }
+        if err.contains("panicked") {
+            failures.push(format!("{}: panic: {err}", case.name));
+        }
+        for want in case.expect {
+            if !err.contains(want) {
+                failures.push(format!("{}: message lacks {want:?}: {err}", case.name));
+            }
+        }
+        if err.trim().lines().count() != 1 {
+            failures.push(format!("{}: not one line: {err}", case.name));
+        }
+        if out.exists() {
+            failures.push(format!("{}: output was written", case.name));
+        }
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with(".dsr-")).collect();
+        if !leftovers.is_empty() {
+            failures.push(format!("{}: temporary files left", case.name));
+        }
+    }
+    assert!(failures.is_empty(), "{} of {} bad inputs mishandled:\n{}", failures.len(), cases().len(), failures.join("\n"));
+}
+
+#[test]
+fn missing_scene_and_non_utf8_scene_and_directory_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.png");
+    let missing = dir.path().join("missing.toml");
+    let bin = dir.path().join("bin.toml");
+    std::fs::write(&bin, [0xff, 0xfe, 0x00, 0x41]).unwrap();
+    for (scene, want) in [(missing.clone(), "missing.toml"), (bin.clone(), "UTF-8"), (dir.path().to_path_buf(), "")] {
+        let o = dsr().args(["render"]).arg(&scene).arg("-o").arg(&out).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{scene:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(want), "{err}");
+        assert!(!out.exists());
+    }
+}
+
+#[test]
+fn failed_render_keeps_an_existing_output_file() {
+    let dir = tempfile::tempdir().unwrap();
+    write_ball(dir.path());
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, GOOD_SCENE.replace("iso = 100.0", "iso = 100.0\nreflectivity = 2.0")).unwrap();
+    let out = dir.path().join("out.png");
+    std::fs::write(&out, b"previous").unwrap();
+    let o = dsr().args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read(&out).unwrap(), b"previous");
+}
