@@ -29,11 +29,13 @@ pub enum Method {
     /// side of `iso` but dips through the surface inside it (holes at
     /// silhouettes and in thin sheets), and places the hit off the
     /// interpolant's surface by O(h² |f''| / |f'|).
-    #[default]
     Linear,
     /// The trilinear interpolant along the ray is a cubic in `t`; its roots
     /// are isolated between the extrema (Marmitt et al. 2004) and the first
-    /// one refined to 1e-6 of a cell. Finds every sign change.
+    /// one refined to 1e-7 of a cell. Finds every sign change. The default:
+    /// on the hydrogen atom at 256² it costs 0.5% more instructions than
+    /// `Linear` (callgrind, whole process), see `docs/accuracy.md`.
+    #[default]
     Exact,
 }
 

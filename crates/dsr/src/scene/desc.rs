@@ -19,7 +19,7 @@
 //! fov = 40.0                  # vertical, degrees (default 40)
 //!
 //! [render]
-//! intersection = "linear"     # the paper's (default) or "exact" (cubic root isolation)
+//! intersection = "exact"      # cubic root isolation (default) or "linear" (the paper's)
 //! normals = "central"         # the paper's (default) or "trilinear" (exact interpolant gradient)
 //! shadows = "fast"            # the paper's test (default), "naive" or "off"
 //! max_depth = 10              # mirror bounces (0 turns reflections off)
