@@ -23,6 +23,11 @@ fn golden_hydrogen_shadows() {
 }
 
 #[test]
+fn golden_hydrogen_textured() {
+    golden("hydrogen_textured", "hydrogen_textured.toml", 96, 96);
+}
+
+#[test]
 fn golden_head_mirrors() {
     golden("head_mirrors", "head_mirrors.toml", 96, 96);
 }

@@ -239,3 +239,47 @@ fn headlight_never_shadows_what_the_eye_sees_on_real_data() {
         assert!(acne <= allowed, "{method:?}: {acne} speckles (allowed {allowed})");
     }
 }
+
+#[test]
+fn texture_colours_the_surface_through_the_colormap() {
+    use dsr::colormap::Colormap;
+    use dsr::scene::{Texture, Volume};
+    let grid = sphere_field(17, DVec3::splat(8.0), 5.0);
+    let cam = perspective(DVec3::new(40.0, -10.0, 20.0), DVec3::splat(8.0), 30.0);
+    let lights = vec![Light::Point { position: DVec3::new(40.0, -30.0, 40.0), color: DVec3::ONE }];
+    let mut textured = one_surface_scene(grid.clone(), Transform::default(), 0.0, cam, lights.clone(), 32, 32);
+    // a second field on its own, coarser grid, constant at 3.0; range [1, 5] maps it to the middle
+    let temp = dsr::Grid::new([5, 5, 5], vec![3.0; 125], [4.0; 3], [0.0; 3]).unwrap();
+    textured.volumes.push(Volume::new("t", std::sync::Arc::new(temp), &Transform::default()).unwrap());
+    let map = Colormap::from_name("magma").unwrap();
+    textured.surfaces[0].texture = Some(Texture { volume: 1, colormap: map, range: (1.0, 5.0) });
+    let mut plain = one_surface_scene(grid, Transform::default(), 0.0, cam, lights, 32, 32);
+    plain.surfaces[0].material.color = map.lookup(0.5);
+    let a = render_scene(&textured, &Control::default()).unwrap();
+    let b = render_scene(&plain, &Control::default()).unwrap();
+    assert_eq!(a.image, b.image);
+    assert_ne!(a.image.get(16, 16), [0.1, 0.1, 0.14], "the sphere is in view");
+}
+
+#[test]
+fn two_placed_volumes_shadow_each_other() {
+    use dsr::scene::{Surface, Volume};
+    let grid = std::sync::Arc::new(sphere_field(17, DVec3::splat(8.0), 6.0));
+    // B sits below A; the light is straight above A, so A shadows the top of B
+    let cam = perspective(DVec3::new(60.0, -50.0, 10.0), DVec3::new(8.0, 8.0, -10.0), 40.0);
+    let light = vec![Light::Point { position: DVec3::new(8.0, 8.0, 60.0), color: DVec3::ONE }];
+    let mut s = one_surface_scene((*grid).clone(), Transform::default(), 0.0, cam, light, 64, 64);
+    let below = Transform { translate: DVec3::new(0.0, 0.0, -20.0), ..Transform::default() };
+    s.volumes.push(Volume::new("b", grid, &below).unwrap());
+    s.surfaces.push(Surface { volume: 1, ..s.surfaces[0].clone() });
+    let st = assert_fast_equals_naive(s.clone(), "two volumes");
+    assert!(st.shadow_occluded_interior > 0, "A's interior cells should shadow B: {st:?}");
+    // the top of B (world point (8, 8, -6)) is in A's shadow: ambient only
+    s.settings.shadows = ShadowMode::Fast;
+    let prep = Prepared::new(&s).unwrap();
+    let down = Ray::new(DVec3::new(8.3, 8.2, -5.0), -DVec3::Z);
+    let h = prep.intersect(&down, 0.0, f64::INFINITY).unwrap();
+    assert_eq!(h.surface, Some(1));
+    assert!((h.point.z + 6.0).abs() < 0.2, "{:?}", h.point);
+    assert!(prep.occluded(&Ray::new(prep.spawn_point(&down, f64::INFINITY).unwrap(), DVec3::new(8.0, 8.0, 60.0) - h.point), 1.0, Some(1)));
+}
