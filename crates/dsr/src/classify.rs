@@ -128,6 +128,70 @@ impl CellClasses {
     }
 }
 
+/// Edge length, in cells, of the min/max blocks used for empty-space skipping.
+pub const BLOCK_CELLS: usize = 8;
+
+/// Smallest and largest sample over each block of `BLOCK_CELLS`³ cells (the
+/// samples at the corners of all its cells), for empty-space skipping as in
+/// Parker et al. 1998 and Open VKL's macrocells.
+///
+/// This does **not** depend on the isovalue: a block is empty for `iso` when
+/// its max is at most `iso` (every cell exterior) and full when its min is
+/// above `iso` (every cell interior), so changing the isovalue, or rendering
+/// several isovalues of one volume, never rebuilds it. 8 bytes per block:
+/// 1/64 byte per cell.
+#[derive(Clone, Debug)]
+pub struct MinMaxBlocks {
+    block_dims: [usize; 3],
+    minmax: Vec<[f32; 2]>,
+}
+
+impl MinMaxBlocks {
+    /// Computes the block ranges of `grid` (in parallel over z-slabs of blocks).
+    pub fn new(grid: &Grid) -> Self {
+        let cells = grid.cell_dims();
+        let block_dims = cells.map(|c| c.div_ceil(BLOCK_CELLS).max(1));
+        let [bx, by, bz] = block_dims;
+        let dims = grid.dims();
+        let minmax: Vec<[f32; 2]> = (0..bx * by * bz)
+            .into_par_iter()
+            .map(|b| {
+                let bc = [b % bx, (b / bx) % by, b / (bx * by)];
+                let lo = bc.map(|c| c * BLOCK_CELLS);
+                let hi: Vec<usize> = (0..3).map(|a| (lo[a] + BLOCK_CELLS).min(dims[a] - 1)).collect();
+                let (mut mn, mut mx) = (f32::INFINITY, f32::NEG_INFINITY);
+                for k in lo[2]..=hi[2] {
+                    for j in lo[1]..=hi[1] {
+                        let row = grid.index(lo[0], j, k);
+                        for &v in &grid.data()[row..=row + (hi[0] - lo[0])] {
+                            mn = mn.min(v);
+                            mx = mx.max(v);
+                        }
+                    }
+                }
+                [mn, mx]
+            })
+            .collect();
+        Self { block_dims, minmax }
+    }
+
+    /// Blocks per axis.
+    pub fn block_dims(&self) -> [usize; 3] {
+        self.block_dims
+    }
+
+    /// Smallest and largest sample of block `b`.
+    #[inline(always)]
+    pub fn range(&self, b: [usize; 3]) -> [f32; 2] {
+        self.minmax[b[0] + self.block_dims[0] * (b[1] + self.block_dims[1] * b[2])]
+    }
+
+    /// Bytes used.
+    pub fn memory_bytes(&self) -> usize {
+        self.minmax.len() * 8
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,6 +225,24 @@ mod tests {
         }
         assert_eq!(cls.counts(), (t, i));
         assert!(t > 0 && i > 0);
+    }
+
+    #[test]
+    fn block_ranges_bound_every_cell_of_the_block() {
+        let g = sphere(21);
+        let b = MinMaxBlocks::new(&g);
+        assert_eq!(b.block_dims(), [3, 3, 3]);
+        let [cx, cy, cz] = g.cell_dims();
+        for k in 0..cz {
+            for j in 0..cy {
+                for i in 0..cx {
+                    let [mn, mx] = b.range([i / BLOCK_CELLS, j / BLOCK_CELLS, k / BLOCK_CELLS]);
+                    for v in crate::volume::sample::cell_corners(&g, [i, j, k]) {
+                        assert!(v >= mn as f64 && v <= mx as f64);
+                    }
+                }
+            }
+        }
     }
 
     #[test]

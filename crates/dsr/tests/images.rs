@@ -283,3 +283,25 @@ fn two_placed_volumes_shadow_each_other() {
     assert!((h.point.z + 6.0).abs() < 0.2, "{:?}", h.point);
     assert!(prep.occluded(&Ray::new(prep.spawn_point(&down, f64::INFINITY).unwrap(), DVec3::new(8.0, 8.0, 60.0) - h.point), 1.0, Some(1)));
 }
+
+#[test]
+fn empty_space_skipping_changes_no_pixel() {
+    for (file, iso_shift) in [("hydrogen_shadows.toml", 0.0), ("head_mirrors.toml", 0.0), ("hydrogen.toml", 55.0)] {
+        let mut s = load_example(file);
+        s.width = 80;
+        s.height = 80;
+        s.settings.max_depth = 3;
+        s.surfaces[0].iso += iso_shift;
+        for method in [Method::Linear, Method::Exact] {
+            s.settings.intersection = method;
+            s.settings.skip_empty = true;
+            let on = render_scene(&s, &Control::default()).unwrap();
+            s.settings.skip_empty = false;
+            let off = render_scene(&s, &Control::default()).unwrap();
+            let differ = on.image.pixels.iter().zip(&off.image.pixels).filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| (x - y).abs() > 1e-4)).count();
+            assert_eq!(differ, 0, "{file} {method:?}: {differ} pixels differ");
+            assert!(on.stats.cells_visited < off.stats.cells_visited, "{file}: skipping should visit fewer cells");
+            assert!(on.stats.blocks_skipped > 0);
+        }
+    }
+}

@@ -12,7 +12,8 @@ pub mod cell;
 
 use crate::classify::CellClasses;
 use crate::math::{DVec3, Ray};
-use crate::traverse::{CellSpan, Dda};
+use crate::classify::MinMaxBlocks;
+use crate::traverse::{CellSpan, HierWalk, Step};
 use cell::{CellResult, Entry};
 use crate::volume::{sample::cell_corners, Grid};
 
@@ -70,74 +71,88 @@ pub struct TraversalStats {
     pub cells_visited: u64,
     /// Transverse cells in which an intersection test ran.
     pub cell_tests: u64,
+    /// Empty or full blocks crossed in one step.
+    pub blocks_skipped: u64,
 }
 
 impl std::ops::AddAssign for TraversalStats {
     fn add_assign(&mut self, o: Self) {
         self.cells_visited += o.cells_visited;
         self.cell_tests += o.cell_tests;
+        self.blocks_skipped += o.blocks_skipped;
+    }
+}
+
+/// One surface's view of a grid: the samples, the cell classes for its
+/// isovalue and, for empty-space skipping, the grid's min/max blocks.
+#[derive(Clone, Copy, Debug)]
+pub struct Field<'a> {
+    /// The samples.
+    pub grid: &'a Grid,
+    /// Transverse and interior cells for the isovalue.
+    pub classes: &'a CellClasses,
+    /// Min/max blocks (`None`: walk every cell).
+    pub blocks: Option<&'a MinMaxBlocks>,
+}
+
+impl<'a> Field<'a> {
+    /// Starts a hierarchical walk along `ray` over `[t_min, t_max]`.
+    pub fn walk(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<HierWalk<'a>> {
+        HierWalk::new(ray, self.classes.cell_dims(), self.blocks, self.classes.iso(), t_min, t_max)
     }
 }
 
 /// The first crossing of `iso` along `ray` (index space) with `t` in `[t_min, t_max]`.
-pub fn first_hit(
-    grid: &Grid,
-    classes: &CellClasses,
-    ray: &Ray,
-    t_min: f64,
-    t_max: f64,
-    method: Method,
-    stats: &mut TraversalStats,
-) -> Option<Hit> {
-    let dda = Dda::new(ray, classes.cell_dims(), t_min, t_max)?;
-    walk(grid, classes, ray, dda, Entry::Unknown, method, stats)
+pub fn first_hit(field: &Field, ray: &Ray, t_min: f64, t_max: f64, method: Method, stats: &mut TraversalStats) -> Option<Hit> {
+    let w = field.walk(ray, t_min, t_max)?;
+    walk_with_end(field, ray, w, Entry::Unknown, method, stats).0
 }
 
-/// Continues a DDA walk to the first crossing, knowing `entry` of its current cell.
-pub fn walk(grid: &Grid, classes: &CellClasses, ray: &Ray, dda: Dda, entry: Entry, method: Method, stats: &mut TraversalStats) -> Option<Hit> {
-    walk_with_end(grid, classes, ray, dda, entry, method, stats).0
-}
-
-/// As [`walk`], also returning what is known at the end of the walk when
-/// there is no crossing (whether the ray ends inside the solid).
-pub fn walk_with_end(
-    grid: &Grid,
-    classes: &CellClasses,
-    ray: &Ray,
-    mut dda: Dda,
-    mut entry: Entry,
-    method: Method,
-    stats: &mut TraversalStats,
-) -> (Option<Hit>, Entry) {
-    while let Some(span) = dda.current() {
-        dda.advance();
-        if let Some(t) = test_span(grid, classes, ray, &span, &mut entry, method, stats) {
-            return (Some(hit_at(ray, span.cell, t)), entry);
+/// Continues a walk to the first crossing, knowing `entry` of its current
+/// step; also returns what is known at the end when there is no crossing
+/// (whether the ray ends inside the solid).
+pub fn walk_with_end(field: &Field, ray: &Ray, mut w: HierWalk, mut entry: Entry, method: Method, stats: &mut TraversalStats) -> (Option<Hit>, Entry) {
+    while let Some(step) = w.current() {
+        w.advance();
+        if let Some(hit) = test_step(field, ray, &step, &mut entry, method, stats) {
+            return (Some(hit), entry);
         }
     }
     (None, entry)
 }
 
-/// One step of a walk: the paper's bit test, then the cell test in a
-/// transverse cell; updates `entry` for the next cell.
+/// One step of a walk: whole empty or full blocks, the paper's bit test for
+/// cells, then the cell test in a transverse cell; updates `entry`.
 #[inline]
-pub fn test_span(
-    grid: &Grid,
-    classes: &CellClasses,
-    ray: &Ray,
-    span: &CellSpan,
-    entry: &mut Entry,
-    method: Method,
-    stats: &mut TraversalStats,
-) -> Option<f64> {
+pub fn test_step(field: &Field, ray: &Ray, step: &Step, entry: &mut Entry, method: Method, stats: &mut TraversalStats) -> Option<Hit> {
+    match step {
+        Step::Empty => {
+            stats.blocks_skipped += 1;
+            *entry = Entry::Outside;
+            None
+        }
+        Step::Full => {
+            stats.blocks_skipped += 1;
+            *entry = Entry::Inside;
+            None
+        }
+        Step::Cell(span) => test_span(field, ray, span, entry, method, stats).map(|t| hit_at(ray, span.cell, t)),
+    }
+}
+
+/// One cell: the paper's bit test, then the cell test in a transverse cell;
+/// updates `entry` for the next cell.
+#[inline]
+pub fn test_span(field: &Field, ray: &Ray, span: &CellSpan, entry: &mut Entry, method: Method, stats: &mut TraversalStats) -> Option<f64> {
     stats.cells_visited += 1;
+    let classes = field.classes;
     let idx = classes.cell_index(span.cell);
     if !classes.is_transverse(idx) {
         *entry = if classes.is_interior(idx) { Entry::Inside } else { Entry::Outside };
         return None;
     }
     stats.cell_tests += 1;
-    let corners = cell_corners(grid, span.cell);
+    let corners = cell_corners(field.grid, span.cell);
     match cell::intersect_cell(&corners, span.cell, ray, span.t_enter, span.t_exit, classes.iso(), method, *entry) {
         CellResult::Hit(t) => Some(t),
         CellResult::Miss(exit) => {

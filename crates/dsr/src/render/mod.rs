@@ -19,9 +19,9 @@
 
 pub mod shadow;
 
-use crate::classify::CellClasses;
+use crate::classify::{CellClasses, MinMaxBlocks};
 use crate::image::Image;
-use crate::intersect::{first_hit, Hit, TraversalStats};
+use crate::intersect::{first_hit, Field, Hit, TraversalStats};
 use crate::math::{DVec3, Ray};
 use crate::scene::{NormalMethod, Plane, Scene, ShadowMode};
 use crate::shade::{self, Material};
@@ -50,6 +50,8 @@ pub struct RenderStats {
     pub cells_visited: u64,
     /// Transverse cells in which the surface test ran.
     pub cell_tests: u64,
+    /// Empty or full blocks of cells crossed in one step.
+    pub blocks_skipped: u64,
     /// Reflection rays cast.
     pub reflection_rays: u64,
     /// Shadow rays cast (towards lights in front of the surface).
@@ -72,6 +74,7 @@ impl RenderStats {
         self.primary_hits += o.primary_hits;
         self.cells_visited += o.cells_visited;
         self.cell_tests += o.cell_tests;
+        self.blocks_skipped += o.blocks_skipped;
         self.reflection_rays += o.reflection_rays;
         self.shadow_rays += o.shadow_rays;
         self.shadow_occluded_plane += o.shadow_occluded_plane;
@@ -84,6 +87,7 @@ impl RenderStats {
     fn add_traversal(&mut self, t: TraversalStats) {
         self.cells_visited += t.cells_visited;
         self.cell_tests += t.cell_tests;
+        self.blocks_skipped += t.blocks_skipped;
     }
 }
 
@@ -91,6 +95,7 @@ impl RenderStats {
 pub struct Prepared<'s> {
     scene: &'s Scene,
     classes: Vec<Arc<CellClasses>>,
+    blocks: Vec<Option<MinMaxBlocks>>,
     plane_offset: f64,
 }
 
@@ -110,9 +115,22 @@ impl<'s> Prepared<'s> {
                 .map(|j| classes[j].clone());
             classes.push(shared.unwrap_or_else(|| Arc::new(CellClasses::new(scene.volumes[s.volume].grid(), s.iso))));
         }
+        let blocks = scene
+            .volumes
+            .iter()
+            .enumerate()
+            .map(|(vi, v)| (scene.settings.skip_empty && scene.surfaces.iter().any(|s| s.volume == vi)).then(|| MinMaxBlocks::new(v.grid())))
+            .collect();
         let (lo, hi) = scene.world_bounds();
         let plane_offset = PLANE_OFFSET_RELATIVE * (hi - lo).length().max(1.0);
-        Ok(Self { scene, classes, plane_offset })
+        Ok(Self { scene, classes, blocks, plane_offset })
+    }
+
+    /// Surface `si`'s grid, cell classes and blocks.
+    #[inline]
+    pub fn field(&self, si: usize) -> Field<'_> {
+        let v = self.scene.surfaces[si].volume;
+        Field { grid: self.scene.volumes[v].grid(), classes: &self.classes[si], blocks: self.blocks[v].as_ref() }
     }
 
     /// The scene.
@@ -366,7 +384,7 @@ impl Tracer<'_, '_> {
         for (si, s) in scene.surfaces.iter().enumerate() {
             let vol = &scene.volumes[s.volume];
             let r = ray.transformed(vol.index_from_world());
-            if let Some(hit) = first_hit(vol.grid(), &self.prep.classes[si], &r, t_min, t_best, method, &mut trav) {
+            if let Some(hit) = first_hit(&self.prep.field(si), &r, t_min, t_best, method, &mut trav) {
                 t_best = hit.t;
                 best = Some((hit.t, Target::Surface(si, hit)));
             }
@@ -491,7 +509,7 @@ impl Tracer<'_, '_> {
         scene.surfaces.iter().enumerate().any(|(si, s)| {
             let vol = &scene.volumes[s.volume];
             let r = ray.transformed(vol.index_from_world());
-            shadow::naive_blocked(vol.grid(), &self.prep.classes[si], &r, t_max, scene.settings.intersection, trav)
+            shadow::naive_blocked(&self.prep.field(si), &r, t_max, scene.settings.intersection, trav)
         })
     }
 
@@ -502,13 +520,13 @@ impl Tracer<'_, '_> {
         // surfaces that need the exact test, with where to start it; at most
         // a handful of surfaces per scene, so a small fixed array avoids
         // allocating per ray
-        let mut pending: [Option<(usize, crate::traverse::Dda, crate::intersect::cell::Entry)>; 4] = [None, None, None, None];
+        let mut pending: [Option<(usize, crate::traverse::HierWalk, crate::intersect::cell::Entry)>; 4] = [None, None, None, None];
         let mut n_pending = 0;
         let mut overflow = false;
         for (si, s) in scene.surfaces.iter().enumerate() {
             let vol = &scene.volumes[s.volume];
             let r = ray.transformed(vol.index_from_world());
-            match shadow::fast_scan(vol.grid(), &self.prep.classes[si], &r, 0.0, t_max, method, own_surface == Some(si), trav) {
+            match shadow::fast_scan(&self.prep.field(si), &r, 0.0, t_max, method, own_surface == Some(si), trav) {
                 FastShadow::Interior => {
                     self.stats.shadow_occluded_interior += 1;
                     return true;
@@ -540,7 +558,7 @@ impl Tracer<'_, '_> {
         pending.into_iter().flatten().any(|(si, dda, entry)| {
             let vol = &scene.volumes[scene.surfaces[si].volume];
             let r = ray.transformed(vol.index_from_world());
-            shadow::exact_test(vol.grid(), &self.prep.classes[si], &r, dda, entry, method, trav)
+            shadow::exact_test(&self.prep.field(si), &r, dda, entry, method, trav)
         })
     }
 }

@@ -4,7 +4,7 @@
 //! # The fast test
 //! A shadow ray is walked through the cells of each surface's grid with the
 //! DDA, using the classification bits computed once per (volume, iso):
-//! * an **interior** cell on the way means occluded at once: all eight
+//! * an **interior** cell (or a full block) on the way means occluded at once: all eight
 //!   corners are above iso and trilinear interpolation is a convex
 //!   combination, so the ray has entered the solid;
 //! * a ray that meets **no interior and no transverse** cell is lit with no
@@ -28,16 +28,14 @@
 //! to be closed by the grid's box. This is what the interior-cell rule
 //! implies, and it keeps the fast and the naive test identical.
 
-use crate::classify::CellClasses;
-use crate::intersect::{cell::Entry, test_span, walk_with_end, Method, TraversalStats};
+use crate::intersect::{cell::Entry, test_span, walk_with_end, Field, Method, TraversalStats};
 use crate::math::Ray;
-use crate::traverse::Dda;
-use crate::volume::Grid;
+use crate::traverse::{HierWalk, Step};
 
 /// What the fast walk of one shadow ray through one grid concluded.
 #[derive(Clone, Debug)]
-pub enum FastShadow {
-    /// Met an interior cell: occluded.
+pub enum FastShadow<'a> {
+    /// Met an interior cell or a full block: occluded.
     Interior,
     /// The surface was crossed inside the ray's starting shell: occluded.
     ShellHit,
@@ -46,31 +44,44 @@ pub enum FastShadow {
     /// Met transverse cells but no interior one: needs the exact test,
     /// resumed with this walk, which stands at the first such cell, and
     /// what is known of the ray's entry into it.
-    Transverse(Dda, Entry),
+    Transverse(HierWalk<'a>, Entry),
 }
 
 /// Walks `ray` (index space) over `[t_min, t_max]` with the fast test.
 /// `own_surface` says the ray starts on this grid's surface, so its leading
 /// transverse cells are tested on the spot.
-#[allow(clippy::too_many_arguments)]
-pub fn fast_scan(
-    grid: &Grid,
-    classes: &CellClasses,
+pub fn fast_scan<'a>(
+    field: &Field<'a>,
     ray: &Ray,
     t_min: f64,
     t_max: f64,
     method: Method,
     own_surface: bool,
     stats: &mut TraversalStats,
-) -> FastShadow {
-    let Some(mut dda) = Dda::new(ray, classes.cell_dims(), t_min, t_max) else {
+) -> FastShadow<'a> {
+    let Some(mut w) = field.walk(ray, t_min, t_max) else {
         return FastShadow::Empty;
     };
+    let classes = field.classes;
     let mut entry = Entry::Unknown;
     let mut in_shell = own_surface;
-    let mut first: Option<(Dda, Entry)> = None;
-    let mut first_cell = true;
-    while let Some(span) = dda.current() {
+    let mut first: Option<(HierWalk<'a>, Entry)> = None;
+    let mut first_step = true;
+    while let Some(step) = w.current() {
+        let span = match step {
+            Step::Full => {
+                stats.blocks_skipped += 1;
+                return FastShadow::Interior;
+            }
+            Step::Empty => {
+                stats.blocks_skipped += 1;
+                in_shell = false;
+                w.advance();
+                first_step = false;
+                continue;
+            }
+            Step::Cell(span) => span,
+        };
         let idx = classes.cell_index(span.cell);
         if classes.is_interior(idx) {
             stats.cells_visited += 1;
@@ -78,46 +89,46 @@ pub fn fast_scan(
         }
         if in_shell {
             if classes.is_transverse(idx) {
-                if test_span(grid, classes, ray, &span, &mut entry, method, stats).is_some() {
+                if test_span(field, ray, &span, &mut entry, method, stats).is_some() {
                     return FastShadow::ShellHit;
                 }
-                dda.advance();
-                first_cell = false;
+                w.advance();
+                first_step = false;
                 continue;
             }
             in_shell = false;
         }
         stats.cells_visited += 1;
         if first.is_none() && classes.is_transverse(idx) {
-            // the cell before was exterior, unless there was none
-            first = Some((dda.clone(), if first_cell { Entry::Unknown } else { Entry::Outside }));
+            // the step before was exterior, unless there was none
+            first = Some((w.clone(), if first_step { Entry::Unknown } else { Entry::Outside }));
         }
-        dda.advance();
-        first_cell = false;
+        w.advance();
+        first_step = false;
     }
     if in_shell && entry.is_inside() {
         // the walk ended in the shell while inside the solid
         return FastShadow::ShellHit;
     }
     match first {
-        Some((d, e)) => FastShadow::Transverse(d, e),
+        Some((w, e)) => FastShadow::Transverse(w, e),
         None => FastShadow::Empty,
     }
 }
 
 /// The naive test: a full first-hit search along the ray (a ray that ends
 /// inside the solid is blocked too, see the module docs).
-pub fn naive_blocked(grid: &Grid, classes: &CellClasses, ray: &Ray, t_max: f64, method: Method, stats: &mut TraversalStats) -> bool {
-    let Some(dda) = Dda::new(ray, classes.cell_dims(), 0.0, t_max) else {
+pub fn naive_blocked(field: &Field, ray: &Ray, t_max: f64, method: Method, stats: &mut TraversalStats) -> bool {
+    let Some(w) = field.walk(ray, 0.0, t_max) else {
         return false;
     };
-    let (hit, end) = walk_with_end(grid, classes, ray, dda, Entry::Unknown, method, stats);
+    let (hit, end) = walk_with_end(field, ray, w, Entry::Unknown, method, stats);
     hit.is_some() || end.is_inside()
 }
 
 /// The exact test after [`FastShadow::Transverse`]: whether the surface is
 /// crossed from the walk's current cell on, given the ray's `entry` into it.
-pub fn exact_test(grid: &Grid, classes: &CellClasses, ray: &Ray, dda: Dda, entry: Entry, method: Method, stats: &mut TraversalStats) -> bool {
-    let (hit, end) = walk_with_end(grid, classes, ray, dda, entry, method, stats);
+pub fn exact_test(field: &Field, ray: &Ray, w: HierWalk, entry: Entry, method: Method, stats: &mut TraversalStats) -> bool {
+    let (hit, end) = walk_with_end(field, ray, w, entry, method, stats);
     hit.is_some() || end.is_inside()
 }

@@ -23,6 +23,7 @@
 //! normals = "central"         # the paper's (default) or "trilinear" (exact interpolant gradient)
 //! shadows = "fast"            # the paper's test (default), "naive" or "off"
 //! max_depth = 10              # mirror bounces (0 turns reflections off)
+//! skip_empty = true           # empty-space skipping with min/max blocks (default on)
 //!
 //! [[lights]]                  # optional: without lights, a point light sits at the eye
 //! type = "point"              # or "directional" with direction = [x, y, z]
@@ -173,12 +174,14 @@ pub struct RenderDesc {
     pub shadows: ShadowMode,
     /// Mirror bounces.
     pub max_depth: u32,
+    /// Empty-space skipping.
+    pub skip_empty: bool,
 }
 
 impl Default for RenderDesc {
     fn default() -> Self {
         let s = RenderSettings::default();
-        Self { intersection: s.intersection, normals: s.normals, shadows: s.shadows, max_depth: s.max_depth }
+        Self { intersection: s.intersection, normals: s.normals, shadows: s.shadows, max_depth: s.max_depth, skip_empty: s.skip_empty }
     }
 }
 
@@ -466,6 +469,7 @@ pub fn build_scene(desc: SceneDesc, text: &str, path: &Path, base: &Path) -> Res
             normals: desc.render.normals,
             shadows: desc.render.shadows,
             max_depth: desc.render.max_depth,
+            skip_empty: desc.render.skip_empty,
         },
         volumes,
         surfaces,

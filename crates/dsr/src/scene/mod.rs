@@ -266,11 +266,14 @@ pub struct RenderSettings {
     pub shadows: ShadowMode,
     /// Maximum number of mirror bounces (0 turns reflections off).
     pub max_depth: u32,
+    /// Cross blocks of cells that are wholly outside or inside in one step
+    /// (min/max blocks); off walks every cell, as the paper does.
+    pub skip_empty: bool,
 }
 
 impl Default for RenderSettings {
     fn default() -> Self {
-        Self { intersection: Method::default(), normals: NormalMethod::default(), shadows: ShadowMode::default(), max_depth: 10 }
+        Self { intersection: Method::default(), normals: NormalMethod::default(), shadows: ShadowMode::default(), max_depth: 10, skip_empty: true }
     }
 }
 

@@ -3,5 +3,7 @@
 //! surfaces or shading.
 
 mod dda;
+mod macrocell;
 
 pub use dda::{CellSpan, Dda};
+pub use macrocell::{HierWalk, Step};
