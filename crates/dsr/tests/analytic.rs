@@ -249,3 +249,30 @@ fn exact_finds_a_thin_sheet_the_linear_method_misses() {
     }
     assert_eq!(found, [false, true], "linear should miss the double crossing, exact should find it");
 }
+
+#[test]
+fn exact_hits_lie_on_the_interpolants_surface_to_1e5_of_a_cell() {
+    let mut rng = Rng(21);
+    let grid = dsr::Grid::from_fn([12, 12, 12], [1.0; 3], [0.0; 3], |_, _, _| rng.next() as f32).unwrap();
+    let mut s = one_surface_scene(grid.clone(), Transform::default(), 0.5, perspective(DVec3::splat(40.0), DVec3::splat(5.5), 30.0), light(), 4, 4);
+    s.settings.intersection = Method::Exact;
+    let prep = Prepared::new(&s).unwrap();
+    let mut checked = 0;
+    for _ in 0..3000 {
+        let dir = rng.unit_vector();
+        let ray = Ray::new(DVec3::splat(5.5) + (DVec3::new(rng.next(), rng.next(), rng.next()) - 0.5) * 8.0 - dir * 30.0, dir);
+        if let Some(h) = prep.intersect(&ray, 0.0, f64::INFINITY) {
+            // distance to the interpolant's isosurface ~ |f - iso| / |grad f|
+            let p = h.point;
+            let (c, u) = dsr::volume::sample::locate(&grid, p);
+            let v = dsr::volume::sample::cell_corners(&grid, c);
+            let f = dsr::volume::sample::trilinear(&v, u) - 0.5;
+            let g = dsr::volume::sample::trilinear_gradient(&v, u).length();
+            if g > 1e-3 {
+                assert!(f.abs() / g < 1e-5, "hit {p:?} is {} cells off the surface", f.abs() / g);
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+}
