@@ -1,0 +1,970 @@
+#!/usr/bin/env python3
+"""dsr benchmark driver (Python 3.11+, standard library only).
+
+One run does, in order (each section can be picked with --only / --skip):
+
+  compare  dsr against POV-Ray 3.7 on examples/hydrogen.toml: the volume is
+           converted to a df3 density file, the scene to an equivalent
+           POV-Ray isosurface scene (same camera, light, material, size, no
+           anti-aliasing, all cores), both are rendered N times; medians of
+           pre-processing, render, total, rays per second, ratio dsr/POV-Ray;
+           plus an image comparison (framing and holes evidence).
+  table1   the paper's Table 1 for dsr: hydrogen at 100^2 .. 4000^2, time and
+           rays/s, least-squares fit of time against pixel count with R^2.
+  sweep    shadow cost: hydrogen at 500^2 with 0..4 point lights, shadows
+           fast and naive (generated scene files).
+  queen    the paper's Table 2 queen row: TODO hook, skipped until
+           `dsr voxelise` exists.
+
+Results (markdown, with the machine's description) go to
+bench/results/<date>-<host>.md and are printed. See bench/README.md.
+"""
+
+import argparse
+import datetime
+import json
+import math
+import os
+import platform
+import re
+import shutil
+import socket
+import statistics
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+import zlib
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parent
+REPO = BENCH.parent
+sys.path.insert(0, str(BENCH))
+import df3  # noqa: E402
+
+HYDROGEN = REPO / "examples" / "hydrogen.toml"
+
+# Jones 1997, Table 1 (275 MHz Alpha): image side, seconds.
+PAPER_TABLE1 = {100: 0.65, 400: 10.25, 800: 40.582, 1500: 143.244, 2500: 398.534, 4000: 1017.926}
+# Jones 1997, Table 2 (queen, 500x500): seconds.
+PAPER_TABLE2 = [
+    ("Direct surface rendering", 23.266),
+    ("With reflections", 41.182),
+    ("With 1 light", 78.297),
+    ("With 2 lights", 101.629),
+    ("With 3 lights", 119.879),
+    ("With 4 lights", 143.794),
+    ("POV-Ray rendering", 120.000),
+]
+
+FULL = {"table1_sizes": [100, 400, 800, 1500, 2500, 4000], "compare_size": None, "sweep_size": 500, "runs": 3}
+QUICK = {"table1_sizes": [32, 64, 96], "compare_size": 96, "sweep_size": 64, "runs": 1}
+
+# Shadow sweep lights (world coordinates of the hydrogen box [0, 127]^3),
+# colour 0.5 each; light k is added for k lights. The fourth sits below.
+SWEEP_LIGHTS = [
+    [400.0, -300.0, 500.0],
+    [-350.0, -150.0, 400.0],
+    [250.0, 400.0, 300.0],
+    [63.5, 63.5, -400.0],
+]
+
+# Safety factor on the largest gradient POV-Ray reports having met.
+GRADIENT_MARGIN = 1.25
+
+
+def log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+# --------------------------------------------------------------------------
+# Small helpers
+
+
+def median(xs):
+    return statistics.median(xs) if xs else float("nan")
+
+
+def fmt_s(x):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    return f"{x:.3f}" if x < 100 else f"{x:.1f}"
+
+
+def fmt_rate(x):
+    if x is None or not x or math.isnan(x):
+        return "–"
+    if x >= 1e6:
+        return f"{x / 1e6:.2f} M"
+    if x >= 1e3:
+        return f"{x / 1e3:.1f} k"
+    return f"{x:.0f}"
+
+
+def md_table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def linear_fit(xs, ys):
+    """Least squares y = a + b x; returns (a, b, r2)."""
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    sxy = sum((x - mx) * (y - my) for x, y in zip(xs, ys))
+    b = sxy / sxx
+    a = my - b * mx
+    ss_res = sum((y - (a + b * x)) ** 2 for x, y in zip(xs, ys))
+    ss_tot = sum((y - my) ** 2 for y in ys)
+    r2 = 1.0 - ss_res / ss_tot if ss_tot > 0 else 1.0
+    return a, b, r2
+
+
+def fit_text(a, b, r2):
+    """'t = a s + b µs x P, R² = r2' with the signs written out."""
+    return f"t = {a:.4g} s {'+' if b >= 0 else '-'} {abs(b) * 1e6:.4g} µs x P, R² = {r2:.6f}"
+
+
+def run_cmd(cmd, cwd=None, env=None):
+    """Run, returning (CompletedProcess, wall seconds); raises with the output on failure."""
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise RuntimeError(f"command failed ({r.returncode}): {' '.join(map(str, cmd))}\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
+    return r, wall
+
+
+# --------------------------------------------------------------------------
+# TOML writing (enough for scene files)
+
+
+def toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {toml_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(f"cannot write {v!r} as TOML")
+
+
+def dump_scene(scene):
+    """A dsr scene dict as TOML text."""
+    lines = []
+    for key in ("image", "camera", "render"):
+        if key in scene:
+            lines.append(f"[{key}]")
+            lines += [f"{k} = {toml_value(v)}" for k, v in scene[key].items()]
+            lines.append("")
+    for key in ("lights", "surfaces", "planes"):
+        for item in scene.get(key, []):
+            lines.append(f"[[{key}]]")
+            lines += [f"{k} = {toml_value(v)}" for k, v in item.items()]
+            lines.append("")
+    for name, vol in scene.get("volumes", {}).items():
+        lines.append(f"[volumes.{name}]")
+        lines += [f"{k} = {toml_value(v)}" for k, v in vol.items()]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def load_scene(path):
+    """Parse a scene file, making volume paths absolute so the dict can be written elsewhere."""
+    path = Path(path).resolve()
+    with open(path, "rb") as f:
+        scene = tomllib.load(f)
+    for vol in scene.get("volumes", {}).values():
+        vol["file"] = str((path.parent / vol["file"]).resolve())
+    return scene
+
+
+def write_scene(scene, path):
+    Path(path).write_text(dump_scene(scene))
+    return Path(path)
+
+
+# --------------------------------------------------------------------------
+# PNG reading (8-bit RGB / RGBA, non-interlaced) for image comparisons
+
+
+def read_png(path):
+    """(width, height, bytes RGB) of an 8-bit non-interlaced PNG."""
+    data = Path(path).read_bytes()
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        raise ValueError(f"{path}: not a PNG")
+    pos, idat = 8, []
+    w = h = depth = ctype = inter = None
+    while pos < len(data):
+        (n,) = struct.unpack(">I", data[pos:pos + 4])
+        typ, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]
+        pos += 12 + n
+        if typ == b"IHDR":
+            w, h, depth, ctype, _, _, inter = struct.unpack(">IIBBBBB", body)
+        elif typ == b"IDAT":
+            idat.append(body)
+        elif typ == b"IEND":
+            break
+    if depth != 8 or inter != 0 or ctype not in (2, 6):
+        raise ValueError(f"{path}: only 8-bit non-interlaced RGB/RGBA PNGs are read (depth {depth}, type {ctype})")
+    bpp = 3 if ctype == 2 else 4
+    raw = zlib.decompress(b"".join(idat))
+    stride = w * bpp
+    prev = bytearray(stride)
+    out = bytearray()
+    i = 0
+    for _ in range(h):
+        f = raw[i]
+        line = bytearray(raw[i + 1:i + 1 + stride])
+        i += 1 + stride
+        if f == 1:
+            for x in range(bpp, stride):
+                line[x] = (line[x] + line[x - bpp]) & 255
+        elif f == 2:
+            for x in range(stride):
+                line[x] = (line[x] + prev[x]) & 255
+        elif f == 3:
+            for x in range(stride):
+                a = line[x - bpp] if x >= bpp else 0
+                line[x] = (line[x] + ((a + prev[x]) >> 1)) & 255
+        elif f == 4:
+            for x in range(stride):
+                a = line[x - bpp] if x >= bpp else 0
+                b = prev[x]
+                c = prev[x - bpp] if x >= bpp else 0
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                pred = a if (pa <= pb and pa <= pc) else (b if pb <= pc else c)
+                line[x] = (line[x] + pred) & 255
+        if bpp == 4:
+            out += bytes(line[k] for k in range(stride) if k % 4 != 3)
+        else:
+            out += line
+        prev = line
+    return w, h, bytes(out)
+
+
+def compare_images(path_a, path_b, background, tol=3):
+    """Foreground masks (pixel not within `tol` of the background colour) and colour differences."""
+    wa, ha, a = read_png(path_a)
+    wb, hb, b = read_png(path_b)
+    if (wa, ha) != (wb, hb):
+        raise ValueError(f"image sizes differ: {wa}x{ha} vs {wb}x{hb}")
+    bg = bytes(background)
+
+    def fg(img, k):
+        return any(abs(img[3 * k + c] - bg[c]) > tol for c in range(3))
+
+    def bbox(mask):
+        xs = [k % wa for k, m in enumerate(mask) if m]
+        ys = [k // wa for k, m in enumerate(mask) if m]
+        return (min(xs), min(ys), max(xs), max(ys)) if xs else None
+
+    n = wa * ha
+    ma = [fg(a, k) for k in range(n)]
+    mb = [fg(b, k) for k in range(n)]
+    both = [k for k in range(n) if ma[k] and mb[k]]
+    union = sum(1 for k in range(n) if ma[k] or mb[k])
+    mad = sum(abs(a[3 * k + c] - b[3 * k + c]) for k in both for c in range(3)) / (3 * len(both)) if both else float("nan")
+    # The same against b mirrored left-right: a wrong handedness shows as a
+    # better match here than above.
+    def mirror(k):
+        return (k // wa) * wa + (wa - 1 - k % wa)
+
+    both_m = [k for k in range(n) if ma[k] and mb[mirror(k)]]
+    union_m = sum(1 for k in range(n) if ma[k] or mb[mirror(k)])
+    mad_m = (
+        sum(abs(a[3 * k + c] - b[3 * mirror(k) + c]) for k in both_m for c in range(3)) / (3 * len(both_m))
+        if both_m
+        else float("nan")
+    )
+    return {
+        "size": [wa, ha],
+        "fg_a": sum(ma),
+        "fg_b": sum(mb),
+        "mask_mismatch": sum(1 for k in range(n) if ma[k] != mb[k]),
+        "iou": len(both) / union if union else 1.0,
+        "mad": mad,
+        "bbox_a": bbox(ma),
+        "bbox_b": bbox(mb),
+        "iou_mirrored": len(both_m) / union_m if union_m else 1.0,
+        "mad_mirrored": mad_m,
+    }
+
+
+def linear_to_srgb8(c):
+    c = min(max(c, 0.0), 1.0)
+    s = 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1 / 2.4) - 0.055
+    return int(round(s * 255))
+
+
+# --------------------------------------------------------------------------
+# Machine description
+
+
+def machine_info(dsr):
+    cpu = None
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    if cpu is None and shutil.which("lscpu"):
+        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+        m = re.search(r"Model name:\s*(.+)", out)
+        cpu = m.group(1).strip() if m else None
+    mem = None
+    try:
+        m = re.search(r"MemTotal:\s*(\d+) kB", Path("/proc/meminfo").read_text())
+        mem = f"{int(m.group(1)) / 1048576:.1f} GiB" if m else None
+    except OSError:
+        pass
+
+    def git(*args):
+        r = subprocess.run(["git", "-C", str(REPO), *args], capture_output=True, text=True)
+        return r.stdout.strip() if r.returncode == 0 else None
+
+    commit = git("rev-parse", "HEAD")
+    dirty = git("status", "--porcelain", "--untracked-files=no")
+    dsr_version = subprocess.run([dsr, "--version"], capture_output=True, text=True).stdout.strip()
+    rustc = shutil.which("rustc")
+    rustc_v = subprocess.run([rustc, "--version"], capture_output=True, text=True).stdout.strip() if rustc else None
+    try:
+        affinity = len(os.sched_getaffinity(0))
+    except AttributeError:
+        affinity = os.cpu_count()
+    return {
+        "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+        "host": socket.gethostname(),
+        "cpu": cpu or platform.processor() or "unknown",
+        "cores": os.cpu_count(),
+        "cores_usable": affinity,
+        "memory": mem,
+        "os": platform.platform(),
+        "commit": (commit or "unknown") + (" (with uncommitted changes)" if dirty else ""),
+        "branch": git("rev-parse", "--abbrev-ref", "HEAD"),
+        "dsr": dsr_version,
+        "rustc": rustc_v,
+        "python": platform.python_version(),
+        "load": " ".join(f"{x:.2f}" for x in os.getloadavg()),
+    }
+
+
+def machine_md(m, args):
+    rows = [
+        ("Date", m["date"]),
+        ("Host", m["host"]),
+        ("CPU", m["cpu"]),
+        ("Cores", f"{m['cores']} ({m['cores_usable']} usable by this process); threads used: {args.threads}"),
+        ("Memory", m["memory"]),
+        ("OS", m["os"]),
+        ("dsr commit", f"{m['commit']} on {m['branch']}"),
+        ("dsr", m["dsr"]),
+        ("rustc", m["rustc"]),
+        ("Load average at start (1, 5, 15 min)", m["load"]),
+        ("Runs per measurement (median)", args.runs),
+    ]
+    return md_table(["", ""], rows)
+
+
+# --------------------------------------------------------------------------
+# dsr
+
+
+def find_dsr(path):
+    dsr = Path(path) if path else REPO / "target" / "release" / "dsr"
+    if not dsr.exists():
+        if path:
+            sys.exit(f"dsr binary {dsr} not found")
+        log("target/release/dsr missing: cargo build --release -p dsr-cli")
+        subprocess.run(["cargo", "build", "--release", "-p", "dsr-cli"], cwd=REPO, check=True)
+    return str(dsr)
+
+
+def dsr_render(ctx, scene, width=None, height=None, extra=(), out_png=None):
+    """One dsr render; returns its stats plus wall time."""
+    work = ctx["work"]
+    stats = work / "dsr_stats.json"
+    out = out_png or work / "dsr.png"
+    cmd = [ctx["dsr"], "render", str(scene), "-o", str(out), "--stats", str(stats), "--threads", str(ctx["threads"]), "--quiet"]
+    if width:
+        cmd += ["--width", str(width)]
+    if height:
+        cmd += ["--height", str(height)]
+    cmd += list(extra)
+    _, wall = run_cmd(cmd)
+    s = json.loads(stats.read_text())
+    s["pre_s"] = s["load_s"] + s["preprocess_s"]
+    s["total_s"] = s["pre_s"] + s["render_s"]
+    s["wall_s"] = wall
+    return s
+
+
+def dsr_median(ctx, scene, width=None, height=None, extra=(), out_png=None):
+    """Median over ctx runs of pre, render, total and wall times; counters from the last run."""
+    runs = [dsr_render(ctx, scene, width, height, extra, out_png) for _ in range(ctx["runs"])]
+    res = dict(runs[-1])
+    for k in ("load_s", "preprocess_s", "pre_s", "render_s", "total_s", "wall_s"):
+        res[k] = median([r[k] for r in runs])
+    res["rays_per_s"] = res["primary_rays"] / res["render_s"] if res["render_s"] > 0 else float("nan")
+    res["runs"] = len(runs)
+    return res
+
+
+def dsr_has_subcommand(dsr, name):
+    r = subprocess.run([dsr, name, "--help"], capture_output=True, text=True)
+    return r.returncode == 0
+
+
+# --------------------------------------------------------------------------
+# POV-Ray
+
+
+def ensure_povray(allow_install):
+    """(path or None, note)."""
+    p = shutil.which("povray")
+    if not p and allow_install:
+        if os.geteuid() != 0 or not shutil.which("apt-get"):
+            return None, "povray not found, and apt-get is not usable here (not root or not Debian)"
+        log("installing POV-Ray: apt-get install -y povray")
+        env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+        r = subprocess.run(["apt-get", "install", "-y", "povray"], env=env, capture_output=True, text=True)
+        if r.returncode != 0:
+            subprocess.run(["apt-get", "update"], env=env, capture_output=True, text=True)
+            r = subprocess.run(["apt-get", "install", "-y", "povray"], env=env, capture_output=True, text=True)
+        if r.returncode != 0:
+            return None, "apt-get install -y povray failed: " + (r.stderr.strip().splitlines() or ["?"])[-1]
+        p = shutil.which("povray")
+    if not p:
+        return None, "povray not found" + ("" if allow_install else " (--no-install)")
+    out = subprocess.run([p, "--version"], capture_output=True, text=True)
+    m = re.search(r"POV-Ray (\d+\.\d+[\w.]*)", out.stdout + out.stderr)
+    version = m.group(1) if m else "unknown version"
+    note = f"POV-Ray {version}"
+    if not version.startswith("3.7"):
+        note += " (not 3.7: results may differ)"
+    return p, note
+
+
+def pov_vec(v):
+    return "<" + ", ".join(repr(float(x)) for x in v) + ">"
+
+
+def pov_scene(scene, df3_name, vol_info, width, height, max_gradient):
+    """POV-Ray 3.7 scene text equivalent to the dsr scene dict (one volume, one surface, point lights)."""
+    img = scene.get("image", {})
+    if img.get("samples", 1) != 1:
+        raise ValueError("POV-Ray conversion: samples > 1 is not supported (anti-aliasing is off)")
+    if scene.get("planes"):
+        raise ValueError("POV-Ray conversion: planes are not supported")
+    cam = scene.get("camera")
+    if not cam or cam.get("projection", "perspective") != "perspective":
+        raise ValueError("POV-Ray conversion needs an explicit perspective [camera]")
+    vols = scene.get("volumes", {})
+    surfs = scene.get("surfaces", [])
+    if len(vols) != 1 or len(surfs) != 1:
+        raise ValueError("POV-Ray conversion: exactly one volume and one surface")
+    (vol,) = vols.values()
+    if "transform" in vol:
+        raise ValueError("POV-Ray conversion: volume transforms are not supported")
+    surf = surfs[0]
+    if surf.get("texture") or surf.get("reflectivity", 0.0):
+        raise ValueError("POV-Ray conversion: textures and reflections are not supported")
+
+    bg = img.get("background", [0.1, 0.1, 0.14])
+    fov = cam.get("fov", 40.0)
+    up = cam.get("up", [0.0, 0.0, 1.0])
+    aspect = width / height
+    # dsr's fov is vertical; POV-Ray's angle is horizontal (measured across
+    # the right vector, whose length is the aspect ratio).
+    angle = math.degrees(2.0 * math.atan(aspect * math.tan(math.radians(fov) / 2.0)))
+
+    shadows = scene.get("render", {}).get("shadows", "fast")
+    lights = scene.get("lights") or [{"type": "point", "position": cam["eye"]}]
+    light_txt = []
+    for L in lights:
+        if L.get("type", "point") != "point":
+            raise ValueError("POV-Ray conversion: only point lights")
+        col = [c * L.get("intensity", 1.0) for c in L.get("color", [1.0, 1.0, 1.0])]
+        light_txt.append(
+            f"light_source {{ {pov_vec(L['position'])} color rgb {pov_vec(col)}{' shadowless' if shadows == 'off' else ''} }}"
+        )
+
+    nx, ny, nz = vol_info["dims"]
+    sx, sy, sz = vol.get("spacing", [1.0, 1.0, 1.0])
+    ox, oy, oz = vol.get("origin", [0.0, 0.0, 0.0])
+    lo, hi = vol_info["lo"], vol_info["hi"]
+    iso = surf["iso"]
+    color = surf.get("color", [0.9, 0.72, 0.35])
+    box_hi = [ox + (nx - 1) * sx, oy + (ny - 1) * sy, oz + (nz - 1) * sz]
+    return f"""// Generated by bench/run.py from a dsr scene: do not edit.
+#version 3.7;
+global_settings {{ assumed_gamma 1.0 }}   // colours are linear, like dsr's
+background {{ rgb {pov_vec(bg)} }}
+
+// dsr is right-handed with z up. POV-Ray is left-handed: the negative right
+// vector flips it to right-handed (look_at keeps that handedness), sky gives
+// the up direction, and angle is the horizontal field of view.
+camera {{
+  perspective
+  location {pov_vec(cam['eye'])}
+  up y
+  right -x*{aspect!r}
+  sky {pov_vec(up)}
+  angle {angle!r}
+  look_at {pov_vec(cam['look_at'])}
+}}
+
+{chr(10).join(light_txt)}
+
+// density_file samples the unit cube: sample i of n sits at i/n (trilinear
+// with interpolate 1; the last cell wraps round to sample 0), and values are
+// 16-bit/65535. So world (x, y, z) reads the file at ((x-ox)/(sx*nx), ...),
+// which puts sample i at world ox + i*sx, and the box stops at the last
+// sample; {lo!r} + {hi - lo!r}*D gives back the input's units.
+#declare Vol = function {{ pattern {{ density_file df3 "{df3_name}" interpolate 1 }} }}
+
+isosurface {{
+  // inside (negative) where the value is above iso, as in dsr
+  function {{ {iso!r} - ({lo!r} + {hi - lo!r} * Vol((x - {ox!r}) / {sx * nx!r}, (y - {oy!r}) / {sy * ny!r}, (z - {oz!r}) / {sz * nz!r})) }}
+  threshold 0
+  contained_by {{ box {{ {pov_vec([ox, oy, oz])}, {pov_vec(box_hi)} }} }}
+  max_gradient {max_gradient!r}
+  pigment {{ rgb {pov_vec(color)} }}
+  finish {{
+    ambient {surf.get('ambient', 0.1)!r}
+    diffuse {surf.get('diffuse', 0.7)!r}
+    phong {surf.get('specular', 0.3)!r}
+    phong_size {surf.get('shininess', 32.0)!r}
+    specular 0
+  }}
+}}
+"""
+
+
+def parse_pov_seconds(text, label):
+    m = re.search(label + r" Time:.*?\(([\d.]+) seconds\)", text)
+    return float(m.group(1)) if m else 0.0
+
+
+GRADIENT_RE = re.compile(
+    r"maximum gradient found was ([\d.]+), but max_gradient of\s+the\s+isosurface was set to ([\d.]+)\.\s+(The isosurface may contain holes)?",
+    re.S,
+)
+
+
+def povray_render(ctx, pov_path, width, height, out_png):
+    """One POV-Ray render (cwd = the scene's folder); times from its own statistics."""
+    cmd = [
+        ctx["povray"],
+        f"+I{pov_path.name}",
+        f"+O{Path(out_png).resolve()}",
+        f"+W{width}",
+        f"+H{height}",
+        "-D",  # no display
+        "-A",  # no anti-aliasing
+        f"+WT{ctx['threads']}",  # work threads
+        "+FN8",  # 8-bit PNG
+        "File_Gamma=sRGB",  # encode like dsr (linear -> sRGB)
+        "-P",  # no pause
+    ]
+    r, wall = run_cmd(cmd, cwd=pov_path.parent)
+    text = r.stdout + r.stderr
+    res = {
+        "parse_s": parse_pov_seconds(text, "Parse"),
+        "bounding_s": parse_pov_seconds(text, "Bounding"),
+        "render_s": parse_pov_seconds(text, "Trace"),
+        "wall_s": wall,
+    }
+    res["pre_s"] = res["parse_s"] + res["bounding_s"]
+    res["total_s"] = res["pre_s"] + res["render_s"]
+    m = re.search(r"Rays:\s+(\d+)", text)
+    res["rays_counted"] = int(m.group(1)) if m else None
+    g = GRADIENT_RE.search(text)
+    res["gradient_found"] = float(g.group(1)) if g else None
+    res["holes_warning"] = bool(g and g.group(3))
+    res["primary_rays"] = width * height
+    return res
+
+
+def povray_median(ctx, pov_path, width, height, out_png):
+    runs = [povray_render(ctx, pov_path, width, height, out_png) for _ in range(ctx["runs"])]
+    res = dict(runs[-1])
+    for k in ("parse_s", "bounding_s", "pre_s", "render_s", "total_s", "wall_s"):
+        res[k] = median([r[k] for r in runs])
+    res["rays_per_s"] = res["primary_rays"] / res["render_s"] if res["render_s"] > 0 else float("nan")
+    res["holes_warning"] = any(r["holes_warning"] for r in runs)
+    res["runs"] = len(runs)
+    return res
+
+
+# --------------------------------------------------------------------------
+# Sections
+
+
+def section_compare(ctx):
+    args = ctx["args"]
+    lines = ["## dsr against POV-Ray 3.7 (hydrogen, `examples/hydrogen.toml`)", ""]
+    povray, note = ensure_povray(not args.no_install)
+    if not povray:
+        msg = f"Skipped: {note}."
+        log("compare: " + msg)
+        return "\n".join(lines + [msg, ""])
+    ctx["povray"] = povray
+    scene = load_scene(args.scene)
+    img = scene.get("image", {})
+    size = args.compare_size
+    width = size or img.get("width", 512)
+    height = size or img.get("height", 512)
+    scene.setdefault("image", {})
+    scene["image"]["width"], scene["image"]["height"] = width, height
+    work = ctx["work"]
+    dsr_scene = write_scene(scene, work / "compare.toml")
+
+    (vol,) = scene["volumes"].values()
+    if vol.get("endian", "little") not in ("little", "big") or "dims" not in vol:
+        return "\n".join(lines + ["Skipped: the POV-Ray conversion reads raw volumes (dims, dtype) only.", ""])
+    df3_path = work / "volume.df3"
+    log(f"compare: converting {vol['file']} to df3")
+    info = df3.convert(
+        vol["file"], str(df3_path), tuple(vol["dims"]), vol.get("dtype", "u8"), vol.get("endian", "little"), vol.get("header_bytes", 0)
+    )
+    spacing = vol.get("spacing", [1.0, 1.0, 1.0])
+    # |d/dx| of the trilinear interpolant within a cell is a blend of the
+    # four x-edge differences, so the gradient's length is at most sqrt(3)
+    # times the largest neighbour difference over the smallest spacing.
+    bound = math.ceil(math.sqrt(3.0) * info["max_neighbour_difference"] / min(spacing))
+
+    def make_pov(name, mg):
+        p = work / name
+        p.write_text(pov_scene(scene, df3_path.name, info, width, height, mg))
+        return p
+
+    gradient_note = []
+    found = None
+    ref_png = work / "povray_reference.png"
+    if args.max_gradient == "auto":
+        log(f"compare: calibrating max_gradient (POV-Ray at {width}x{height} with the safe bound {bound})")
+        ref = povray_render(ctx, make_pov("calibrate.pov", float(bound)), width, height, ref_png)
+        found = ref["gradient_found"]
+        if found is None:
+            mg = float(bound)
+            gradient_note.append(f"POV-Ray reported no gradient with max_gradient {bound}; the bound is used.")
+        else:
+            mg = float(min(bound, math.ceil(found * GRADIENT_MARGIN)))
+        gradient_note.append(
+            f"max_gradient = {mg:g}: POV-Ray, run once at {width}x{height} with the safe analytic bound {bound} "
+            f"(sqrt(3) x the largest neighbour difference {info['max_neighbour_difference']:g} per unit spacing), "
+            f"reported a largest gradient met of {found}; the value used is {GRADIENT_MARGIN} times that, rounded up."
+        )
+    else:
+        mg = float(args.max_gradient)
+        gradient_note.append(f"max_gradient = {mg:g} (given; the safe analytic bound is {bound}).")
+
+    pov = make_pov("compare.pov", mg)
+    if ctx["out_dir"]:
+        shutil.copy(pov, ctx["out_dir"] / "hydrogen.pov")
+    log(f"compare: POV-Ray x{ctx['runs']} at {width}x{height}, max_gradient {mg:g}")
+    pov_png = work / "povray.png"
+    pr = povray_median(ctx, pov, width, height, pov_png)
+    log(f"compare: dsr x{ctx['runs']} at {width}x{height}")
+    dsr_png = work / "dsr.png"
+    dr = dsr_median(ctx, dsr_scene, out_png=dsr_png)
+
+    if pr["holes_warning"]:
+        gradient_note.append("**POV-Ray warned that the isosurface may contain holes with this max_gradient.**")
+    elif pr["gradient_found"] is not None:
+        gradient_note.append(f"Timed runs: largest gradient met {pr['gradient_found']}, below max_gradient (no holes warning).")
+
+    def ratio(a, b):
+        return f"{a / b:.3f}" if b else "–"
+
+    rows = [
+        ["dsr", fmt_s(dr["pre_s"]), fmt_s(dr["render_s"]), fmt_s(dr["total_s"]), fmt_s(dr["wall_s"]), fmt_rate(dr["rays_per_s"])],
+        ["POV-Ray", fmt_s(pr["pre_s"]), fmt_s(pr["render_s"]), fmt_s(pr["total_s"]), fmt_s(pr["wall_s"]), fmt_rate(pr["rays_per_s"])],
+        [
+            "dsr / POV-Ray",
+            ratio(dr["pre_s"], pr["pre_s"]),
+            ratio(dr["render_s"], pr["render_s"]),
+            ratio(dr["total_s"], pr["total_s"]),
+            ratio(dr["wall_s"], pr["wall_s"]),
+            ratio(dr["rays_per_s"], pr["rays_per_s"]),
+        ],
+    ]
+    lines += [
+        f"{width}x{height}, one ray per pixel, {ctx['threads']} threads, median of {ctx['runs']} run(s); seconds. "
+        f"{note}; dsr intersection `{scene.get('render', {}).get('intersection', 'exact')}`, shadows "
+        f"`{scene.get('render', {}).get('shadows', 'fast')}` (POV-Ray lights `shadowless` when off).",
+        "",
+        md_table(["renderer", "pre-processing", "render", "total", "wall (process)", "primary rays/s"], rows),
+        "",
+        "* dsr pre-processing = `load_s + preprocess_s` (read the volume, classify cells), render = `render_s`.",
+        "* POV-Ray pre-processing = parse + bounding time (parsing reads the df3), render = trace time, from its statistics.",
+        "* total = pre-processing + render; wall = the whole process as seen by this script (start-up included).",
+        "* rays/s = width x height / render time.",
+        "",
+    ]
+    lines += ["* " + g for g in gradient_note] + [""]
+
+    # Image evidence: framing (masks, bounding boxes, mirrored) and holes.
+    bg = [linear_to_srgb8(c) for c in scene["image"].get("background", [0.1, 0.1, 0.14])]
+    if width * height <= args.compare_pixels_max:
+        log("compare: comparing images")
+        c = compare_images(dsr_png, pov_png, bg)
+        lines += [
+            "Image comparison (foreground = not the background colour):",
+            "",
+            md_table(
+                ["", "value"],
+                [
+                    ["foreground pixels dsr / POV-Ray", f"{c['fg_a']} / {c['fg_b']}"],
+                    ["pixels in one mask only", f"{c['mask_mismatch']} ({100 * c['mask_mismatch'] / (width * height):.3f}% of the image)"],
+                    ["mask IoU", f"{c['iou']:.4f}"],
+                    ["foreground bounding box dsr", str(c["bbox_a"])],
+                    ["foreground bounding box POV-Ray", str(c["bbox_b"])],
+                    ["mean abs. difference (sRGB 0–255, common foreground)", f"{c['mad']:.2f}"],
+                    ["the same against POV-Ray mirrored left-right: IoU, mean abs. diff.", f"{c['iou_mirrored']:.4f}, {c['mad_mirrored']:.2f}"],
+                ],
+            ),
+            "",
+        ]
+        if ref_png.exists():
+            h = compare_images(pov_png, ref_png, bg)
+            lines += [
+                f"Holes check: POV-Ray at max_gradient {mg:g} against the safe bound {bound}: "
+                f"{h['mask_mismatch']} pixel(s) in one mask only, mean abs. difference {h['mad']:.3f}.",
+                "",
+            ]
+    else:
+        lines += [f"(Image comparison skipped above {args.compare_pixels_max} pixels; see --compare-pixels-max.)", ""]
+    if ctx["out_dir"]:
+        shutil.copy(dsr_png, ctx["out_dir"] / "hydrogen_dsr.png")
+        shutil.copy(pov_png, ctx["out_dir"] / "hydrogen_povray.png")
+        lines += [f"Images and the POV-Ray scene: `{ctx['out_dir'].relative_to(REPO)}/`.", ""]
+    ctx["json"]["compare"] = {"dsr": dr, "povray": pr, "max_gradient": mg, "gradient_bound": bound, "gradient_found": found}
+    return "\n".join(lines)
+
+
+def section_table1(ctx):
+    args = ctx["args"]
+    sizes = args.sizes
+    scene = load_scene(args.scene)
+    path = write_scene(scene, ctx["work"] / "table1.toml")
+    lines = [
+        "## Table 1: render time against image size (dsr, hydrogen)",
+        "",
+        f"`{Path(args.scene).name}` at N x N, {ctx['threads']} threads, median of {ctx['runs']} run(s); "
+        "render = `render_s`, total = load + classify + render. The paper's times are a 275 MHz Alpha, one CPU.",
+        "",
+    ]
+    rows, xs, ys, ys_total = [], [], [], []
+    for n in sizes:
+        log(f"table1: {n}x{n} x{ctx['runs']}")
+        r = dsr_median(ctx, path, n, n)
+        xs.append(n * n)
+        ys.append(r["render_s"])
+        ys_total.append(r["total_s"])
+        paper = PAPER_TABLE1.get(n)
+        rows.append(
+            [
+                f"{n}x{n}",
+                f"{n * n:,}",
+                fmt_s(r["pre_s"]),
+                fmt_s(r["render_s"]),
+                fmt_s(r["total_s"]),
+                fmt_rate(r["rays_per_s"]),
+                f"{r['cells_visited'] / r['primary_rays']:.1f}",
+                fmt_s(paper) if paper else "",
+                fmt_rate(n * n / paper) if paper else "",
+            ]
+        )
+        ctx["json"].setdefault("table1", []).append({"size": n, **r})
+    lines.append(
+        md_table(["image", "pixels", "pre-processing s", "render s", "total s", "rays/s", "cells/ray", "paper s", "paper rays/s"], rows)
+    )
+    lines.append("")
+    if len(xs) >= 2:
+        a, b, r2 = linear_fit(xs, ys)
+        at, bt, r2t = linear_fit(xs, ys_total)
+        lines += [
+            "Least-squares fit of time against pixel count P:",
+            "",
+            f"* render: {fit_text(a, b, r2)}",
+            f"* total: {fit_text(at, bt, r2t)}",
+        ]
+        pxs = [k * k for k in PAPER_TABLE1]
+        pa, pb, pr2 = linear_fit(pxs, list(PAPER_TABLE1.values()))
+        lines += [f"* the paper's Table 1: {fit_text(pa, pb, pr2)}", ""]
+    return "\n".join(lines)
+
+
+def section_sweep(ctx):
+    args = ctx["args"]
+    n = args.sweep_size
+    base = load_scene(args.scene)
+    lines = [
+        "## Shadows: cost per light, fast against naive (hydrogen)",
+        "",
+        f"`{Path(args.scene).name}` at {n}x{n} with k point lights of colour 0.5 at "
+        + ", ".join(f"L{i + 1} = {p}" for i, p in enumerate(SWEEP_LIGHTS))
+        + f" (lights 1..k), shadows on; k = 0 is the scene without lights (dsr's headlight) and shadows off. "
+        f"{ctx['threads']} threads, median of {ctx['runs']} run(s).",
+        "",
+    ]
+    rows = []
+    t0 = None
+    for k in range(0, len(SWEEP_LIGHTS) + 1):
+        for mode in ("off",) if k == 0 else ("fast", "naive"):
+            s = json.loads(json.dumps(base))
+            s.setdefault("render", {})["shadows"] = mode
+            s["lights"] = [{"type": "point", "position": p, "color": [0.5, 0.5, 0.5]} for p in SWEEP_LIGHTS[:k]]
+            if not s["lights"]:
+                del s["lights"]
+            path = write_scene(s, ctx["work"] / f"sweep_{k}_{mode}.toml")
+            log(f"sweep: {k} light(s), shadows {mode} x{ctx['runs']}")
+            r = dsr_median(ctx, path, n, n)
+            if k == 0:
+                t0 = r["render_s"]
+            rel = r["render_s"] / t0 if t0 else float("nan")
+            per_light = (r["render_s"] - t0) / (k * t0) if k and t0 else None
+            rows.append(
+                [
+                    k,
+                    mode,
+                    fmt_s(r["render_s"]),
+                    f"{rel:.3f}",
+                    f"{per_light:.3f}" if per_light is not None else "",
+                    f"{r.get('shadow_rays', 0):,}",
+                    f"{r.get('shadow_occluded_interior', 0):,}" if mode == "fast" else "",
+                    f"{r.get('shadow_occluded_shell', 0):,}" if mode == "fast" else "",
+                    f"{r.get('shadow_lit_empty', 0):,}" if mode == "fast" else "",
+                    f"{r.get('shadow_exact_tests', 0):,}" if k else "",
+                ]
+            )
+            ctx["json"].setdefault("sweep", []).append({"lights": k, "shadows": mode, **r})
+    lines.append(
+        md_table(
+            ["lights", "shadows", "render s", "vs. k = 0", "extra per light (x k = 0)", "shadow rays", "interior", "shell", "lit, no exact test", "exact tests"],
+            rows,
+        )
+    )
+    lines += [
+        "",
+        "The paper's Table 2 (queen, 500x500): plain 23.3 s, 1 light 78.3 s, 2: 101.6 s, 3: 119.9 s, 4: 143.8 s, "
+        "that is 2.4 times the plain render for the first light and about 1 for each further one.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def section_queen(ctx):
+    """TODO(issue 6, Table 2): the queen chess piece row.
+
+    Needs `dsr voxelise` (being built in parallel). When it exists: voxelise
+    the queen mesh to a grid, render it at 500x500 plain, with reflections
+    and with 1..4 lights (fast shadows), and the same view in POV-Ray
+    from the mesh (mesh2 with no shadows, as in the paper), then fill the
+    table against PAPER_TABLE2. Skipped until then.
+    """
+    title = "## Table 2: queen (voxelised mesh)"
+    if not dsr_has_subcommand(ctx["dsr"], "voxelise"):
+        msg = "Skipped: `dsr voxelise` is not available in this build (TODO, issue 6: the queen row needs voxelisation)."
+        log("queen: " + msg)
+        return f"{title}\n\n{msg}\n"
+    # TODO(issue 6): wire the queen row here once the voxelise interface and a queen mesh are in the repository.
+    msg = "Skipped: `dsr voxelise` exists but the queen row is not wired yet (TODO in bench/run.py, section_queen)."
+    log("queen: " + msg)
+    return f"{title}\n\n{msg}\n"
+
+
+SECTIONS = {"compare": section_compare, "table1": section_table1, "sweep": section_sweep, "queen": section_queen}
+
+
+# --------------------------------------------------------------------------
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description="dsr benchmarks: POV-Ray comparison, the paper's Table 1, shadow sweep.")
+    p.add_argument("--quick", action="store_true", help="tiny sizes and one run (checks the tooling, not a measurement)")
+    p.add_argument("--runs", "-n", type=int, help="runs per measurement, the median is reported (default 3; --quick 1)")
+    p.add_argument("--sizes", help="Table 1 image sides, comma separated (default 100,400,800,1500,2500,4000)")
+    p.add_argument("--compare-size", type=int, help="side of the POV-Ray comparison image (default: the scene's size, 800)")
+    p.add_argument("--sweep-size", type=int, help="side of the shadow sweep image (default 500)")
+    p.add_argument("--threads", type=int, default=os.cpu_count(), help="threads for both renderers (default: all cores)")
+    p.add_argument("--max-gradient", default="auto", help="POV-Ray isosurface max_gradient, or auto (calibrate; default)")
+    p.add_argument("--scene", default=str(HYDROGEN), help="the scene (default examples/hydrogen.toml)")
+    p.add_argument("--dsr", help="dsr binary (default target/release/dsr, built if missing)")
+    p.add_argument("--only", help="comma-separated sections: " + ",".join(SECTIONS))
+    p.add_argument("--skip", default="", help="comma-separated sections to leave out")
+    p.add_argument("--no-install", action="store_true", help="do not apt-get install povray when missing")
+    p.add_argument("--out", help="results file (default bench/results/<date>-<host>[-quick].md)")
+    p.add_argument("--no-write", action="store_true", help="print the results only")
+    p.add_argument("--keep", action="store_true", help="keep the work folder (scenes, df3, images)")
+    p.add_argument("--compare-pixels-max", type=int, default=1_000_000, help="largest image compared pixel by pixel (pure Python)")
+    args = p.parse_args(argv)
+
+    preset = QUICK if args.quick else FULL
+    args.runs = args.runs or preset["runs"]
+    args.sizes = [int(s) for s in args.sizes.split(",")] if args.sizes else preset["table1_sizes"]
+    args.compare_size = args.compare_size or preset["compare_size"]
+    args.sweep_size = args.sweep_size or preset["sweep_size"]
+    if args.runs < 1:
+        p.error("--runs must be at least 1")
+    names = args.only.split(",") if args.only else list(SECTIONS)
+    names = [n for n in names if n not in args.skip.split(",")]
+    for n in names:
+        if n not in SECTIONS:
+            p.error(f"unknown section {n!r} (one of {', '.join(SECTIONS)})")
+
+    dsr = find_dsr(args.dsr)
+    m = machine_info(dsr)
+    stamp = datetime.date.today().isoformat()
+    host = re.sub(r"[^A-Za-z0-9._-]", "_", m["host"])
+    out = Path(args.out) if args.out else BENCH / "results" / f"{stamp}-{host}{'-quick' if args.quick else ''}.md"
+    out_dir = None if args.no_write else out.with_suffix("")
+    if out_dir:
+        out_dir.mkdir(parents=True, exist_ok=True)
+
+    work = Path(tempfile.mkdtemp(prefix="dsr-bench-"))
+    ctx = {"args": args, "dsr": dsr, "threads": args.threads, "runs": args.runs, "work": work, "out_dir": out_dir, "json": {}}
+    doc = [
+        "# dsr benchmarks" + (" (--quick: tooling check, not a measurement)" if args.quick else ""),
+        "",
+        machine_md(m, args),
+        "",
+        f"Command: `python3 bench/run.py {' '.join(argv if argv is not None else sys.argv[1:])}`",
+        "",
+    ]
+    t_start = time.perf_counter()
+    try:
+        for name in names:
+            text = SECTIONS[name](ctx)
+            doc.append(text)
+    finally:
+        if args.keep:
+            log(f"work folder kept: {work}")
+        else:
+            shutil.rmtree(work, ignore_errors=True)
+    doc.append(f"Benchmark wall time: {time.perf_counter() - t_start:.1f} s.\n")
+    text = "\n".join(doc)
+    if not args.no_write:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text)
+        (out_dir / "results.json").write_text(json.dumps({"machine": m, **ctx["json"]}, indent=1, default=str))
+        log(f"results written to {out.relative_to(REPO) if out.is_relative_to(REPO) else out}")
+    print("\n" + text)
+
+
+if __name__ == "__main__":
+    main()
