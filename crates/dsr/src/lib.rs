@@ -14,6 +14,8 @@
 //! The library never prints or exits; every fallible function returns
 //! [`Result`].
 
+#![cfg_attr(test, allow(clippy::unwrap_used))]
+
 pub mod classify;
 pub mod colormap;
 pub mod error;

@@ -144,6 +144,7 @@ pub struct Cubic {
 impl Cubic {
     /// The trilinear interpolant of `corners`, minus `iso`, along
     /// `u(s) = u0 + s * du` (local coordinates).
+    #[allow(clippy::needless_range_loop)] // the bits index corners and weights alike
     pub fn along_ray(corners: &[f64; 8], u0: DVec3, du: DVec3, iso: f64) -> Self {
         // weights of the low and high corner along each axis, as (constant, slope)
         let w = |u: f64, d: f64| [(1.0 - u, -d), (u, d)];
@@ -219,6 +220,7 @@ impl Cubic {
     /// that the caller's view of the ends is used). Between consecutive
     /// extrema the cubic is monotone, so each piece holds at most one crossing
     /// and the first piece with a sign change holds the first one.
+    #[allow(clippy::needless_range_loop)]
     pub fn first_root(&self, s0: f64, s1: f64, f0: f64, f1: f64, tol: f64) -> Option<f64> {
         let (ext, n) = self.extrema(s0, s1);
         let mut lo = s0;

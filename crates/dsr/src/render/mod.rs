@@ -246,7 +246,7 @@ struct Frame {
 /// gradient vanishes. The correction is capped at half a voxel (`voxel`).
 pub fn spawn_origin(p: DVec3, dir: DVec3, f: f64, g: DVec3, eps: f64, voxel: f64) -> Option<DVec3> {
     let len = g.length();
-    if !(len > 0.0) {
+    if len.is_nan() || len <= 0.0 {
         return None;
     }
     let g_hat = g / len;
@@ -275,7 +275,7 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     let tiles_y = h.div_ceil(TILE);
     let n_tiles = (tiles_x * tiles_y) as u64;
     let done = AtomicU64::new(0);
-    let results: Vec<Result<(Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>, RenderStats)>> = (0..n_tiles)
+    let results: Vec<Result<TileOutput>> = (0..n_tiles)
         .into_par_iter()
         .map(|tile| {
             if control.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
@@ -312,7 +312,10 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     Ok(RenderOutput { image: Image { width: w, height: h, pixels }, depth, normals, stats })
 }
 
-fn render_tile(prep: &Prepared, x0: u32, y0: u32, tw: u32, th: u32) -> (Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>, RenderStats) {
+/// Colours, depths, normals and counters of one tile, row-major.
+type TileOutput = (Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>, RenderStats);
+
+fn render_tile(prep: &Prepared, x0: u32, y0: u32, tw: u32, th: u32) -> TileOutput {
     let scene = prep.scene;
     let mut tracer = Tracer { prep, stats: RenderStats::default() };
     let n = (tw * th) as usize;

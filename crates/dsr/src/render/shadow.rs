@@ -33,6 +33,8 @@ use crate::math::Ray;
 use crate::traverse::{HierWalk, Step};
 
 /// What the fast walk of one shadow ray through one grid concluded.
+// the walk is kept by value: boxing it would allocate per shadow ray
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum FastShadow<'a> {
     /// Met an interior cell or a full block: occluded.

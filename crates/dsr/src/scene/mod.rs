@@ -200,7 +200,7 @@ impl Plane {
     /// # Errors
     /// [`Error::InvalidInput`] for a zero or non-finite normal or a non-positive size.
     pub fn new(point: DVec3, normal: DVec3, size: Option<(f64, f64)>, material: Material, checker: Option<Checker>) -> Result<Self> {
-        if !(normal.is_finite() && normal.length() > 0.0) || !point.is_finite() {
+        if !normal.is_finite() || normal.length() == 0.0 || !point.is_finite() {
             return Err(Error::invalid("plane normal must be a finite, non-zero vector"));
         }
         if let Some((w, h)) = size {

@@ -94,6 +94,7 @@ impl<'b> HierWalk<'b> {
         self.current = self.compute();
     }
 
+    #[allow(clippy::needless_range_loop)]
     fn compute(&mut self) -> Option<Step> {
         if let Some(flat) = &self.flat {
             return flat.current().map(Step::Cell);

@@ -165,7 +165,7 @@ trait WithTranslation {
 
 impl WithTranslation for DAffine3 {
     fn with_translation(mut self, t: DVec3) -> Self {
-        self.translation = t.into();
+        self.translation = t;
         self
     }
 }
