@@ -1,0 +1,50 @@
+"""dsr: direct surface rendering of volume isosurfaces (Jones 1997).
+
+Ray-casts the isosurface of a regular 3-D grid with the paper's fast
+shadow test and mirror reflections, in Rust, with the GIL released.
+
+>>> import numpy as np, dsr
+>>> z, y, x = np.mgrid[-1:1:32j, -1:1:32j, -1:1:32j]
+>>> vol = dsr.Volume(1.0 - np.sqrt(x**2 + y**2 + z**2))   # shape (nz, ny, nx)
+>>> img = dsr.render(vol, iso=0.5, width=64, height=64)
+>>> img.shape, img.dtype
+((64, 64, 3), dtype('uint8'))
+
+Arrays have shape ``(nz, ny, nx)`` (C order: x varies fastest), while
+``dims``, ``spacing``, ``origin`` and every world-space position are
+``(x, y, z)``.
+
+Errors: ``ValueError`` for bad arguments, ``OSError`` (``FileNotFoundError``,
+...) for unreadable files, ``dsr.FormatError`` (a ``ValueError``) for
+malformed volume files, ``dsr.SceneError`` (a ``ValueError``) for bad scene
+files, ``MemoryError`` above the memory limit, and ``KeyboardInterrupt`` when
+a render is stopped with Ctrl-C.
+"""
+
+from ._dsr import (
+    Camera,
+    FormatError,
+    RenderResult,
+    Scene,
+    SceneError,
+    Volume,
+    __version__,
+    load_volume,
+    max_memory,
+    render,
+    set_max_memory,
+)
+
+__all__ = [
+    "Camera",
+    "FormatError",
+    "RenderResult",
+    "Scene",
+    "SceneError",
+    "Volume",
+    "__version__",
+    "load_volume",
+    "max_memory",
+    "render",
+    "set_max_memory",
+]

@@ -1,0 +1,195 @@
+"""Type hints of the compiled module ``dsr._dsr`` (re-exported by ``dsr``)."""
+
+import os
+from pathlib import Path
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, Literal, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Vec3 = Iterable[float]
+_Path = str | os.PathLike[str]
+
+class FormatError(ValueError):
+    """A malformed volume file (the message names the file)."""
+
+class SceneError(ValueError):
+    """A scene file that does not parse or validate (with line and column)."""
+
+class Volume:
+    """A regular 3-D grid of float32 samples with spacing and origin.
+
+    ``array`` has shape ``(nz, ny, nx)`` (C order: x fastest); ``spacing``
+    and ``origin`` are ``(x, y, z)``.
+    """
+
+    def __init__(
+        self,
+        array: npt.ArrayLike,
+        *,
+        spacing: _Vec3 | float | None = None,
+        origin: _Vec3 | None = None,
+    ) -> None: ...
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """``(nz, ny, nx)``."""
+    @property
+    def dims(self) -> tuple[int, int, int]:
+        """``(nx, ny, nz)``."""
+    @property
+    def spacing(self) -> tuple[float, float, float]: ...
+    @property
+    def origin(self) -> tuple[float, float, float]: ...
+    @property
+    def value_range(self) -> tuple[float, float]: ...
+    @property
+    def world_bounds(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
+    def to_numpy(self) -> npt.NDArray[np.float32]: ...
+    def __array__(self, dtype: npt.DTypeLike | None = None, copy: bool | None = None) -> npt.NDArray[Any]: ...
+    def save(self, path: _Path) -> None: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Camera:
+    """A perspective or orthographic camera."""
+
+    def __init__(
+        self,
+        eye: _Vec3,
+        look_at: _Vec3,
+        *,
+        up: _Vec3 | None = None,
+        fov: float = 40.0,
+        projection: Literal["perspective", "orthographic"] = "perspective",
+        ortho_height: float | None = None,
+    ) -> None: ...
+    @staticmethod
+    def framing(volume: Volume) -> Camera: ...
+    @property
+    def eye(self) -> tuple[float, float, float]: ...
+    @property
+    def look_at(self) -> tuple[float, float, float]: ...
+    @property
+    def up(self) -> tuple[float, float, float]: ...
+    @property
+    def forward(self) -> tuple[float, float, float]: ...
+    @property
+    def projection(self) -> Literal["perspective", "orthographic"]: ...
+    @property
+    def fov(self) -> float | None: ...
+    @property
+    def ortho_height(self) -> float | None: ...
+
+class RenderResult:
+    """The images of one render."""
+
+    @property
+    def image(self) -> npt.NDArray[np.uint8]:
+        """``(H, W, 3)`` sRGB."""
+    @property
+    def linear(self) -> npt.NDArray[np.float32]:
+        """``(H, W, 3)`` linear RGB."""
+    @property
+    def depth(self) -> npt.NDArray[np.float32]:
+        """``(H, W)``, ``inf`` on a miss."""
+    @property
+    def normals(self) -> npt.NDArray[np.float32]:
+        """``(H, W, 3)`` world-space unit normals, zero on a miss."""
+    @property
+    def stats(self) -> dict[str, int | float]: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    def save(self, path: _Path) -> None: ...
+    def _repr_png_(self) -> bytes: ...
+
+class Scene:
+    """A TOML scene file, loaded and validated."""
+
+    @staticmethod
+    def load(path: _Path) -> Scene: ...
+    @property
+    def path(self) -> Path: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def volumes(self) -> list[str]: ...
+    def render(
+        self,
+        *,
+        width: int | None = None,
+        height: int | None = None,
+        samples: int | None = None,
+        shadows: Literal["fast", "naive", "off"] | None = None,
+        intersection: Literal["linear", "exact"] | None = None,
+    ) -> RenderResult: ...
+    def _repr_png_(self) -> bytes: ...
+
+_CameraArg = Camera | Mapping[str, Any] | None
+_Lights = Sequence[Mapping[str, Any]] | None
+
+@overload
+def render(
+    volume: Volume | npt.ArrayLike,
+    *,
+    iso: float,
+    width: int = 512,
+    height: int = 512,
+    camera: _CameraArg = None,
+    lights: _Lights = None,
+    shadows: Literal["fast", "naive", "off"] = "fast",
+    max_depth: int = 10,
+    intersection: Literal["linear", "exact"] = "linear",
+    normals: Literal["central", "trilinear"] = "central",
+    samples: int = 1,
+    color: _Vec3 | None = None,
+    background: _Vec3 | None = None,
+    ambient: float | None = None,
+    diffuse: float | None = None,
+    specular: float | None = None,
+    shininess: float | None = None,
+    reflectivity: float | None = None,
+    return_result: Literal[False] = False,
+) -> npt.NDArray[np.uint8]: ...
+@overload
+def render(
+    volume: Volume | npt.ArrayLike,
+    *,
+    iso: float,
+    width: int = 512,
+    height: int = 512,
+    camera: _CameraArg = None,
+    lights: _Lights = None,
+    shadows: Literal["fast", "naive", "off"] = "fast",
+    max_depth: int = 10,
+    intersection: Literal["linear", "exact"] = "linear",
+    normals: Literal["central", "trilinear"] = "central",
+    samples: int = 1,
+    color: _Vec3 | None = None,
+    background: _Vec3 | None = None,
+    ambient: float | None = None,
+    diffuse: float | None = None,
+    specular: float | None = None,
+    shininess: float | None = None,
+    reflectivity: float | None = None,
+    return_result: Literal[True],
+) -> RenderResult: ...
+def load_volume(
+    path: _Path,
+    *,
+    dims: tuple[int, int, int] | None = None,
+    dtype: str | npt.DTypeLike | None = None,
+    endian: Literal["little", "big"] = "little",
+    header_bytes: int = 0,
+    spacing: _Vec3 | float | None = None,
+    origin: _Vec3 | None = None,
+) -> Volume: ...
+def set_max_memory(nbytes: int | None) -> None: ...
+def max_memory() -> int: ...

@@ -1,0 +1,255 @@
+//! `dsr.Camera`, and cameras and lights given as dicts.
+
+use dsr::math::DVec3;
+use dsr::scene::{auto_camera, Light, Projection};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+
+use crate::convert::{self, number, vec3};
+use crate::errors::IntoPyResult as _;
+use crate::volume::Volume;
+
+/// A pinhole (``projection="perspective"``, vertical ``fov`` in degrees) or
+/// parallel (``projection="orthographic"``, ``ortho_height`` in world units)
+/// camera at ``eye`` looking at ``look_at``, with ``up`` roughly upwards.
+/// All positions are world-space ``(x, y, z)``.
+///
+/// Raises ``ValueError`` if ``eye == look_at``, ``up`` is zero or parallel to
+/// the view direction, or ``fov`` is not in (0, 180).
+#[pyclass(frozen, module = "dsr", name = "Camera")]
+#[derive(Clone)]
+pub struct Camera {
+    pub inner: dsr::scene::Camera,
+    eye: [f64; 3],
+    look_at: [f64; 3],
+    up: [f64; 3],
+}
+
+const CAMERA_KEYS: [&str; 6] = ["eye", "look_at", "up", "fov", "projection", "ortho_height"];
+
+#[pymethods]
+impl Camera {
+    #[new]
+    #[pyo3(signature = (eye, look_at, *, up = None, fov = 40.0, projection = "perspective", ortho_height = None))]
+    fn py_new(
+        eye: &Bound<'_, PyAny>,
+        look_at: &Bound<'_, PyAny>,
+        up: Option<&Bound<'_, PyAny>>,
+        fov: f64,
+        projection: &str,
+        ortho_height: Option<f64>,
+    ) -> PyResult<Self> {
+        let up = up.map(|u| vec3(u, "camera up")).transpose()?.unwrap_or([0.0, 0.0, 1.0]);
+        Self::build(vec3(eye, "camera eye")?, vec3(look_at, "camera look_at")?, up, fov, projection, ortho_height)
+    }
+
+    /// The camera that ``render`` uses by default: it looks at the centre of
+    /// the volume's box from the direction ``(1, -1.5, 1)``, z up, with a 30°
+    /// field of view and the whole box in view.
+    #[staticmethod]
+    fn framing(volume: &Volume) -> Self {
+        let (lo, hi) = volume.grid.world_bounds();
+        Self::auto(lo, hi)
+    }
+
+    /// Eye position.
+    #[getter]
+    fn eye(&self) -> (f64, f64, f64) {
+        self.eye.into()
+    }
+
+    /// The point looked at.
+    #[getter]
+    fn look_at(&self) -> (f64, f64, f64) {
+        self.look_at.into()
+    }
+
+    /// The up hint.
+    #[getter]
+    fn up(&self) -> (f64, f64, f64) {
+        self.up.into()
+    }
+
+    /// Unit view direction.
+    #[getter]
+    fn forward(&self) -> (f64, f64, f64) {
+        self.inner.forward().into()
+    }
+
+    /// ``"perspective"`` or ``"orthographic"``.
+    #[getter]
+    fn projection(&self) -> &'static str {
+        match self.inner.projection() {
+            Projection::Perspective { .. } => "perspective",
+            Projection::Orthographic { .. } => "orthographic",
+        }
+    }
+
+    /// Vertical field of view in degrees (``None`` for an orthographic camera).
+    #[getter]
+    fn fov(&self) -> Option<f64> {
+        match self.inner.projection() {
+            Projection::Perspective { fov_y_radians } => Some(fov_y_radians.to_degrees()),
+            Projection::Orthographic { .. } => None,
+        }
+    }
+
+    /// View height in world units (``None`` for a perspective camera).
+    #[getter]
+    fn ortho_height(&self) -> Option<f64> {
+        match self.inner.projection() {
+            Projection::Perspective { .. } => None,
+            Projection::Orthographic { ortho_height } => Some(ortho_height),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let p = match self.inner.projection() {
+            Projection::Perspective { fov_y_radians } => format!("fov={}", fov_y_radians.to_degrees()),
+            Projection::Orthographic { ortho_height } => {
+                format!("projection='orthographic', ortho_height={ortho_height}")
+            }
+        };
+        format!("Camera(eye={:?}, look_at={:?}, up={:?}, {p})", self.eye(), self.look_at(), self.up())
+    }
+}
+
+impl Camera {
+    fn build(
+        eye: [f64; 3],
+        look_at: [f64; 3],
+        up: [f64; 3],
+        fov: f64,
+        projection: &str,
+        ortho_height: Option<f64>,
+    ) -> PyResult<Self> {
+        let projection = match projection {
+            "perspective" => Projection::Perspective { fov_y_radians: fov.to_radians() },
+            "orthographic" => Projection::Orthographic {
+                ortho_height: ortho_height.ok_or_else(|| {
+                    PyValueError::new_err("an orthographic camera needs ortho_height (the view height in world units)")
+                })?,
+            },
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "unknown camera projection {other:?}; expected one of: perspective, orthographic"
+                )))
+            }
+        };
+        let inner =
+            dsr::scene::Camera::new(DVec3::from(eye), DVec3::from(look_at), DVec3::from(up), projection).py()?;
+        Ok(Self { inner, eye, look_at, up })
+    }
+
+    /// The core's automatic camera for the box `[lo, hi]`.
+    pub fn auto(lo: DVec3, hi: DVec3) -> Self {
+        let inner = auto_camera(lo, hi);
+        // auto_camera looks at the box centre with z up (see its docs)
+        Self { inner, eye: inner.eye().to_array(), look_at: (0.5 * (lo + hi)).to_array(), up: [0.0, 0.0, 1.0] }
+    }
+
+    /// A camera from a `Camera`, or a dict with the constructor's keywords.
+    pub fn from_py(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(c) = obj.cast::<Camera>() {
+            return Ok(c.get().clone());
+        }
+        let Ok(d) = obj.cast::<PyDict>() else {
+            return Err(PyTypeError::new_err(format!(
+                "camera must be a dsr.Camera or a dict with keys {}, got {}",
+                CAMERA_KEYS.join(", "),
+                convert::repr(obj)
+            )));
+        };
+        check_keys(d, &CAMERA_KEYS, "camera")?;
+        let need = |k: &str| -> PyResult<[f64; 3]> {
+            let v = d.get_item(k)?.ok_or_else(|| PyValueError::new_err(format!("camera needs {k:?} = (x, y, z)")))?;
+            vec3(&v, &format!("camera {k}"))
+        };
+        let up = match d.get_item("up")? {
+            Some(u) => vec3(&u, "camera up")?,
+            None => [0.0, 0.0, 1.0],
+        };
+        let fov = d.get_item("fov")?.map(|f| number(&f)).transpose()?.unwrap_or(40.0);
+        let projection: String =
+            d.get_item("projection")?.map(|p| p.extract()).transpose()?.unwrap_or_else(|| "perspective".into());
+        let ortho_height = d.get_item("ortho_height")?.map(|h| number(&h)).transpose()?;
+        Self::build(need("eye")?, need("look_at")?, up, fov, &projection, ortho_height)
+    }
+}
+
+const LIGHT_KEYS: [&str; 5] = ["type", "position", "direction", "color", "intensity"];
+
+/// Lights from a list (or tuple) of dicts
+/// `{"type": "point", "position": ..., "color": ..., "intensity": ...}` or
+/// `{"type": "directional", "direction": ..., ...}`.
+pub fn lights_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Light>> {
+    let items: Vec<Bound<'_, PyAny>> = if let Ok(l) = obj.cast::<PyList>() {
+        l.iter().collect()
+    } else if let Ok(t) = obj.cast::<PyTuple>() {
+        t.iter().collect()
+    } else if obj.is_instance_of::<PyDict>() {
+        vec![obj.clone()]
+    } else {
+        return Err(PyTypeError::new_err(format!("lights must be a list of dicts, got {}", convert::repr(obj))));
+    };
+    items.iter().enumerate().map(|(i, l)| light_from_py(l, i)).collect()
+}
+
+fn light_from_py(obj: &Bound<'_, PyAny>, i: usize) -> PyResult<Light> {
+    let d = obj.cast::<PyDict>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "lights[{i}] must be a dict with keys {}, got {}",
+            LIGHT_KEYS.join(", "),
+            convert::repr(obj)
+        ))
+    })?;
+    let what = format!("lights[{i}]");
+    check_keys(d, &LIGHT_KEYS, &what)?;
+    let kind: String = match d.get_item("type")? {
+        Some(t) => t.extract()?,
+        None if d.contains("direction")? => "directional".into(),
+        None => "point".into(),
+    };
+    let color = match d.get_item("color")? {
+        Some(c) => vec3(&c, &format!("{what}.color"))?,
+        None => [1.0; 3],
+    };
+    let intensity = d.get_item("intensity")?.map(|v| number(&v)).transpose()?.unwrap_or(1.0);
+    if !(intensity >= 0.0 && intensity.is_finite()) || color.iter().any(|c| *c < 0.0) {
+        return Err(PyValueError::new_err(format!("{what}: color and intensity must be finite and non-negative")));
+    }
+    let color = DVec3::from(color) * intensity;
+    let get = |k: &str| -> PyResult<DVec3> {
+        let v = d
+            .get_item(k)?
+            .ok_or_else(|| PyValueError::new_err(format!("{what}: a {kind} light needs {k} = (x, y, z)")))?;
+        Ok(DVec3::from(vec3(&v, &format!("{what}.{k}"))?))
+    };
+    match kind.as_str() {
+        "point" => Ok(Light::Point { position: get("position")?, color }),
+        "directional" => {
+            let dir = get("direction")?;
+            if dir.length() == 0.0 {
+                return Err(PyValueError::new_err(format!("{what}.direction must be a non-zero vector")));
+            }
+            Ok(Light::Directional { direction: dir.normalize(), color })
+        }
+        other => Err(PyValueError::new_err(format!(
+            "{what}: unknown light type {other:?}; expected one of: point, directional"
+        ))),
+    }
+}
+
+fn check_keys(d: &Bound<'_, PyDict>, allowed: &[&str], what: &str) -> PyResult<()> {
+    for k in d.keys() {
+        let name: String = k.extract().map_err(|_| PyTypeError::new_err(format!("{what} keys must be strings")))?;
+        if !allowed.contains(&name.as_str()) {
+            return Err(PyValueError::new_err(format!(
+                "{what}: unknown key {name:?}; expected one of: {}",
+                allowed.join(", ")
+            )));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,339 @@
+//! `dsr.render`, `dsr.RenderResult`, and the cancellable render shared with
+//! `dsr.Scene.render`.
+//!
+//! # GIL and Ctrl-C
+//! The render runs on a scoped worker thread with the GIL released; the
+//! calling thread waits for it and, every [`POLL`], briefly re-attaches to
+//! run `PyErr_CheckSignals`. A pending `KeyboardInterrupt` (or any exception
+//! a signal handler raises) sets the core's cancel flag, the render stops
+//! after the tiles in flight, and the exception is raised.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::time::{Duration, Instant};
+
+use dsr::intersect::Method;
+use dsr::math::DVec3;
+use dsr::scene::{NormalMethod, RenderSettings, Scene, ShadowMode, Surface, Transform};
+use dsr::shade::Material;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+
+use crate::camera::{lights_from_py, Camera};
+use crate::convert::{self, vec3};
+use crate::errors::{to_py, IntoPyResult as _};
+use crate::volume::Volume;
+
+/// How often the waiting thread checks for signals.
+pub const POLL: Duration = Duration::from_millis(50);
+
+/// What the worker thread returns.
+pub struct Rendered {
+    pub out: dsr::RenderOutput,
+    preprocess_s: f64,
+    render_s: f64,
+    transverse_cells: u64,
+    interior_cells: u64,
+}
+
+/// Classifies and renders `scene` with the GIL released, stopping on Ctrl-C.
+pub fn render_cancellable(py: Python<'_>, scene: &Scene) -> PyResult<Rendered> {
+    let cancel = AtomicBool::new(false);
+    let outcome = py.detach(|| {
+        std::thread::scope(|s| {
+            let (tx, rx) = mpsc::channel::<()>();
+            let cancel = &cancel;
+            let worker = s.spawn(move || {
+                let r = work(scene, cancel);
+                // the receiver outlives the worker, so this cannot fail
+                let _ = tx.send(());
+                r
+            });
+            let mut interrupt: Option<PyErr> = None;
+            loop {
+                match rx.recv_timeout(POLL) {
+                    Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                    Err(mpsc::RecvTimeoutError::Timeout) => {}
+                }
+                if interrupt.is_none() {
+                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        cancel.store(true, Ordering::Relaxed);
+                        interrupt = Some(e);
+                    }
+                }
+            }
+            let joined = worker.join();
+            (joined, interrupt)
+        })
+    });
+    match outcome {
+        (_, Some(interrupt)) => Err(interrupt),
+        (Ok(result), None) => result.map_err(to_py),
+        (Err(panic), None) => {
+            let msg = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            Err(PyRuntimeError::new_err(format!("internal error: the render thread panicked: {msg}")))
+        }
+    }
+}
+
+fn work(scene: &Scene, cancel: &AtomicBool) -> dsr::Result<Rendered> {
+    let t0 = Instant::now();
+    let prep = dsr::Prepared::new(scene)?;
+    let preprocess_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let out = dsr::render(&prep, &dsr::Control { cancel: Some(cancel), progress: None })?;
+    let render_s = t1.elapsed().as_secs_f64();
+    let (transverse_cells, interior_cells) =
+        (0..scene.surfaces.len()).map(|s| prep.classes(s).counts()).fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    Ok(Rendered { out, preprocess_s, render_s, transverse_cells, interior_cells })
+}
+
+/// The images of one render.
+///
+/// ``image``: ``(H, W, 3)`` uint8 sRGB; ``linear``: ``(H, W, 3)`` float32
+/// linear RGB (before encoding); ``depth``: ``(H, W)`` float32 distance along
+/// each pixel-centre ray to the first hit (``inf`` on a miss); ``normals``:
+/// ``(H, W, 3)`` float32 world-space unit normals facing the camera (zero on
+/// a miss); ``stats``: work counters and timings.
+#[pyclass(frozen, module = "dsr", name = "RenderResult")]
+pub struct RenderResult {
+    /// ``(H, W, 3)`` uint8 sRGB image.
+    #[pyo3(get)]
+    image: Py<PyAny>,
+    /// ``(H, W, 3)`` float32 linear-RGB image.
+    #[pyo3(get)]
+    linear: Py<PyAny>,
+    /// ``(H, W)`` float32 depth, ``inf`` where the ray misses.
+    #[pyo3(get)]
+    depth: Py<PyAny>,
+    /// ``(H, W, 3)`` float32 world-space normals.
+    #[pyo3(get)]
+    normals: Py<PyAny>,
+    /// Work counters and timings.
+    #[pyo3(get)]
+    stats: Py<PyDict>,
+    png_source: dsr::Image,
+}
+
+#[pymethods]
+impl RenderResult {
+    /// Image width in pixels.
+    #[getter]
+    fn width(&self) -> u32 {
+        self.png_source.width
+    }
+
+    /// Image height in pixels.
+    #[getter]
+    fn height(&self) -> u32 {
+        self.png_source.height
+    }
+
+    /// Writes the image as an 8-bit sRGB PNG (atomically).
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let img = &self.png_source;
+        py.detach(|| img.write_png(&path)).py()
+    }
+
+    /// The image as PNG bytes (Jupyter displays it).
+    fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        Ok(PyBytes::new(py, &encode_png(&self.png_source)?))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("RenderResult({}x{})", self.png_source.width, self.png_source.height)
+    }
+}
+
+impl RenderResult {
+    pub fn new(py: Python<'_>, r: Rendered) -> PyResult<Self> {
+        let Rendered { out, preprocess_s, render_s, transverse_cells, interior_cells } = r;
+        let (w, h) = (out.image.width as usize, out.image.height as usize);
+        let image = convert::vec_to_array(py, out.image.to_srgb8(), [h, w, 3])?.unbind();
+        let linear =
+            convert::vec_to_array(py, out.image.pixels.iter().flatten().copied().collect(), [h, w, 3])?.unbind();
+        let depth = convert::vec_to_array(py, out.depth, [h, w])?.unbind();
+        let normals = convert::vec_to_array(py, out.normals.into_iter().flatten().collect(), [h, w, 3])?.unbind();
+        let stats = PyDict::new(py);
+        let counters = serde_json::to_value(out.stats).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        if let Some(m) = counters.as_object() {
+            for (k, v) in m {
+                stats.set_item(k, v.as_u64())?;
+            }
+        }
+        stats.set_item("transverse_cells", transverse_cells)?;
+        stats.set_item("interior_cells", interior_cells)?;
+        stats.set_item("preprocess_s", preprocess_s)?;
+        stats.set_item("render_s", render_s)?;
+        stats.set_item("width", w)?;
+        stats.set_item("height", h)?;
+        Ok(Self { image, linear, depth, normals, stats: stats.unbind(), png_source: out.image })
+    }
+
+    /// The uint8 image array.
+    pub fn image(&self, py: Python<'_>) -> Py<PyAny> {
+        self.image.clone_ref(py)
+    }
+}
+
+/// An 8-bit sRGB PNG in memory.
+pub fn encode_png(img: &dsr::Image) -> PyResult<Vec<u8>> {
+    let bytes = img.to_srgb8();
+    let mut buf = Vec::new();
+    let err = |e: png::EncodingError| PyRuntimeError::new_err(format!("PNG encoding failed: {e}"));
+    {
+        let mut enc = png::Encoder::new(&mut buf, img.width, img.height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let mut wr = enc.write_header().map_err(err)?;
+        wr.write_image_data(&bytes).map_err(err)?;
+        wr.finish().map_err(err)?;
+    }
+    Ok(buf)
+}
+
+pub fn parse_shadows(s: &str) -> PyResult<ShadowMode> {
+    match s {
+        "fast" => Ok(ShadowMode::Fast),
+        "naive" => Ok(ShadowMode::Naive),
+        "off" => Ok(ShadowMode::Off),
+        other => {
+            Err(PyValueError::new_err(format!("unknown shadows mode {other:?}; expected one of: fast, naive, off")))
+        }
+    }
+}
+
+pub fn parse_intersection(s: &str) -> PyResult<Method> {
+    s.parse::<Method>().py()
+}
+
+fn parse_normals(s: &str) -> PyResult<NormalMethod> {
+    match s {
+        "central" => Ok(NormalMethod::Central),
+        "trilinear" => Ok(NormalMethod::Trilinear),
+        other => {
+            Err(PyValueError::new_err(format!("unknown normals method {other:?}; expected one of: central, trilinear")))
+        }
+    }
+}
+
+/// An image size or count from a Python int, as `u32` in `min..=max`.
+pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
+    if v < min || v > max {
+        return Err(PyValueError::new_err(format!("{what} = {v} must be in {min}..={max}")));
+    }
+    Ok(v as u32)
+}
+
+/// Renders the isosurface ``iso`` of ``volume`` and returns the image as an
+/// ``(height, width, 3)`` uint8 sRGB array (or a ``RenderResult`` with depth,
+/// normals and stats when ``return_result=True``).
+///
+/// ``volume`` is a ``dsr.Volume`` or a 3-D array of shape ``(nz, ny, nx)``.
+/// Values above ``iso`` are inside the surface. ``camera`` is a
+/// ``dsr.Camera``, a dict with its keywords (``eye``, ``look_at``, ``up``,
+/// ``fov`` in degrees, ``projection``, ``ortho_height``), or ``None`` to
+/// frame the volume (``Camera.framing``). ``lights`` is a list of dicts
+/// ``{"type": "point", "position": (x, y, z), "color": (r, g, b), "intensity": 1.0}``
+/// or ``{"type": "directional", "direction": ...}``; ``None`` puts one white
+/// point light at the eye (as scene files without lights do), ``[]`` gives
+/// ambient light only. ``shadows`` is ``"fast"`` (the paper's test),
+/// ``"naive"`` or ``"off"``; ``intersection`` ``"linear"`` (the paper's) or
+/// ``"exact"``; ``normals`` ``"central"`` or ``"trilinear"``; ``samples=N``
+/// casts N×N rays per pixel. Colours are linear RGB in [0, 1]; ``ambient``,
+/// ``diffuse``, ``specular``, ``shininess`` and ``reflectivity`` are the
+/// Phong material. The GIL is released while rendering; Ctrl-C stops the
+/// render and raises ``KeyboardInterrupt``.
+#[pyfunction]
+#[pyo3(signature = (
+    volume, *, iso, width = 512, height = 512, camera = None, lights = None, shadows = "fast",
+    max_depth = 10, intersection = "linear", normals = "central", samples = 1,
+    color = None, background = None, ambient = None, diffuse = None, specular = None,
+    shininess = None, reflectivity = None, return_result = false
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn render<'py>(
+    py: Python<'py>,
+    volume: &Bound<'py, PyAny>,
+    iso: f64,
+    width: i64,
+    height: i64,
+    camera: Option<&Bound<'py, PyAny>>,
+    lights: Option<&Bound<'py, PyAny>>,
+    shadows: &str,
+    max_depth: i64,
+    intersection: &str,
+    normals: &str,
+    samples: i64,
+    color: Option<&Bound<'py, PyAny>>,
+    background: Option<&Bound<'py, PyAny>>,
+    ambient: Option<f64>,
+    diffuse: Option<f64>,
+    specular: Option<f64>,
+    shininess: Option<f64>,
+    reflectivity: Option<f64>,
+    return_result: bool,
+) -> PyResult<Py<PyAny>> {
+    let grid = match volume.cast::<Volume>() {
+        Ok(v) => v.get().grid.clone(),
+        Err(_) => Arc::new(convert::grid_from_array(volume, [1.0; 3], [0.0; 3])?),
+    };
+    if !iso.is_finite() {
+        return Err(PyValueError::new_err(format!("iso = {iso} must be finite")));
+    }
+    let d = Material::default();
+    let material = Material {
+        color: color.map(|c| vec3(c, "color")).transpose()?.map_or(d.color, DVec3::from),
+        ambient: ambient.unwrap_or(d.ambient),
+        diffuse: diffuse.unwrap_or(d.diffuse),
+        specular: specular.unwrap_or(d.specular),
+        shininess: shininess.unwrap_or(d.shininess),
+        reflectivity: reflectivity.unwrap_or(d.reflectivity),
+    };
+    let background =
+        background.map(|c| vec3(c, "background")).transpose()?.map_or(DVec3::new(0.1, 0.1, 0.14), DVec3::from);
+    let settings = RenderSettings {
+        intersection: parse_intersection(intersection)?,
+        normals: parse_normals(normals)?,
+        shadows: parse_shadows(shadows)?,
+        max_depth: count(max_depth, "max_depth", 0, u32::MAX as i64)?,
+    };
+    let placed = dsr::scene::Volume::new("volume", grid, &Transform::default()).py()?;
+    let camera = match camera {
+        Some(c) => Camera::from_py(c)?,
+        None => {
+            let (lo, hi) = placed.world_bounds();
+            Camera::auto(lo, hi)
+        }
+    }
+    .inner;
+    let lights = match lights {
+        Some(l) => lights_from_py(l)?,
+        None => vec![dsr::scene::Light::Point { position: camera.eye(), color: DVec3::ONE }],
+    };
+    let scene = Scene {
+        width: count(width, "width", 1, u32::MAX as i64)?,
+        height: count(height, "height", 1, u32::MAX as i64)?,
+        samples: count(samples, "samples", 1, 64)?,
+        background,
+        camera,
+        lights,
+        settings,
+        volumes: vec![placed],
+        surfaces: vec![Surface { volume: 0, iso, material, texture: None }],
+        planes: Vec::new(),
+    };
+    let result = RenderResult::new(py, render_cancellable(py, &scene)?)?;
+    if return_result {
+        Ok(Py::new(py, result)?.into_any())
+    } else {
+        Ok(result.image(py))
+    }
+}

@@ -1,0 +1,129 @@
+//! `dsr.Scene`: a TOML scene file, loaded and validated.
+
+use std::path::PathBuf;
+
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+
+use crate::errors::IntoPyResult as _;
+use crate::render::{count, encode_png, parse_intersection, parse_shadows, render_cancellable, RenderResult};
+
+/// Largest side of the preview that ``_repr_png_`` renders.
+const PREVIEW_SIDE: u32 = 256;
+
+/// A scene file (TOML: image, camera, render settings, lights, volumes,
+/// surfaces, planes), loaded with its volumes and validated. See the scene
+/// file documentation of the ``dsr`` crate (``scene/desc.rs``) for the keys.
+#[pyclass(frozen, module = "dsr", name = "Scene")]
+pub struct Scene {
+    inner: dsr::Scene,
+    path: PathBuf,
+}
+
+#[pymethods]
+impl Scene {
+    /// Loads and validates the scene at ``path``; data files are relative to
+    /// its folder.
+    ///
+    /// Raises ``FileNotFoundError`` / ``OSError`` if a file cannot be read,
+    /// ``dsr.SceneError`` (with line and column) for a bad scene, and
+    /// ``dsr.FormatError`` for a malformed volume file.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let inner = py.detach(|| dsr::scene::desc::load_scene(&path)).py()?;
+        Ok(Self { inner, path })
+    }
+
+    /// The scene file.
+    #[getter]
+    fn path(&self) -> PathBuf {
+        self.path.clone()
+    }
+
+    /// Image width in pixels, from ``[image]``.
+    #[getter]
+    fn width(&self) -> u32 {
+        self.inner.width
+    }
+
+    /// Image height in pixels, from ``[image]``.
+    #[getter]
+    fn height(&self) -> u32 {
+        self.inner.height
+    }
+
+    /// N: N×N rays per pixel, from ``[image]``.
+    #[getter]
+    fn samples(&self) -> u32 {
+        self.inner.samples
+    }
+
+    /// Names of the volumes, in file order.
+    #[getter]
+    fn volumes(&self) -> Vec<String> {
+        self.inner.volumes.iter().map(|v| v.name.clone()).collect()
+    }
+
+    /// Renders the scene, optionally overriding the image size, the samples,
+    /// the shadow mode (``"fast"``, ``"naive"``, ``"off"``) and the
+    /// intersection method (``"linear"``, ``"exact"``), as the CLI's options
+    /// do. The GIL is released; Ctrl-C raises ``KeyboardInterrupt``.
+    #[pyo3(signature = (*, width = None, height = None, samples = None, shadows = None, intersection = None))]
+    fn render(
+        &self,
+        py: Python<'_>,
+        width: Option<i64>,
+        height: Option<i64>,
+        samples: Option<i64>,
+        shadows: Option<&str>,
+        intersection: Option<&str>,
+    ) -> PyResult<RenderResult> {
+        let mut scene = self.inner.clone();
+        if let Some(w) = width {
+            scene.width = count(w, "width", 1, u32::MAX as i64)?;
+        }
+        if let Some(h) = height {
+            scene.height = count(h, "height", 1, u32::MAX as i64)?;
+        }
+        if let Some(s) = samples {
+            scene.samples = count(s, "samples", 1, 64)?;
+        }
+        if let Some(s) = shadows {
+            scene.settings.shadows = parse_shadows(s)?;
+        }
+        if let Some(m) = intersection {
+            scene.settings.intersection = parse_intersection(m)?;
+        }
+        RenderResult::new(py, render_cancellable(py, &scene)?)
+    }
+
+    /// A preview at most 256 pixels on a side, with one ray per pixel, as PNG
+    /// bytes (Jupyter displays it).
+    fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let mut scene = self.inner.clone();
+        let side = scene.width.max(scene.height);
+        if side > PREVIEW_SIDE {
+            let f = PREVIEW_SIDE as f64 / side as f64;
+            scene.width = ((scene.width as f64 * f).round() as u32).max(1);
+            scene.height = ((scene.height as f64 * f).round() as u32).max(1);
+        }
+        scene.samples = 1;
+        let r = render_cancellable(py, &scene)?;
+        Ok(PyBytes::new(py, &encode_png(&r.out.image)?))
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.inner;
+        let names: Vec<String> = s.volumes.iter().map(|v| format!("'{}'", v.name)).collect();
+        format!(
+            "Scene('{}', {}x{}, volumes=[{}], surfaces={}, planes={}, lights={})",
+            self.path.display(),
+            s.width,
+            s.height,
+            names.join(", "),
+            s.surfaces.len(),
+            s.planes.len(),
+            s.lights.len()
+        )
+    }
+}

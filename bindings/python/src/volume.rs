@@ -1,0 +1,213 @@
+//! `dsr.Volume` and `dsr.load_volume`.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use dsr::io::{DType, Endian, RawDesc};
+use numpy::PyArray3;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::convert;
+use crate::errors::IntoPyResult as _;
+
+/// A regular 3-D grid of float32 samples with voxel spacing and origin.
+///
+/// ``array`` has shape ``(nz, ny, nx)``: in C order sample ``(i, j, k)``
+/// (x, y, z) is ``array[k, j, i]``, so x varies fastest in memory, as in the
+/// renderer. Any integer or floating-point dtype is accepted and converted to
+/// float32; Fortran-order, sliced and other non-contiguous arrays are copied
+/// into C order first (never read wrongly). Bool, complex and object arrays,
+/// arrays that are not 3-D, and NaN or infinite samples raise ``ValueError``.
+///
+/// ``spacing`` (world units per voxel) and ``origin`` (world position of
+/// sample ``(0, 0, 0)``) are given in **(x, y, z)** order, like ``dims`` and
+/// every world-space position; ``spacing`` may also be one number.
+/// Samples sit at grid points (the cell-corner convention).
+#[pyclass(frozen, eq, module = "dsr", name = "Volume")]
+#[derive(PartialEq)]
+pub struct Volume {
+    pub grid: Arc<dsr::Grid>,
+}
+
+#[pymethods]
+impl Volume {
+    #[new]
+    #[pyo3(signature = (array, *, spacing = None, origin = None))]
+    fn new(
+        array: &Bound<'_, PyAny>,
+        spacing: Option<&Bound<'_, PyAny>>,
+        origin: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let spacing = spacing.map(convert::spacing).transpose()?.unwrap_or([1.0; 3]);
+        let origin = origin.map(|o| convert::vec3(o, "origin")).transpose()?.unwrap_or([0.0; 3]);
+        Ok(Self { grid: Arc::new(convert::grid_from_array(array, spacing, origin)?) })
+    }
+
+    /// The numpy shape ``(nz, ny, nx)``.
+    #[getter]
+    fn shape(&self) -> (usize, usize, usize) {
+        let [nx, ny, nz] = self.grid.dims();
+        (nz, ny, nx)
+    }
+
+    /// Samples per axis ``(nx, ny, nz)`` (the reverse of ``shape``).
+    #[getter]
+    fn dims(&self) -> (usize, usize, usize) {
+        let [nx, ny, nz] = self.grid.dims();
+        (nx, ny, nz)
+    }
+
+    /// World units per voxel along ``(x, y, z)``.
+    #[getter]
+    fn spacing(&self) -> (f64, f64, f64) {
+        self.grid.spacing().into()
+    }
+
+    /// World position ``(x, y, z)`` of sample ``(0, 0, 0)``.
+    #[getter]
+    fn origin(&self) -> (f64, f64, f64) {
+        self.grid.origin().into()
+    }
+
+    /// Smallest and largest sample.
+    #[getter]
+    fn value_range(&self) -> (f64, f64) {
+        let (lo, hi) = self.grid.value_range();
+        (lo as f64, hi as f64)
+    }
+
+    /// World-space box ``((x0, y0, z0), (x1, y1, z1))`` from ``origin`` to
+    /// ``origin + spacing * (dims - 1)``.
+    #[getter]
+    fn world_bounds(&self) -> ((f64, f64, f64), (f64, f64, f64)) {
+        let (lo, hi) = self.grid.world_bounds();
+        (lo.into(), hi.into())
+    }
+
+    /// The samples as a new float32 array of shape ``(nz, ny, nx)``.
+    fn to_numpy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f32>>> {
+        convert::grid_to_array(py, &self.grid)
+    }
+
+    /// numpy protocol: ``numpy.asarray(volume)`` gives ``to_numpy()``.
+    #[pyo3(signature = (dtype = None, copy = None))]
+    fn __array__<'py>(
+        &self,
+        py: Python<'py>,
+        dtype: Option<&Bound<'py, PyAny>>,
+        copy: Option<bool>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if copy == Some(false) {
+            return Err(PyValueError::new_err("a Volume cannot be viewed without a copy (it stores its own samples)"));
+        }
+        let a = convert::grid_to_array(py, &self.grid)?.into_any();
+        match dtype {
+            Some(d) => a.call_method1("astype", (d,)),
+            None => Ok(a),
+        }
+    }
+
+    /// Writes the volume as float32, choosing the format by extension:
+    /// ``.npy`` (shape ``(nz, ny, nx)``), ``.nrrd`` (with spacing and origin),
+    /// ``.nii`` / ``.nii.gz``, ``.raw`` / ``.raw.gz`` (little endian, no header).
+    /// The file is replaced atomically.
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let grid = self.grid.clone();
+        py.detach(move || dsr::io::write_volume(&path, &grid)).py()
+    }
+
+    fn __repr__(&self) -> String {
+        let (lo, hi) = self.grid.value_range();
+        format!(
+            "Volume(dims={:?}, spacing={:?}, origin={:?}, value_range=({lo}, {hi}))",
+            self.dims(),
+            self.spacing(),
+            self.origin()
+        )
+    }
+}
+
+/// Loads a volume file, choosing the format by extension.
+///
+/// Self-describing formats: ``.nrrd``, ``.nhdr``, ``.nii``, ``.nii.gz``,
+/// ``.npy`` (a 3-D array of shape ``(nz, ny, nx)``). Headerless raw files
+/// (``.raw``, ``.raw.gz``, ``.dat``, ``.bin``, ``.vol``, or any other name)
+/// need ``dims=(nx, ny, nz)`` (x fastest in the file) and ``dtype`` (``"u8"``,
+/// ``"uint16"``, ``numpy.int16``, ...: u8 i8 u16 i16 u32 i32 f32 f64), and may
+/// give ``endian`` (``"little"`` or ``"big"``) and ``header_bytes`` to skip;
+/// these are ignored for self-describing formats. ``spacing`` and ``origin``
+/// override the file's.
+///
+/// Raises ``FileNotFoundError`` / ``OSError`` if the file cannot be read,
+/// ``dsr.FormatError`` if it is malformed, ``ValueError`` for bad arguments
+/// and ``MemoryError`` if it exceeds the memory limit.
+#[pyfunction]
+#[pyo3(signature = (path, *, dims = None, dtype = None, endian = "little", header_bytes = 0, spacing = None, origin = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn load_volume(
+    py: Python<'_>,
+    path: PathBuf,
+    dims: Option<&Bound<'_, PyAny>>,
+    dtype: Option<&Bound<'_, PyAny>>,
+    endian: &str,
+    header_bytes: i64,
+    spacing: Option<&Bound<'_, PyAny>>,
+    origin: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Volume> {
+    let endian: Endian = endian.parse().py()?;
+    if header_bytes < 0 {
+        return Err(PyValueError::new_err(format!("header_bytes = {header_bytes} must not be negative")));
+    }
+    let raw = match (dims, dtype) {
+        (Some(d), Some(t)) => {
+            Some(RawDesc { dims: raw_dims(d)?, dtype: parse_dtype(t)?, endian, header_bytes: header_bytes as u64 })
+        }
+        (None, None) => None,
+        (Some(_), None) => return Err(PyValueError::new_err("dims needs dtype too (raw files carry neither)")),
+        (None, Some(_)) => {
+            return Err(PyValueError::new_err("dtype needs dims=(nx, ny, nz) too (raw files carry neither)"))
+        }
+    };
+    let spacing = spacing.map(convert::spacing).transpose()?;
+    let origin = origin.map(|o| convert::vec3(o, "origin")).transpose()?;
+    let mut grid = py.detach(|| dsr::io::load_volume(&path, raw.as_ref())).py()?;
+    if let Some(s) = spacing {
+        grid.set_spacing(s).py()?;
+    }
+    if let Some(o) = origin {
+        grid.set_origin(o).py()?;
+    }
+    Ok(Volume { grid: Arc::new(grid) })
+}
+
+fn raw_dims(obj: &Bound<'_, PyAny>) -> PyResult<[usize; 3]> {
+    let err = || {
+        PyValueError::new_err(format!("dims must be three positive integers (nx, ny, nz), got {}", convert::repr(obj)))
+    };
+    let v: Vec<i64> = obj.extract().map_err(|_| err())?;
+    match v.as_slice() {
+        &[x, y, z] if x > 0 && y > 0 && z > 0 => Ok([x as usize, y as usize, z as usize]),
+        _ => Err(err()),
+    }
+}
+
+/// A sample type from a name (``"u8"``, ``"uint8"``) or anything ``numpy.dtype`` accepts.
+fn parse_dtype(obj: &Bound<'_, PyAny>) -> PyResult<DType> {
+    let name = match obj.extract::<String>() {
+        Ok(s) if s.parse::<DType>().is_ok() => s,
+        Ok(s) => {
+            // numpy spellings such as "<u2" or "f4"
+            let np = obj.py().import("numpy")?;
+            match np.call_method1("dtype", (s.as_str(),)) {
+                Ok(d) => d.getattr("name")?.extract()?,
+                Err(_) => s,
+            }
+        }
+        Err(_) => {
+            let np = obj.py().import("numpy")?;
+            np.call_method1("dtype", (obj,))?.getattr("name")?.extract()?
+        }
+    };
+    name.parse::<DType>().py()
+}
