@@ -23,9 +23,9 @@ vpy="$venv/bin/python"
 "$vpy" -m pip install --quiet --upgrade pip
 
 echo "==> building and installing the package (release build of bindings/python)"
-# pip builds the wheel in place with maturin (pyproject.toml) and installs
-# the test extras: pytest, hypothesis, pytest-timeout
-"$vpy" -m pip install --quiet --force-reinstall --no-deps "$here"
+# pip builds the wheel in place with maturin (pyproject.toml; a local path is
+# always rebuilt and reinstalled) and installs numpy and the test extras:
+# pytest, hypothesis, pytest-timeout, mypy (for stubtest)
 "$vpy" -m pip install --quiet "$here[test]"
 
 echo "==> building the CLI (for the pixel-identity tests)"

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import dsr
 from conftest import REPO, decode_png
@@ -37,6 +38,15 @@ def test_stub_and_module_agree():
         stubbed = {m.name for m in cls.body if isinstance(m, ast.FunctionDef)}
         runtime = {m for m in dir(getattr(dsr, cls.name)) if not m.startswith("__")}
         assert runtime <= stubbed, f"{cls.name}: {runtime - stubbed} missing from the stub"
+
+
+def test_stubtest_finds_no_mismatch(tmp_path):
+    pytest.importorskip("mypy", reason="mypy is in the test extras")
+    p = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "dsr._dsr", "--mypy-config-file", str(tmp_path / "none.ini")],
+        capture_output=True, text=True, timeout=300, cwd=tmp_path,
+    )
+    assert p.returncode == 0, p.stdout + p.stderr
 
 
 def test_docstrings_are_present():

@@ -3,10 +3,25 @@
 import os
 from pathlib import Path
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Any, Literal, overload
+from typing import Any, Literal, final, overload
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import Self
+
+__all__ = [
+    "__version__",
+    "Volume",
+    "Camera",
+    "Scene",
+    "RenderResult",
+    "load_volume",
+    "render",
+    "set_max_memory",
+    "max_memory",
+    "FormatError",
+    "SceneError",
+]
 
 __version__: str
 
@@ -19,6 +34,7 @@ class FormatError(ValueError):
 class SceneError(ValueError):
     """A scene file that does not parse or validate (with line and column)."""
 
+@final
 class Volume:
     """A regular 3-D grid of float32 samples with spacing and origin.
 
@@ -26,13 +42,13 @@ class Volume:
     and ``origin`` are ``(x, y, z)``.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         array: npt.ArrayLike,
         *,
         spacing: _Vec3 | float | None = None,
         origin: _Vec3 | None = None,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def shape(self) -> tuple[int, int, int]:
         """``(nz, ny, nx)``."""
@@ -50,13 +66,14 @@ class Volume:
     def to_numpy(self) -> npt.NDArray[np.float32]: ...
     def __array__(self, dtype: npt.DTypeLike | None = None, copy: bool | None = None) -> npt.NDArray[Any]: ...
     def save(self, path: _Path) -> None: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
 
+@final
 class Camera:
     """A perspective or orthographic camera."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         eye: _Vec3,
         look_at: _Vec3,
         *,
@@ -64,7 +81,7 @@ class Camera:
         fov: float = 40.0,
         projection: Literal["perspective", "orthographic"] = "perspective",
         ortho_height: float | None = None,
-    ) -> None: ...
+    ) -> Self: ...
     @staticmethod
     def framing(volume: Volume) -> Camera: ...
     @property
@@ -82,6 +99,7 @@ class Camera:
     @property
     def ortho_height(self) -> float | None: ...
 
+@final
 class RenderResult:
     """The images of one render."""
 
@@ -106,6 +124,7 @@ class RenderResult:
     def save(self, path: _Path) -> None: ...
     def _repr_png_(self) -> bytes: ...
 
+@final
 class Scene:
     """A TOML scene file, loaded and validated."""
 
@@ -181,6 +200,29 @@ def render(
     reflectivity: float | None = None,
     return_result: Literal[True],
 ) -> RenderResult: ...
+@overload
+def render(
+    volume: Volume | npt.ArrayLike,
+    *,
+    iso: float,
+    width: int = 512,
+    height: int = 512,
+    camera: _CameraArg = None,
+    lights: _Lights = None,
+    shadows: Literal["fast", "naive", "off"] = "fast",
+    max_depth: int = 10,
+    intersection: Literal["linear", "exact"] = "linear",
+    normals: Literal["central", "trilinear"] = "central",
+    samples: int = 1,
+    color: _Vec3 | None = None,
+    background: _Vec3 | None = None,
+    ambient: float | None = None,
+    diffuse: float | None = None,
+    specular: float | None = None,
+    shininess: float | None = None,
+    reflectivity: float | None = None,
+    return_result: bool = False,
+) -> npt.NDArray[np.uint8] | RenderResult: ...
 def load_volume(
     path: _Path,
     *,
