@@ -245,8 +245,8 @@ pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
 /// or ``{"type": "directional", "direction": ...}``; ``None`` puts one white
 /// point light at the eye (as scene files without lights do), ``[]`` gives
 /// ambient light only. ``shadows`` is ``"fast"`` (the paper's test),
-/// ``"naive"`` or ``"off"``; ``intersection`` ``"linear"`` (the paper's) or
-/// ``"exact"``; ``normals`` ``"central"`` or ``"trilinear"``; ``samples=N``
+/// ``"naive"`` or ``"off"``; ``intersection`` ``"exact"`` (the default) or
+/// ``"linear"`` (the paper's); ``normals`` ``"central"`` or ``"trilinear"``; ``samples=N``
 /// casts N×N rays per pixel. Colours are linear RGB in [0, 1]; ``ambient``,
 /// ``diffuse``, ``specular``, ``shininess`` and ``reflectivity`` are the
 /// Phong material. The GIL is released while rendering; Ctrl-C stops the
@@ -254,7 +254,7 @@ pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
 #[pyfunction]
 #[pyo3(signature = (
     volume, *, iso, width = 512, height = 512, camera = None, lights = None, shadows = "fast",
-    max_depth = 10, intersection = "linear", normals = "central", samples = 1,
+    max_depth = 10, intersection = "exact", normals = "central", samples = 1,
     color = None, background = None, ambient = None, diffuse = None, specular = None,
     shininess = None, reflectivity = None, return_result = false
 ))]
@@ -304,6 +304,7 @@ pub fn render<'py>(
         normals: parse_normals(normals)?,
         shadows: parse_shadows(shadows)?,
         max_depth: count(max_depth, "max_depth", 0, u32::MAX as i64)?,
+        ..RenderSettings::default()
     };
     let placed = dsr::scene::Volume::new("volume", grid, &Transform::default()).py()?;
     let camera = match camera {
