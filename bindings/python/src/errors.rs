@@ -35,7 +35,7 @@ pub fn to_py(e: dsr::Error) -> PyErr {
     let msg = e.to_string();
     match e {
         dsr::Error::InvalidInput(m) => PyValueError::new_err(m),
-        dsr::Error::Io { path, source } => {
+        dsr::Error::Io { path, cause: source } => {
             let filename = path.display().to_string();
             // io::Error appends " (os error N)"; Python prints the errno itself
             let strerror = match source.raw_os_error() {

@@ -21,6 +21,9 @@ pub enum Command {
     Render(RenderArgs),
     /// Print a volume's dims, type, spacing, value range, histogram and a suggested isovalue.
     Info(InfoArgs),
+    /// Voxelise a triangle mesh into a signed distance volume (positive inside).
+    #[command(alias = "voxelize")]
+    Voxelise(crate::voxelise::VoxeliseArgs),
 }
 
 /// `dsr render`.

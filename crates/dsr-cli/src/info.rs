@@ -3,6 +3,8 @@
 use crate::args::InfoArgs;
 use anyhow::bail;
 use dsr::io::{DType, Endian, RawDesc};
+use std::fmt::Write as _;
+use std::io::Write as _;
 
 pub fn run(a: &InfoArgs) -> anyhow::Result<()> {
     let raw = match (&a.dims, &a.dtype) {
@@ -19,19 +21,24 @@ pub fn run(a: &InfoArgs) -> anyhow::Result<()> {
     let s = grid.spacing();
     let o = grid.origin();
     let (lo, hi) = grid.value_range();
-    println!("file:     {}", a.volume.display());
-    println!("dims:     {nx} x {ny} x {nz} ({} samples)", nx * ny * nz);
-    println!("spacing:  {} x {} x {}", s.x, s.y, s.z);
-    println!("origin:   {} {} {}", o.x, o.y, o.z);
-    println!("range:    {lo} .. {hi}");
+    let mut out = String::new();
+    writeln!(out, "file:     {}", a.volume.display())?;
+    writeln!(out, "dims:     {nx} x {ny} x {nz} ({} samples)", nx * ny * nz)?;
+    writeln!(out, "spacing:  {} x {} x {}", s.x, s.y, s.z)?;
+    writeln!(out, "origin:   {} {} {}", o.x, o.y, o.z)?;
+    writeln!(out, "range:    {lo} .. {hi}")?;
     let st = dsr::volume::stats::stats(&grid, a.bins);
-    println!("mean:     {:.4}", st.mean);
-    println!("histogram:");
+    writeln!(out, "mean:     {:.4}", st.mean)?;
+    writeln!(out, "histogram:")?;
     let peak = st.histogram.iter().copied().max().unwrap_or(1).max(1);
     for (i, &c) in st.histogram.iter().enumerate() {
         let bar = "#".repeat(((c as f64 / peak as f64) * 40.0).ceil() as usize);
-        println!("  [{:>12.4}, {:>12.4}) {:>10} {bar}", st.bin_edges[i], st.bin_edges[i + 1], c);
+        writeln!(out, "  [{:>12.4}, {:>12.4}) {:>10} {bar}", st.bin_edges[i], st.bin_edges[i + 1], c)?;
     }
-    println!("suggested iso: {} (Otsu's threshold)", st.suggested_iso);
-    Ok(())
+    writeln!(out, "suggested iso: {} (Otsu's threshold)", st.suggested_iso)?;
+    // a closed pipe (`dsr info ... | head`) is not an error
+    match std::io::stdout().lock().write_all(out.as_bytes()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r?),
+    }
 }

@@ -8,6 +8,7 @@ mod args;
 mod info;
 mod progress;
 mod render;
+mod voxelise;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -42,5 +43,6 @@ fn run(cli: args::Cli, cancel: &AtomicBool) -> anyhow::Result<()> {
     match cli.command {
         args::Command::Render(a) => render::run(&a, cancel),
         args::Command::Info(a) => info::run(&a),
+        args::Command::Voxelise(a) => voxelise::run(&a, cancel),
     }
 }

@@ -3,7 +3,7 @@
 use crate::args::RenderArgs;
 use crate::progress;
 use anyhow::{bail, Context};
-use dsr::scene::desc::load_scene;
+use dsr::scene::desc::load_scene_with_warnings;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -15,7 +15,10 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("setting up the thread pool")?;
     }
     let t0 = Instant::now();
-    let mut scene = load_scene(&a.scene)?;
+    let (mut scene, warnings) = load_scene_with_warnings(&a.scene, cancel)?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
     if let Some(w) = a.width {
         scene.width = w;
     }

@@ -98,18 +98,6 @@ pub fn run(args: &VoxeliseArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
             grid.origin()
         );
     }
-    write_volume(&args.output, grid).context("writing volume")?;
+    dsr::io::write_volume(&args.output, grid).context("writing volume")?;
     Ok(())
-}
-
-// TODO(lead): replace with dsr::io::write_volume (same signature, picks the
-// format by extension) once the io work is merged. This stub writes raw
-// little-endian f32 samples, x fastest, whatever the extension.
-fn write_volume(path: &std::path::Path, grid: &dsr::Grid) -> dsr::Result<()> {
-    dsr::output::write_atomic(path, |w| {
-        for v in grid.data() {
-            w.write_all(&v.to_le_bytes()).map_err(|e| dsr::Error::io(path, e))?;
-        }
-        Ok(())
-    })
 }

@@ -271,3 +271,68 @@ fn ctrl_c_cancels_a_long_render_and_writes_nothing() {
     assert!(!out.exists());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing left behind");
 }
+
+#[test]
+fn voxelise_writes_a_volume_that_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = repo().join("testdata/meshes/cube.obj");
+    for ext in ["nrrd", "npy", "raw.gz"] {
+        let out = dir.path().join(format!("cube.{ext}"));
+        let o = dsr().args(["voxelise", mesh.to_str().unwrap(), "-o", out.to_str().unwrap(), "--resolution", "24", "--quiet"]).output().unwrap();
+        assert!(o.status.success(), "{ext}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(out.exists());
+    }
+    let info = dsr().args(["info", dir.path().join("cube.nrrd").to_str().unwrap()]).output().unwrap();
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(text.contains("24 x 24 x 24"), "{text}");
+    // an open mesh voxelises with a warning
+    let open = repo().join("testdata/meshes/cube_open.obj");
+    let out = dir.path().join("open.nrrd");
+    let o = dsr().args(["voxelise", open.to_str().unwrap(), "-o", out.to_str().unwrap(), "--resolution", "16"]).output().unwrap();
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning"), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn voxelise_bad_inputs_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty.obj");
+    std::fs::write(&empty, "").unwrap();
+    let nan = dir.path().join("nan.off");
+    std::fs::write(&nan, "OFF\n3 1 0\n0 0 0\nnan 1 0\n0 0 1\n3 0 1 2\n").unwrap();
+    let trunc = dir.path().join("trunc.stl");
+    std::fs::write(&trunc, [0u8; 90]).unwrap();
+    let lines = dir.path().join("lines.obj");
+    std::fs::write(&lines, "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2 3\n").unwrap();
+    let cube = repo().join("testdata/meshes/cube.obj");
+    let cases: Vec<(PathBuf, Vec<&str>, &str)> = vec![
+        (empty.clone(), vec![], "empty.obj"),
+        (nan.clone(), vec![], "nan.off"),
+        (trunc.clone(), vec![], "trunc.stl"),
+        (lines.clone(), vec![], "lines.obj"),
+        (cube.clone(), vec!["--resolution", "0"], "resolution"),
+        (cube.clone(), vec!["--resolution", "100000"], "voxelised grid"),
+        (dir.path().join("missing.ply"), vec![], "missing.ply"),
+    ];
+    for (mesh, extra, want) in cases {
+        let out = dir.path().join("out.nrrd");
+        let o = dsr().args(["voxelise", mesh.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"]).args(&extra).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{mesh:?} {extra:?}: {err}");
+        assert!(err.contains(want), "{mesh:?} {extra:?}: {err}");
+        assert!(!err.contains("panicked"));
+        assert!(!out.exists());
+    }
+}
+
+#[test]
+fn scene_with_an_open_mesh_warns() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    let mesh = repo().join("testdata/meshes/cube_open.obj");
+    std::fs::write(&scene, format!("[image]\nwidth = 16\nheight = 16\n[volumes.m]\nmesh = {:?}\nresolution = 16\n[[surfaces]]\nvolume = \"m\"\niso = 0.0\n", mesh.to_str().unwrap())).unwrap();
+    let out = dir.path().join("o.png");
+    let o = dsr().args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning: "), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -31,3 +31,18 @@ fn golden_hydrogen_textured() {
 fn golden_head_mirrors() {
     golden("head_mirrors", "head_mirrors.toml", 96, 96);
 }
+
+#[test]
+fn golden_queen_shadows() {
+    golden("queen_shadows", "queen_shadows.toml", 72, 96);
+}
+
+#[test]
+fn golden_blobs() {
+    golden("blobs", "blobs.toml", 96, 72);
+}
+
+#[test]
+fn golden_head_and_queen() {
+    golden("head_and_queen", "head_and_queen.toml", 128, 80);
+}

@@ -41,6 +41,26 @@
 //! origin = [0.0, 0.0, 0.0]    # overrides the file's origin
 //! transform = { translate = [0, 0, 0], rotate = [0, 0, 0], scale = 1.0 }
 //!
+//! # instead of `file`, a volume can be made by voxelisation (Jones 1996):
+//! [volumes.queen]
+//! mesh = "queen.stl"          # .obj .stl .ply .off: signed distance, positive inside, iso 0
+//! resolution = 256            # samples along the longest axis (default 128)
+//! padding = 2                 # voxels of margin (default 2)
+//! band = 3.0                  # exact distances within this many voxels (default 3)
+//!
+//! [volumes.blobs]             # soft objects (Wyvill, McPheeters & Wyvill 1986)
+//! blobs = [{ center = [0, 0, 0], radius = 1.0, strength = 1.0 }]
+//! threshold = 0.5             # level of the summed field that is the surface (default 0.5)
+//! bounds = [[-2, -2, -2], [2, 2, 2]]
+//! resolution = 96
+//!
+//! [volumes.ring]              # analytic implicits: sphere, torus (about z), gyroid
+//! implicit = { type = "torus", center = [0, 0, 0], major = 1.0, minor = 0.3 }
+//! bounds = [[-1.5, -1.5, -0.5], [1.5, 1.5, 0.5]]
+//!
+//! [volumes.cut]               # CSG of two other volumes: union, intersection, difference
+//! csg = { op = "difference", a = "queen", b = "ring" }   # b is resampled onto a's grid
+//!
 //! [[surfaces]]
 //! volume = "hydrogen"
 //! iso = 20.0
@@ -74,6 +94,8 @@ use crate::{Error, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use crate::voxelize::{csg, resample_onto, voxelize_implicit, Blob, CsgOp, Implicit, VoxelizeOptions};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use toml::Spanned;
 
@@ -253,6 +275,90 @@ pub struct VolumeDesc {
     pub origin: Option<[f64; 3]>,
     /// Placement on top of spacing and origin.
     pub transform: Option<TransformDesc>,
+    /// A triangle mesh to voxelise.
+    pub mesh: Option<PathBuf>,
+    /// Samples along the longest axis (mesh and implicit volumes).
+    pub resolution: Option<usize>,
+    /// Voxels of margin (mesh volumes).
+    pub padding: Option<usize>,
+    /// Band of exact distances, voxels (mesh volumes).
+    pub band: Option<f64>,
+    /// Soft-object blobs.
+    pub blobs: Option<Vec<BlobDesc>>,
+    /// Level of the summed blob field that becomes the surface.
+    pub threshold: Option<f64>,
+    /// An analytic implicit model.
+    pub implicit: Option<ImplicitDesc>,
+    /// World box of a blob or implicit volume: `[[lo], [hi]]`.
+    pub bounds: Option<[[f64; 3]; 2]>,
+    /// CSG of two other volumes.
+    pub csg: Option<CsgDesc>,
+}
+
+/// One blob of a soft-object volume.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlobDesc {
+    /// Centre.
+    pub center: [f64; 3],
+    /// Radius of influence.
+    pub radius: f64,
+    /// Strength (default 1).
+    #[serde(default = "one")]
+    pub strength: f64,
+}
+
+/// `implicit = { type = ..., ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, tag = "type", rename_all = "lowercase")]
+pub enum ImplicitDesc {
+    /// A ball.
+    Sphere {
+        /// Centre.
+        center: [f64; 3],
+        /// Radius.
+        radius: f64,
+    },
+    /// A torus about the z axis.
+    Torus {
+        /// Centre.
+        center: [f64; 3],
+        /// Ring radius.
+        major: f64,
+        /// Tube radius.
+        minor: f64,
+    },
+    /// A gyroid sheet.
+    Gyroid {
+        /// Period, world units.
+        scale: f64,
+        /// Sheet thickness, world units.
+        thickness: f64,
+    },
+}
+
+/// CSG operation names.
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+pub enum CsgOpName {
+    /// max(a, b).
+    Union,
+    /// min(a, b).
+    Intersection,
+    /// min(a, -b).
+    Difference,
+}
+
+/// `csg = { op, a, b }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CsgDesc {
+    /// The operation.
+    pub op: CsgOpName,
+    /// First operand (its grid is the result's grid).
+    pub a: String,
+    /// Second operand, resampled onto `a`'s grid.
+    pub b: String,
 }
 
 /// `texture = { ... }` of a surface.
@@ -372,11 +478,22 @@ fn scene_error(path: &Path, loc: Option<(usize, usize)>, msg: impl std::fmt::Dis
 /// [`Error::Io`] if the file cannot be read, [`Error::Scene`] for a bad scene
 /// (with line and column), and the loaders' errors (naming the data file).
 pub fn load_scene(path: &Path) -> Result<Scene> {
+    load_scene_with_warnings(path, &AtomicBool::new(false)).map(|(s, _)| s)
+}
+
+/// As [`load_scene`], also returning the warnings of voxelisation (an open
+/// mesh, say) for the caller to show; `cancel` stops a long voxelisation.
+///
+/// # Errors
+/// As [`load_scene`], and [`Error::Cancelled`].
+pub fn load_scene_with_warnings(path: &Path, cancel: &AtomicBool) -> Result<(Scene, Vec<String>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let text = String::from_utf8(bytes).map_err(|e| scene_error(path, None, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
     let desc = SceneDesc::parse(&text, path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    build_scene(desc, &text, path, &base)
+    let mut warnings = Vec::new();
+    let scene = build_scene_with(desc, &text, path, &base, cancel, &mut warnings)?;
+    Ok((scene, warnings))
 }
 
 /// Turns a parsed description into a scene, loading volumes relative to `base`.
@@ -384,16 +501,26 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// # Errors
 /// As [`load_scene`].
 pub fn build_scene(desc: SceneDesc, text: &str, path: &Path, base: &Path) -> Result<Scene> {
+    build_scene_with(desc, text, path, base, &AtomicBool::new(false), &mut Vec::new())
+}
+
+fn build_scene_with(desc: SceneDesc, text: &str, path: &Path, base: &Path, cancel: &AtomicBool, warnings: &mut Vec<String>) -> Result<Scene> {
     let err = |span: std::ops::Range<usize>, msg: String| scene_error(path, Some(line_col(text, span.start)), msg);
 
     let mut volumes = Vec::new();
     let mut names = Vec::new();
-    for (name, v) in &desc.volumes {
+    let mut grids: BTreeMap<String, Arc<crate::Grid>> = BTreeMap::new();
+    // CSG volumes last, so that their operands are loaded
+    let order: Vec<(&String, &Spanned<VolumeDesc>)> =
+        desc.volumes.iter().filter(|(_, v)| v.get_ref().csg.is_none()).chain(desc.volumes.iter().filter(|(_, v)| v.get_ref().csg.is_some())).collect();
+    for (name, v) in order {
         let span = v.span();
-        let grid = load_volume(name, v.get_ref(), base).map_err(|e| match e {
+        let grid = make_volume(name, v.get_ref(), base, &grids, cancel, warnings).map_err(|e| match e {
             Error::InvalidInput(m) => err(span.clone(), format!("volumes.{name}: {m}")),
             other => other,
         })?;
+        let grid = Arc::new(grid);
+        grids.insert(name.clone(), grid.clone());
         let transform = match &v.get_ref().transform {
             Some(t) => Transform {
                 translate: DVec3::from(t.translate),
@@ -402,7 +529,7 @@ pub fn build_scene(desc: SceneDesc, text: &str, path: &Path, base: &Path) -> Res
             },
             None => Transform::default(),
         };
-        let vol = Volume::new(name.clone(), Arc::new(grid), &transform).map_err(|e| err(span.clone(), format!("volumes.{name}: {e}")))?;
+        let vol = Volume::new(name.clone(), grid, &transform).map_err(|e| err(span.clone(), format!("volumes.{name}: {e}")))?;
         volumes.push(vol);
         names.push(name.clone());
     }
@@ -534,6 +661,66 @@ fn material(color: Option<[f64; 3]>, ambient: Option<f64>, diffuse: Option<f64>,
         shininess: shininess.unwrap_or(d.shininess),
         reflectivity: reflectivity.unwrap_or(d.reflectivity),
     }
+}
+
+/// Loads, voxelises or combines one volume.
+fn make_volume(name: &str, d: &VolumeDesc, base: &Path, done: &BTreeMap<String, Arc<crate::Grid>>, cancel: &AtomicBool, warnings: &mut Vec<String>) -> Result<crate::Grid> {
+    let sources = [d.file.is_some(), d.mesh.is_some(), d.blobs.is_some(), d.implicit.is_some(), d.csg.is_some()].iter().filter(|x| **x).count();
+    if sources != 1 {
+        return Err(Error::invalid("needs exactly one of file, mesh, blobs, implicit or csg".to_string()));
+    }
+    let mut grid = if let Some(mesh) = &d.mesh {
+        let mesh_path = base.join(mesh);
+        let m = crate::mesh::load_mesh(&mesh_path)?;
+        let defaults = VoxelizeOptions::default();
+        let opts = VoxelizeOptions {
+            resolution: d.resolution.unwrap_or(defaults.resolution),
+            padding: d.padding.unwrap_or(defaults.padding),
+            band_voxels: d.band.unwrap_or(defaults.band_voxels),
+        };
+        let v = crate::voxelize::voxelize(&m, &opts, cancel, &|_, _| {})?;
+        warnings.extend(v.warnings.into_iter().map(|w| format!("{}: {w}", mesh_path.display())));
+        v.grid
+    } else if let Some(blobs) = &d.blobs {
+        let blobs = blobs.iter().map(|b| Blob { center: DVec3::from(b.center), radius: b.radius, strength: b.strength }).collect();
+        implicit_grid(&Implicit::Blobs { blobs, threshold: d.threshold.unwrap_or(0.5) }, d)?
+    } else if let Some(imp) = &d.implicit {
+        let model = match *imp {
+            ImplicitDesc::Sphere { center, radius } => Implicit::Sphere { center: DVec3::from(center), radius },
+            ImplicitDesc::Torus { center, major, minor } => Implicit::Torus { center: DVec3::from(center), major, minor },
+            ImplicitDesc::Gyroid { scale, thickness } => Implicit::Gyroid { scale, thickness },
+        };
+        implicit_grid(&model, d)?
+    } else if let Some(c) = &d.csg {
+        let get = |n: &str| {
+            done.get(n).cloned().ok_or_else(|| Error::invalid(format!("csg operand {n:?} is not a non-CSG volume of this scene")))
+        };
+        let (a, b) = (get(&c.a)?, get(&c.b)?);
+        let b_on_a = resample_onto(&b, &a);
+        let op = match c.op {
+            CsgOpName::Union => CsgOp::Union,
+            CsgOpName::Intersection => CsgOp::Intersection,
+            CsgOpName::Difference => CsgOp::Difference,
+        };
+        csg(op, &a, &b_on_a)?
+    } else {
+        load_volume(name, d, base)?
+    };
+    if d.file.is_none() && (d.dims.is_some() || d.dtype.is_some()) {
+        return Err(Error::invalid("dims and dtype only apply to raw files".to_string()));
+    }
+    if let Some(sp) = d.spacing.filter(|_| d.file.is_none()) {
+        grid.set_spacing(sp)?;
+    }
+    if let Some(o) = d.origin.filter(|_| d.file.is_none()) {
+        grid.set_origin(o)?;
+    }
+    Ok(grid)
+}
+
+fn implicit_grid(model: &Implicit, d: &VolumeDesc) -> Result<crate::Grid> {
+    let [lo, hi] = d.bounds.ok_or_else(|| Error::invalid("blob and implicit volumes need bounds = [[x0, y0, z0], [x1, y1, z1]]".to_string()))?;
+    voxelize_implicit(model, (DVec3::from(lo), DVec3::from(hi)), d.resolution.unwrap_or(128))
 }
 
 fn load_volume(name: &str, d: &VolumeDesc, base: &Path) -> Result<crate::Grid> {
