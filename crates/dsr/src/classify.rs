@@ -14,6 +14,7 @@
 //! costs 32 MiB of classification. Cells are indexed like samples, x fastest:
 //! `cell_index = i + cx * (j + cy * k)` with `[cx, cy, cz] = dims - 1`.
 
+use crate::math::DVec3;
 use crate::volume::{sample::cell_corners, Grid};
 use rayon::prelude::*;
 
@@ -189,6 +190,33 @@ impl MinMaxBlocks {
     /// Bytes used.
     pub fn memory_bytes(&self) -> usize {
         self.minmax.len() * 8
+    }
+
+    /// The index-space box around every block that is not empty for `iso`
+    /// (whose max is above it), clipped to the grid's `cell_dims`; `None` if
+    /// every block is empty. Rays that miss this box cannot meet the surface.
+    pub fn active_bounds(&self, iso: f64, cell_dims: [usize; 3]) -> Option<[DVec3; 2]> {
+        let [bx, by, _] = self.block_dims;
+        let mut lo = [usize::MAX; 3];
+        let mut hi = [0usize; 3];
+        for (b, mm) in self.minmax.iter().enumerate() {
+            if mm[1] as f64 > iso {
+                let c = [b % bx, (b / bx) % by, b / (bx * by)];
+                for a in 0..3 {
+                    lo[a] = lo[a].min(c[a]);
+                    hi[a] = hi[a].max(c[a] + 1);
+                }
+            }
+        }
+        if lo[0] == usize::MAX {
+            return None;
+        }
+        let to = |v: [usize; 3]| DVec3::new(
+            (v[0] * BLOCK_CELLS).min(cell_dims[0]) as f64,
+            (v[1] * BLOCK_CELLS).min(cell_dims[1]) as f64,
+            (v[2] * BLOCK_CELLS).min(cell_dims[2]) as f64,
+        );
+        Some([to(lo), to(hi)])
     }
 }
 

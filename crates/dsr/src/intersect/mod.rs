@@ -11,7 +11,7 @@
 pub mod cell;
 
 use crate::classify::CellClasses;
-use crate::math::{DVec3, Ray};
+use crate::math::{clip_to_box, DVec3, Ray};
 use crate::classify::MinMaxBlocks;
 use crate::traverse::{CellSpan, HierWalk, Step};
 use cell::{CellResult, Entry};
@@ -93,19 +93,38 @@ pub struct Field<'a> {
     pub classes: &'a CellClasses,
     /// Min/max blocks (`None`: walk every cell).
     pub blocks: Option<&'a MinMaxBlocks>,
+    /// With blocks: the index-space box around the blocks that are not empty
+    /// for the isovalue ([`MinMaxBlocks::active_bounds`]); `None`: all empty.
+    pub active: Option<[DVec3; 2]>,
 }
 
 impl<'a> Field<'a> {
-    /// Starts a hierarchical walk along `ray` over `[t_min, t_max]`.
-    pub fn walk(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<HierWalk<'a>> {
-        HierWalk::new(ray, self.classes.cell_dims(), self.blocks, self.classes.iso(), t_min, t_max)
+    /// Starts a hierarchical walk along `ray` over `[t_min, t_max]`, and says
+    /// what is known of the ray's entry into its first step. With blocks, the
+    /// walk starts where the ray enters the active box: if it crossed part of
+    /// the grid before, that part was empty, so it enters from outside.
+    pub fn walk(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(HierWalk<'a>, Entry)> {
+        let (t0, t1, entry) = match self.blocks {
+            None => (t_min, t_max, Entry::Unknown),
+            Some(_) => {
+                let [lo, hi] = self.active?;
+                let cd = self.classes.cell_dims();
+                let grid_hi = DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64);
+                let (t_grid, _) = clip_to_box(ray, DVec3::ZERO, grid_hi, t_min, t_max)?;
+                let (t0, t1) = clip_to_box(ray, lo, hi, t_min, t_max)?;
+                // entering the active box after crossing part of the grid
+                // means having crossed empty blocks only
+                (t0, t1, if t0 > t_grid { Entry::Outside } else { Entry::Unknown })
+            }
+        };
+        Some((HierWalk::new(ray, self.classes.cell_dims(), self.blocks, self.classes.iso(), t0, t1)?, entry))
     }
 }
 
 /// The first crossing of `iso` along `ray` (index space) with `t` in `[t_min, t_max]`.
 pub fn first_hit(field: &Field, ray: &Ray, t_min: f64, t_max: f64, method: Method, stats: &mut TraversalStats) -> Option<Hit> {
-    let w = field.walk(ray, t_min, t_max)?;
-    walk_with_end(field, ray, w, Entry::Unknown, method, stats).0
+    let (w, entry) = field.walk(ray, t_min, t_max)?;
+    walk_with_end(field, ray, w, entry, method, stats).0
 }
 
 /// Continues a walk to the first crossing, knowing `entry` of its current

@@ -96,6 +96,7 @@ pub struct Prepared<'s> {
     scene: &'s Scene,
     classes: Vec<Arc<CellClasses>>,
     blocks: Vec<Option<MinMaxBlocks>>,
+    active: Vec<Option<[DVec3; 2]>>,
     plane_offset: f64,
 }
 
@@ -115,22 +116,30 @@ impl<'s> Prepared<'s> {
                 .map(|j| classes[j].clone());
             classes.push(shared.unwrap_or_else(|| Arc::new(CellClasses::new(scene.volumes[s.volume].grid(), s.iso))));
         }
-        let blocks = scene
+        let blocks: Vec<Option<MinMaxBlocks>> = scene
             .volumes
             .iter()
             .enumerate()
             .map(|(vi, v)| (scene.settings.skip_empty && scene.surfaces.iter().any(|s| s.volume == vi)).then(|| MinMaxBlocks::new(v.grid())))
             .collect();
+        let active = scene
+            .surfaces
+            .iter()
+            .map(|s| {
+                let b: &Option<MinMaxBlocks> = &blocks[s.volume];
+                b.as_ref().and_then(|b| b.active_bounds(s.iso, scene.volumes[s.volume].grid().cell_dims()))
+            })
+            .collect();
         let (lo, hi) = scene.world_bounds();
         let plane_offset = PLANE_OFFSET_RELATIVE * (hi - lo).length().max(1.0);
-        Ok(Self { scene, classes, blocks, plane_offset })
+        Ok(Self { scene, classes, blocks, active, plane_offset })
     }
 
     /// Surface `si`'s grid, cell classes and blocks.
     #[inline]
     pub fn field(&self, si: usize) -> Field<'_> {
         let v = self.scene.surfaces[si].volume;
-        Field { grid: self.scene.volumes[v].grid(), classes: &self.classes[si], blocks: self.blocks[v].as_ref() }
+        Field { grid: self.scene.volumes[v].grid(), classes: &self.classes[si], blocks: self.blocks[v].as_ref(), active: self.active[si] }
     }
 
     /// The scene.

@@ -61,11 +61,11 @@ pub fn fast_scan<'a>(
     own_surface: bool,
     stats: &mut TraversalStats,
 ) -> FastShadow<'a> {
-    let Some(mut w) = field.walk(ray, t_min, t_max) else {
+    let Some((mut w, start)) = field.walk(ray, t_min, t_max) else {
         return FastShadow::Empty;
     };
     let classes = field.classes;
-    let mut entry = Entry::Unknown;
+    let mut entry = start;
     let mut in_shell = own_surface;
     let mut first: Option<(HierWalk<'a>, Entry)> = None;
     let mut first_step = true;
@@ -102,8 +102,8 @@ pub fn fast_scan<'a>(
         }
         stats.cells_visited += 1;
         if first.is_none() && classes.is_transverse(idx) {
-            // the step before was exterior, unless there was none
-            first = Some((w.clone(), if first_step { Entry::Unknown } else { Entry::Outside }));
+            // the step before was exterior; at the first step, what the walk knew
+            first = Some((w.clone(), if first_step { start } else { Entry::Outside }));
         }
         w.advance();
         first_step = false;
@@ -121,10 +121,10 @@ pub fn fast_scan<'a>(
 /// The naive test: a full first-hit search along the ray (a ray that ends
 /// inside the solid is blocked too, see the module docs).
 pub fn naive_blocked(field: &Field, ray: &Ray, t_max: f64, method: Method, stats: &mut TraversalStats) -> bool {
-    let Some(w) = field.walk(ray, 0.0, t_max) else {
+    let Some((w, start)) = field.walk(ray, 0.0, t_max) else {
         return false;
     };
-    let (hit, end) = walk_with_end(field, ray, w, Entry::Unknown, method, stats);
+    let (hit, end) = walk_with_end(field, ray, w, start, method, stats);
     hit.is_some() || end.is_inside()
 }
 

@@ -1,0 +1,7 @@
+//! The OBJ mesh parser never panics on any bytes.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = dsr::mesh::obj::parse("fuzz.obj".as_ref(), data);
+});

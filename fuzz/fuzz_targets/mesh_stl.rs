@@ -1,0 +1,7 @@
+//! The STL mesh parser never panics on any bytes.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = dsr::mesh::stl::parse("fuzz.stl".as_ref(), data);
+});
