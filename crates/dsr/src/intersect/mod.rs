@@ -104,20 +104,27 @@ impl<'a> Field<'a> {
     /// walk starts where the ray enters the active box: if it crossed part of
     /// the grid before, that part was empty, so it enters from outside.
     pub fn walk(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(HierWalk<'a>, Entry)> {
-        let (t0, t1, entry) = match self.blocks {
-            None => (t_min, t_max, Entry::Unknown),
+        let cd = self.classes.cell_dims();
+        match self.blocks {
+            None => Some((HierWalk::new(ray, cd, None, self.classes.iso(), t_min, t_max)?, Entry::Unknown)),
             Some(_) => {
+                // the active box lies inside the grid's box
                 let [lo, hi] = self.active?;
-                let cd = self.classes.cell_dims();
-                let grid_hi = DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64);
-                let (t_grid, _) = clip_to_box(ray, DVec3::ZERO, grid_hi, t_min, t_max)?;
                 let (t0, t1) = clip_to_box(ray, lo, hi, t_min, t_max)?;
                 // entering the active box after crossing part of the grid
                 // means having crossed empty blocks only
-                (t0, t1, if t0 > t_grid { Entry::Outside } else { Entry::Unknown })
+                let entry = if t0 > t_min {
+                    let grid_hi = DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64);
+                    match clip_to_box(ray, DVec3::ZERO, grid_hi, t_min, t_max) {
+                        Some((t_grid, _)) if t0 > t_grid => Entry::Outside,
+                        _ => Entry::Unknown,
+                    }
+                } else {
+                    Entry::Unknown
+                };
+                Some((HierWalk::from_clipped(ray, cd, self.blocks, self.classes.iso(), t0, t1), entry))
             }
-        };
-        Some((HierWalk::new(ray, self.classes.cell_dims(), self.blocks, self.classes.iso(), t0, t1)?, entry))
+        }
     }
 }
 

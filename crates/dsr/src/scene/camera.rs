@@ -35,6 +35,8 @@ pub struct Camera {
     right: DVec3,
     up: DVec3,
     projection: Projection,
+    /// tan(fov / 2) of a perspective camera, computed once.
+    tan_half_fov: f64,
 }
 
 impl Camera {
@@ -74,7 +76,11 @@ impl Camera {
             }
             _ => {}
         }
-        Ok(Self { eye, forward, right, up: true_up, projection })
+        let tan_half_fov = match projection {
+            Projection::Perspective { fov_y_radians } => (0.5 * fov_y_radians).tan(),
+            Projection::Orthographic { .. } => 0.0,
+        };
+        Ok(Self { eye, forward, right, up: true_up, projection, tan_half_fov })
     }
 
     /// The eye position.
@@ -101,8 +107,8 @@ impl Camera {
         let u = 2.0 * (px as f64 + sx) / width as f64 - 1.0;
         let v = 1.0 - 2.0 * (py as f64 + sy) / height as f64;
         match self.projection {
-            Projection::Perspective { fov_y_radians } => {
-                let h = (0.5 * fov_y_radians).tan();
+            Projection::Perspective { .. } => {
+                let h = self.tan_half_fov;
                 let d = self.forward + self.right * (u * h * aspect) + self.up * (v * h);
                 Ray::new(self.eye, d.normalize())
             }

@@ -46,6 +46,13 @@ impl Dda {
         }
         let hi = DVec3::new(cell_dims[0] as f64, cell_dims[1] as f64, cell_dims[2] as f64);
         let (t0, t1) = clip_to_box(ray, DVec3::ZERO, hi, t_min, t_max)?;
+        Some(Self::from_clipped(ray, cell_dims, t0, t1))
+    }
+
+    /// As [`Dda::new`] for an interval `[t0, t1]` already inside the grid
+    /// box (no clipping); `cell_dims` must have no zero.
+    pub fn from_clipped(ray: &Ray, cell_dims: [usize; 3], t0: f64, t1: f64) -> Self {
+        debug_assert!(!cell_dims.contains(&0));
         let p = ray.at(t0);
         let mut cell = [0i64; 3];
         let mut step = [0i64; 3];
@@ -78,7 +85,7 @@ impl Dda {
             }
             cell[a] = c;
         }
-        Some(Self { cell, step, t_max: t_next, t_delta, limit, t: t0, t_end: t1, done: false })
+        Self { cell, step, t_max: t_next, t_delta, limit, t: t0, t_end: t1, done: false }
     }
 }
 

@@ -15,7 +15,7 @@ use crate::math::{clip_to_box, DVec3, Ray};
 /// One step of a hierarchical walk.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Step {
-    /// A block whose every cell is exterior (max ≤ iso).
+    /// One or more consecutive blocks whose every cell is exterior (max ≤ iso).
     Empty,
     /// A block whose every cell is interior (min > iso).
     Full,
@@ -43,6 +43,16 @@ impl<'b> HierWalk<'b> {
     /// `blocks: None` walks every cell (no skipping). `None` if the ray misses
     /// the grid box.
     pub fn new(ray: &Ray, cell_dims: [usize; 3], blocks: Option<&'b MinMaxBlocks>, iso: f64, t_min: f64, t_max: f64) -> Option<Self> {
+        if cell_dims.contains(&0) {
+            return None;
+        }
+        let hi = DVec3::new(cell_dims[0] as f64, cell_dims[1] as f64, cell_dims[2] as f64);
+        let (t0, t1) = clip_to_box(ray, DVec3::ZERO, hi, t_min, t_max)?;
+        Some(Self::from_clipped(ray, cell_dims, blocks, iso, t0, t1))
+    }
+
+    /// As [`HierWalk::new`] for an interval already inside the grid box.
+    pub fn from_clipped(ray: &Ray, cell_dims: [usize; 3], blocks: Option<&'b MinMaxBlocks>, iso: f64, t0: f64, t1: f64) -> Self {
         let mut w = HierWalk {
             blocks,
             outer: None,
@@ -55,18 +65,12 @@ impl<'b> HierWalk<'b> {
             current: None,
         };
         match blocks {
-            None => w.flat = Some(Dda::new(ray, cell_dims, t_min, t_max)?),
-            Some(b) => {
-                if cell_dims.contains(&0) {
-                    return None;
-                }
-                let hi = DVec3::new(cell_dims[0] as f64, cell_dims[1] as f64, cell_dims[2] as f64);
-                let (t0, t1) = clip_to_box(ray, DVec3::ZERO, hi, t_min, t_max)?;
-                w.outer = Some(Dda::new(&w.ray_blocks, b.block_dims(), t0, t1)?);
-            }
+            None => w.flat = Some(Dda::from_clipped(ray, cell_dims, t0, t1)),
+            // the grid's box lies inside the blocks' box: no clipping needed
+            Some(b) => w.outer = Some(Dda::from_clipped(&w.ray_blocks, b.block_dims(), t0, t1)),
         }
         w.current = w.compute();
-        Some(w)
+        w
     }
 
     /// The current step, or `None` when the walk is over.
@@ -88,8 +92,11 @@ impl<'b> HierWalk<'b> {
                     o.advance();
                 }
             }
-        } else if let Some(o) = &mut self.outer {
-            o.advance();
+        } else if self.current != Some(Step::Empty) {
+            // an empty step already left the outer walk at the next block
+            if let Some(o) = &mut self.outer {
+                o.advance();
+            }
         }
         self.current = self.compute();
     }
@@ -110,12 +117,24 @@ impl<'b> HierWalk<'b> {
                 self.inner = None;
                 self.outer.as_mut()?.advance();
             }
-            let span = self.outer.as_ref()?.current()?;
             let blocks = self.blocks?;
-            let [mn, mx] = blocks.range(span.cell);
-            if (mx as f64) <= self.iso {
+            // a run of empty blocks is one step; the walk is left standing
+            // at the first block after the run
+            let mut empty = false;
+            let span = loop {
+                let Some(span) = self.outer.as_ref()?.current() else {
+                    return empty.then_some(Step::Empty);
+                };
+                if (blocks.range(span.cell)[1] as f64) > self.iso {
+                    break span;
+                }
+                empty = true;
+                self.outer.as_mut()?.advance();
+            };
+            if empty {
                 return Some(Step::Empty);
             }
+            let [mn, _] = blocks.range(span.cell);
             if (mn as f64) > self.iso {
                 return Some(Step::Full);
             }
