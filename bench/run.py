@@ -13,8 +13,10 @@ One run does, in order (each section can be picked with --only / --skip):
            rays/s, least-squares fit of time against pixel count with R^2.
   sweep    shadow cost: hydrogen at 500^2 with 0..4 point lights, shadows
            fast and naive (generated scene files).
-  queen    the paper's Table 2 queen row: TODO hook, skipped until
-           `dsr voxelise` exists.
+  queen    the paper's Table 2: the queen mesh voxelised (examples/
+           queen_shadows.toml) at 500^2, plain, with reflections, with 1..4
+           lights (fast shadows), and POV-Ray on the mesh as mesh2 (no
+           shadows), beside the paper's times.
 
 Results (markdown, with the machine's description) go to
 bench/results/<date>-<host>.md and are printed. See bench/README.md.
@@ -45,6 +47,7 @@ sys.path.insert(0, str(BENCH))
 import df3  # noqa: E402
 
 HYDROGEN = REPO / "examples" / "hydrogen.toml"
+QUEEN = REPO / "examples" / "queen_shadows.toml"
 
 # Jones 1997, Table 1 (275 MHz Alpha): image side, seconds.
 PAPER_TABLE1 = {100: 0.65, 400: 10.25, 800: 40.582, 1500: 143.244, 2500: 398.534, 4000: 1017.926}
@@ -59,8 +62,8 @@ PAPER_TABLE2 = [
     ("POV-Ray rendering", 120.000),
 ]
 
-FULL = {"table1_sizes": [100, 400, 800, 1500, 2500, 4000], "compare_size": None, "sweep_size": 500, "runs": 3}
-QUICK = {"table1_sizes": [32, 64, 96], "compare_size": 96, "sweep_size": 64, "runs": 1}
+FULL = {"table1_sizes": [100, 400, 800, 1500, 2500, 4000], "compare_size": None, "sweep_size": 500, "queen_size": 500, "queen_lights": [1, 2, 3, 4], "runs": 3}
+QUICK = {"table1_sizes": [32, 64, 96], "compare_size": 96, "sweep_size": 64, "queen_size": 64, "queen_lights": [1, 4], "runs": 1}
 
 # Shadow sweep lights (world coordinates of the hydrogen box [0, 127]^3),
 # colour 0.5 each; light k is added for k lights. The fourth sits below.
@@ -69,6 +72,14 @@ SWEEP_LIGHTS = [
     [-350.0, -150.0, 400.0],
     [250.0, 400.0, 300.0],
     [63.5, 63.5, -400.0],
+]
+
+# Queen lights 3 and 4 for Table 2's "with k lights" rows (world
+# coordinates, mm; the queen stands on z = -1 in x, y in [-10, 10] x [-20, 0],
+# up to z = 54); lights 1 and 2 are queen_shadows.toml's own.
+QUEEN_EXTRA_LIGHTS = [
+    {"type": "point", "position": [70.0, 60.0, 90.0], "color": [0.3, 0.3, 0.3]},
+    {"type": "point", "position": [-40.0, -120.0, 35.0], "color": [0.3, 0.3, 0.3]},
 ]
 
 # Safety factor on the largest gradient POV-Ray reports having met.
@@ -184,7 +195,9 @@ def load_scene(path):
     with open(path, "rb") as f:
         scene = tomllib.load(f)
     for vol in scene.get("volumes", {}).values():
-        vol["file"] = str((path.parent / vol["file"]).resolve())
+        for key in ("file", "mesh"):
+            if key in vol:
+                vol[key] = str((path.parent / vol[key]).resolve())
     return scene
 
 
@@ -461,6 +474,43 @@ def pov_vec(v):
     return "<" + ", ".join(repr(float(x)) for x in v) + ">"
 
 
+def pov_camera(cam, width, height):
+    """POV-Ray camera block for a dsr perspective `[camera]` dict (right-handed, z up, vertical fov)."""
+    fov = cam.get("fov", 40.0)
+    up = cam.get("up", [0.0, 0.0, 1.0])
+    aspect = width / height
+    # dsr's fov is vertical; POV-Ray's angle is horizontal (measured across
+    # the right vector, whose length is the aspect ratio).
+    angle = math.degrees(2.0 * math.atan(aspect * math.tan(math.radians(fov) / 2.0)))
+    return f"""// dsr is right-handed with z up. POV-Ray is left-handed: the negative right
+// vector flips it to right-handed (look_at keeps that handedness), sky gives
+// the up direction, and angle is the horizontal field of view.
+camera {{
+  perspective
+  location {pov_vec(cam['eye'])}
+  up y
+  right -x*{aspect!r}
+  sky {pov_vec(up)}
+  angle {angle!r}
+  look_at {pov_vec(cam['look_at'])}
+}}"""
+
+
+def pov_lights(scene):
+    """POV-Ray light_source lines for a dsr scene dict's point lights (or its headlight); shadowless when shadows are off."""
+    shadows = scene.get("render", {}).get("shadows", "fast")
+    lights = scene.get("lights") or [{"type": "point", "position": scene["camera"]["eye"]}]
+    light_txt = []
+    for L in lights:
+        if L.get("type", "point") != "point":
+            raise ValueError("POV-Ray conversion: only point lights")
+        col = [c * L.get("intensity", 1.0) for c in L.get("color", [1.0, 1.0, 1.0])]
+        light_txt.append(
+            f"light_source {{ {pov_vec(L['position'])} color rgb {pov_vec(col)}{' shadowless' if shadows == 'off' else ''} }}"
+        )
+    return "\n".join(light_txt)
+
+
 def pov_scene(scene, df3_name, vol_info, width, height, max_gradient):
     """POV-Ray 3.7 scene text equivalent to the dsr scene dict (one volume, one surface, point lights)."""
     img = scene.get("image", {})
@@ -483,23 +533,6 @@ def pov_scene(scene, df3_name, vol_info, width, height, max_gradient):
         raise ValueError("POV-Ray conversion: textures and reflections are not supported")
 
     bg = img.get("background", [0.1, 0.1, 0.14])
-    fov = cam.get("fov", 40.0)
-    up = cam.get("up", [0.0, 0.0, 1.0])
-    aspect = width / height
-    # dsr's fov is vertical; POV-Ray's angle is horizontal (measured across
-    # the right vector, whose length is the aspect ratio).
-    angle = math.degrees(2.0 * math.atan(aspect * math.tan(math.radians(fov) / 2.0)))
-
-    shadows = scene.get("render", {}).get("shadows", "fast")
-    lights = scene.get("lights") or [{"type": "point", "position": cam["eye"]}]
-    light_txt = []
-    for L in lights:
-        if L.get("type", "point") != "point":
-            raise ValueError("POV-Ray conversion: only point lights")
-        col = [c * L.get("intensity", 1.0) for c in L.get("color", [1.0, 1.0, 1.0])]
-        light_txt.append(
-            f"light_source {{ {pov_vec(L['position'])} color rgb {pov_vec(col)}{' shadowless' if shadows == 'off' else ''} }}"
-        )
 
     nx, ny, nz = vol_info["dims"]
     sx, sy, sz = vol.get("spacing", [1.0, 1.0, 1.0])
@@ -513,20 +546,9 @@ def pov_scene(scene, df3_name, vol_info, width, height, max_gradient):
 global_settings {{ assumed_gamma 1.0 }}   // colours are linear, like dsr's
 background {{ rgb {pov_vec(bg)} }}
 
-// dsr is right-handed with z up. POV-Ray is left-handed: the negative right
-// vector flips it to right-handed (look_at keeps that handedness), sky gives
-// the up direction, and angle is the horizontal field of view.
-camera {{
-  perspective
-  location {pov_vec(cam['eye'])}
-  up y
-  right -x*{aspect!r}
-  sky {pov_vec(up)}
-  angle {angle!r}
-  look_at {pov_vec(cam['look_at'])}
-}}
+{pov_camera(cam, width, height)}
 
-{chr(10).join(light_txt)}
+{pov_lights(scene)}
 
 // density_file samples the unit cube: sample i of n sits at i/n (trilinear
 // with interpolate 1; the last cell wraps round to sample 0), and values are
@@ -541,6 +563,84 @@ isosurface {{
   threshold 0
   contained_by {{ box {{ {pov_vec([ox, oy, oz])}, {pov_vec(box_hi)} }} }}
   max_gradient {max_gradient!r}
+  pigment {{ rgb {pov_vec(color)} }}
+  finish {{
+    ambient {surf.get('ambient', 0.1)!r}
+    diffuse {surf.get('diffuse', 0.7)!r}
+    phong {surf.get('specular', 0.3)!r}
+    phong_size {surf.get('shininess', 32.0)!r}
+    specular 0
+  }}
+}}
+"""
+
+
+def read_stl_binary(path):
+    """(vertices, faces, triangles in the file, degenerate faces dropped) of a binary STL.
+
+    80-byte header, u32 triangle count, then 50 bytes per triangle (normal,
+    three vertices as little-endian f32, u16 attribute). Identical vertices
+    are welded (exact float equality), and faces left with a repeated vertex
+    are dropped (POV-Ray would drop them with a warning).
+    """
+    data = Path(path).read_bytes()
+    if len(data) < 84:
+        raise ValueError(f"{path}: too short for a binary STL")
+    (n,) = struct.unpack_from("<I", data, 80)
+    if len(data) != 84 + 50 * n:
+        raise ValueError(f"{path}: size {len(data)} is not 84 + 50 x {n}: not a binary STL (ASCII STL is not read here)")
+    index, verts, faces = {}, [], []
+    for i in range(n):
+        v = struct.unpack_from("<9f", data, 84 + 50 * i + 12)
+        face = []
+        for k in range(0, 9, 3):
+            p = v[k:k + 3]
+            j = index.get(p)
+            if j is None:
+                j = index[p] = len(verts)
+                verts.append(p)
+            face.append(j)
+        if len(set(face)) == 3:
+            faces.append(face)
+    return verts, faces, n, n - len(faces)
+
+
+def pov_mesh_scene(scene, verts, faces, width, height):
+    """POV-Ray 3.7 scene: the triangle mesh as mesh2 (flat triangles) with the dsr scene's camera, lights, material, background."""
+    if scene.get("planes"):
+        raise ValueError("POV-Ray conversion: planes are not supported")
+    cam = scene.get("camera")
+    if not cam or cam.get("projection", "perspective") != "perspective":
+        raise ValueError("POV-Ray conversion needs an explicit perspective [camera]")
+    (surf,) = scene["surfaces"]
+    bg = scene.get("image", {}).get("background", [0.1, 0.1, 0.14])
+    color = surf.get("color", [0.9, 0.72, 0.35])
+
+    def vec(p):
+        return "<" + ",".join(f"{x:.9g}" for x in p) + ">"
+
+    vtxt = ",\n".join("    " + vec(p) for p in verts)
+    ftxt = ",\n".join(f"    <{a},{b},{c}>" for a, b, c in faces)
+    return f"""// Generated by bench/run.py from a dsr scene and its STL mesh: do not edit.
+#version 3.7;
+global_settings {{ assumed_gamma 1.0 }}   // colours are linear, like dsr's
+background {{ rgb {pov_vec(bg)} }}
+
+{pov_camera(cam, width, height)}
+
+{pov_lights(scene)}
+
+// The mesh in its own (world) coordinates, as dsr voxelises it:
+// {len(verts)} welded vertices, {len(faces)} flat triangles.
+mesh2 {{
+  vertex_vectors {{
+    {len(verts)},
+{vtxt}
+  }}
+  face_indices {{
+    {len(faces)},
+{ftxt}
+  }}
   pigment {{ rgb {pov_vec(color)} }}
   finish {{
     ambient {surf.get('ambient', 0.1)!r}
@@ -869,23 +969,175 @@ def section_sweep(ctx):
 
 
 def section_queen(ctx):
-    """TODO(issue 6, Table 2): the queen chess piece row.
-
-    Needs `dsr voxelise` (being built in parallel). When it exists: voxelise
-    the queen mesh to a grid, render it at 500x500 plain, with reflections
-    and with 1..4 lights (fast shadows), and the same view in POV-Ray
-    from the mesh (mesh2 with no shadows, as in the paper), then fill the
-    table against PAPER_TABLE2. Skipped until then.
-    """
-    title = "## Table 2: queen (voxelised mesh)"
+    """The paper's Table 2: the queen chess piece, voxelised, plain / reflections / 1..4 lights, and POV-Ray on the mesh."""
+    args = ctx["args"]
+    n = args.queen_size
+    work = ctx["work"]
+    title = "## Table 2: the queen (voxelised mesh), with reflections and shadows, against POV-Ray"
+    lines = [title, ""]
     if not dsr_has_subcommand(ctx["dsr"], "voxelise"):
-        msg = "Skipped: `dsr voxelise` is not available in this build (TODO, issue 6: the queen row needs voxelisation)."
+        msg = "Skipped: `dsr voxelise` is not available in this build (the queen is a voxelised mesh)."
         log("queen: " + msg)
-        return f"{title}\n\n{msg}\n"
-    # TODO(issue 6): wire the queen row here once the voxelise interface and a queen mesh are in the repository.
-    msg = "Skipped: `dsr voxelise` exists but the queen row is not wired yet (TODO in bench/run.py, section_queen)."
-    log("queen: " + msg)
-    return f"{title}\n\n{msg}\n"
+        return "\n".join(lines + [msg, ""])
+    base = load_scene(QUEEN)
+    ((vname, vol),) = base["volumes"].items()
+    mesh = Path(vol["mesh"])
+    resolution = vol.get("resolution", 128)
+    lights = (base.get("lights", []) + QUEEN_EXTRA_LIGHTS)[:4]
+    depth = base.get("render", {}).get("max_depth", 10)
+    refl = {"surface": base["surfaces"][0].get("reflectivity", 0.0), "planes": [p.get("reflectivity", 0.0) for p in base.get("planes", [])]}
+
+    def variant(name, k, floor, shadows):
+        s = json.loads(json.dumps(base))
+        s["render"] = dict(s.get("render", {}), intersection="linear", shadows=shadows, max_depth=depth if floor else 0)
+        s["lights"] = [dict(L) for L in lights[:k]]
+        if not floor:
+            s.pop("planes", None)
+            for surf in s["surfaces"]:
+                surf["reflectivity"] = 0.0
+        return s, write_scene(s, work / f"queen_{name}.toml")
+
+    # (key, label, paper label, lights, floor + reflections, shadows)
+    specs = [
+        ("plain", "Direct surface rendering (1 light, no shadows, no floor, no reflections)", "Direct surface rendering", 1, False, "off"),
+        ("reflections", f"With reflections (floor plane, max_depth {depth}, no shadows)", "With reflections", 1, True, "off"),
+    ]
+    for k in args.queen_lights:
+        specs.append((f"lights{k}", f"With {k} light{'s' if k > 1 else ''} (reflections + shadows `fast`)", f"With {k} light{'s' if k > 1 else ''}", k, True, "fast"))
+    paper = dict(PAPER_TABLE2)
+    rows, results, scenes = [], {}, {}
+    for key, label, plabel, k, floor, shadows in specs:
+        s, path = variant(key, k, floor, shadows)
+        scenes[key] = s
+        log(f"queen: {key} at {n}x{n} x{ctx['runs']}")
+        r = dsr_median(ctx, path, n, n, out_png=work / f"queen_{key}.png")
+        results[key] = r
+        t0, p0 = results["plain"]["total_s"], paper["Direct surface rendering"]
+        rows.append(
+            [
+                label,
+                fmt_s(r["load_s"]),
+                fmt_s(r["preprocess_s"]),
+                fmt_s(r["render_s"]),
+                fmt_s(r["total_s"]),
+                f"{r['total_s'] / t0:.2f}" if t0 else "–",
+                f"{r.get('shadow_rays', 0):,}" if shadows != "off" else "",
+                fmt_s(paper[plabel]),
+                f"{paper[plabel] / p0:.2f}",
+            ]
+        )
+        ctx["json"].setdefault("queen", {}).setdefault("dsr", []).append({"row": key, "lights": k, "floor": floor, "shadows": shadows, **r})
+
+    light_txt = "; ".join(f"L{i + 1} {L['position']} colour {L.get('color', [1.0, 1.0, 1.0])}" for i, L in enumerate(lights))
+    lines += [
+        f"`{QUEEN.relative_to(REPO)}` (mesh `{mesh.name}`, voxelised in the scene at resolution {resolution} along the "
+        f"longest axis) at {n}x{n} (`--width/--height`; the scene's vertical fov {base['camera'].get('fov', 40.0)}°), "
+        f"intersection `linear` (the paper's), {ctx['threads']} threads, median of {ctx['runs']} run(s); seconds. "
+        f"Lights (1..k): {light_txt}. Reflectivity: queen {refl['surface']}, floor {refl['planes']}.",
+        "",
+        md_table(
+            ["row", "voxelisation + load", "pre-processing", "render", "total", "total / plain", "shadow rays", "paper", "paper / plain"],
+            rows,
+        ),
+        "",
+        "* voxelisation + load = `load_s` (the scene voxelises the mesh on every run), pre-processing = `preprocess_s` "
+        "(cell classification), render = `render_s`, total = their sum.",
+        "* The light rows are cumulative on the reflections scene (the queen on its checker floor with reflections, "
+        "as in Figure 2(a)), with shadows from every light; the plain row is the queen alone, lit by L1.",
+        "",
+    ]
+
+    # POV-Ray on the triangle mesh, as in the paper ("rendered using POV-Ray with no shadows").
+    povray = ctx.get("povray")
+    pnote = None
+    if not povray:
+        povray, pnote = ensure_povray(not args.no_install)
+        ctx["povray"] = povray
+    if not povray:
+        msg = f"POV-Ray comparison skipped: {pnote}."
+        log("queen: " + msg)
+        lines += [msg, ""]
+        return "\n".join(lines)
+    t_conv = time.perf_counter()
+    verts, faces, ntri, dropped = read_stl_binary(mesh)
+    plain = scenes["plain"]
+    pov = work / "queen.pov"
+    pov.write_text(pov_mesh_scene(plain, verts, faces, n, n))
+    t_conv = time.perf_counter() - t_conv
+    log(f"queen: POV-Ray (mesh2, {len(verts)} vertices, {len(faces)} triangles) x{ctx['runs']} at {n}x{n}")
+    pov_png = work / "queen_povray.png"
+    pr = povray_median(ctx, pov, n, n, pov_png)
+    dr = results["plain"]
+
+    def ratio(a, b):
+        return f"{a / b:.3f}" if b else "–"
+
+    prow = [
+        ["dsr, plain (voxelised)", fmt_s(dr["pre_s"]), fmt_s(dr["render_s"]), fmt_s(dr["total_s"]), fmt_s(dr["wall_s"]), fmt_rate(dr["rays_per_s"])],
+        ["POV-Ray (mesh2)", fmt_s(pr["pre_s"]), fmt_s(pr["render_s"]), fmt_s(pr["total_s"]), fmt_s(pr["wall_s"]), fmt_rate(pr["rays_per_s"])],
+        [
+            "dsr plain / POV-Ray",
+            ratio(dr["pre_s"], pr["pre_s"]),
+            ratio(dr["render_s"], pr["render_s"]),
+            ratio(dr["total_s"], pr["total_s"]),
+            ratio(dr["wall_s"], pr["wall_s"]),
+            ratio(dr["rays_per_s"], pr["rays_per_s"]),
+        ],
+        ["paper: dsr plain / POV-Ray", "", "", ratio(paper["Direct surface rendering"], paper["POV-Ray rendering"]), "", ""],
+    ]
+    lines += [
+        f"POV-Ray ({pnote or 'as in the compare section'}) on the same mesh as a `mesh2` of {len(verts):,} welded vertices "
+        f"and {len(faces):,} flat triangles ({ntri:,} in the STL{f', {dropped} degenerate dropped' if dropped else ''}; "
+        f"STL to POV-Ray conversion {t_conv:.2f} s, not counted), the plain row's camera, light (`shadowless`, as the "
+        f"paper's POV-Ray render had no shadows), material and background, {n}x{n}, one ray per pixel (`-A`), "
+        f"{ctx['threads']} threads, median of {ctx['runs']} run(s); seconds. The paper: POV-Ray {fmt_s(paper['POV-Ray rendering'])} s.",
+        "",
+        md_table(["renderer", "pre-processing", "render", "total", "wall (process)", "primary rays/s"], prow),
+        "",
+        "* dsr pre-processing = voxelisation + load + classification; POV-Ray pre-processing = parse + bounding "
+        "(parsing reads the mesh2), render = trace time, from its statistics.",
+        "",
+    ]
+    bg = [linear_to_srgb8(c) for c in plain["image"].get("background", [0.1, 0.1, 0.14])]
+    dsr_png = work / "queen_plain.png"
+    if n * n <= args.compare_pixels_max:
+        log("queen: comparing images")
+        c = compare_images(dsr_png, pov_png, bg)
+        lines += [
+            "Framing (dsr plain against POV-Ray; foreground = not the background colour; the voxelised surface "
+            f"is not the mesh exactly, so the silhouettes differ at the {resolution}-sample grid's scale):",
+            "",
+            md_table(
+                ["", "value"],
+                [
+                    ["foreground pixels dsr / POV-Ray", f"{c['fg_a']} / {c['fg_b']}"],
+                    ["pixels in one mask only", f"{c['mask_mismatch']} ({100 * c['mask_mismatch'] / (n * n):.3f}% of the image)"],
+                    ["mask IoU", f"{c['iou']:.4f}"],
+                    ["foreground bounding box dsr", str(c["bbox_a"])],
+                    ["foreground bounding box POV-Ray", str(c["bbox_b"])],
+                    ["mean abs. difference (sRGB 0–255, common foreground)", f"{c['mad']:.2f}"],
+                    ["the same against POV-Ray mirrored left-right: IoU, mean abs. diff.", f"{c['iou_mirrored']:.4f}, {c['mad_mirrored']:.2f}"],
+                ],
+            ),
+            "",
+        ]
+        ctx["json"]["queen"]["image_comparison"] = c
+    else:
+        lines += [f"(Image comparison skipped above {args.compare_pixels_max} pixels; see --compare-pixels-max.)", ""]
+    lines += [
+        "Differs from the paper: the machine (above; the paper's is a 275 MHz Alpha, one CPU) and thread count; "
+        f"this queen mesh (CC BY, MakeALot), voxelised at {resolution} samples along its longest axis (the paper gives "
+        "no resolution) and on every run (inside `load_s`); lights 3 and 4 are this script's; POV-Ray 3.7 with flat triangles.",
+        "",
+    ]
+    if ctx["out_dir"]:
+        last = f"lights{args.queen_lights[-1]}" if args.queen_lights else "reflections"
+        shutil.copy(dsr_png, ctx["out_dir"] / "queen_dsr_plain.png")
+        shutil.copy(work / f"queen_{last}.png", ctx["out_dir"] / f"queen_dsr_{last}.png")
+        shutil.copy(pov_png, ctx["out_dir"] / "queen_povray.png")
+        lines += [f"Images: `{ctx['out_dir'].relative_to(REPO)}/queen_*.png` (the POV-Ray scene is kept with `--keep`).", ""]
+    ctx["json"]["queen"]["povray"] = {**pr, "vertices": len(verts), "triangles": len(faces), "convert_s": t_conv}
+    return "\n".join(lines)
 
 
 SECTIONS = {"compare": section_compare, "table1": section_table1, "sweep": section_sweep, "queen": section_queen}
@@ -895,12 +1147,13 @@ SECTIONS = {"compare": section_compare, "table1": section_table1, "sweep": secti
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description="dsr benchmarks: POV-Ray comparison, the paper's Table 1, shadow sweep.")
+    p = argparse.ArgumentParser(description="dsr benchmarks: POV-Ray comparison, the paper's Tables 1 and 2, shadow sweep.")
     p.add_argument("--quick", action="store_true", help="tiny sizes and one run (checks the tooling, not a measurement)")
     p.add_argument("--runs", "-n", type=int, help="runs per measurement, the median is reported (default 3; --quick 1)")
     p.add_argument("--sizes", help="Table 1 image sides, comma separated (default 100,400,800,1500,2500,4000)")
     p.add_argument("--compare-size", type=int, help="side of the POV-Ray comparison image (default: the scene's size, 800)")
     p.add_argument("--sweep-size", type=int, help="side of the shadow sweep image (default 500)")
+    p.add_argument("--queen-size", type=int, help="side of the queen (Table 2) images (default 500)")
     p.add_argument("--threads", type=int, default=os.cpu_count(), help="threads for both renderers (default: all cores)")
     p.add_argument("--max-gradient", default="auto", help="POV-Ray isosurface max_gradient, or auto (calibrate; default)")
     p.add_argument("--scene", default=str(HYDROGEN), help="the scene (default examples/hydrogen.toml)")
@@ -919,6 +1172,8 @@ def main(argv=None):
     args.sizes = [int(s) for s in args.sizes.split(",")] if args.sizes else preset["table1_sizes"]
     args.compare_size = args.compare_size or preset["compare_size"]
     args.sweep_size = args.sweep_size or preset["sweep_size"]
+    args.queen_size = args.queen_size or preset["queen_size"]
+    args.queen_lights = preset["queen_lights"]
     if args.runs < 1:
         p.error("--runs must be at least 1")
     names = args.only.split(",") if args.only else list(SECTIONS)

@@ -10,6 +10,7 @@ mod errors;
 mod render;
 mod scene;
 mod volume;
+mod voxelise;
 
 use pyo3::prelude::*;
 
@@ -46,6 +47,7 @@ fn _dsr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(set_max_memory, m)?)?;
     m.add_function(wrap_pyfunction!(max_memory, m)?)?;
+    m.add_function(wrap_pyfunction!(voxelise::voxelise, m)?)?;
     m.add("FormatError", py.get_type::<errors::FormatError>())?;
     m.add("SceneError", py.get_type::<errors::SceneError>())?;
     Ok(())

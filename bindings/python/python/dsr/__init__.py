@@ -33,6 +33,7 @@ from ._dsr import (
     max_memory,
     render,
     set_max_memory,
+    voxelise,
 )
 
 __all__ = [
@@ -47,4 +48,5 @@ __all__ = [
     "max_memory",
     "render",
     "set_max_memory",
+    "voxelise",
 ]

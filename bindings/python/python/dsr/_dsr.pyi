@@ -21,6 +21,7 @@ __all__ = [
     "max_memory",
     "FormatError",
     "SceneError",
+    "voxelise",
 ]
 
 __version__: str
@@ -235,3 +236,14 @@ def load_volume(
 ) -> Volume: ...
 def set_max_memory(nbytes: int | None) -> None: ...
 def max_memory() -> int: ...
+
+def voxelise(
+    vertices: npt.ArrayLike,
+    faces: npt.ArrayLike,
+    *,
+    resolution: int = 128,
+    padding: int = 2,
+    band: float = 3.0,
+) -> Volume:
+    """Voxelises a triangle mesh ((N, 3) vertices, (M, 3) faces) into a signed
+    distance volume: positive inside, world units, surface at iso 0."""
