@@ -276,3 +276,45 @@ fn exact_hits_lie_on_the_interpolants_surface_to_1e5_of_a_cell() {
     }
     assert!(checked > 1000, "{checked}");
 }
+
+#[test]
+fn scene_file_csg_of_implicit_volumes() {
+    // a unit ball minus a smaller ball around its +x pole, both voxelised
+    // from the scene file, combined on the first one's grid
+    let text = r#"
+[image]
+width = 8
+height = 8
+[camera]
+eye = [10.0, 0.0, 0.0]
+look_at = [0.0, 0.0, 0.0]
+[volumes.a]
+implicit = { type = "sphere", center = [0.0, 0.0, 0.0], radius = 1.0 }
+bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]]
+resolution = 61
+[volumes.b]
+implicit = { type = "sphere", center = [1.0, 0.0, 0.0], radius = 0.5 }
+bounds = [[0.0, -1.0, -1.0], [2.0, 1.0, 1.0]]
+resolution = 41
+[volumes.cut]
+csg = { op = "difference", a = "a", b = "b" }
+[[surfaces]]
+volume = "cut"
+iso = 0.0
+"#;
+    let path = std::path::Path::new("csg.toml");
+    let desc = dsr::scene::desc::SceneDesc::parse(text, path).unwrap();
+    let scene = dsr::scene::desc::build_scene(desc, text, path, std::path::Path::new(".")).unwrap();
+    let prep = Prepared::new(&scene).unwrap();
+    // along -x from +10: the ball alone would be hit at x = 1; the cut moves it to x = 0.5
+    let h = prep.intersect(&Ray::new(DVec3::new(10.0, 0.0, 0.0), -DVec3::X), 0.0, f64::INFINITY).unwrap();
+    assert!((h.point.x - 0.5).abs() < 0.05, "{:?}", h.point);
+    // off the cut, the ball's own surface: along -y from +10 at x = -0.5
+    let h = prep.intersect(&Ray::new(DVec3::new(-0.5, 10.0, 0.0), -DVec3::Y), 0.0, f64::INFINITY).unwrap();
+    assert!((h.point.y - (1.0f64 - 0.25).sqrt()).abs() < 0.05, "{:?}", h.point);
+    // a CSG volume naming a missing operand is refused with its name
+    let bad = text.replace("b = \"b\"", "b = \"nope\"");
+    let desc = dsr::scene::desc::SceneDesc::parse(&bad, path).unwrap();
+    let e = dsr::scene::desc::build_scene(desc, &bad, path, std::path::Path::new(".")).unwrap_err().to_string();
+    assert!(e.contains("nope") && e.contains("volumes.cut"), "{e}");
+}
