@@ -257,7 +257,7 @@ fn ctrl_c_cancels_a_long_render_and_writes_nothing() {
     let out = dir.path().join("big.png");
     let scene = repo().join("examples/hydrogen_shadows.toml");
     // far too much work to finish before the signal arrives
-    let mut child = dsr()
+    let child = dsr()
         .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "6000", "--height", "6000", "--samples", "4", "--quiet"])
         .stderr(std::process::Stdio::piped())
         .spawn()
