@@ -32,12 +32,7 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         scene.settings.intersection = m.parse().context("--intersection")?;
     }
     if let Some(s) = &a.shadows {
-        scene.settings.shadows = match s.as_str() {
-            "fast" => dsr::scene::ShadowMode::Fast,
-            "naive" => dsr::scene::ShadowMode::Naive,
-            "off" => dsr::scene::ShadowMode::Off,
-            other => bail!("--shadows: unknown mode {other:?}; expected one of: fast, naive, off"),
-        };
+        scene.settings.shadows = s.parse().context("--shadows")?;
     }
     let load_s = t0.elapsed().as_secs_f64();
 

@@ -242,6 +242,18 @@ pub enum ShadowMode {
     Off,
 }
 
+impl std::str::FromStr for ShadowMode {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "fast" => Ok(ShadowMode::Fast),
+            "naive" => Ok(ShadowMode::Naive),
+            "off" => Ok(ShadowMode::Off),
+            _ => Err(Error::invalid(format!("unknown shadow mode {s:?}; expected one of: fast, naive, off"))),
+        }
+    }
+}
+
 /// How surface normals are estimated at a hit.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
