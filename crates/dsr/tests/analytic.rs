@@ -318,3 +318,30 @@ iso = 0.0
     let e = dsr::scene::desc::build_scene(desc, &bad, path, std::path::Path::new(".")).unwrap_err().to_string();
     assert!(e.contains("nope") && e.contains("volumes.cut"), "{e}");
 }
+
+#[test]
+fn r1_surface_lying_on_a_plane_of_samples_has_no_holes() {
+    // a voxelised cube at 128: its faces lie exactly on sample planes, where
+    // rounding once put a transverse cell's exit value on the outside and the
+    // next, interior, cell was skipped, so 0.8% of rays went straight through
+    let mesh = dsr::mesh::shapes::cuboid(DVec3::splat(-1.0), DVec3::splat(1.0));
+    let opts = dsr::voxelize::VoxelizeOptions { resolution: 128, ..Default::default() };
+    let v = dsr::voxelize::voxelize(&mesh, &opts, &std::sync::atomic::AtomicBool::new(false), &|_, _| {}).unwrap();
+    for method in METHODS {
+        for skip in [true, false] {
+            let mut s = one_surface_scene(v.grid.clone(), Transform::default(), 0.0, perspective(DVec3::new(8.0, -5.0, 4.0), DVec3::ZERO, 30.0), light(), 4, 4);
+            s.settings.intersection = method;
+            s.settings.skip_empty = skip;
+            let prep = Prepared::new(&s).unwrap();
+            let mut rng = Rng(99);
+            for _ in 0..1500 {
+                let d = rng.unit_vector();
+                let aim = (DVec3::new(rng.next(), rng.next(), rng.next()) - 0.5) * 1.0;
+                let ray = Ray::new(aim - d * 7.0, d);
+                let h = prep.intersect(&ray, 0.0, f64::INFINITY);
+                let h = h.unwrap_or_else(|| panic!("{method:?} skip={skip}: ray {ray:?} went through the cube"));
+                assert!((h.point.abs().max_element() - 1.0).abs() < 1e-3, "{:?}", h.point);
+            }
+        }
+    }
+}

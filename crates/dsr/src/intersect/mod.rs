@@ -174,8 +174,20 @@ pub fn test_span(field: &Field, ray: &Ray, span: &CellSpan, entry: &mut Entry, m
     let classes = field.classes;
     let idx = classes.cell_index(span.cell);
     if !classes.is_transverse(idx) {
-        *entry = if classes.is_interior(idx) { Entry::Inside } else { Entry::Outside };
-        return None;
+        let interior = classes.is_interior(idx);
+        // every point of an interior cell, its facets included, is above iso
+        // (and of an exterior one at most iso): a ray that reaches it from
+        // the other side crossed the surface on the shared facet, even when
+        // rounding put the last transverse cell's exit value on the wrong
+        // side (a surface lying exactly on a plane of samples)
+        let crossed = match *entry {
+            Entry::Value(v) => (v > 0.0) != interior,
+            Entry::Outside => interior,
+            Entry::Inside => !interior,
+            Entry::Unknown => false,
+        };
+        *entry = if interior { Entry::Inside } else { Entry::Outside };
+        return crossed.then_some(span.t_enter);
     }
     stats.cell_tests += 1;
     let corners = cell_corners(field.grid, span.cell);

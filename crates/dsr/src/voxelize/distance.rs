@@ -37,7 +37,7 @@ fn segment_dist2(p: DVec3, a: DVec3, b: DVec3) -> f64 {
 
 /// Squared distance from `p` to the triangle `tri` (closed, possibly degenerate).
 #[inline]
-pub(crate) fn point_triangle_dist2(p: DVec3, tri: &[DVec3; 3]) -> f64 {
+pub fn point_triangle_dist2(p: DVec3, tri: &[DVec3; 3]) -> f64 {
     let d2 = ericson_dist2(p, tri);
     if d2.is_finite() {
         d2

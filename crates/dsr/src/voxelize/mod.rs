@@ -47,6 +47,7 @@ use winding::FastWinding;
 
 pub use csg::{csg, resample_onto, CsgOp};
 pub use implicit::{voxelize_implicit, Blob, Implicit};
+pub use distance::point_triangle_dist2;
 pub use winding::winding_number;
 
 /// Longest triangle edge, in voxels, in the winding number's tree (see
