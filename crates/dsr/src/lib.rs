@@ -13,6 +13,35 @@
 //!
 //! The library never prints or exits; every fallible function returns
 //! [`Result`].
+//!
+//! ```
+//! use dsr::math::DVec3;
+//! use dsr::scene::{auto_camera, Light, RenderSettings, Scene, Surface, Transform, Volume};
+//! use dsr::shade::Material;
+//! use std::sync::Arc;
+//!
+//! // a ball of radius 10, positive inside, sampled on a 32³ grid
+//! let grid = dsr::Grid::from_fn([32; 3], [1.0; 3], [0.0; 3], |i, j, k| {
+//!     (10.0 - (DVec3::new(i as f64, j as f64, k as f64) - DVec3::splat(15.5)).length()) as f32
+//! })?;
+//! let volume = Volume::new("ball", Arc::new(grid), &Transform::default())?;
+//! let (lo, hi) = volume.world_bounds();
+//! let scene = Scene {
+//!     width: 64,
+//!     height: 64,
+//!     samples: 1,
+//!     background: DVec3::splat(0.1),
+//!     camera: auto_camera(lo, hi),
+//!     lights: vec![Light::Directional { direction: DVec3::new(-1.0, 1.0, -1.0).normalize(), color: DVec3::ONE }],
+//!     settings: RenderSettings::default(),
+//!     volumes: vec![volume],
+//!     surfaces: vec![Surface { volume: 0, iso: 0.0, material: Material::default(), texture: None }],
+//!     planes: vec![],
+//! };
+//! let out = dsr::render_scene(&scene, &dsr::Control::default())?;
+//! assert!(out.depth[32 * 64 + 32].is_finite(), "the centre ray hits the ball");
+//! # Ok::<(), dsr::Error>(())
+//! ```
 
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
