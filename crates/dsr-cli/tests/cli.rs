@@ -133,6 +133,35 @@ struct Bad {
 
 fn no_setup(_: &Path) {}
 
+/// The good scene reading `v.nrrd` instead of the raw ball.
+fn nrrd_scene(s: &str) -> String {
+    s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.nrrd\"")
+}
+
+/// The good scene reading `v.npy` instead of the raw ball.
+fn npy_scene(s: &str) -> String {
+    s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.npy\"")
+}
+
+/// Writes `v.nrrd` with the given header fields and a few data bytes.
+fn nrrd(dir: &Path, fields: &str) {
+    std::fs::write(dir.join("v.nrrd"), format!("NRRD0004\n{fields}\n\u{1}\u{2}\u{3}")).unwrap();
+}
+
+/// Writes `v.npy` (format 1.0) with the given header dict and data.
+fn npy(dir: &Path, header: &str, data: &[u8]) {
+    let mut h = header.to_string();
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut b = b"\x93NUMPY\x01\x00".to_vec();
+    b.extend((h.len() as u16).to_le_bytes());
+    b.extend(h.as_bytes());
+    b.extend(data);
+    std::fs::write(dir.join("v.npy"), b).unwrap();
+}
+
 fn cases() -> Vec<Bad> {
     vec![
         Bad { name: "unknown key", scene: |s| s.replace("width = 40", "widht = 40"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 3", "widht"] },
@@ -180,6 +209,34 @@ fn cases() -> Vec<Bad> {
             extra_args: &[],
             expect: &["huge.nrrd", "limit"],
         },
+        Bad { name: "NRRD with an unknown type", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: complex\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"), extra_args: &[], expect: &["v.nrrd", "complex"] },
+        Bad { name: "NRRD of dimension 2", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: uchar\ndimension: 2\nsizes: 2 2\nencoding: raw\n"), extra_args: &[], expect: &["v.nrrd", "dimension"] },
+        Bad { name: "NRRD sizes disagree with dimension", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 2\nencoding: raw\n"), extra_args: &[], expect: &["v.nrrd", "sizes"] },
+        Bad { name: "NRRD unknown encoding", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: bzip2\n"), extra_args: &[], expect: &["v.nrrd", "bzip2"] },
+        Bad { name: "NRRD truncated data", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: short\ndimension: 3\nsizes: 4 4 4\nencoding: raw\nendian: little\n"), extra_args: &[], expect: &["v.nrrd"] },
+        Bad { name: "NRRD zero spacing", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 2 2\nspacings: 1 0 1\nencoding: raw\n"), extra_args: &[], expect: &["v.nrrd", "spacing"] },
+        Bad { name: "NRRD bad magic", scene: |s| nrrd_scene(s), setup: |d| std::fs::write(d.join("v.nrrd"), "NOPE0004\ntype: uchar\n\n").unwrap(), extra_args: &[], expect: &["v.nrrd"] },
+        Bad { name: "detached header names a missing data file", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.nhdr\""), setup: |d| std::fs::write(d.join("v.nhdr"), "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: gone.raw\n").unwrap(), extra_args: &[], expect: &["gone.raw"] },
+        Bad { name: "npy with a bad magic", scene: |s| npy_scene(s), setup: |d| std::fs::write(d.join("v.npy"), b"not an npy file at all").unwrap(), extra_args: &[], expect: &["v.npy"] },
+        Bad { name: "npy of 2 dimensions", scene: |s| npy_scene(s), setup: |d| npy(d, "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2), }", &[0u8; 16]), extra_args: &[], expect: &["v.npy", "3"] },
+        Bad { name: "npy of booleans", scene: |s| npy_scene(s), setup: |d| npy(d, "{'descr': '|b1', 'fortran_order': False, 'shape': (2, 2, 2), }", &[0u8; 8]), extra_args: &[], expect: &["v.npy"] },
+        Bad { name: "npy truncated data", scene: |s| npy_scene(s), setup: |d| npy(d, "{'descr': '<f4', 'fortran_order': False, 'shape': (4, 4, 4), }", &[0u8; 20]), extra_args: &[], expect: &["v.npy"] },
+        Bad { name: "npy with inf samples", scene: |s| npy_scene(s), setup: |d| { let mut b = Vec::new(); for i in 0..8 { b.extend(if i == 3 { f32::INFINITY } else { 0.0f32 }.to_le_bytes()); } npy(d, "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2, 2), }", &b) }, extra_args: &[], expect: &["v.npy", "inf"] },
+        Bad { name: "NIfTI truncated header", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.nii\""), setup: |d| std::fs::write(d.join("v.nii"), [92u8, 1, 0, 0, 0, 0]).unwrap(), extra_args: &[], expect: &["v.nii"] },
+        Bad { name: "gzip raw that is not gzip", scene: |s| s.replace("ball.raw", "bad.raw.gz"), setup: |d| std::fs::write(d.join("bad.raw.gz"), b"plain bytes, no gzip header here").unwrap(), extra_args: &[], expect: &["bad.raw.gz"] },
+        Bad { name: "empty data file", scene: |s| s.replace("ball.raw", "empty.raw"), setup: |d| std::fs::write(d.join("empty.raw"), b"").unwrap(), extra_args: &[], expect: &["empty.raw", "bytes"] },
+        Bad { name: "unknown file extension", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.xyz\""), setup: |d| std::fs::write(d.join("v.xyz"), b"??").unwrap(), extra_args: &[], expect: &["v.xyz", ".nrrd"] },
+        Bad { name: "unknown key in [render]", scene: |s| format!("[render]\nshadow = \"fast\"\n{s}"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 2", "shadow"] },
+        Bad { name: "unknown light type", scene: |s| s.replace("type = \"point\"", "type = \"spot\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "spot", "point"] },
+        Bad { name: "negative diffuse", scene: |s| s.replace("iso = 100.0", "iso = 100.0\ndiffuse = -0.5"), setup: no_setup, extra_args: &[], expect: &["s.toml", "diffuse"] },
+        Bad { name: "NaN iso", scene: |s| s.replace("iso = 100.0", "iso = nan"), setup: no_setup, extra_args: &[], expect: &["s.toml", "iso"] },
+        Bad { name: "fov out of range", scene: |s| s.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [7.5, 7.5, 7.5]\nfov = 200.0"), setup: no_setup, extra_args: &[], expect: &["s.toml", "fov"] },
+        Bad { name: "two data sources", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nmesh = \"m.obj\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "exactly one"] },
+        Bad { name: "mesh volume with a missing mesh", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "mesh = \"gone.stl\""), setup: no_setup, extra_args: &[], expect: &["gone.stl"] },
+        Bad { name: "blobs without bounds", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "blobs = [{ center = [0, 0, 0], radius = 1.0 }]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "bounds"] },
+        Bad { name: "unknown CSG op", scene: |s| format!("{s}\n[volumes.c]\ncsg = {{ op = \"xor\", a = \"ball\", b = \"ball\" }}\n"), setup: no_setup, extra_args: &[], expect: &["s.toml", "xor"] },
+        // the TOML parser names the line and column but not the key here
+        Bad { name: "spacing override of the wrong length", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nspacing = [1.0, 1.0]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 18", "length 3"] },
         Bad { name: "1x1x1 volume", scene: |s| s.replace("ball.raw", "one.raw").replace("dims = [16, 16, 16]", "dims = [1, 1, 1]"), setup: |d| std::fs::write(d.join("one.raw"), [7u8]).unwrap(), extra_args: &[], expect: &["s.toml", "at least 2 samples"] },
     ]
 }
