@@ -27,10 +27,17 @@ impl Scene {
     ///
     /// Raises ``FileNotFoundError`` / ``OSError`` if a file cannot be read,
     /// ``dsr.SceneError`` (with line and column) for a bad scene, and
-    /// ``dsr.FormatError`` for a malformed volume file.
+    /// ``dsr.FormatError`` for a malformed volume file. Warnings of
+    /// voxelisation (an open mesh, say) are issued as ``UserWarning``.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = py.detach(|| dsr::scene::desc::load_scene(&path)).py()?;
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let (inner, warnings) = py.detach(|| dsr::scene::desc::load_scene_with_warnings(&path, &cancel)).py()?;
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        for w in &warnings {
+            let msg = std::ffi::CString::new(w.replace('\0', " ")).map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+            PyErr::warn(py, category.as_any(), &msg, 1)?;
+        }
         Ok(Self { inner, path })
     }
 

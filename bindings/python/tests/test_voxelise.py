@@ -75,3 +75,19 @@ def test_bad_resolution_raises_value_error():
     v, f = cube()
     with pytest.raises(ValueError):
         dsr.voxelise(v, f, resolution=0)
+
+
+def test_scene_with_an_open_mesh_warns(tmp_path):
+    mesh = tmp_path / "open.obj"
+    # a cube missing its top face
+    mesh.write_text(
+        "v -1 -1 -1\nv 1 -1 -1\nv -1 1 -1\nv 1 1 -1\nv -1 -1 1\nv 1 -1 1\nv -1 1 1\nv 1 1 1\n"
+        "f 1 3 2\nf 2 3 4\nf 1 2 5\nf 2 6 5\nf 3 7 4\nf 4 7 8\nf 1 5 3\nf 3 5 7\nf 2 4 6\nf 4 8 6\n"
+    )
+    scene = tmp_path / "s.toml"
+    scene.write_text(
+        '[image]\nwidth = 8\nheight = 8\n[volumes.m]\nmesh = "open.obj"\nresolution = 16\n'
+        '[[surfaces]]\nvolume = "m"\niso = 0.0\n'
+    )
+    with pytest.warns(UserWarning, match="not closed"):
+        dsr.Scene.load(scene)
