@@ -529,16 +529,13 @@ impl Tracer<'_, '_> {
     fn fast_occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>, trav: &mut TraversalStats) -> bool {
         let scene = self.prep.scene;
         let method = scene.settings.intersection;
-        // surfaces that need the exact test, with where to start it; at most
-        // a handful of surfaces per scene, so a small fixed array avoids
-        // allocating per ray
-        let mut pending: [Option<(usize, crate::traverse::HierWalk, crate::intersect::cell::Entry)>; 4] = [None, None, None, None];
-        let mut n_pending = 0;
-        let mut overflow = false;
+        // each shadow ray is counted once: by what decided it
+        let mut needed_exact = false;
         for (si, s) in scene.surfaces.iter().enumerate() {
             let vol = &scene.volumes[s.volume];
             let r = ray.transformed(vol.index_from_world());
-            match shadow::fast_scan(&self.prep.field(si), &r, 0.0, t_max, method, own_surface == Some(si), trav) {
+            let field = self.prep.field(si);
+            match shadow::fast_scan(&field, &r, 0.0, t_max, method, own_surface == Some(si), trav) {
                 FastShadow::Interior => {
                     self.stats.shadow_occluded_interior += 1;
                     return true;
@@ -548,30 +545,21 @@ impl Tracer<'_, '_> {
                     return true;
                 }
                 FastShadow::Empty => {}
-                FastShadow::Transverse(dda, entry) => {
-                    if n_pending < pending.len() {
-                        pending[n_pending] = Some((si, dda, entry));
-                        n_pending += 1;
-                    } else {
-                        overflow = true;
+                FastShadow::Transverse(walk, entry) => {
+                    needed_exact = true;
+                    if shadow::exact_test(&field, &r, walk, entry, method, trav) {
+                        self.stats.shadow_exact_tests += 1;
+                        return true;
                     }
                 }
             }
         }
-        if n_pending == 0 && !overflow {
+        if needed_exact {
+            self.stats.shadow_exact_tests += 1;
+        } else {
             self.stats.shadow_lit_empty += 1;
-            return false;
         }
-        self.stats.shadow_exact_tests += 1;
-        if overflow {
-            // more pending surfaces than the fixed array holds: search them all
-            return self.naive_occluded(ray, t_max, trav);
-        }
-        pending.into_iter().flatten().any(|(si, dda, entry)| {
-            let vol = &scene.volumes[scene.surfaces[si].volume];
-            let r = ray.transformed(vol.index_from_world());
-            shadow::exact_test(&self.prep.field(si), &r, dda, entry, method, trav)
-        })
+        false
     }
 }
 
