@@ -713,6 +713,21 @@ def povray_median(ctx, pov_path, width, height, out_png):
 # Sections
 
 
+def ratio(a, b):
+    """a / b to three decimals, or a dash when b is zero."""
+    return f"{a / b:.3f}" if b else "–"
+
+
+def comparison_rows(dr, pr, dsr_label, pov_label, ratio_label):
+    """Table rows of a dsr and a POV-Ray timing and their ratios."""
+
+    def row(label, r):
+        return [label, fmt_s(r["pre_s"]), fmt_s(r["render_s"]), fmt_s(r["total_s"]), fmt_s(r["wall_s"]), fmt_rate(r["rays_per_s"])]
+
+    keys = ["pre_s", "render_s", "total_s", "wall_s", "rays_per_s"]
+    return [row(dsr_label, dr), row(pov_label, pr), [ratio_label] + [ratio(dr[k], pr[k]) for k in keys]]
+
+
 def section_compare(ctx):
     args = ctx["args"]
     lines = ["## dsr against POV-Ray 3.7 (hydrogen, `examples/hydrogen.toml`)", ""]
@@ -787,21 +802,7 @@ def section_compare(ctx):
     elif pr["gradient_found"] is not None:
         gradient_note.append(f"Timed runs: largest gradient met {pr['gradient_found']}, below max_gradient (no holes warning).")
 
-    def ratio(a, b):
-        return f"{a / b:.3f}" if b else "–"
-
-    rows = [
-        ["dsr", fmt_s(dr["pre_s"]), fmt_s(dr["render_s"]), fmt_s(dr["total_s"]), fmt_s(dr["wall_s"]), fmt_rate(dr["rays_per_s"])],
-        ["POV-Ray", fmt_s(pr["pre_s"]), fmt_s(pr["render_s"]), fmt_s(pr["total_s"]), fmt_s(pr["wall_s"]), fmt_rate(pr["rays_per_s"])],
-        [
-            "dsr / POV-Ray",
-            ratio(dr["pre_s"], pr["pre_s"]),
-            ratio(dr["render_s"], pr["render_s"]),
-            ratio(dr["total_s"], pr["total_s"]),
-            ratio(dr["wall_s"], pr["wall_s"]),
-            ratio(dr["rays_per_s"], pr["rays_per_s"]),
-        ],
-    ]
+    rows = comparison_rows(dr, pr, "dsr", "POV-Ray", "dsr / POV-Ray")
     lines += [
         f"{width}x{height}, one ray per pixel, {ctx['threads']} threads, median of {ctx['runs']} run(s); seconds. "
         f"{note}; dsr intersection `{scene.get('render', {}).get('intersection', 'exact')}`, shadows "
@@ -1069,20 +1070,7 @@ def section_queen(ctx):
     pr = povray_median(ctx, pov, n, n, pov_png)
     dr = results["plain"]
 
-    def ratio(a, b):
-        return f"{a / b:.3f}" if b else "–"
-
-    prow = [
-        ["dsr, plain (voxelised)", fmt_s(dr["pre_s"]), fmt_s(dr["render_s"]), fmt_s(dr["total_s"]), fmt_s(dr["wall_s"]), fmt_rate(dr["rays_per_s"])],
-        ["POV-Ray (mesh2)", fmt_s(pr["pre_s"]), fmt_s(pr["render_s"]), fmt_s(pr["total_s"]), fmt_s(pr["wall_s"]), fmt_rate(pr["rays_per_s"])],
-        [
-            "dsr plain / POV-Ray",
-            ratio(dr["pre_s"], pr["pre_s"]),
-            ratio(dr["render_s"], pr["render_s"]),
-            ratio(dr["total_s"], pr["total_s"]),
-            ratio(dr["wall_s"], pr["wall_s"]),
-            ratio(dr["rays_per_s"], pr["rays_per_s"]),
-        ],
+    prow = comparison_rows(dr, pr, "dsr, plain (voxelised)", "POV-Ray (mesh2)", "dsr plain / POV-Ray") + [
         ["paper: dsr plain / POV-Ray", "", "", ratio(paper["Direct surface rendering"], paper["POV-Ray rendering"]), "", ""],
     ]
     lines += [
