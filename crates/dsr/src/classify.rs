@@ -117,6 +117,16 @@ impl CellClasses {
         (self.interior[idx >> 6] >> (idx & 63)) & 1 != 0
     }
 
+    /// Whether cell `c` (in range) is not transverse, and is interior exactly
+    /// when `interior`: a cell a surface search crosses without a test when
+    /// the ray is already on that side of the surface.
+    #[inline(always)]
+    pub fn is_plain(&self, c: [i64; 3], interior: bool) -> bool {
+        let idx = self.cell_index(c.map(|x| x as usize));
+        let (w, b) = (idx >> 6, idx & 63);
+        (self.transverse[w] >> b) & 1 == 0 && ((self.interior[w] >> b) & 1 != 0) == interior
+    }
+
     /// Numbers of transverse and interior cells.
     pub fn counts(&self) -> (u64, u64) {
         let pop = |v: &[u64]| v.iter().map(|w| w.count_ones() as u64).sum();

@@ -41,27 +41,29 @@ impl Ray {
 /// the clipped interval is empty. Points on the box surface count as inside,
 /// so grazing rays along a face or edge are kept.
 pub fn clip_to_box(ray: &Ray, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+    let (o, d) = (ray.origin.to_array(), ray.dir.to_array());
+    let (lo, hi) = (lo.to_array(), hi.to_array());
     let (mut t0, mut t1) = (t_min, t_max);
     for a in 0..3 {
-        let (o, d) = (ray.origin[a], ray.dir[a]);
-        if d == 0.0 {
-            if o < lo[a] || o > hi[a] {
+        if d[a] == 0.0 {
+            if o[a] < lo[a] || o[a] > hi[a] {
                 return None;
             }
             continue;
         }
-        let inv = 1.0 / d;
-        let (mut ta, mut tb) = ((lo[a] - o) * inv, (hi[a] - o) * inv);
-        if ta > tb {
-            std::mem::swap(&mut ta, &mut tb);
+        let inv = 1.0 / d[a];
+        let (ta, tb) = ((lo[a] - o[a]) * inv, (hi[a] - o[a]) * inv);
+        let (near, far) = if ta > tb { (tb, ta) } else { (ta, tb) };
+        // comparisons, not f64::max/min: a NaN bound (a subnormal direction
+        // from a point on the plane) constrains nothing
+        if near > t0 {
+            t0 = near;
         }
-        t0 = t0.max(ta);
-        t1 = t1.min(tb);
-        if t0 > t1 {
-            return None;
+        if far < t1 {
+            t1 = far;
         }
     }
-    Some((t0, t1))
+    (t0 <= t1).then_some((t0, t1))
 }
 
 #[cfg(test)]

@@ -138,13 +138,47 @@ pub fn first_hit(field: &Field, ray: &Ray, t_min: f64, t_max: f64, method: Metho
 /// step; also returns what is known at the end when there is no crossing
 /// (whether the ray ends inside the solid).
 pub fn walk_with_end(field: &Field, ray: &Ray, mut w: HierWalk, mut entry: Entry, method: Method, stats: &mut TraversalStats) -> (Option<Hit>, Entry) {
+    let classes = field.classes;
     while let Some(step) = w.current() {
+        if let Step::Cell(span) = step {
+            let idx = classes.cell_index(span.cell);
+            if !classes.is_transverse(idx) {
+                let interior = classes.is_interior(idx);
+                if let Some(t) = plain_cell(&mut entry, interior, span.t_enter) {
+                    stats.cells_visited += 1;
+                    return (Some(hit_at(ray, span.cell, t)), entry);
+                }
+                // the cells after it of its class change nothing
+                stats.cells_visited += w.advance_while(|c| classes.is_plain(c, interior));
+                continue;
+            }
+        }
         w.advance();
         if let Some(hit) = test_step(field, ray, &step, &mut entry, method, stats) {
             return (Some(hit), entry);
         }
     }
     (None, entry)
+}
+
+/// A cell that is not transverse, entered with `entry` at `t_enter`: where
+/// the surface was crossed on its entry facet, if it was; updates `entry`.
+///
+/// Every point of an interior cell, its facets included, is above iso (and
+/// of an exterior one at most iso): a ray that reaches it from the other
+/// side crossed the surface on the shared facet, even when rounding put the
+/// last transverse cell's exit value on the wrong side (a surface lying
+/// exactly on a plane of samples).
+#[inline(always)]
+fn plain_cell(entry: &mut Entry, interior: bool, t_enter: f64) -> Option<f64> {
+    let crossed = match *entry {
+        Entry::Value(v) => (v > 0.0) != interior,
+        Entry::Outside => interior,
+        Entry::Inside => !interior,
+        Entry::Unknown => false,
+    };
+    *entry = if interior { Entry::Inside } else { Entry::Outside };
+    crossed.then_some(t_enter)
 }
 
 /// One step of a walk: whole empty or full blocks, the paper's bit test for
@@ -174,20 +208,7 @@ pub fn test_span(field: &Field, ray: &Ray, span: &CellSpan, entry: &mut Entry, m
     let classes = field.classes;
     let idx = classes.cell_index(span.cell);
     if !classes.is_transverse(idx) {
-        let interior = classes.is_interior(idx);
-        // every point of an interior cell, its facets included, is above iso
-        // (and of an exterior one at most iso): a ray that reaches it from
-        // the other side crossed the surface on the shared facet, even when
-        // rounding put the last transverse cell's exit value on the wrong
-        // side (a surface lying exactly on a plane of samples)
-        let crossed = match *entry {
-            Entry::Value(v) => (v > 0.0) != interior,
-            Entry::Outside => interior,
-            Entry::Inside => !interior,
-            Entry::Unknown => false,
-        };
-        *entry = if interior { Entry::Inside } else { Entry::Outside };
-        return crossed.then_some(span.t_enter);
+        return plain_cell(entry, classes.is_interior(idx), span.t_enter);
     }
     stats.cell_tests += 1;
     let corners = cell_corners(field.grid, span.cell);

@@ -24,13 +24,25 @@ pub struct CellSpan {
 }
 
 /// Iterator over the cells a ray passes through, in order of increasing `t`.
+///
+/// The parameter of the next boundary on each axis is computed afresh from
+/// that boundary's coordinate at every step (one multiply by the reciprocal
+/// direction), so long walks do not accumulate rounding, and a walk over
+/// blocks of cells meets block boundaries at exactly the parameters a cell
+/// walk computes for them.
 #[derive(Clone, Debug)]
 pub struct Dda {
     cell: [i64; 3],
     step: [i64; 3],
-    t_max: [f64; 3],
-    t_delta: [f64; 3],
     limit: [i64; 3],
+    /// Coordinate of the boundary crossed next on each axis.
+    bound: [f64; 3],
+    /// Change of `bound` per step (± the cell size, 0 on a still axis).
+    bound_step: [f64; 3],
+    /// Ray parameter of that boundary (`inf` on a still axis).
+    t_next: [f64; 3],
+    origin: [f64; 3],
+    inv: [f64; 3],
     t: f64,
     t_end: f64,
     done: bool,
@@ -53,43 +65,67 @@ impl Dda {
     /// box (no clipping); `cell_dims` must have no zero.
     pub fn from_clipped(ray: &Ray, cell_dims: [usize; 3], t0: f64, t1: f64) -> Self {
         debug_assert!(!cell_dims.contains(&0));
-        let p = ray.at(t0);
-        let mut cell = [0i64; 3];
-        let mut step = [0i64; 3];
-        let mut t_next = [f64::INFINITY; 3];
-        let mut t_delta = [f64::INFINITY; 3];
-        let mut limit = [0i64; 3];
+        let hi = cell_dims.map(|n| n as i64);
+        Self::in_box(ray, ray.dir.recip(), [0; 3], hi, 1.0, t0, t1)
+    }
+
+    /// A walk over the cells `lo..hi` (per axis, exclusive `hi`) of a lattice
+    /// of cubes of edge `size` (cell `c` spans `[c·size, (c+1)·size]`), along
+    /// `ray` with reciprocal direction `inv`, over `[t0, t1]`, an interval
+    /// already inside that box: the starting cell is the one holding
+    /// `ray.at(t0)`, clamped into the box. `lo < hi` on every axis.
+    #[inline]
+    pub fn in_box(ray: &Ray, inv: DVec3, lo: [i64; 3], hi: [i64; 3], size: f64, t0: f64, t1: f64) -> Self {
+        let p = ray.at(t0).to_array();
+        let (origin, dir, inv) = (ray.origin.to_array(), ray.dir.to_array(), inv.to_array());
+        let mut w = Dda {
+            cell: [0; 3],
+            step: [0; 3],
+            limit: [0; 3],
+            bound: [0.0; 3],
+            bound_step: [0.0; 3],
+            t_next: [f64::INFINITY; 3],
+            origin,
+            inv,
+            t: t0,
+            t_end: t1,
+            done: false,
+        };
+        let per_size = 1.0 / size;
         for a in 0..3 {
-            let n = cell_dims[a] as i64;
-            let d = ray.dir[a];
-            let mut c = (p[a].floor() as i64).clamp(0, n - 1);
-            if d > 0.0 {
+            let (o, d, inv) = (origin[a], dir[a], inv[a]);
+            // truncation is the floor here: a negative coordinate is clamped to lo >= 0
+            let mut c = ((p[a] * per_size) as i64).clamp(lo[a], hi[a] - 1);
+            if !inv.is_finite() {
+                // a still axis, or one so slow (subnormal) that it never
+                // reaches a boundary in any finite interval
+            } else if d > 0.0 {
                 // a point exactly on a boundary belongs to the cell ahead
-                step[a] = 1;
-                limit[a] = n;
-                t_delta[a] = 1.0 / d;
-                t_next[a] = (((c + 1) as f64) - ray.origin[a]) / d;
-                if t_next[a] <= t0 && c + 1 < n {
+                w.step[a] = 1;
+                w.limit[a] = hi[a];
+                if ((c + 1) as f64 * size - o) * inv <= t0 && c + 1 < hi[a] {
                     c += 1;
-                    t_next[a] = (((c + 1) as f64) - ray.origin[a]) / d;
                 }
+                w.bound[a] = (c + 1) as f64 * size;
+                w.bound_step[a] = size;
+                w.t_next[a] = (w.bound[a] - o) * inv;
             } else if d < 0.0 {
-                step[a] = -1;
-                limit[a] = -1;
-                t_delta[a] = -1.0 / d;
+                w.step[a] = -1;
+                w.limit[a] = lo[a] - 1;
                 // moving down: a point on boundary c belongs to cell c - 1
-                if p[a] <= c as f64 && c > 0 && (c as f64 - ray.origin[a]) / d <= t0 {
+                if p[a] <= c as f64 * size && c > lo[a] && (c as f64 * size - o) * inv <= t0 {
                     c -= 1;
                 }
-                t_next[a] = ((c as f64) - ray.origin[a]) / d;
+                w.bound[a] = c as f64 * size;
+                w.bound_step[a] = -size;
+                w.t_next[a] = (w.bound[a] - o) * inv;
             }
-            cell[a] = c;
+            w.cell[a] = c;
         }
-        Self { cell, step, t_max: t_next, t_delta, limit, t: t0, t_end: t1, done: false }
+        debug_assert!(lo.iter().all(|&l| l >= 0));
+        w
     }
-}
 
-impl Dda {
     /// The span of the current cell, or `None` when the walk is over.
     #[inline]
     pub fn current(&self) -> Option<CellSpan> {
@@ -100,8 +136,20 @@ impl Dda {
         Some(CellSpan {
             cell: [self.cell[0] as usize, self.cell[1] as usize, self.cell[2] as usize],
             t_enter: self.t,
-            t_exit: self.t_max[a].min(self.t_end).max(self.t),
+            t_exit: self.t_next[a].min(self.t_end).max(self.t),
         })
+    }
+
+    /// The current cell's coordinates (meaningless once the walk is over).
+    #[inline(always)]
+    pub fn cell(&self) -> [i64; 3] {
+        self.cell
+    }
+
+    /// Whether the walk is over.
+    #[inline(always)]
+    pub fn is_done(&self) -> bool {
+        self.done
     }
 
     /// Moves to the next cell along the ray.
@@ -111,28 +159,48 @@ impl Dda {
             return;
         }
         let a = self.next_axis();
-        if self.t_max[a] >= self.t_end {
+        let t_cross = self.t_next[a];
+        if t_cross >= self.t_end {
             self.done = true;
             return;
         }
         self.cell[a] += self.step[a];
         if self.cell[a] == self.limit[a] {
             self.done = true;
+            return;
         }
-        self.t = self.t_max[a].max(self.t);
-        self.t_max[a] += self.t_delta[a];
+        self.t = t_cross.max(self.t);
+        self.bound[a] += self.bound_step[a];
+        self.t_next[a] = (self.bound[a] - self.origin[a]) * self.inv[a];
+    }
+
+    /// Advances past the current cell and every following cell for which
+    /// `skip(cell)` holds (a tight loop: no spans are built); returns how
+    /// many cells were left behind. The walk then stands at the first cell
+    /// for which `skip` is false, or is over.
+    #[inline]
+    pub fn advance_while(&mut self, mut skip: impl FnMut([i64; 3]) -> bool) -> u64 {
+        let mut n = 0;
+        loop {
+            self.advance();
+            n += 1;
+            if self.done || !skip(self.cell) {
+                return n;
+            }
+        }
     }
 
     /// The axis whose cell boundary the ray meets first (ties: lowest axis).
     #[inline(always)]
     fn next_axis(&self) -> usize {
-        if self.t_max[0] <= self.t_max[1] {
-            if self.t_max[0] <= self.t_max[2] {
+        let t = &self.t_next;
+        if t[0] <= t[1] {
+            if t[0] <= t[2] {
                 0
             } else {
                 2
             }
-        } else if self.t_max[1] <= self.t_max[2] {
+        } else if t[1] <= t[2] {
             1
         } else {
             2

@@ -26,15 +26,16 @@ pub enum Step {
 /// A resumable hierarchical walk along a ray (index space).
 #[derive(Clone, Debug)]
 pub struct HierWalk<'b> {
+    /// `None`: `outer` walks every cell (no skipping).
     blocks: Option<&'b MinMaxBlocks>,
-    outer: Option<Dda>,
-    ray_blocks: Ray,
+    /// The walk over blocks (or over cells, without blocks).
+    outer: Dda,
+    /// The cell walk inside the current straddling block.
+    inner: Option<Dda>,
     ray: Ray,
-    cell_dims: [usize; 3],
+    inv: DVec3,
+    cell_dims: [i64; 3],
     iso: f64,
-    inner: Option<(Dda, [usize; 3])>,
-    /// Without blocks: the flat cell walk.
-    flat: Option<Dda>,
     current: Option<Step>,
 }
 
@@ -53,28 +54,23 @@ impl<'b> HierWalk<'b> {
 
     /// As [`HierWalk::new`] for an interval already inside the grid box.
     pub fn from_clipped(ray: &Ray, cell_dims: [usize; 3], blocks: Option<&'b MinMaxBlocks>, iso: f64, t0: f64, t1: f64) -> Self {
-        let mut w = HierWalk {
-            blocks,
-            outer: None,
-            ray_blocks: Ray::new(ray.origin / BLOCK_CELLS as f64, ray.dir / BLOCK_CELLS as f64),
-            ray: *ray,
-            cell_dims,
-            iso,
-            inner: None,
-            flat: None,
-            current: None,
-        };
-        match blocks {
-            None => w.flat = Some(Dda::from_clipped(ray, cell_dims, t0, t1)),
+        let inv = ray.dir.recip();
+        let cd = cell_dims.map(|n| n as i64);
+        let outer = match blocks {
+            None => Dda::in_box(ray, inv, [0; 3], cd, 1.0, t0, t1),
             // the grid's box lies inside the blocks' box: no clipping needed
-            Some(b) => w.outer = Some(Dda::from_clipped(&w.ray_blocks, b.block_dims(), t0, t1)),
-        }
-        w.current = w.compute();
+            Some(b) => Dda::in_box(ray, inv, [0; 3], b.block_dims().map(|n| n as i64), BLOCK_CELLS as f64, t0, t1),
+        };
+        let mut w = HierWalk { blocks, outer, inner: None, ray: *ray, inv, cell_dims: cd, iso, current: None };
+        w.current = match blocks {
+            None => w.outer.current().map(Step::Cell),
+            Some(b) => w.next_block(b),
+        };
         w
     }
 
     /// The current step, or `None` when the walk is over.
-    #[inline]
+    #[inline(always)]
     pub fn current(&self) -> Option<Step> {
         self.current
     }
@@ -82,73 +78,87 @@ impl<'b> HierWalk<'b> {
     /// Moves to the next step.
     #[inline]
     pub fn advance(&mut self) {
-        if let Some(flat) = &mut self.flat {
-            flat.advance();
-        } else if let Some((inner, _)) = &mut self.inner {
+        let Some(blocks) = self.blocks else {
+            self.outer.advance();
+            self.current = self.outer.current().map(Step::Cell);
+            return;
+        };
+        if let Some(inner) = &mut self.inner {
             inner.advance();
-            if inner.current().is_none() {
-                self.inner = None;
-                if let Some(o) = &mut self.outer {
-                    o.advance();
-                }
+            if let Some(s) = inner.current() {
+                self.current = Some(Step::Cell(s));
+                return;
             }
+            self.inner = None;
+            self.outer.advance();
         } else if self.current != Some(Step::Empty) {
             // an empty step already left the outer walk at the next block
-            if let Some(o) = &mut self.outer {
-                o.advance();
-            }
+            self.outer.advance();
         }
-        self.current = self.compute();
+        self.current = self.next_block(blocks);
     }
 
-    #[allow(clippy::needless_range_loop)]
-    fn compute(&mut self) -> Option<Step> {
-        if let Some(flat) = &self.flat {
-            return flat.current().map(Step::Cell);
+    /// Advances past the current cell and the run of cells after it, in the
+    /// same block, for which `skip(cell)` holds (global cell coordinates);
+    /// returns the number of cells left behind. For a walk whose current
+    /// step is a block, the same as [`HierWalk::advance`] (and returns 0).
+    ///
+    /// This is the inner loop of a surface search: cells of one class that
+    /// change nothing (exterior cells while outside the solid) are crossed
+    /// without building a step for each.
+    #[inline]
+    pub fn advance_while(&mut self, skip: impl FnMut([i64; 3]) -> bool) -> u64 {
+        let Some(blocks) = self.blocks else {
+            let n = self.outer.advance_while(skip);
+            self.current = self.outer.current().map(Step::Cell);
+            return n;
+        };
+        let Some(inner) = &mut self.inner else {
+            self.advance();
+            return 0;
+        };
+        let n = inner.advance_while(skip);
+        if let Some(s) = inner.current() {
+            self.current = Some(Step::Cell(s));
+        } else {
+            self.inner = None;
+            self.outer.advance();
+            self.current = self.next_block(blocks);
         }
+        n
+    }
+
+    /// The step at the outer walk's block: a run of empty blocks is one
+    /// step, after which the walk is left standing at the first block after
+    /// the run; a straddling block starts the inner walk over its cells.
+    #[inline]
+    fn next_block(&mut self, blocks: &MinMaxBlocks) -> Option<Step> {
+        let mut empty = false;
         loop {
-            if let Some((inner, base)) = &self.inner {
-                if let Some(mut s) = inner.current() {
-                    for a in 0..3 {
-                        s.cell[a] += base[a];
-                    }
-                    return Some(Step::Cell(s));
-                }
-                self.inner = None;
-                self.outer.as_mut()?.advance();
+            if self.outer.is_done() {
+                return empty.then_some(Step::Empty);
             }
-            let blocks = self.blocks?;
-            // a run of empty blocks is one step; the walk is left standing
-            // at the first block after the run
-            let mut empty = false;
-            let span = loop {
-                let Some(span) = self.outer.as_ref()?.current() else {
-                    return empty.then_some(Step::Empty);
-                };
-                if (blocks.range(span.cell)[1] as f64) > self.iso {
-                    break span;
-                }
+            let b = self.outer.cell();
+            let [mn, mx] = blocks.range(b.map(|c| c as usize));
+            if (mx as f64) <= self.iso {
                 empty = true;
-                self.outer.as_mut()?.advance();
-            };
+                self.outer.advance();
+                continue;
+            }
             if empty {
                 return Some(Step::Empty);
             }
-            let [mn, _] = blocks.range(span.cell);
             if (mn as f64) > self.iso {
                 return Some(Step::Full);
             }
-            let base = span.cell.map(|c| c * BLOCK_CELLS);
-            let local_dims = [0, 1, 2].map(|a| BLOCK_CELLS.min(self.cell_dims[a] - base[a]));
-            let offset = DVec3::new(base[0] as f64, base[1] as f64, base[2] as f64);
-            let local_ray = Ray::new(self.ray.origin - offset, self.ray.dir);
-            match Dda::new(&local_ray, local_dims, span.t_enter, span.t_exit) {
-                Some(d) => self.inner = Some((d, base)),
-                // the block's span is empty after rounding: nothing inside to test
-                None => {
-                    self.outer.as_mut()?.advance();
-                }
-            }
+            let Some(span) = self.outer.current() else { return None };
+            let n = BLOCK_CELLS as i64;
+            let lo = b.map(|c| c * n);
+            let hi = [0, 1, 2].map(|a| (lo[a] + n).min(self.cell_dims[a]));
+            let inner = Dda::in_box(&self.ray, self.inv, lo, hi, 1.0, span.t_enter, span.t_exit);
+            let first = inner.current();
+            self.inner = Some(inner);
+            return first.map(Step::Cell);
         }
     }
 }
