@@ -151,7 +151,7 @@ impl<'b> HierWalk<'b> {
             if (mn as f64) > self.iso {
                 return Some(Step::Full);
             }
-            let Some(span) = self.outer.current() else { return None };
+            let span = self.outer.current()?;
             let n = BLOCK_CELLS as i64;
             let lo = b.map(|c| c * n);
             let hi = [0, 1, 2].map(|a| (lo[a] + n).min(self.cell_dims[a]));
