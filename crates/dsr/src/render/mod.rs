@@ -22,7 +22,7 @@ pub mod shadow;
 use crate::classify::{CellClasses, MinMaxBlocks};
 use crate::image::Image;
 use crate::intersect::{first_hit, Field, Hit, TraversalStats};
-use crate::math::{DVec3, Ray};
+use crate::math::{DAffine3, DVec3, Ray};
 use crate::scene::{NormalMethod, Plane, Scene, ShadowMode};
 use crate::shade::{self, Material};
 use crate::volume::sample::{cell_corners, interpolated_gradient, trilinear, trilinear_gradient, value_at};
@@ -142,6 +142,28 @@ impl<'s> Prepared<'s> {
         Field { grid: self.scene.volumes[v].grid(), classes: &self.classes[si], blocks: self.blocks[v].as_ref(), active: self.active[si] }
     }
 
+    /// The pixel rectangle outside of which no camera ray meets surface
+    /// `si` (see [`crate::scene::Camera::footprint`]): the box around its
+    /// non-empty blocks, or the whole grid without blocks, projected.
+    /// `None`: no bound (every pixel may see it).
+    pub fn footprint(&self, si: usize) -> Option<[f64; 4]> {
+        let scene = self.scene;
+        let vol = &scene.volumes[scene.surfaces[si].volume];
+        let [lo, hi] = match (&self.blocks[scene.surfaces[si].volume], self.active[si]) {
+            // every block is empty for this isovalue: nowhere to be seen
+            (Some(_), None) => return Some([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY]),
+            (Some(_), Some(b)) => b,
+            (None, _) => {
+                let cd = vol.grid().cell_dims();
+                [DVec3::ZERO, DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64)]
+            }
+        };
+        let m = vol.world_from_index();
+        let corners: Vec<DVec3> =
+            (0..8).map(|i| m.transform_point3(DVec3::new([lo.x, hi.x][i & 1], [lo.y, hi.y][(i >> 1) & 1], [lo.z, hi.z][i >> 2]))).collect();
+        scene.camera.footprint(&corners, scene.width, scene.height)
+    }
+
     /// The scene.
     pub fn scene(&self) -> &Scene {
         self.scene
@@ -150,8 +172,8 @@ impl<'s> Prepared<'s> {
     /// The first hit of a world-space `ray` with `t` in `(t_min, t_max]`
     /// over every surface and plane, with the unit normal facing the ray.
     pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<SceneHit> {
-        let mut tracer = Tracer { prep: self, stats: RenderStats::default() };
-        let (t, target) = tracer.nearest(ray, t_min, t_max)?;
+        let mut tracer = Tracer::new(self);
+        let (t, target) = tracer.nearest(ray, t_min, t_max, ALL_SURFACES)?;
         let Frame { p: point, n: normal, .. } = tracer.surface_frame(ray, t, &target);
         let (surface, plane) = match target {
             Target::Surface(si, _) => (Some(si), None),
@@ -163,14 +185,14 @@ impl<'s> Prepared<'s> {
     /// Whether the segment `origin + t·dir`, `t` in `(0, t_max)`, is blocked,
     /// by the scene's shadow mode (`own_surface`: the surface the ray leaves).
     pub fn occluded(&self, ray: &Ray, t_max: f64, own_surface: Option<usize>) -> bool {
-        let mut tracer = Tracer { prep: self, stats: RenderStats::default() };
+        let mut tracer = Tracer::new(self);
         tracer.occluded(ray, t_max, own_surface)
     }
 
     /// The origin for secondary rays leaving a hit (see [`spawn_origin`]).
     pub fn spawn_point(&self, ray: &Ray, t_max: f64) -> Option<DVec3> {
-        let mut tracer = Tracer { prep: self, stats: RenderStats::default() };
-        let (t, target) = tracer.nearest(ray, 0.0, t_max)?;
+        let mut tracer = Tracer::new(self);
+        let (t, target) = tracer.nearest(ray, 0.0, t_max, ALL_SURFACES)?;
         Some(tracer.surface_frame(ray, t, &target).origin)
     }
 
@@ -284,6 +306,7 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     let tiles_y = h.div_ceil(TILE);
     let n_tiles = (tiles_x * tiles_y) as u64;
     let done = AtomicU64::new(0);
+    let footprints: Vec<Option<[f64; 4]>> = (0..scene.surfaces.len()).map(|si| prep.footprint(si)).collect();
     let results: Vec<Result<TileOutput>> = (0..n_tiles)
         .into_par_iter()
         .map(|tile| {
@@ -291,7 +314,7 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
                 return Err(Error::Cancelled);
             }
             let (tx, ty) = ((tile as u32) % tiles_x, (tile as u32) / tiles_x);
-            let out = render_tile(prep, tx * TILE, ty * TILE, TILE.min(w - tx * TILE), TILE.min(h - ty * TILE));
+            let out = render_tile(prep, &footprints, tx * TILE, ty * TILE, TILE.min(w - tx * TILE), TILE.min(h - ty * TILE));
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             if let Some(p) = control.progress {
                 p(d, n_tiles);
@@ -324,33 +347,49 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
 /// Colours, depths, normals and counters of one tile, row-major.
 type TileOutput = (Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>, RenderStats);
 
-fn render_tile(prep: &Prepared, x0: u32, y0: u32, tw: u32, th: u32) -> TileOutput {
+fn render_tile(prep: &Prepared, footprints: &[Option<[f64; 4]>], x0: u32, y0: u32, tw: u32, th: u32) -> TileOutput {
     let scene = prep.scene;
-    let mut tracer = Tracer { prep, stats: RenderStats::default() };
+    let mut tracer = Tracer::new(prep);
     let n = (tw * th) as usize;
     let mut rgb = Vec::with_capacity(n);
     let mut dep = Vec::with_capacity(n);
     let mut nor = Vec::with_capacity(n);
     let s = scene.samples;
+    let no_planes = scene.planes.is_empty();
+    // the surfaces a camera ray through continuous pixel position (x, y) can meet
+    let visible = |x: f64, y: f64| -> u64 {
+        footprints.iter().take(64).enumerate().fold(if footprints.len() > 64 { ALL_SURFACES } else { 0 }, |m, (si, f)| match f {
+            Some([fx0, fy0, fx1, fy1]) if !(x >= *fx0 && x <= *fx1 && y >= *fy0 && y <= *fy1) => m,
+            _ => m | 1 << si,
+        })
+    };
     for y in y0..y0 + th {
         for x in x0..x0 + tw {
-            let centre = scene.camera.ray(x, y, 0.5, 0.5, scene.width, scene.height);
             let mut sum = DVec3::ZERO;
             let (t, normal);
+            let centre_mask = visible(x as f64 + 0.5, y as f64 + 0.5);
             if s == 1 {
-                let (c, hit) = tracer.primary(&centre);
-                sum = c;
-                (t, normal) = hit;
+                if centre_mask == 0 && no_planes {
+                    // nothing to meet: the ray need not even be made
+                    tracer.stats.primary_rays += 1;
+                    (sum, t, normal) = (scene.background, f64::INFINITY, DVec3::ZERO);
+                } else {
+                    let centre = scene.camera.ray(x, y, 0.5, 0.5, scene.width, scene.height);
+                    let (c, hit) = tracer.primary(&centre, centre_mask);
+                    sum = c;
+                    (t, normal) = hit;
+                }
             } else {
                 for sy in 0..s {
                     for sx in 0..s {
                         let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
                         let r = scene.camera.ray(x, y, ox, oy, scene.width, scene.height);
-                        sum += tracer.primary(&r).0;
+                        sum += tracer.primary(&r, visible(x as f64 + ox, y as f64 + oy)).0;
                     }
                 }
                 sum /= (s * s) as f64;
-                (t, normal) = tracer.geometry(&centre);
+                let centre = scene.camera.ray(x, y, 0.5, 0.5, scene.width, scene.height);
+                (t, normal) = tracer.geometry(&centre, centre_mask);
             }
             rgb.push(sum.as_vec3().to_array());
             dep.push(t as f32);
@@ -360,16 +399,27 @@ fn render_tile(prep: &Prepared, x0: u32, y0: u32, tw: u32, th: u32) -> TileOutpu
     (rgb, dep, nor, tracer.stats)
 }
 
+/// A `nearest` mask that searches every surface.
+const ALL_SURFACES: u64 = u64::MAX;
+
 struct Tracer<'p, 's> {
     prep: &'p Prepared<'s>,
+    /// Each surface's field and world-to-index map, looked up once.
+    surfaces: Vec<(Field<'p>, DAffine3)>,
     stats: RenderStats,
 }
 
-impl Tracer<'_, '_> {
+impl<'p, 's> Tracer<'p, 's> {
+    fn new(prep: &'p Prepared<'s>) -> Self {
+        let scene = prep.scene;
+        let surfaces = (0..scene.surfaces.len()).map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world())).collect();
+        Tracer { prep, surfaces, stats: RenderStats::default() }
+    }
+
     /// Colour of a camera ray, and (distance, normal) of its first hit.
-    fn primary(&mut self, ray: &Ray) -> (DVec3, (f64, DVec3)) {
+    fn primary(&mut self, ray: &Ray, mask: u64) -> (DVec3, (f64, DVec3)) {
         self.stats.primary_rays += 1;
-        match self.trace(ray, 0) {
+        match self.trace(ray, 0, mask) {
             Some(s) => {
                 self.stats.primary_hits += 1;
                 (s.color, (s.t, s.normal))
@@ -379,24 +429,28 @@ impl Tracer<'_, '_> {
     }
 
     /// Distance and normal of the first hit, without shading.
-    fn geometry(&mut self, ray: &Ray) -> (f64, DVec3) {
-        match self.nearest(ray, 0.0, f64::INFINITY) {
+    fn geometry(&mut self, ray: &Ray, mask: u64) -> (f64, DVec3) {
+        match self.nearest(ray, 0.0, f64::INFINITY, mask) {
             Some((t, target)) => (t, self.surface_frame(ray, t, &target).n),
             None => (f64::INFINITY, DVec3::ZERO),
         }
     }
 
-    /// The nearest surface or plane along `ray` in `(t_min, t_max]`.
-    fn nearest(&mut self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, Target)> {
+    /// The nearest surface or plane along `ray` in `(t_min, t_max]`; only
+    /// the surfaces whose bit is set in `mask` are searched (surfaces from
+    /// the 65th on always are).
+    fn nearest(&mut self, ray: &Ray, t_min: f64, t_max: f64, mask: u64) -> Option<(f64, Target)> {
         let scene = self.prep.scene;
         let method = scene.settings.intersection;
         let mut best: Option<(f64, Target)> = None;
         let mut t_best = t_max;
         let mut trav = TraversalStats::default();
-        for (si, s) in scene.surfaces.iter().enumerate() {
-            let vol = &scene.volumes[s.volume];
-            let r = ray.transformed(vol.index_from_world());
-            if let Some(hit) = first_hit(&self.prep.field(si), &r, t_min, t_best, method, &mut trav) {
+        for (si, (field, to_index)) in self.surfaces.iter().enumerate() {
+            if si < 64 && (mask >> si) & 1 == 0 {
+                continue;
+            }
+            let r = ray.transformed(to_index);
+            if let Some(hit) = first_hit(field, &r, t_min, t_best, method, &mut trav) {
                 t_best = hit.t;
                 best = Some((hit.t, Target::Surface(si, hit)));
             }
@@ -461,8 +515,8 @@ impl Tracer<'_, '_> {
     }
 
     /// Traces `ray` recursively; `None` if it hits nothing.
-    fn trace(&mut self, ray: &Ray, depth: u32) -> Option<Shaded> {
-        let (t, target) = self.nearest(ray, 0.0, f64::INFINITY)?;
+    fn trace(&mut self, ray: &Ray, depth: u32, mask: u64) -> Option<Shaded> {
+        let (t, target) = self.nearest(ray, 0.0, f64::INFINITY, mask)?;
         let scene = self.prep.scene;
         let Frame { n, material, color, origin, .. } = self.surface_frame(ray, t, &target);
         let to_eye = -ray.dir.normalize();
@@ -487,7 +541,7 @@ impl Tracer<'_, '_> {
             self.stats.reflection_rays += 1;
             let d = ray.dir.normalize();
             let refl = Ray::new(origin, d - 2.0 * d.dot(n) * n);
-            let reflected = self.trace(&refl, depth + 1).map_or(scene.background, |s| s.color);
+            let reflected = self.trace(&refl, depth + 1, ALL_SURFACES).map_or(scene.background, |s| s.color);
             local * (1.0 - r) + reflected * r
         } else {
             local
@@ -518,10 +572,8 @@ impl Tracer<'_, '_> {
     /// The naive test over every surface.
     fn naive_occluded(&self, ray: &Ray, t_max: f64, trav: &mut TraversalStats) -> bool {
         let scene = self.prep.scene;
-        scene.surfaces.iter().enumerate().any(|(si, s)| {
-            let vol = &scene.volumes[s.volume];
-            let r = ray.transformed(vol.index_from_world());
-            shadow::naive_blocked(&self.prep.field(si), &r, t_max, scene.settings.intersection, trav)
+        self.surfaces.iter().any(|(field, to_index)| {
+            shadow::naive_blocked(field, &ray.transformed(to_index), t_max, scene.settings.intersection, trav)
         })
     }
 
@@ -531,10 +583,9 @@ impl Tracer<'_, '_> {
         let method = scene.settings.intersection;
         // each shadow ray is counted once: by what decided it
         let mut needed_exact = false;
-        for (si, s) in scene.surfaces.iter().enumerate() {
-            let vol = &scene.volumes[s.volume];
-            let r = ray.transformed(vol.index_from_world());
-            let field = self.prep.field(si);
+        for si in 0..self.surfaces.len() {
+            let (field, to_index) = self.surfaces[si];
+            let r = ray.transformed(&to_index);
             match shadow::fast_scan(&field, &r, 0.0, t_max, method, own_surface == Some(si), trav) {
                 FastShadow::Interior => {
                     self.stats.shadow_occluded_interior += 1;

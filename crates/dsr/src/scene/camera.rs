@@ -120,6 +120,49 @@ impl Camera {
     }
 }
 
+impl Camera {
+    /// A rectangle `[x0, y0, x1, y1]` of continuous pixel coordinates (the
+    /// `px + sx`, `py + sy` of [`Camera::ray`]) outside of which no camera
+    /// ray meets the convex hull of `points`, for a `width` × `height`
+    /// image; `None` when no such bound is known (a point at or behind the
+    /// eye of a perspective camera).
+    ///
+    /// This is the screen-space bounding of the old ray tracers' "vista
+    /// buffer" (POV-Ray 3.x): a ray through a pixel outside the rectangle
+    /// need not visit the volume at all. The rectangle bounds the projected
+    /// points with a margin of one pixel against rounding.
+    pub fn footprint(&self, points: &[DVec3], width: u32, height: u32) -> Option<[f64; 4]> {
+        let (w, h) = (width as f64, height as f64);
+        let aspect = w / h;
+        let mut r = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for &p in points {
+            let v = p - self.eye;
+            // image-plane coordinates u, v in [-1, 1] across the image
+            let (u, vv) = match self.projection {
+                Projection::Perspective { .. } => {
+                    let z = v.dot(self.forward);
+                    if !(z > 0.0) {
+                        return None;
+                    }
+                    let k = 1.0 / (z * self.tan_half_fov);
+                    (v.dot(self.right) * k / aspect, v.dot(self.up) * k)
+                }
+                Projection::Orthographic { ortho_height } => {
+                    let k = 2.0 / ortho_height;
+                    (v.dot(self.right) * k / aspect, v.dot(self.up) * k)
+                }
+            };
+            // inverse of u = 2x/w - 1, v = 1 - 2y/h
+            let (x, y) = ((u + 1.0) * 0.5 * w, (1.0 - vv) * 0.5 * h);
+            if !(x.is_finite() && y.is_finite()) {
+                return None;
+            }
+            r = [r[0].min(x), r[1].min(y), r[2].max(x), r[3].max(y)];
+        }
+        Some([r[0] - 1.0, r[1] - 1.0, r[2] + 1.0, r[3] + 1.0])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,6 +186,44 @@ mod tests {
         assert!((a.origin.z - 0.5).abs() < 1e-12 && (b.origin.z + 0.5).abs() < 1e-12);
         // right = forward × up = X × Z = -Y
         assert!((a.origin.y - 1.5).abs() < 1e-12, "{:?}", a.origin);
+    }
+
+    /// Every pixel whose ray meets a box lies inside the box's footprint.
+    #[test]
+    fn footprint_holds_every_pixel_whose_ray_meets_the_box() {
+        use crate::math::clip_to_box;
+        let mut seed = 99u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (w, h) = (48, 32);
+        let mut inside = 0;
+        for case in 0..60 {
+            let lo = DVec3::new(rnd(), rnd(), rnd()) * 4.0 - 2.0;
+            let hi = lo + DVec3::new(rnd(), rnd(), rnd()) * 2.0 + 0.01;
+            let eye = DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 20.0;
+            let projection = if case % 3 == 0 {
+                Projection::Orthographic { ortho_height: 1.0 + rnd() * 6.0 }
+            } else {
+                Projection::Perspective { fov_y_radians: (20.0 + rnd() * 100.0_f64).to_radians() }
+            };
+            let look = (lo + hi) * 0.5 + DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 3.0;
+            let Ok(cam) = Camera::new(eye, look, DVec3::Z, projection) else { continue };
+            let corners: Vec<DVec3> = (0..8).map(|i| DVec3::new([lo.x, hi.x][i & 1], [lo.y, hi.y][(i >> 1) & 1], [lo.z, hi.z][i >> 2])).collect();
+            let Some([x0, y0, x1, y1]) = cam.footprint(&corners, w, h) else { continue };
+            for py in 0..h {
+                for px in 0..w {
+                    let r = cam.ray(px, py, 0.5, 0.5, w, h);
+                    if clip_to_box(&r, lo, hi, 0.0, f64::INFINITY).is_some() {
+                        let (x, y) = (px as f64 + 0.5, py as f64 + 0.5);
+                        assert!(x >= x0 && x <= x1 && y >= y0 && y <= y1, "case {case}: pixel ({px}, {py}) outside {:?}", [x0, y0, x1, y1]);
+                        inside += 1;
+                    }
+                }
+            }
+        }
+        assert!(inside > 1000, "{inside}");
     }
 
     #[test]

@@ -1,0 +1,36 @@
+//! Times `render` of a scene file several times in one process and prints
+//! the median and the fastest (seconds), so a change to the render loop can
+//! be judged without process start-up, loading or PNG encoding.
+//!
+//! `cargo run --release -p dsr --example render_timing -- SCENE.toml [SIZE] [RUNS] [SHADOWS]`
+
+use dsr::render::{render, Control, Prepared};
+use dsr::scene::desc::load_scene;
+use dsr::scene::ShadowMode;
+use std::time::Instant;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let path = args.first().ok_or("usage: render_timing SCENE.toml [SIZE] [RUNS] [off|fast|naive]")?;
+    let mut scene = load_scene(std::path::Path::new(path))?;
+    if let Some(n) = args.get(1) {
+        let n: u32 = n.parse()?;
+        (scene.width, scene.height) = (n, n);
+    }
+    let runs: usize = args.get(2).map(|r| r.parse()).transpose()?.unwrap_or(7);
+    if let Some(m) = args.get(3) {
+        scene.settings.shadows = m.parse::<ShadowMode>()?;
+    }
+    let prep = Prepared::new(&scene)?;
+    let mut times = Vec::with_capacity(runs);
+    let mut stats = None;
+    for _ in 0..runs {
+        let t = Instant::now();
+        let out = render(&prep, &Control::default())?;
+        times.push(t.elapsed().as_secs_f64());
+        stats = Some(out.stats);
+    }
+    times.sort_by(f64::total_cmp);
+    println!("{}x{} runs {} median {:.4} s min {:.4} s  {:?}", scene.width, scene.height, runs, times[runs / 2], times[0], stats);
+    Ok(())
+}
