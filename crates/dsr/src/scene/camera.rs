@@ -141,7 +141,7 @@ impl Camera {
             let (u, vv) = match self.projection {
                 Projection::Perspective { .. } => {
                     let z = v.dot(self.forward);
-                    if !(z > 0.0) {
+                    if z.is_nan() || z <= 0.0 {
                         return None;
                     }
                     let k = 1.0 / (z * self.tan_half_fov);
