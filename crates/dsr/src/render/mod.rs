@@ -303,57 +303,67 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     let scene = prep.scene;
     let (w, h) = (scene.width, scene.height);
     let tiles_x = w.div_ceil(TILE);
-    let tiles_y = h.div_ceil(TILE);
-    let n_tiles = (tiles_x * tiles_y) as u64;
+    let n_tiles = (tiles_x * h.div_ceil(TILE)) as u64;
     let done = AtomicU64::new(0);
     let footprints: Vec<Option<[f64; 4]>> = (0..scene.surfaces.len()).map(|si| prep.footprint(si)).collect();
-    let results: Vec<Result<TileOutput>> = (0..n_tiles)
-        .into_par_iter()
-        .map(|tile| {
-            if control.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-                return Err(Error::Cancelled);
+    let n = (w * h) as usize;
+    // every element is written below; zeroed memory costs nothing until then
+    let mut pixels = vec![[0f32; 3]; n];
+    let mut depth = vec![0f32; n];
+    let mut normals = vec![[0f32; 3]; n];
+    // bands of TILE rows in parallel, each a row of tiles, written in place
+    let band = (TILE * w) as usize;
+    let results: Vec<Result<RenderStats>> = pixels
+        .par_chunks_mut(band)
+        .zip(depth.par_chunks_mut(band))
+        .zip(normals.par_chunks_mut(band))
+        .enumerate()
+        .map(|(by, ((rgb, dep), nor))| {
+            let mut out = Band { width: w, y0: by as u32 * TILE, rgb, depth: dep, normals: nor };
+            let mut tracer = Tracer::new(prep);
+            let th = TILE.min(h - out.y0);
+            for tx in 0..tiles_x {
+                if control.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                    return Err(Error::Cancelled);
+                }
+                render_tile(&mut tracer, &footprints, &mut out, tx * TILE, TILE.min(w - tx * TILE), th);
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if let Some(p) = control.progress {
+                    p(d, n_tiles);
+                }
             }
-            let (tx, ty) = ((tile as u32) % tiles_x, (tile as u32) / tiles_x);
-            let out = render_tile(prep, &footprints, tx * TILE, ty * TILE, TILE.min(w - tx * TILE), TILE.min(h - ty * TILE));
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if let Some(p) = control.progress {
-                p(d, n_tiles);
-            }
-            Ok(out)
+            Ok(tracer.stats)
         })
         .collect();
-    let n = (w * h) as usize;
-    let mut pixels = vec![[0f32; 3]; n];
-    let mut depth = vec![f32::INFINITY; n];
-    let mut normals = vec![[0f32; 3]; n];
     let mut stats = RenderStats::default();
-    for (tile, r) in results.into_iter().enumerate() {
-        let (rgb, dep, nor, st) = r?;
-        let (tx, ty) = ((tile as u32) % tiles_x, (tile as u32) / tiles_x);
-        let (x0, y0) = (tx * TILE, ty * TILE);
-        let tw = TILE.min(w - x0);
-        for (k, ((c, d), nn)) in rgb.into_iter().zip(dep).zip(nor).enumerate() {
-            let (x, y) = (x0 + k as u32 % tw, y0 + k as u32 / tw);
-            let i = (y * w + x) as usize;
-            pixels[i] = c;
-            depth[i] = d;
-            normals[i] = nn;
-        }
-        stats.add(&st);
+    for r in results {
+        stats.add(&r?);
     }
     Ok(RenderOutput { image: Image { width: w, height: h, pixels }, depth, normals, stats })
 }
 
-/// Colours, depths, normals and counters of one tile, row-major.
-type TileOutput = (Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>, RenderStats);
+/// The outputs of one band of `TILE` image rows starting at row `y0`.
+struct Band<'a> {
+    width: u32,
+    y0: u32,
+    rgb: &'a mut [[f32; 3]],
+    depth: &'a mut [f32],
+    normals: &'a mut [[f32; 3]],
+}
 
-fn render_tile(prep: &Prepared, footprints: &[Option<[f64; 4]>], x0: u32, y0: u32, tw: u32, th: u32) -> TileOutput {
-    let scene = prep.scene;
-    let mut tracer = Tracer::new(prep);
-    let n = (tw * th) as usize;
-    let mut rgb = Vec::with_capacity(n);
-    let mut dep = Vec::with_capacity(n);
-    let mut nor = Vec::with_capacity(n);
+impl Band<'_> {
+    #[inline]
+    fn set(&mut self, x: u32, y: u32, color: DVec3, t: f64, normal: DVec3) {
+        let i = ((y - self.y0) * self.width + x) as usize;
+        self.rgb[i] = color.as_vec3().to_array();
+        self.depth[i] = t as f32;
+        self.normals[i] = normal.as_vec3().to_array();
+    }
+}
+
+/// Renders the `tw` × `th` pixels from column `x0` of `out`'s band.
+fn render_tile(tracer: &mut Tracer, footprints: &[Option<[f64; 4]>], out: &mut Band, x0: u32, tw: u32, th: u32) {
+    let scene = tracer.prep.scene;
     let s = scene.samples;
     let no_planes = scene.planes.is_empty();
     // the surfaces a camera ray through continuous pixel position (x, y) can meet
@@ -363,23 +373,21 @@ fn render_tile(prep: &Prepared, footprints: &[Option<[f64; 4]>], x0: u32, y0: u3
             _ => m | 1 << si,
         })
     };
-    for y in y0..y0 + th {
+    for y in out.y0..out.y0 + th {
         for x in x0..x0 + tw {
-            let mut sum = DVec3::ZERO;
-            let (t, normal);
             let centre_mask = visible(x as f64 + 0.5, y as f64 + 0.5);
             if s == 1 {
                 if centre_mask == 0 && no_planes {
                     // nothing to meet: the ray need not even be made
                     tracer.stats.primary_rays += 1;
-                    (sum, t, normal) = (scene.background, f64::INFINITY, DVec3::ZERO);
+                    out.set(x, y, scene.background, f64::INFINITY, DVec3::ZERO);
                 } else {
                     let centre = scene.camera.ray(x, y, 0.5, 0.5, scene.width, scene.height);
-                    let (c, hit) = tracer.primary(&centre, centre_mask);
-                    sum = c;
-                    (t, normal) = hit;
+                    let (c, (t, normal)) = tracer.primary(&centre, centre_mask);
+                    out.set(x, y, c, t, normal);
                 }
             } else {
+                let mut sum = DVec3::ZERO;
                 for sy in 0..s {
                     for sx in 0..s {
                         let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
@@ -389,14 +397,11 @@ fn render_tile(prep: &Prepared, footprints: &[Option<[f64; 4]>], x0: u32, y0: u3
                 }
                 sum /= (s * s) as f64;
                 let centre = scene.camera.ray(x, y, 0.5, 0.5, scene.width, scene.height);
-                (t, normal) = tracer.geometry(&centre, centre_mask);
+                let (t, normal) = tracer.geometry(&centre, centre_mask);
+                out.set(x, y, sum, t, normal);
             }
-            rgb.push(sum.as_vec3().to_array());
-            dep.push(t as f32);
-            nor.push(normal.as_vec3().to_array());
         }
     }
-    (rgb, dep, nor, tracer.stats)
 }
 
 /// A `nearest` mask that searches every surface.
