@@ -3,16 +3,22 @@
 
 One run does, in order (each section can be picked with --only / --skip):
 
-  compare  dsr against POV-Ray 3.7 on examples/hydrogen.toml: the volume is
-           converted to a df3 density file, the scene to an equivalent
-           POV-Ray isosurface scene (same camera, light, material, size, no
-           anti-aliasing, all cores), both are rendered N times; medians of
-           pre-processing, render, total, rays per second, ratio dsr/POV-Ray;
-           plus an image comparison (framing and holes evidence).
+  compare  dsr against POV-Ray 3.7 on examples/hydrogen.toml at 1024^2: the
+           volume is converted to a df3 density file, the scene to an
+           equivalent POV-Ray isosurface scene (same camera, light, material,
+           size, no anti-aliasing, all cores), and the same view is rendered
+           N times by each with shadows off (POV-Ray lights shadowless) and
+           with shadows fast (POV-Ray lights casting shadows); per mode,
+           medians of pre-processing, render, total, rays per second, ratio
+           dsr/POV-Ray, and whether dsr is at least 50x faster (POV-Ray / dsr,
+           render and total); max_gradient is calibrated once (on the shadowed
+           scene) for both; plus image comparisons (framing and holes).
   table1   the paper's Table 1 for dsr: hydrogen at 100^2 .. 4000^2, time and
            rays/s, least-squares fit of time against pixel count with R^2.
-  sweep    shadow cost: hydrogen at 500^2 with 0..4 point lights, shadows
-           fast and naive (generated scene files).
+  sweep    shadow cost: hydrogen at 1024^2 with 0..4 point lights, each k
+           rendered with shadows off, fast and naive (generated scene files);
+           the headline is fast / off per k (targets: at most 1.3 for one
+           light, 2 for four).
   queen    the paper's Table 2: the queen mesh voxelised (examples/
            queen_shadows.toml) at 500^2, plain, with reflections, with 1..4
            lights (fast shadows), and POV-Ray on the mesh as mesh2 (no
@@ -62,7 +68,7 @@ PAPER_TABLE2 = [
     ("POV-Ray rendering", 120.000),
 ]
 
-FULL = {"table1_sizes": [100, 400, 800, 1500, 2500, 4000], "compare_size": None, "sweep_size": 500, "queen_size": 500, "queen_lights": [1, 2, 3, 4], "runs": 3}
+FULL = {"table1_sizes": [100, 400, 800, 1500, 2500, 4000], "compare_size": 1024, "sweep_size": 1024, "queen_size": 500, "queen_lights": [1, 2, 3, 4], "runs": 3}
 QUICK = {"table1_sizes": [32, 64, 96], "compare_size": 96, "sweep_size": 64, "queen_size": 64, "queen_lights": [1, 4], "runs": 1}
 
 # Shadow sweep lights (world coordinates of the hydrogen box [0, 127]^3),
@@ -84,6 +90,16 @@ QUEEN_EXTRA_LIGHTS = [
 
 # Safety factor on the largest gradient POV-Ray reports having met.
 GRADIENT_MARGIN = 1.25
+
+# compare: the dsr shadow modes rendered against POV-Ray (off: POV-Ray's
+# lights shadowless; otherwise casting shadows), and the target speed-up:
+# POV-Ray time / dsr time at least this, in each mode.
+COMPARE_MODES = ("off", "fast")
+SPEEDUP_TARGET = 50.0
+# sweep: the largest allowed render time with shadows `fast` over the same
+# lights with shadows off, by number of lights (the paper's queen: 3.4 for
+# one light and 6.2 for four, against its plain render).
+SHADOW_COST_TARGETS = {1: 1.3, 4: 2.0}
 
 
 def log(msg):
@@ -112,6 +128,12 @@ def fmt_rate(x):
     if x >= 1e3:
         return f"{x / 1e3:.1f} k"
     return f"{x:.0f}"
+
+
+def show_path(path):
+    """A path relative to the repository when it is inside it (--out may point elsewhere)."""
+    path = Path(path).resolve()
+    return path.relative_to(REPO) if path.is_relative_to(REPO) else path
 
 
 def md_table(header, rows):
@@ -266,50 +288,72 @@ def read_png(path):
     return w, h, bytes(out)
 
 
+def foreground_mask(img, background, tol):
+    """One byte per pixel of packed RGB `img`: 1 where a channel is more than `tol` from the background, else 0."""
+    n = len(img) // 3
+    acc = 0
+    for c in range(3):
+        table = bytes(1 if abs(v - background[c]) > tol else 0 for v in range(256))
+        acc |= int.from_bytes(img[c::3].translate(table), "little")
+    return acc.to_bytes(n, "little")
+
+
 def compare_images(path_a, path_b, background, tol=3):
-    """Foreground masks (pixel not within `tol` of the background colour) and colour differences."""
+    """Foreground masks (pixel not within `tol` of the background colour) and colour differences.
+
+    The masks are byte strings combined as big integers, so a 1024x1024
+    comparison takes well under a second of pure Python (the PNG decoding,
+    about a second per image when its rows are filtered, dominates).
+    """
     wa, ha, a = read_png(path_a)
     wb, hb, b = read_png(path_b)
     if (wa, ha) != (wb, hb):
         raise ValueError(f"image sizes differ: {wa}x{ha} vs {wb}x{hb}")
-    bg = bytes(background)
-
-    def fg(img, k):
-        return any(abs(img[3 * k + c] - bg[c]) > tol for c in range(3))
-
-    def bbox(mask):
-        xs = [k % wa for k, m in enumerate(mask) if m]
-        ys = [k // wa for k, m in enumerate(mask) if m]
-        return (min(xs), min(ys), max(xs), max(ys)) if xs else None
-
     n = wa * ha
-    ma = [fg(a, k) for k in range(n)]
-    mb = [fg(b, k) for k in range(n)]
-    both = [k for k in range(n) if ma[k] and mb[k]]
-    union = sum(1 for k in range(n) if ma[k] or mb[k])
-    mad = sum(abs(a[3 * k + c] - b[3 * k + c]) for k in both for c in range(3)) / (3 * len(both)) if both else float("nan")
-    # The same against b mirrored left-right: a wrong handedness shows as a
-    # better match here than above.
+    ma = foreground_mask(a, background, tol)
+    mb = foreground_mask(b, background, tol)
+    # b mirrored left-right: a wrong handedness shows as a better match
+    # against it than against b itself.
+    mb_m = b"".join(mb[wa * y:wa * (y + 1)][::-1] for y in range(ha))
+
     def mirror(k):
         return (k // wa) * wa + (wa - 1 - k % wa)
 
-    both_m = [k for k in range(n) if ma[k] and mb[mirror(k)]]
-    union_m = sum(1 for k in range(n) if ma[k] or mb[mirror(k)])
-    mad_m = (
-        sum(abs(a[3 * k + c] - b[3 * mirror(k) + c]) for k in both_m for c in range(3)) / (3 * len(both_m))
-        if both_m
-        else float("nan")
-    )
+    def ones(mask):
+        return [m.start() for m in re.finditer(b"\x01", mask)]
+
+    def bbox(mask):
+        rows = [y for y in range(ha) if 1 in mask[wa * y:wa * (y + 1)]]
+        if not rows:
+            return None
+        xs = [(mask.find(1, wa * y, wa * (y + 1)) - wa * y, mask.rfind(1, wa * y, wa * (y + 1)) - wa * y) for y in rows]
+        return (min(x for x, _ in xs), rows[0], max(x for _, x in xs), rows[-1])
+
+    def masks_and_mad(m1, m2, index2):
+        """Common foreground, union, pixels in one mask only, and the mean abs. difference of a and b (pixel index2(k)) on the common foreground."""
+        i1, i2 = int.from_bytes(m1, "little"), int.from_bytes(m2, "little")
+        both = ones((i1 & i2).to_bytes(n, "little"))
+        union = (i1 | i2).to_bytes(n, "little").count(1)
+        mismatch = (i1 ^ i2).to_bytes(n, "little").count(1)
+        total = 0
+        for k in both:
+            j = index2(k)
+            total += abs(a[3 * k] - b[3 * j]) + abs(a[3 * k + 1] - b[3 * j + 1]) + abs(a[3 * k + 2] - b[3 * j + 2])
+        mad = total / (3 * len(both)) if both else float("nan")
+        return len(both), union, mismatch, mad
+
+    nb, union, mismatch, mad = masks_and_mad(ma, mb, lambda k: k)
+    nb_m, union_m, _, mad_m = masks_and_mad(ma, mb_m, mirror)
     return {
         "size": [wa, ha],
-        "fg_a": sum(ma),
-        "fg_b": sum(mb),
-        "mask_mismatch": sum(1 for k in range(n) if ma[k] != mb[k]),
-        "iou": len(both) / union if union else 1.0,
+        "fg_a": ma.count(1),
+        "fg_b": mb.count(1),
+        "mask_mismatch": mismatch,
+        "iou": nb / union if union else 1.0,
         "mad": mad,
         "bbox_a": bbox(ma),
         "bbox_b": bbox(mb),
-        "iou_mirrored": len(both_m) / union_m if union_m else 1.0,
+        "iou_mirrored": nb_m / union_m if union_m else 1.0,
         "mad_mirrored": mad_m,
     }
 
@@ -728,26 +772,48 @@ def comparison_rows(dr, pr, dsr_label, pov_label, ratio_label):
     return [row(dsr_label, dr), row(pov_label, pr), [ratio_label] + [ratio(dr[k], pr[k]) for k in keys]]
 
 
+def div(a, b):
+    """a / b as a float, nan when b is not positive (a time ratio: POV-Ray / dsr, fast / off)."""
+    return a / b if b > 0 else float("nan")
+
+
+def verdict(ok):
+    return "**met**" if ok else "**not met**"
+
+
+def image_comparison_rows(cs, npix):
+    """Rows of the image comparison table, one value column per compare_images result in `cs`."""
+    specs = [
+        ("foreground pixels dsr / POV-Ray", lambda c: f"{c['fg_a']} / {c['fg_b']}"),
+        ("pixels in one mask only", lambda c: f"{c['mask_mismatch']} ({100 * c['mask_mismatch'] / npix:.3f}% of the image)"),
+        ("mask IoU", lambda c: f"{c['iou']:.4f}"),
+        ("foreground bounding box dsr", lambda c: str(c["bbox_a"])),
+        ("foreground bounding box POV-Ray", lambda c: str(c["bbox_b"])),
+        ("mean abs. difference (sRGB 0–255, common foreground)", lambda c: f"{c['mad']:.2f}"),
+        ("the same against POV-Ray mirrored left-right: IoU, mean abs. diff.", lambda c: f"{c['iou_mirrored']:.4f}, {c['mad_mirrored']:.2f}"),
+    ]
+    return [[label] + [f(c) for c in cs] for label, f in specs]
+
+
 def section_compare(ctx):
     args = ctx["args"]
-    lines = ["## dsr against POV-Ray 3.7 (hydrogen, `examples/hydrogen.toml`)", ""]
+    lines = ["## dsr against POV-Ray 3.7 (hydrogen, `examples/hydrogen.toml`), shadows off and on", ""]
     povray, note = ensure_povray(not args.no_install)
     if not povray:
         msg = f"Skipped: {note}."
         log("compare: " + msg)
         return "\n".join(lines + [msg, ""])
     ctx["povray"] = povray
-    scene = load_scene(args.scene)
-    img = scene.get("image", {})
+    base = load_scene(args.scene)
+    img = base.get("image", {})
     size = args.compare_size
     width = size or img.get("width", 512)
     height = size or img.get("height", 512)
-    scene.setdefault("image", {})
-    scene["image"]["width"], scene["image"]["height"] = width, height
+    base.setdefault("image", {})
+    base["image"]["width"], base["image"]["height"] = width, height
     work = ctx["work"]
-    dsr_scene = write_scene(scene, work / "compare.toml")
 
-    (vol,) = scene["volumes"].values()
+    (vol,) = base["volumes"].values()
     if vol.get("endian", "little") not in ("little", "big") or "dims" not in vol:
         return "\n".join(lines + ["Skipped: the POV-Ray conversion reads raw volumes (dims, dtype) only.", ""])
     df3_path = work / "volume.df3"
@@ -761,17 +827,29 @@ def section_compare(ctx):
     # times the largest neighbour difference over the smallest spacing.
     bound = math.ceil(math.sqrt(3.0) * info["max_neighbour_difference"] / min(spacing))
 
-    def make_pov(name, mg):
+    # One scene per shadow mode: dsr's [render] shadows, and POV-Ray's lights
+    # shadowless for off, casting shadows otherwise (pov_lights).
+    scenes = {}
+    for mode in COMPARE_MODES:
+        s = json.loads(json.dumps(base))
+        s.setdefault("render", {})["shadows"] = mode
+        scenes[mode] = s
+
+    def make_pov(name, scene, mg):
         p = work / name
         p.write_text(pov_scene(scene, df3_path.name, info, width, height, mg))
         return p
 
+    # The calibration runs once, on the shadowed scene (its isosurface
+    # evaluations are the shadowless render's plus the shadow rays'), and its
+    # max_gradient serves both modes.
+    cal_mode = COMPARE_MODES[-1]
     gradient_note = []
     found = None
-    ref_png = work / "povray_reference.png"
+    ref_png = work / f"povray_{cal_mode}_reference.png"
     if args.max_gradient == "auto":
-        log(f"compare: calibrating max_gradient (POV-Ray at {width}x{height} with the safe bound {bound})")
-        ref = povray_render(ctx, make_pov("calibrate.pov", float(bound)), width, height, ref_png)
+        log(f"compare: calibrating max_gradient (POV-Ray, shadows {cal_mode}, at {width}x{height} with the safe bound {bound})")
+        ref = povray_render(ctx, make_pov("calibrate.pov", scenes[cal_mode], float(bound)), width, height, ref_png)
         found = ref["gradient_found"]
         if found is None:
             mg = float(bound)
@@ -779,81 +857,116 @@ def section_compare(ctx):
         else:
             mg = float(min(bound, math.ceil(found * GRADIENT_MARGIN)))
         gradient_note.append(
-            f"max_gradient = {mg:g}: POV-Ray, run once at {width}x{height} with the safe analytic bound {bound} "
-            f"(sqrt(3) x the largest neighbour difference {info['max_neighbour_difference']:g} per unit spacing), "
-            f"reported a largest gradient met of {found}; the value used is {GRADIENT_MARGIN} times that, rounded up."
+            f"max_gradient = {mg:g} for both modes: POV-Ray, run once at {width}x{height} with shadows (`{cal_mode}` scene) "
+            f"and the safe analytic bound {bound} (sqrt(3) x the largest neighbour difference "
+            f"{info['max_neighbour_difference']:g} per unit spacing), reported a largest gradient met of {found}; "
+            f"the value used is {GRADIENT_MARGIN} times that, rounded up."
         )
     else:
         mg = float(args.max_gradient)
         gradient_note.append(f"max_gradient = {mg:g} (given; the safe analytic bound is {bound}).")
 
-    pov = make_pov("compare.pov", mg)
-    if ctx["out_dir"]:
-        shutil.copy(pov, ctx["out_dir"] / "hydrogen.pov")
-    log(f"compare: POV-Ray x{ctx['runs']} at {width}x{height}, max_gradient {mg:g}")
-    pov_png = work / "povray.png"
-    pr = povray_median(ctx, pov, width, height, pov_png)
-    log(f"compare: dsr x{ctx['runs']} at {width}x{height}")
-    dsr_png = work / "dsr.png"
-    dr = dsr_median(ctx, dsr_scene, out_png=dsr_png)
+    results = {}
+    for mode in COMPARE_MODES:
+        dsr_scene = write_scene(scenes[mode], work / f"compare_{mode}.toml")
+        pov = make_pov(f"compare_{mode}.pov", scenes[mode], mg)
+        if ctx["out_dir"]:
+            shutil.copy(pov, ctx["out_dir"] / f"hydrogen_{mode}.pov")
+        log(f"compare: POV-Ray x{ctx['runs']} at {width}x{height}, shadows {mode}, max_gradient {mg:g}")
+        pr = povray_median(ctx, pov, width, height, work / f"povray_{mode}.png")
+        log(f"compare: dsr x{ctx['runs']} at {width}x{height}, shadows {mode}")
+        dr = dsr_median(ctx, dsr_scene, out_png=work / f"dsr_{mode}.png")
+        sr, st = div(pr["render_s"], dr["render_s"]), div(pr["total_s"], dr["total_s"])
+        results[mode] = {
+            "dsr": dr,
+            "povray": pr,
+            "speedup_render": sr,
+            "speedup_total": st,
+            "target_met_render": sr >= SPEEDUP_TARGET,
+            "target_met_total": st >= SPEEDUP_TARGET,
+        }
+        if pr["holes_warning"]:
+            gradient_note.append(f"**Shadows {mode}: POV-Ray warned that the isosurface may contain holes with this max_gradient.**")
+        elif pr["gradient_found"] is not None:
+            gradient_note.append(f"Timed runs, shadows {mode}: largest gradient met {pr['gradient_found']}, below max_gradient (no holes warning).")
 
-    if pr["holes_warning"]:
-        gradient_note.append("**POV-Ray warned that the isosurface may contain holes with this max_gradient.**")
-    elif pr["gradient_found"] is not None:
-        gradient_note.append(f"Timed runs: largest gradient met {pr['gradient_found']}, below max_gradient (no holes warning).")
-
-    rows = comparison_rows(dr, pr, "dsr", "POV-Ray", "dsr / POV-Ray")
+    label = {"off": ("dsr, shadows off", "POV-Ray, lights shadowless"), "fast": ("dsr, shadows fast", "POV-Ray, lights with shadows")}
+    rows = []
+    for mode in COMPARE_MODES:
+        dl, pl = label.get(mode, (f"dsr, shadows {mode}", f"POV-Ray, shadows {mode}"))
+        rows += comparison_rows(results[mode]["dsr"], results[mode]["povray"], dl, pl, f"dsr / POV-Ray, shadows {mode}")
+    lights = base.get("lights")
+    light_txt = f"the scene's {len(lights)} point light(s)" if lights else "one light at the eye (dsr's headlight)"
     lines += [
         f"{width}x{height}, one ray per pixel, {ctx['threads']} threads, median of {ctx['runs']} run(s); seconds. "
-        f"{note}; dsr intersection `{scene.get('render', {}).get('intersection', 'exact')}`, shadows "
-        f"`{scene.get('render', {}).get('shadows', 'fast')}` (POV-Ray lights `shadowless` when off).",
+        f"{note}; dsr intersection `{base.get('render', {}).get('intersection', 'exact')}`; {light_txt}. "
+        "The same view is rendered twice: dsr shadows `off` with POV-Ray's lights `shadowless`, and dsr shadows "
+        "`fast` with POV-Ray's lights casting shadows.",
         "",
         md_table(["renderer", "pre-processing", "render", "total", "wall (process)", "primary rays/s"], rows),
+        "",
+    ]
+    for mode in COMPARE_MODES:
+        r = results[mode]
+        lines.append(
+            f"* **{SPEEDUP_TARGET:g}x target, shadows {mode}**: POV-Ray / dsr = {r['speedup_render']:.1f}x on render time: "
+            f"{verdict(r['target_met_render'])}; on total time (pre-processing + render) {r['speedup_total']:.1f}x: "
+            f"{verdict(r['target_met_total'])}."
+        )
+    if "off" in results and "fast" in results:
+        d = div(results["fast"]["dsr"]["render_s"], results["off"]["dsr"]["render_s"])
+        pv = div(results["fast"]["povray"]["render_s"], results["off"]["povray"]["render_s"])
+        lines.append(f"* Cost of shadows on this view (render time, shadows on / off): dsr {d:.3f}, POV-Ray {pv:.3f}.")
+    lines += [
         "",
         "* dsr pre-processing = `load_s + preprocess_s` (read the volume, classify cells), render = `render_s`.",
         "* POV-Ray pre-processing = parse + bounding time (parsing reads the df3), render = trace time, from its statistics.",
         "* total = pre-processing + render; wall = the whole process as seen by this script (start-up included).",
-        "* rays/s = width x height / render time.",
+        "* rays/s = width x height / render time (primary rays; shadow rays are not counted).",
         "",
     ]
     lines += ["* " + g for g in gradient_note] + [""]
 
     # Image evidence: framing (masks, bounding boxes, mirrored) and holes.
-    bg = [linear_to_srgb8(c) for c in scene["image"].get("background", [0.1, 0.1, 0.14])]
+    bg = [linear_to_srgb8(c) for c in base["image"].get("background", [0.1, 0.1, 0.14])]
+    comparisons = {}
     if width * height <= args.compare_pixels_max:
-        log("compare: comparing images")
-        c = compare_images(dsr_png, pov_png, bg)
+        for mode in COMPARE_MODES:
+            log(f"compare: comparing images, shadows {mode}")
+            comparisons[mode] = compare_images(work / f"dsr_{mode}.png", work / f"povray_{mode}.png", bg)
         lines += [
-            "Image comparison (foreground = not the background colour):",
+            "Image comparison, dsr against POV-Ray in each mode (foreground = not the background colour; "
+            "with shadows the colour difference includes the shadows'):",
             "",
-            md_table(
-                ["", "value"],
-                [
-                    ["foreground pixels dsr / POV-Ray", f"{c['fg_a']} / {c['fg_b']}"],
-                    ["pixels in one mask only", f"{c['mask_mismatch']} ({100 * c['mask_mismatch'] / (width * height):.3f}% of the image)"],
-                    ["mask IoU", f"{c['iou']:.4f}"],
-                    ["foreground bounding box dsr", str(c["bbox_a"])],
-                    ["foreground bounding box POV-Ray", str(c["bbox_b"])],
-                    ["mean abs. difference (sRGB 0–255, common foreground)", f"{c['mad']:.2f}"],
-                    ["the same against POV-Ray mirrored left-right: IoU, mean abs. diff.", f"{c['iou_mirrored']:.4f}, {c['mad_mirrored']:.2f}"],
-                ],
-            ),
+            md_table([""] + [f"shadows {m}" for m in COMPARE_MODES], image_comparison_rows([comparisons[m] for m in COMPARE_MODES], width * height)),
             "",
         ]
         if ref_png.exists():
-            h = compare_images(pov_png, ref_png, bg)
+            h = compare_images(work / f"povray_{cal_mode}.png", ref_png, bg)
+            comparisons["holes_check"] = h
             lines += [
-                f"Holes check: POV-Ray at max_gradient {mg:g} against the safe bound {bound}: "
-                f"{h['mask_mismatch']} pixel(s) in one mask only, mean abs. difference {h['mad']:.3f}.",
+                f"Holes check: POV-Ray with shadows (`{cal_mode}`) at max_gradient {mg:g} against the safe bound {bound}: "
+                f"{h['mask_mismatch']} pixel(s) in one mask only, mean abs. difference {h['mad']:.3f} "
+                "(a difference here means holes in the surface or light leaking through it).",
                 "",
             ]
     else:
         lines += [f"(Image comparison skipped above {args.compare_pixels_max} pixels; see --compare-pixels-max.)", ""]
     if ctx["out_dir"]:
-        shutil.copy(dsr_png, ctx["out_dir"] / "hydrogen_dsr.png")
-        shutil.copy(pov_png, ctx["out_dir"] / "hydrogen_povray.png")
-        lines += [f"Images and the POV-Ray scene: `{ctx['out_dir'].relative_to(REPO)}/`.", ""]
-    ctx["json"]["compare"] = {"dsr": dr, "povray": pr, "max_gradient": mg, "gradient_bound": bound, "gradient_found": found}
+        for mode in COMPARE_MODES:
+            shutil.copy(work / f"dsr_{mode}.png", ctx["out_dir"] / f"hydrogen_dsr_{mode}.png")
+            shutil.copy(work / f"povray_{mode}.png", ctx["out_dir"] / f"hydrogen_povray_{mode}.png")
+        lines += [f"Images and the POV-Ray scenes: `{show_path(ctx['out_dir'])}/hydrogen_*`.", ""]
+    ctx["json"]["compare"] = {
+        "size": [width, height],
+        "target_speedup": SPEEDUP_TARGET,
+        "max_gradient": mg,
+        "gradient_bound": bound,
+        "gradient_found": found,
+        "calibrated_with_shadows": cal_mode if args.max_gradient == "auto" else None,
+        "modes": results,
+        "image_comparison": comparisons,
+    }
     return "\n".join(lines)
 
 
@@ -911,22 +1024,22 @@ def section_table1(ctx):
 
 
 def section_sweep(ctx):
+    """Shadow cost: 0..4 lights, each k rendered with shadows off, fast and naive; fast / off per k is the headline."""
     args = ctx["args"]
     n = args.sweep_size
     base = load_scene(args.scene)
     lines = [
-        "## Shadows: cost per light, fast against naive (hydrogen)",
+        "## Shadows: cost against the same lights unshadowed, fast and naive (hydrogen)",
         "",
         f"`{Path(args.scene).name}` at {n}x{n} with k point lights of colour 0.5 at "
         + ", ".join(f"L{i + 1} = {p}" for i, p in enumerate(SWEEP_LIGHTS))
-        + f" (lights 1..k), shadows on; k = 0 is the scene without lights (dsr's headlight) and shadows off. "
-        f"{ctx['threads']} threads, median of {ctx['runs']} run(s).",
+        + " (lights 1..k), each k rendered with shadows `off`, `fast` and `naive`; k = 0 is the scene without lights "
+        f"(dsr's headlight) and shadows off. {ctx['threads']} threads, median of {ctx['runs']} run(s).",
         "",
     ]
-    rows = []
-    t0 = None
+    res = {}
     for k in range(0, len(SWEEP_LIGHTS) + 1):
-        for mode in ("off",) if k == 0 else ("fast", "naive"):
+        for mode in ("off",) if k == 0 else ("off", "fast", "naive"):
             s = json.loads(json.dumps(base))
             s.setdefault("render", {})["shadows"] = mode
             s["lights"] = [{"type": "point", "position": p, "color": [0.5, 0.5, 0.5]} for p in SWEEP_LIGHTS[:k]]
@@ -934,36 +1047,85 @@ def section_sweep(ctx):
                 del s["lights"]
             path = write_scene(s, ctx["work"] / f"sweep_{k}_{mode}.toml")
             log(f"sweep: {k} light(s), shadows {mode} x{ctx['runs']}")
-            r = dsr_median(ctx, path, n, n)
-            if k == 0:
-                t0 = r["render_s"]
-            rel = r["render_s"] / t0 if t0 else float("nan")
+            res[k, mode] = dsr_median(ctx, path, n, n)
+
+    t0 = res[0, "off"]["render_s"]
+    summary, rows = [], []
+    verdicts = []
+    for k in range(1, len(SWEEP_LIGHTS) + 1):
+        off = res[k, "off"]["render_s"]
+        fast = res[k, "fast"]["render_s"]
+        naive = res[k, "naive"]["render_s"]
+        cost = div(fast, off)
+        target = SHADOW_COST_TARGETS.get(k)
+        ok = cost <= target if target is not None else None
+        summary.append(
+            [
+                k,
+                fmt_s(off),
+                fmt_s(fast),
+                f"**{cost:.3f}**",
+                f"{div(naive, off):.3f}",
+                f"≤ {target:g}" if target is not None else "–",
+                ("yes" if ok else "**no**") if target is not None else "",
+            ]
+        )
+        if target is not None:
+            verdicts.append(f"* {k} light{'s' if k > 1 else ''}: fast / off = {cost:.3f}, target ≤ {target:g}: {verdict(ok)}.")
+        for mode in ("off", "fast", "naive"):
+            res[k, mode]["vs_off"] = div(res[k, mode]["render_s"], off)
+    for k in range(0, len(SWEEP_LIGHTS) + 1):
+        for mode in ("off",) if k == 0 else ("off", "fast", "naive"):
+            r = res[k, mode]
+            rel = div(r["render_s"], t0)
             per_light = (r["render_s"] - t0) / (k * t0) if k and t0 else None
             rows.append(
                 [
                     k,
                     mode,
                     fmt_s(r["render_s"]),
+                    f"{r['vs_off']:.3f}" if k else "",
                     f"{rel:.3f}",
                     f"{per_light:.3f}" if per_light is not None else "",
                     f"{r.get('shadow_rays', 0):,}",
                     f"{r.get('shadow_occluded_interior', 0):,}" if mode == "fast" else "",
                     f"{r.get('shadow_occluded_shell', 0):,}" if mode == "fast" else "",
                     f"{r.get('shadow_lit_empty', 0):,}" if mode == "fast" else "",
-                    f"{r.get('shadow_exact_tests', 0):,}" if k else "",
+                    f"{r.get('shadow_exact_tests', 0):,}" if mode != "off" else "",
                 ]
             )
             ctx["json"].setdefault("sweep", []).append({"lights": k, "shadows": mode, **r})
-    lines.append(
-        md_table(
-            ["lights", "shadows", "render s", "vs. k = 0", "extra per light (x k = 0)", "shadow rays", "interior", "shell", "lit, no exact test", "exact tests"],
-            rows,
-        )
-    )
     lines += [
+        "Cost of shadows: render time with shadows over the same lights without (the targets: at most 1.3 for one "
+        "light, 2 for four):",
+        "",
+        md_table(["lights", "off s", "fast s", "fast / off", "naive / off", "target (fast / off)", "met"], summary),
+        "",
+        *verdicts,
+        "",
+        "All renders:",
+        "",
+        md_table(
+            [
+                "lights",
+                "shadows",
+                "render s",
+                "vs. off (same lights)",
+                "vs. k = 0",
+                "extra per light (x k = 0)",
+                "shadow rays",
+                "interior",
+                "shell",
+                "lit, no exact test",
+                "exact tests",
+            ],
+            rows,
+        ),
         "",
         "The paper's Table 2 (queen, 500x500): plain 23.3 s, 1 light 78.3 s, 2: 101.6 s, 3: 119.9 s, 4: 143.8 s, "
-        "that is 2.4 times the plain render for the first light and about 1 for each further one.",
+        "that is 3.4 times the plain render with one light and 6.2 with four (the first light adds 2.4 plain renders, "
+        "each further one about 1). fast / off above compares shadows against the same lights unshadowed, so the "
+        "shading of the extra lights is not counted as shadow cost.",
         "",
     ]
     return "\n".join(lines)
@@ -1095,18 +1257,7 @@ def section_queen(ctx):
             "Framing (dsr plain against POV-Ray; foreground = not the background colour; the voxelised surface "
             f"is not the mesh exactly, so the silhouettes differ at the {resolution}-sample grid's scale):",
             "",
-            md_table(
-                ["", "value"],
-                [
-                    ["foreground pixels dsr / POV-Ray", f"{c['fg_a']} / {c['fg_b']}"],
-                    ["pixels in one mask only", f"{c['mask_mismatch']} ({100 * c['mask_mismatch'] / (n * n):.3f}% of the image)"],
-                    ["mask IoU", f"{c['iou']:.4f}"],
-                    ["foreground bounding box dsr", str(c["bbox_a"])],
-                    ["foreground bounding box POV-Ray", str(c["bbox_b"])],
-                    ["mean abs. difference (sRGB 0–255, common foreground)", f"{c['mad']:.2f}"],
-                    ["the same against POV-Ray mirrored left-right: IoU, mean abs. diff.", f"{c['iou_mirrored']:.4f}, {c['mad_mirrored']:.2f}"],
-                ],
-            ),
+            md_table(["", "value"], image_comparison_rows([c], n * n)),
             "",
         ]
         ctx["json"]["queen"]["image_comparison"] = c
@@ -1123,7 +1274,7 @@ def section_queen(ctx):
         shutil.copy(dsr_png, ctx["out_dir"] / "queen_dsr_plain.png")
         shutil.copy(work / f"queen_{last}.png", ctx["out_dir"] / f"queen_dsr_{last}.png")
         shutil.copy(pov_png, ctx["out_dir"] / "queen_povray.png")
-        lines += [f"Images: `{ctx['out_dir'].relative_to(REPO)}/queen_*.png` (the POV-Ray scene is kept with `--keep`).", ""]
+        lines += [f"Images: `{show_path(ctx['out_dir'])}/queen_*.png` (the POV-Ray scene is kept with `--keep`).", ""]
     ctx["json"]["queen"]["povray"] = {**pr, "vertices": len(verts), "triangles": len(faces), "convert_s": t_conv}
     return "\n".join(lines)
 
@@ -1139,8 +1290,8 @@ def main(argv=None):
     p.add_argument("--quick", action="store_true", help="tiny sizes and one run (checks the tooling, not a measurement)")
     p.add_argument("--runs", "-n", type=int, help="runs per measurement, the median is reported (default 3; --quick 1)")
     p.add_argument("--sizes", help="Table 1 image sides, comma separated (default 100,400,800,1500,2500,4000)")
-    p.add_argument("--compare-size", type=int, help="side of the POV-Ray comparison image (default: the scene's size, 800)")
-    p.add_argument("--sweep-size", type=int, help="side of the shadow sweep image (default 500)")
+    p.add_argument("--compare-size", type=int, help="side of the POV-Ray comparison image (default 1024; --quick 96)")
+    p.add_argument("--sweep-size", type=int, help="side of the shadow sweep image (default 1024; --quick 64)")
     p.add_argument("--queen-size", type=int, help="side of the queen (Table 2) images (default 500)")
     p.add_argument("--threads", type=int, default=os.cpu_count(), help="threads for both renderers (default: all cores)")
     p.add_argument("--max-gradient", default="auto", help="POV-Ray isosurface max_gradient, or auto (calibrate; default)")
@@ -1152,7 +1303,9 @@ def main(argv=None):
     p.add_argument("--out", help="results file (default bench/results/<date>-<host>[-quick].md)")
     p.add_argument("--no-write", action="store_true", help="print the results only")
     p.add_argument("--keep", action="store_true", help="keep the work folder (scenes, df3, images)")
-    p.add_argument("--compare-pixels-max", type=int, default=1_000_000, help="largest image compared pixel by pixel (pure Python)")
+    p.add_argument(
+        "--compare-pixels-max", type=int, default=2048 * 2048, help="largest image compared pixel by pixel (pure Python, 1 to 2 s a comparison at 1024x1024; default 2048x2048)"
+    )
     args = p.parse_args(argv)
 
     preset = QUICK if args.quick else FULL
@@ -1205,7 +1358,7 @@ def main(argv=None):
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(text)
         (out_dir / "results.json").write_text(json.dumps({"machine": m, **ctx["json"]}, indent=1, default=str))
-        log(f"results written to {out.relative_to(REPO) if out.is_relative_to(REPO) else out}")
+        log(f"results written to {show_path(out)}")
     print("\n" + text)
 
 
