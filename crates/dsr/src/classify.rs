@@ -39,53 +39,63 @@ pub struct CellClasses {
 impl CellClasses {
     /// Classifies every cell of `grid` against `iso` (in parallel; the result
     /// does not depend on the thread count).
+    ///
+    /// Bit-parallel: each row of samples becomes a bit string of "above
+    /// iso"; the four sample rows around a row of cells are combined with
+    /// AND (all above) and OR (any above), and each with itself shifted by
+    /// one sample, so 64 cells are classified in a handful of word
+    /// operations. Slabs of cells (one per z) are done in parallel and
+    /// stitched together.
     pub fn new(grid: &Grid, iso: f64) -> Self {
         let cell_dims = grid.cell_dims();
+        let [cx, cy, cz] = cell_dims;
         let n_cells: usize = cell_dims.iter().product();
         let n_words = n_cells.div_ceil(64);
-        let data = grid.data();
         let [nx, ny, _] = grid.dims();
-        let [cx, cy, _] = cell_dims;
-        let words: Vec<(u64, u64)> = (0..n_words)
+        let data = grid.data();
+        let row_words = nx.div_ceil(64);
+        // "above iso" bits of every sample row (j, k), at row_words * (j + ny * k)
+        let mut bits = vec![0u64; row_words * data.len().div_ceil(nx.max(1))];
+        bits.par_chunks_mut(row_words).zip(data.par_chunks(nx)).for_each(|(out, row)| {
+            for (w, chunk) in out.iter_mut().zip(row.chunks(64)) {
+                *w = chunk.iter().enumerate().fold(0u64, |acc, (b, &v)| acc | (((v as f64 > iso) as u64) << b));
+            }
+        });
+        let row = |j: usize, k: usize| &bits[row_words * (j + ny * k)..][..row_words];
+        let slab_bits = cx * cy;
+        let slabs: Vec<(Vec<u64>, Vec<u64>)> = (0..cz)
             .into_par_iter()
-            .map(|w| {
-                let first = w * 64;
-                let last = (first + 64).min(n_cells);
-                let (mut i, mut j, mut k) = (first % cx, (first / cx) % cy, first / (cx * cy));
-                let (mut tw, mut iw) = (0u64, 0u64);
-                for bit in 0..(last - first) {
-                    let base = i + nx * (j + ny * k);
-                    let (sy, sz) = (nx, nx * ny);
-                    let v = [
-                        data[base],
-                        data[base + 1],
-                        data[base + sy],
-                        data[base + 1 + sy],
-                        data[base + sz],
-                        data[base + 1 + sz],
-                        data[base + sy + sz],
-                        data[base + 1 + sy + sz],
-                    ];
-                    let above = v.iter().filter(|&&x| x as f64 > iso).count();
-                    if above == 8 {
-                        iw |= 1 << bit;
-                    } else if above > 0 {
-                        tw |= 1 << bit;
+            .map(|k| {
+                let mut t = vec![0u64; slab_bits.div_ceil(64)];
+                let mut i = vec![0u64; slab_bits.div_ceil(64)];
+                let (mut all, mut any) = (vec![0u64; row_words], vec![0u64; row_words]);
+                let (mut row_t, mut row_i) = (vec![0u64; row_words], vec![0u64; row_words]);
+                for j in 0..cy {
+                    let (a, b, c, d) = (row(j, k), row(j + 1, k), row(j, k + 1), row(j + 1, k + 1));
+                    for w in 0..row_words {
+                        all[w] = a[w] & b[w] & c[w] & d[w];
+                        any[w] = a[w] | b[w] | c[w] | d[w];
                     }
-                    i += 1;
-                    if i == cx {
-                        i = 0;
-                        j += 1;
-                        if j == cy {
-                            j = 0;
-                            k += 1;
-                        }
+                    // cell x uses samples x and x + 1
+                    for w in 0..row_words {
+                        let carry = |v: &[u64]| if w + 1 < row_words { v[w + 1] << 63 } else { 0 };
+                        let interior = all[w] & ((all[w] >> 1) | carry(&all));
+                        let touched = any[w] | (any[w] >> 1) | carry(&any);
+                        row_i[w] = interior;
+                        row_t[w] = touched & !interior;
                     }
+                    or_bits(&mut t, cx * j, &row_t, cx);
+                    or_bits(&mut i, cx * j, &row_i, cx);
                 }
-                (tw, iw)
+                (t, i)
             })
             .collect();
-        let (transverse, interior) = words.into_iter().unzip();
+        let mut transverse = vec![0u64; n_words];
+        let mut interior = vec![0u64; n_words];
+        for (k, (t, i)) in slabs.iter().enumerate() {
+            or_bits(&mut transverse, slab_bits * k, t, slab_bits);
+            or_bits(&mut interior, slab_bits * k, i, slab_bits);
+        }
         Self { cell_dims, transverse, interior, iso }
     }
 
@@ -139,6 +149,26 @@ impl CellClasses {
     }
 }
 
+/// ORs the first `n` bits of the bit string `src` (least significant bit
+/// first) into `dst` from bit `offset` on.
+fn or_bits(dst: &mut [u64], offset: usize, src: &[u64], n: usize) {
+    let (w0, shift) = (offset / 64, offset % 64);
+    for (k, &word) in src.iter().enumerate() {
+        let valid = n.saturating_sub(k * 64).min(64);
+        if valid == 0 {
+            break;
+        }
+        let word = if valid < 64 { word & ((1u64 << valid) - 1) } else { word };
+        dst[w0 + k] |= word << shift;
+        if shift != 0 {
+            let spill = word >> (64 - shift);
+            if spill != 0 {
+                dst[w0 + k + 1] |= spill;
+            }
+        }
+    }
+}
+
 /// Edge length, in cells, of the min/max blocks used for empty-space skipping.
 pub const BLOCK_CELLS: usize = 8;
 
@@ -175,8 +205,9 @@ impl MinMaxBlocks {
                     for j in lo[1]..=hi[1] {
                         let row = grid.index(lo[0], j, k);
                         for &v in &grid.data()[row..=row + (hi[0] - lo[0])] {
-                            mn = mn.min(v);
-                            mx = mx.max(v);
+                            // plain comparisons (the samples are finite): one instruction each
+                            mn = if v < mn { v } else { mn };
+                            mx = if v > mx { v } else { mx };
                         }
                     }
                 }
@@ -263,6 +294,38 @@ mod tests {
         }
         assert_eq!(cls.counts(), (t, i));
         assert!(t > 0 && i > 0);
+    }
+
+    /// The bit-parallel classification against the corner flag of every
+    /// cell, on sizes that put rows and slabs across word boundaries.
+    #[test]
+    fn classes_agree_with_corner_flags_across_word_boundaries() {
+        let mut seed = 7u64;
+        for dims in [[2, 2, 2], [65, 3, 2], [66, 4, 3], [130, 2, 5], [64, 7, 3], [9, 70, 4], [129, 3, 3]] {
+            let g = Grid::from_fn(dims, [1.0; 3], [0.0; 3], |_, _, _| {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((seed >> 33) % 4) as f32
+            })
+            .unwrap();
+            for iso in [0.0, 0.5, 1.0, 2.5] {
+                let cls = CellClasses::new(&g, iso);
+                let [cx, cy, cz] = g.cell_dims();
+                for k in 0..cz {
+                    for j in 0..cy {
+                        for i in 0..cx {
+                            let f = corner_flag(&g, [i, j, k], iso);
+                            let idx = cls.cell_index([i, j, k]);
+                            assert_eq!(cls.is_transverse(idx), f != 0 && f != 255, "{dims:?} iso {iso} cell {i},{j},{k}");
+                            assert_eq!(cls.is_interior(idx), f == 255, "{dims:?} iso {iso} cell {i},{j},{k}");
+                        }
+                    }
+                }
+                // no bit beyond the last cell
+                let n: usize = g.cell_dims().iter().product();
+                let (t, i) = cls.counts();
+                assert!(t + i <= n as u64);
+            }
+        }
     }
 
     #[test]
