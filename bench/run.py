@@ -23,12 +23,20 @@ One run does, in order (each section can be picked with --only / --skip):
            queen_shadows.toml) at 500^2, plain, with reflections, with 1..4
            lights (fast shadows), and POV-Ray on the mesh as mesh2 (no
            shadows), beside the paper's times.
+  scaling  cost against volume size: one object (an implicit torus, voxelised
+           at load) sampled at 128^3, 256^3 and 512^3, the same view at
+           1024^2, shadows off: voxelisation, classification and render time,
+           cells visited, blocks skipped and the dsr process's peak RSS per
+           resolution, render growth against voxel growth; then the same torus
+           as a 512^3 16-bit raw file (written by this script) rendered against
+           the 4 GiB memory limit, and hydrogen's peak RSS for reference.
 
 Results (markdown, with the machine's description) go to
 bench/results/<date>-<host>.md and are printed. See bench/README.md.
 """
 
 import argparse
+import bisect
 import datetime
 import json
 import math
@@ -45,6 +53,7 @@ import tempfile
 import time
 import tomllib
 import zlib
+from array import array
 from pathlib import Path
 
 BENCH = Path(__file__).resolve().parent
@@ -68,8 +77,26 @@ PAPER_TABLE2 = [
     ("POV-Ray rendering", 120.000),
 ]
 
-FULL = {"table1_sizes": [100, 400, 800, 1500, 2500, 4000], "compare_size": 1024, "sweep_size": 1024, "queen_size": 500, "queen_lights": [1, 2, 3, 4], "runs": 3}
-QUICK = {"table1_sizes": [32, 64, 96], "compare_size": 96, "sweep_size": 64, "queen_size": 64, "queen_lights": [1, 4], "runs": 1}
+FULL = {
+    "table1_sizes": [100, 400, 800, 1500, 2500, 4000],
+    "compare_size": 1024,
+    "sweep_size": 1024,
+    "queen_size": 500,
+    "queen_lights": [1, 2, 3, 4],
+    "scaling_size": 1024,
+    "scaling_resolutions": [128, 256, 512],
+    "runs": 3,
+}
+QUICK = {
+    "table1_sizes": [32, 64, 96],
+    "compare_size": 96,
+    "sweep_size": 64,
+    "queen_size": 64,
+    "queen_lights": [1, 4],
+    "scaling_size": 96,
+    "scaling_resolutions": [32, 48, 64],
+    "runs": 1,
+}
 
 # Shadow sweep lights (world coordinates of the hydrogen box [0, 127]^3),
 # colour 0.5 each; light k is added for k lights. The fourth sits below.
@@ -100,6 +127,34 @@ SPEEDUP_TARGET = 50.0
 # lights with shadows off, by number of lights (the paper's queen: 3.4 for
 # one light and 6.2 for four, against its plain render).
 SHADOW_COST_TARGETS = {1: 1.3, 4: 2.0}
+
+# scaling: one object at several resolutions. A torus about z in the cube
+# [-1.5, 1.5]^3 (cubic bounds, so `resolution` N gives an N^3 grid), seen from
+# above at an angle with one point light, shadows off. The implicit field is
+# dsr's: minor - (distance to the ring circle), world units, iso 0.
+SCALING_TORUS = {"type": "torus", "center": [0.0, 0.0, 0.0], "major": 1.0, "minor": 0.35}
+SCALING_BOUNDS = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]]
+SCALING_CAMERA = {"eye": [3.2, -2.6, 2.4], "look_at": [0.0, 0.0, -0.1], "up": [0.0, 0.0, 1.0], "fov": 40.0}
+SCALING_LIGHT = {"type": "point", "position": [4.0, -3.0, 6.0], "color": [1.0, 1.0, 1.0]}
+# The 16-bit file of the same torus: U16_ISO + U16_PER_VOXEL x (the field in
+# voxels), rounded and clamped to 0..65535 (a band of about +-32 voxels round
+# the surface keeps its exact values; the surface is U16_ISO).
+U16_ISO = 32768
+U16_PER_VOXEL = 1000.0
+# The issue's memory limit for a 512^3 16-bit volume ("within 4 GB"), MiB:
+# 4 GiB; 4 GB = 4e9 bytes = 3815 MiB is reported too.
+MEMORY_LIMIT_MIB = 4096
+MEMORY_LIMIT_GB_MIB = 4e9 / 2**20
+# Peak resident set of a child: GNU time's %M (KiB), else a fresh Python child
+# that runs the command and reads getrusage(RUSAGE_CHILDREN).ru_maxrss.
+TIME_BIN = "/usr/bin/time"
+RSS_CHILD = (
+    "import resource, subprocess, sys\n"
+    "r = subprocess.run(sys.argv[2:])\n"
+    "kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss // (1024 if sys.platform == 'darwin' else 1)\n"
+    "open(sys.argv[1], 'w').write(str(kib))\n"
+    "sys.exit(r.returncode)\n"
+)
 
 
 def log(msg):
@@ -449,8 +504,15 @@ def find_dsr(path):
     return str(dsr)
 
 
-def dsr_render(ctx, scene, width=None, height=None, extra=(), out_png=None):
-    """One dsr render; returns its stats plus wall time."""
+def rss_method():
+    """How peak_rss_mib is measured (for the results)."""
+    if Path(TIME_BIN).exists():
+        return f"`{TIME_BIN} -f %M` (maximum resident set size of the dsr process)"
+    return "`getrusage(RUSAGE_CHILDREN).ru_maxrss` in a fresh Python child that runs only dsr"
+
+
+def dsr_render(ctx, scene, width=None, height=None, extra=(), out_png=None, rss=False):
+    """One dsr render; returns its stats plus wall time (and peak_rss_mib, the process's peak resident set, with rss)."""
     work = ctx["work"]
     stats = work / "dsr_stats.json"
     out = out_png or work / "dsr.png"
@@ -460,20 +522,32 @@ def dsr_render(ctx, scene, width=None, height=None, extra=(), out_png=None):
     if height:
         cmd += ["--height", str(height)]
     cmd += list(extra)
+    rss_file = work / "dsr_rss.txt"
+    if rss:
+        rss_file.unlink(missing_ok=True)
+        if Path(TIME_BIN).exists():
+            cmd = [TIME_BIN, "-f", "%M", "-o", str(rss_file)] + cmd
+        else:
+            cmd = [sys.executable, "-c", RSS_CHILD, str(rss_file)] + cmd
     _, wall = run_cmd(cmd)
     s = json.loads(stats.read_text())
     s["pre_s"] = s["load_s"] + s["preprocess_s"]
     s["total_s"] = s["pre_s"] + s["render_s"]
     s["wall_s"] = wall
+    if rss:
+        # GNU time writes the KiB as the file's last line.
+        s["peak_rss_mib"] = int(rss_file.read_text().split()[-1]) / 1024
     return s
 
 
-def dsr_median(ctx, scene, width=None, height=None, extra=(), out_png=None):
-    """Median over ctx runs of pre, render, total and wall times; counters from the last run."""
-    runs = [dsr_render(ctx, scene, width, height, extra, out_png) for _ in range(ctx["runs"])]
+def dsr_median(ctx, scene, width=None, height=None, extra=(), out_png=None, rss=False):
+    """Median over ctx runs of pre, render, total and wall times; counters from the last run; with rss the largest peak RSS."""
+    runs = [dsr_render(ctx, scene, width, height, extra, out_png, rss) for _ in range(ctx["runs"])]
     res = dict(runs[-1])
     for k in ("load_s", "preprocess_s", "pre_s", "render_s", "total_s", "wall_s"):
         res[k] = median([r[k] for r in runs])
+    if rss:
+        res["peak_rss_mib"] = max(r["peak_rss_mib"] for r in runs)
     res["rays_per_s"] = res["primary_rays"] / res["render_s"] if res["render_s"] > 0 else float("nan")
     res["runs"] = len(runs)
     return res
@@ -1279,20 +1353,302 @@ def section_queen(ctx):
     return "\n".join(lines)
 
 
-SECTIONS = {"compare": section_compare, "table1": section_table1, "sweep": section_sweep, "queen": section_queen}
+def write_torus_u16(path, n, bounds=SCALING_BOUNDS, torus=SCALING_TORUS):
+    """Write SCALING_TORUS sampled on an n^3 grid over cubic `bounds` as a little-endian u16 raw file (x fastest).
+
+    Sample (i, j, k) sits at lo + (i, j, k) h with h = (hi - lo) / (n - 1),
+    as dsr's implicit voxelisation puts them, and holds
+    U16_ISO + U16_PER_VOXEL (minor - d) / h, rounded and clamped to 0..65535,
+    d the distance to the ring circle: dsr's implicit field in voxels, scaled.
+    Pure Python, fast enough for 512^3 (a few seconds) because little is
+    computed per voxel: the box is symmetric in x, y and z about the torus's
+    centre, so a row is its first half and that half mirrored, a slab its
+    first half rows and those mirrored, and slab n-1-k is slab k (kept until
+    written twice); along a half row the distance from the axis is monotonic,
+    so the samples that are not 0 form one run found by bisection, and only
+    they are computed (floats, then array('H')); every other row is a shared
+    zero row. Returns the spacing h.
+    """
+    lo, hi = bounds[0][0], bounds[1][0]
+    if any(b != lo for b in bounds[0]) or any(b != hi for b in bounds[1]) or list(torus["center"]) != [(lo + hi) / 2] * 3:
+        raise ValueError("write_torus_u16: cubic bounds centred on the torus only")
+    major, minor, c = torus["major"], torus["minor"], torus["center"][0]
+    h = (hi - lo) / (n - 1)
+    xs = [lo + i * h - c for i in range(n)]
+    half = (n + 1) // 2
+    scale = U16_PER_VOXEL / h  # u16 units per world unit
+    reach = minor + U16_ISO / scale  # at this distance from the ring and beyond, 0
+    zero_half = array("H", bytes(2 * half))
+    zero_row = bytes(2 * n)
+    zero_slab = zero_row * n
+    # Distance from the z axis over the first half of a row, per row j < half
+    # (decreasing in i), and its negation for bisect (increasing).
+    rho = [[math.hypot(x, xs[j]) for x in xs[:half]] for j in range(half)]
+    neg = [[-r for r in row] for row in rho]
+    swap = sys.byteorder != "little"
+    hypot = math.hypot
+
+    def row_bytes(j, z):
+        w2 = reach * reach - z * z
+        if w2 <= 0:
+            return zero_row
+        w = math.sqrt(w2)  # not 0 where |rho - major| < w
+        i0 = bisect.bisect_right(neg[j], -(major + w))
+        i1 = bisect.bisect_left(neg[j], -(major - w)) if major > w else half
+        if i0 >= i1:
+            return zero_row
+        r = rho[j]
+        seg = []
+        for i in range(i0, i1):
+            v = U16_ISO + (minor - hypot(r[i] - major, z)) * scale
+            seg.append(0 if v <= 0 else 65535 if v >= 65535 else int(v + 0.5))
+        a = array("H", zero_half)
+        a[i0:i1] = array("H", seg)
+        b = a[::-1] if n % 2 == 0 else a[-2::-1]
+        if swap:
+            a.byteswap()
+            b.byteswap()
+        return a.tobytes() + b.tobytes()
+
+    kept = {}
+    with open(path, "wb") as f:
+        for k in range(n):
+            kk = min(k, n - 1 - k)
+            slab = kept.pop(kk, None)
+            if slab is None:
+                z = xs[kk]
+                if reach * reach - z * z <= 0:
+                    slab = zero_slab
+                else:
+                    rows = [row_bytes(j, z) for j in range(half)]
+                    slab = b"".join(rows + rows[::-1][n % 2:])
+                if k == kk and kk != n - 1 - kk:
+                    kept[kk] = slab
+            f.write(slab)
+    return h
+
+
+def scaling_scene(volume, iso):
+    """The scaling section's scene: the torus view, one point light, shadows off, with `volume` as volumes.torus."""
+    return {
+        "image": {"background": [0.1, 0.1, 0.14]},
+        "camera": dict(SCALING_CAMERA),
+        "render": {"shadows": "off"},
+        "lights": [dict(SCALING_LIGHT)],
+        "volumes": {"torus": volume},
+        "surfaces": [{"volume": "torus", "iso": iso, "color": [0.9, 0.72, 0.35], "diffuse": 0.7, "specular": 0.3, "shininess": 32.0}],
+    }
+
+
+def fmt_mib(x):
+    return f"{x:.0f}" if x >= 10 else f"{x:.2f}"
+
+
+def section_scaling(ctx):
+    """Cost against volume size: one torus at N^3 for each resolution, the same view; a 16-bit file of the largest; memory."""
+    args = ctx["args"]
+    n_img = args.scaling_size
+    res_list = args.scaling_resolutions
+    work = ctx["work"]
+    lines = ["## Scaling: the same object at 2x and 4x the resolution per axis, and memory", ""]
+    t = SCALING_TORUS
+    lines += [
+        f"One object, an implicit torus (`implicit = {toml_value(t)}`, dsr's field minor - distance to the ring, "
+        f"iso 0) in the cube `bounds = {SCALING_BOUNDS}`, voxelised by dsr at load with `resolution` N (samples along "
+        f"each axis, the bounds being cubic: an N³ f32 grid), for N = {', '.join(map(str, res_list))}; the same view "
+        f"(eye {SCALING_CAMERA['eye']}, look_at {SCALING_CAMERA['look_at']}, fov {SCALING_CAMERA['fov']}°) at "
+        f"{n_img}x{n_img}, one point light at {SCALING_LIGHT['position']}, shadows off, intersection `exact` (the default), "
+        f"{ctx['threads']} threads, median of {ctx['runs']} run(s) for times. Peak RSS: {rss_method()}, the largest over the runs.",
+        "",
+    ]
+    rows, results = [], []
+    for n in res_list:
+        vol = {"implicit": dict(t), "bounds": SCALING_BOUNDS, "resolution": n}
+        path = write_scene(scaling_scene(vol, 0.0), work / f"scaling_{n}.toml")
+        log(f"scaling: implicit torus at {n}^3, {n_img}x{n_img} x{ctx['runs']}")
+        r = dsr_median(ctx, path, n_img, n_img, out_png=work / f"scaling_{n}.png", rss=True)
+        r["resolution"], r["voxels"], r["source"] = n, n**3, "implicit, f32"
+        results.append(r)
+    base = results[0]
+
+    def row(label, r):
+        return [
+            label,
+            f"{r['voxels']:,}",
+            f"{r['voxels'] / base['voxels']:.3g}x",
+            fmt_s(r["load_s"]),
+            fmt_s(r["preprocess_s"]),
+            fmt_s(r["render_s"]),
+            f"{div(r['render_s'], base['render_s']):.3f}x",
+            fmt_s(r["total_s"]),
+            f"{r['cells_visited']:,}",
+            f"{r['blocks_skipped']:,}",
+            f"{r['peak_rss_mib']:.0f}",
+        ]
+
+    for r in results:
+        rows.append(row(f"{r['resolution']}³ implicit (f32)", r))
+
+    # The largest resolution again as a 16-bit raw file of the same torus.
+    n16 = res_list[-1]
+    raw = work / f"torus_{n16}_u16.raw"
+    log(f"scaling: writing the torus as a {n16}^3 u16 raw file ({fmt_mib(2 * n16**3 / 2**20)} MiB)")
+    t0 = time.perf_counter()
+    h = write_torus_u16(raw, n16)
+    gen_s = time.perf_counter() - t0
+    lo = SCALING_BOUNDS[0]
+    vol16 = {"file": str(raw), "dims": [n16] * 3, "dtype": "u16", "endian": "little", "spacing": [h] * 3, "origin": list(lo)}
+    path16 = write_scene(scaling_scene(vol16, float(U16_ISO)), work / f"scaling_{n16}_u16.toml")
+    log(f"scaling: u16 raw torus at {n16}^3, {n_img}x{n_img} x{ctx['runs']}")
+    png16 = work / f"scaling_{n16}_u16.png"
+    try:
+        r16 = dsr_median(ctx, path16, n_img, n_img, out_png=png16, rss=True)
+    finally:
+        if not args.keep:
+            raw.unlink(missing_ok=True)
+    r16["resolution"], r16["voxels"], r16["source"] = n16, n16**3, "raw u16"
+    r16["generate_s"], r16["file_mib"] = gen_s, 2 * n16**3 / 2**20
+    rows.append(row(f"{n16}³ raw file, **u16**", r16))
+
+    # Hydrogen at the same size, for reference.
+    hyd = load_scene(args.scene)
+    hyd.setdefault("render", {})["shadows"] = "off"
+    hpath = write_scene(hyd, work / "scaling_hydrogen.toml")
+    log(f"scaling: {Path(args.scene).name} at {n_img}x{n_img} x{ctx['runs']}")
+    rh = dsr_median(ctx, hpath, n_img, n_img, rss=True)
+    (hvol,) = hyd["volumes"].values()
+    hdims = hvol.get("dims")
+
+    lines += [
+        md_table(
+            [
+                "volume",
+                "voxels",
+                "voxels vs. first",
+                "voxelisation / load s",
+                "pre-processing s",
+                "render s",
+                "render vs. first",
+                "total s",
+                "cells visited",
+                "blocks skipped",
+                "peak RSS MiB",
+            ],
+            rows,
+        ),
+        "",
+        "* voxelisation / load = `load_s` (the implicit rows evaluate the torus at every sample; the u16 row reads the "
+        "file and converts it to f32), pre-processing = `preprocess_s` (cell classification, min/max blocks), "
+        "render = `render_s`, total = their sum; cells visited and blocks skipped (empty 8³ min/max blocks stepped over) "
+        "from `--stats`.",
+        f"* The u16 file: {n16}³ samples, {fmt_mib(r16['file_mib'])} MiB, written by this script in {gen_s:.1f} s of pure Python "
+        f"(`write_torus_u16`: value {U16_ISO} + {U16_PER_VOXEL:g} x (minor - distance) / spacing, rounded and clamped to "
+        f"0..65535, so about ±{U16_ISO / U16_PER_VOXEL:.0f} voxels round the surface are exact; the surface is iso {U16_ISO}); "
+        f"same spacing ({h:.6g}) and origin as the implicit grid, so the same samples and the same view. "
+        + ("It is kept in the work folder (`--keep`)." if args.keep else "It is deleted after the render."),
+        "",
+    ]
+
+    # Same object? The u16 render against the f32 render at the same resolution.
+    bg = [linear_to_srgb8(c) for c in scaling_scene({}, 0.0)["image"]["background"]]
+    cmp16 = None
+    if n_img * n_img <= args.compare_pixels_max:
+        log("scaling: comparing the u16 and f32 images")
+        cmp16 = compare_images(work / f"scaling_{n16}.png", png16, bg)
+        lines += [
+            f"The u16 image against the {n16}³ implicit one: {cmp16['mask_mismatch']} pixel(s) in one foreground mask only "
+            f"(IoU {cmp16['iou']:.4f}), mean abs. difference {cmp16['mad']:.2f} (sRGB 0–255) on the common foreground"
+            + (": the same object." if cmp16["iou"] >= 0.99 else ": **the images differ** (not the same object?)."),
+            "",
+        ]
+
+    # Verdicts.
+    last = results[-1]
+    vox_ratio = last["voxels"] / base["voxels"]
+    axis_ratio = last["resolution"] / base["resolution"]
+    render_ratio = div(last["render_s"], base["render_s"])
+    slower = render_ratio <= axis_ratio
+    lines += [
+        f"* **Render time against voxel count**: from {base['resolution']}³ to {last['resolution']}³ "
+        f"({axis_ratio:g}x per axis, {vox_ratio:g}x the voxels) the render time grows {render_ratio:.2f}x "
+        f"({fmt_s(base['render_s'])} s to {fmt_s(last['render_s'])} s)"
+        + (f"; the u16 file at {n16}³: {div(r16['render_s'], base['render_s']):.2f}x" if base["render_s"] else "")
+        + f". \"Render time grows far slower than the voxel count\": {verdict(slower)} (taken as: at most the per-axis "
+        f"factor {axis_ratio:g}x, what a ray crossing every cell along its path would cost, against {vox_ratio:g}x).",
+        f"* Pre-processing is not render time: voxelisation and classification visit every sample, so they are expected to "
+        f"grow with the voxels. Measured: voxelisation {fmt_s(base['load_s'])} s to {fmt_s(last['load_s'])} s "
+        f"({div(last['load_s'], base['load_s']):.1f}x), classification {fmt_s(base['preprocess_s'])} s to "
+        f"{fmt_s(last['preprocess_s'])} s ({div(last['preprocess_s'], base['preprocess_s']):.1f}x), total (both + render) "
+        f"{fmt_s(base['total_s'])} s to {fmt_s(last['total_s'])} s ({div(last['total_s'], base['total_s']):.1f}x).",
+        "",
+        "Memory (peak resident set of the dsr process):",
+        "",
+    ]
+    within = r16["peak_rss_mib"] <= MEMORY_LIMIT_MIB
+    within_gb = r16["peak_rss_mib"] <= MEMORY_LIMIT_GB_MIB
+    mem_rows = [
+        [f"{n16}³ **u16** raw file", fmt_mib(n16**3 * 4 / 2**20), f"{r16['peak_rss_mib']:.0f}", f"{MEMORY_LIMIT_MIB}", "yes" if within else "**no**"],
+        [f"{n16}³ implicit (f32)", fmt_mib(n16**3 * 4 / 2**20), f"{last['peak_rss_mib']:.0f}", "", ""],
+        [
+            f"{Path(args.scene).name}" + (f" ({'x'.join(map(str, hdims))} {hvol.get('dtype', '')})" if hdims else ""),
+            fmt_mib(math.prod(hdims) * 4 / 2**20) if hdims else "–",
+            f"{rh['peak_rss_mib']:.0f}",
+            "",
+            "",
+        ],
+    ]
+    lines += [
+        md_table(["volume", "samples as f32 MiB", "peak RSS MiB", "limit MiB", "within"], mem_rows),
+        "",
+        f"* **{n16}³ 16-bit volume within 4 GiB**: peak RSS {r16['peak_rss_mib']:.0f} MiB against {MEMORY_LIMIT_MIB} MiB: "
+        f"{verdict(within)} (and against 4 GB = {MEMORY_LIMIT_GB_MIB:.0f} MiB: {verdict(within_gb)}). dsr holds every "
+        f"volume as f32, so the {fmt_mib(r16['file_mib'])} MiB file becomes {fmt_mib(n16**3 * 4 / 2**20)} MiB of samples.",
+        f"* {Path(args.scene).name} at {n_img}x{n_img}, shadows off: peak RSS {rh['peak_rss_mib']:.0f} MiB, render "
+        f"{fmt_s(rh['render_s'])} s ({rh['primary_hits']:,} of {rh['primary_rays']:,} primary rays hit; the torus at "
+        f"{last['resolution']}³: {last['primary_hits']:,}).",
+        "",
+    ]
+    if args.quick:
+        lines += [f"(--quick: {n16}³ is not 512³, so neither line above answers the issue; run without --quick.)", ""]
+    ctx["json"]["scaling"] = {
+        "size": [n_img, n_img],
+        "torus": SCALING_TORUS,
+        "bounds": SCALING_BOUNDS,
+        "rss_method": rss_method(),
+        "implicit": results,
+        "u16": r16,
+        "u16_vs_f32_image": cmp16,
+        "hydrogen": rh,
+        "render_ratio": render_ratio,
+        "voxel_ratio": vox_ratio,
+        "render_grows_slower_than_axis_factor": slower,
+        "memory_limit_mib": MEMORY_LIMIT_MIB,
+        "u16_within_limit": within,
+    }
+    if ctx["out_dir"]:
+        for n in res_list:
+            shutil.copy(work / f"scaling_{n}.png", ctx["out_dir"] / f"scaling_torus_{n}.png")
+        shutil.copy(png16, ctx["out_dir"] / f"scaling_torus_{n16}_u16.png")
+        lines += [f"Images: `{show_path(ctx['out_dir'])}/scaling_torus_*.png`.", ""]
+    return "\n".join(lines)
+
+
+SECTIONS = {"compare": section_compare, "table1": section_table1, "sweep": section_sweep, "queen": section_queen, "scaling": section_scaling}
 
 
 # --------------------------------------------------------------------------
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description="dsr benchmarks: POV-Ray comparison, the paper's Tables 1 and 2, shadow sweep.")
+    p = argparse.ArgumentParser(description="dsr benchmarks: POV-Ray comparison, the paper's Tables 1 and 2, shadow sweep, volume-size scaling and memory.")
     p.add_argument("--quick", action="store_true", help="tiny sizes and one run (checks the tooling, not a measurement)")
     p.add_argument("--runs", "-n", type=int, help="runs per measurement, the median is reported (default 3; --quick 1)")
     p.add_argument("--sizes", help="Table 1 image sides, comma separated (default 100,400,800,1500,2500,4000)")
     p.add_argument("--compare-size", type=int, help="side of the POV-Ray comparison image (default 1024; --quick 96)")
     p.add_argument("--sweep-size", type=int, help="side of the shadow sweep image (default 1024; --quick 64)")
     p.add_argument("--queen-size", type=int, help="side of the queen (Table 2) images (default 500)")
+    p.add_argument("--scaling-size", type=int, help="side of the scaling section's images (default 1024; --quick 96)")
+    p.add_argument("--scaling-resolutions", help="scaling: samples per axis, comma separated; the last is also the u16 file (default 128,256,512; --quick 32,48,64)")
     p.add_argument("--threads", type=int, default=os.cpu_count(), help="threads for both renderers (default: all cores)")
     p.add_argument("--max-gradient", default="auto", help="POV-Ray isosurface max_gradient, or auto (calibrate; default)")
     p.add_argument("--scene", default=str(HYDROGEN), help="the scene (default examples/hydrogen.toml)")
@@ -1302,7 +1658,7 @@ def main(argv=None):
     p.add_argument("--no-install", action="store_true", help="do not apt-get install povray when missing")
     p.add_argument("--out", help="results file (default bench/results/<date>-<host>[-quick].md)")
     p.add_argument("--no-write", action="store_true", help="print the results only")
-    p.add_argument("--keep", action="store_true", help="keep the work folder (scenes, df3, images)")
+    p.add_argument("--keep", action="store_true", help="keep the work folder (scenes, df3, images, the scaling section's u16 file)")
     p.add_argument(
         "--compare-pixels-max", type=int, default=2048 * 2048, help="largest image compared pixel by pixel (pure Python, 1 to 2 s a comparison at 1024x1024; default 2048x2048)"
     )
@@ -1315,6 +1671,10 @@ def main(argv=None):
     args.sweep_size = args.sweep_size or preset["sweep_size"]
     args.queen_size = args.queen_size or preset["queen_size"]
     args.queen_lights = preset["queen_lights"]
+    args.scaling_size = args.scaling_size or preset["scaling_size"]
+    args.scaling_resolutions = [int(s) for s in args.scaling_resolutions.split(",")] if args.scaling_resolutions else preset["scaling_resolutions"]
+    if any(n < 2 for n in args.scaling_resolutions):
+        p.error("--scaling-resolutions: at least 2 samples per axis")
     if args.runs < 1:
         p.error("--runs must be at least 1")
     names = args.only.split(",") if args.only else list(SECTIONS)
