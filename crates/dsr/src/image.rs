@@ -1,7 +1,9 @@
 //! [`Image`]: linear-RGB float pixels, sRGB 8-bit encoding and PNG output.
 
 use crate::{output, Error, Result};
+use rayon::prelude::*;
 use std::path::Path;
+use std::sync::OnceLock;
 
 /// A `width × height` image of linear RGB pixels, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
@@ -20,12 +22,32 @@ impl Image {
         self.pixels[(y * self.width + x) as usize]
     }
 
-    /// 8-bit sRGB bytes, RGBRGB..., row-major.
+    /// 8-bit sRGB bytes, RGBRGB..., row-major: [`linear_to_srgb8`] of every
+    /// channel, converted in parallel over bands of rows.
     pub fn to_srgb8(&self) -> Vec<u8> {
-        self.pixels.iter().flat_map(|p| p.map(linear_to_srgb8)).collect()
+        /// About this many pixels per task: small enough to balance, large
+        /// enough that scheduling costs nothing next to the conversion.
+        const PIXELS_PER_TASK: usize = 1 << 15;
+        let table = srgb_table();
+        let width = (self.width as usize).max(1);
+        let chunk = (PIXELS_PER_TASK / width).max(1) * width;
+        let mut out = vec![0; self.pixels.len() * 3];
+        out.par_chunks_mut(chunk * 3).zip(self.pixels.par_chunks(chunk)).for_each(|(out, px)| {
+            for (o, p) in out.chunks_exact_mut(3).zip(px) {
+                o[0] = table.encode(p[0]);
+                o[1] = table.encode(p[1]);
+                o[2] = table.encode(p[2]);
+            }
+        });
+        out
     }
 
     /// Writes an 8-bit sRGB PNG atomically.
+    ///
+    /// Compressed for speed ([`png::Compression::Fast`]: adaptive row
+    /// filters and the `fdeflate` encoder), which at 1024² encodes some 15×
+    /// faster than the default zlib level 6, for files 13–21 % larger on the
+    /// examples.
     ///
     /// # Errors
     /// [`Error::Io`] naming `path`.
@@ -36,6 +58,7 @@ impl Image {
             enc.set_color(png::ColorType::Rgb);
             enc.set_depth(png::BitDepth::Eight);
             enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+            enc.set_compression(png::Compression::Fast);
             let mut wr = enc.write_header().map_err(|e| png_error(path, e))?;
             wr.write_image_data(&bytes).map_err(|e| png_error(path, e))?;
             wr.finish().map_err(|e| png_error(path, e))
@@ -71,12 +94,100 @@ pub fn read_png_srgb8(path: &Path) -> Result<(u32, u32, Vec<u8>)> {
     Ok((info.width, info.height, rgb))
 }
 
-/// The sRGB transfer function, quantised to 8 bits (values clamped to [0, 1]).
+/// The sRGB transfer function, quantised to 8 bits (values clamped to [0, 1],
+/// NaN to 0).
+///
+/// Bit-identical to evaluating the formula (`12.92 c` below 0.0031308, else
+/// `1.055 c^(1/2.4) - 0.055`, then `(s * 255 + 0.5) as u8`) for every `f32`,
+/// but without a `powf`: see [`SrgbTable`].
 #[inline]
 pub fn linear_to_srgb8(c: f32) -> u8 {
+    srgb_table().encode(c)
+}
+
+/// The reference formula, which defines [`linear_to_srgb8`]; used to build
+/// [`SrgbTable`] and in tests.
+fn linear_to_srgb8_reference(c: f32) -> u8 {
     let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
     let s = if c <= 0.003_130_8 { 12.92 * c } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 };
     (s * 255.0 + 0.5) as u8
+}
+
+/// Buckets of [`SrgbTable::base`]: the bit pattern of a clamped channel
+/// shifted right by this many bits, i.e. its exponent and 7 top mantissa
+/// bits. A bucket spans at most 1/128 of its values' magnitude, narrower
+/// than the gap between two thresholds anywhere in [0, 1] (at least 0.9 %
+/// of the magnitude, near 1), so it holds at most one threshold.
+const BUCKET_SHIFT: u32 = 16;
+/// The first bucket: everything below 2^-13 (the first threshold is about
+/// 1.5e-4 > 2^-13 ≈ 1.2e-4) shares bucket 0.
+const BUCKET_OFFSET: usize = (127 - 13) << (23 - BUCKET_SHIFT);
+/// Buckets up to and including that of 1.0.
+const BUCKETS: usize = (0x3F80_0000 >> BUCKET_SHIFT) - BUCKET_OFFSET + 1;
+
+/// The reference formula, tabulated exactly.
+///
+/// On [0, 1] the reference is monotonic, so it is fully described by the
+/// 255 thresholds where its output steps up. Comparing bit patterns orders
+/// non-negative floats, so a channel is encoded by clamping it, looking up
+/// the code at the start of its bucket and adding one if it reaches the
+/// next threshold.
+struct SrgbTable {
+    /// `thresholds[k]`: the bit pattern of the smallest `f32` in [0, 1]
+    /// that the reference encodes as `k` or more (`thresholds[0] = 0`);
+    /// `thresholds[256] = u32::MAX`, never reached.
+    thresholds: [u32; 257],
+    /// The code of the smallest value in each bucket.
+    base: [u8; BUCKETS],
+}
+
+impl SrgbTable {
+    fn new() -> Self {
+        let mut thresholds = [u32::MAX; 257];
+        thresholds[0] = 0;
+        for (k, t) in (1..=255u8).zip(&mut thresholds[1..256]) {
+            // smallest bit pattern in [0, 1.0] whose code is >= k; the
+            // reference encodes 1.0 as 255, so one exists
+            let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if linear_to_srgb8_reference(f32::from_bits(mid)) >= k {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            *t = lo;
+        }
+        let mut base = [0; BUCKETS];
+        let mut code = 0;
+        for (i, b) in base.iter_mut().enumerate() {
+            let lo = if i == 0 { 0 } else { ((i + BUCKET_OFFSET) << BUCKET_SHIFT) as u32 };
+            while lo >= thresholds[usize::from(code) + 1] {
+                code += 1;
+            }
+            *b = code;
+        }
+        Self { thresholds, base }
+    }
+
+    /// [`linear_to_srgb8_reference`] of `c`, by lookup.
+    #[inline]
+    fn encode(&self, c: f32) -> u8 {
+        // the reference's clamp, with NaN (which fails `>`) and -0.0 to +0.0
+        let c = if c > 0.0 { c.min(1.0) } else { 0.0 };
+        let bits = c.to_bits();
+        let i = ((bits >> BUCKET_SHIFT) as usize).saturating_sub(BUCKET_OFFSET).min(BUCKETS - 1);
+        let base = self.base[i];
+        base + u8::from(bits >= self.thresholds[usize::from(base) + 1])
+    }
+}
+
+/// The table behind [`linear_to_srgb8`], built on first use (some 7 000
+/// evaluations of the reference).
+fn srgb_table() -> &'static SrgbTable {
+    static TABLE: OnceLock<SrgbTable> = OnceLock::new();
+    TABLE.get_or_init(SrgbTable::new)
 }
 
 #[cfg(test)]
@@ -91,6 +202,124 @@ mod tests {
         assert_eq!(linear_to_srgb8(0.2159), 128);
     }
 
+    /// Every code's threshold and its neighbours, a stride through [0, 1],
+    /// and the values the clamp handles.
+    #[test]
+    fn srgb_matches_reference() {
+        let check = |c: f32| {
+            assert_eq!(linear_to_srgb8(c), linear_to_srgb8_reference(c), "{c:e} ({:#010x})", c.to_bits());
+        };
+        let t = srgb_table();
+        for &th in &t.thresholds[1..256] {
+            for d in 0..=4 {
+                check(f32::from_bits(th + d));
+                check(f32::from_bits(th.saturating_sub(d)));
+            }
+        }
+        for bits in (0..=1.0f32.to_bits()).step_by(997) {
+            check(f32::from_bits(bits));
+        }
+        // bucket edges
+        for i in BUCKET_OFFSET..BUCKET_OFFSET + BUCKETS {
+            let lo = (i << BUCKET_SHIFT) as u32;
+            check(f32::from_bits(lo));
+            check(f32::from_bits(lo - 1));
+        }
+        let specials = [
+            0.0,
+            -0.0,
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            f32::from_bits(0x007F_FFFF),
+            -f32::from_bits(1),
+            -f32::MIN_POSITIVE,
+            0.003_130_8,
+            1.0,
+            1.0 + f32::EPSILON,
+            1.0 - f32::EPSILON / 2.0,
+            2.0,
+            f32::MAX,
+            -1.0,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7F80_0001),
+            f32::from_bits(0x7FFF_FFFF),
+            f32::from_bits(0xFFFF_FFFF),
+        ];
+        for c in specials {
+            check(c);
+        }
+        assert_eq!(linear_to_srgb8(f32::NAN), 0);
+        assert_eq!(linear_to_srgb8(f32::INFINITY), 255);
+    }
+
+    /// The table's premise: the reference steps up by one at each threshold,
+    /// and no bucket holds two thresholds.
+    #[test]
+    fn srgb_table_is_consistent() {
+        let t = srgb_table();
+        for k in 1..256 {
+            assert!(t.thresholds[k - 1] < t.thresholds[k], "threshold {k}");
+            let at = linear_to_srgb8_reference(f32::from_bits(t.thresholds[k]));
+            let below = linear_to_srgb8_reference(f32::from_bits(t.thresholds[k] - 1));
+            assert_eq!((usize::from(below), usize::from(at)), (k - 1, k));
+        }
+        for (i, &base) in t.base.iter().enumerate() {
+            let hi = if i + 1 == BUCKETS {
+                1.0f32.to_bits()
+            } else {
+                ((i + 1 + BUCKET_OFFSET) << BUCKET_SHIFT) as u32 - 1
+            };
+            let next2 = t.thresholds.get(usize::from(base) + 2).copied().unwrap_or(u32::MAX);
+            assert!(next2 > hi, "bucket {i} holds two thresholds");
+        }
+    }
+
+    /// Every `f32` bit pattern, in parallel (about a minute on two cores):
+    /// `cargo test --release -p dsr --lib -- --ignored srgb_exhaustive`.
+    #[test]
+    #[ignore = "slow: all 2^32 floats"]
+    fn srgb_exhaustive() {
+        let bad: u64 = (0..=u32::MAX >> 16)
+            .into_par_iter()
+            .map(|hi| {
+                let mut bad = 0;
+                for lo in 0..=0xFFFF {
+                    let c = f32::from_bits(hi << 16 | lo);
+                    if linear_to_srgb8(c) != linear_to_srgb8_reference(c) {
+                        bad += 1;
+                    }
+                }
+                bad
+            })
+            .sum();
+        assert_eq!(bad, 0);
+    }
+
+    /// Parallel conversion gives the serial, reference bytes whatever the
+    /// thread count, for a size that splits into uneven bands.
+    #[test]
+    fn to_srgb8_matches_serial_reference() {
+        let (width, height) = (1000, 71);
+        let pixels = (0..width * height)
+            .map(|i| {
+                let x = i as f32 / (width * height) as f32;
+                [x * 1.2 - 0.1, (x * 37.0).fract(), f32::from_bits(0x3F00_0000 ^ i)]
+            })
+            .collect();
+        let img = Image { width, height, pixels };
+        let want: Vec<u8> = img.pixels.iter().flat_map(|p| p.map(linear_to_srgb8_reference)).collect();
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            assert_eq!(pool.install(|| img.to_srgb8()), want, "{threads} threads");
+        }
+        let empty = Image { width: 0, height: 0, pixels: vec![] };
+        assert!(empty.to_srgb8().is_empty());
+    }
+
     #[test]
     fn png_round_trip() {
         let dir = tempfile::tempdir().unwrap();
@@ -102,3 +331,4 @@ mod tests {
         assert_eq!(rgb, vec![255, 0, 0, 0, 128, 255]);
     }
 }
+
