@@ -112,8 +112,22 @@ pub fn sample_gradient(grid: &Grid, i: usize, j: usize, k: usize) -> DVec3 {
 /// corners of cell `c`, trilinearly interpolated at local `u` (per index unit).
 pub fn interpolated_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> DVec3 {
     let mut g = [DVec3::ZERO; 8];
-    for (bit, gi) in g.iter_mut().enumerate() {
-        *gi = sample_gradient(grid, c[0] + (bit & 1), c[1] + ((bit >> 1) & 1), c[2] + (bit >> 2));
+    let dims = grid.dims();
+    if (0..3).all(|a| c[a] >= 1 && c[a] + 3 <= dims[a]) {
+        // away from the border: central differences straight from the
+        // samples' strides (the same numbers as `sample_gradient`)
+        let d = grid.data();
+        let (sy, sz) = (dims[0], dims[0] * dims[1]);
+        let base = c[0] + sy * c[1] + sz * c[2];
+        let v = |i: usize| d[i] as f64;
+        for (bit, gi) in g.iter_mut().enumerate() {
+            let i = base + (bit & 1) + sy * ((bit >> 1) & 1) + sz * (bit >> 2);
+            *gi = DVec3::new((v(i + 1) - v(i - 1)) / 2.0, (v(i + sy) - v(i - sy)) / 2.0, (v(i + sz) - v(i - sz)) / 2.0);
+        }
+    } else {
+        for (bit, gi) in g.iter_mut().enumerate() {
+            *gi = sample_gradient(grid, c[0] + (bit & 1), c[1] + ((bit >> 1) & 1), c[2] + (bit >> 2));
+        }
     }
     let lerp = |a: DVec3, b: DVec3, t: f64| a + (b - a) * t;
     let y0 = lerp(lerp(g[0], g[1], u.x), lerp(g[2], g[3], u.x), u.y);
@@ -134,6 +148,28 @@ mod tests {
         let g = linear_grid();
         let p = DVec3::new(1.3, 2.7, 4.1);
         assert!((value_at(&g, p) - (2.0 * 1.3 + 3.0 * 2.7 - 4.1)).abs() < 1e-9);
+    }
+
+    /// The interior fast path gives the same numbers as the per-sample
+    /// gradients, next to the border and inside.
+    #[test]
+    fn interpolated_gradient_matches_sample_gradients_everywhere() {
+        let g = Grid::from_fn([6, 7, 5], [1.0; 3], [0.0; 3], |i, j, k| ((i * 7 + j * 13 + k * 29) % 11) as f32 * 0.37).unwrap();
+        let u = DVec3::new(0.3, 0.61, 0.87);
+        for k in 0..4 {
+            for j in 0..6 {
+                for i in 0..5 {
+                    let mut s = [DVec3::ZERO; 8];
+                    for (bit, si) in s.iter_mut().enumerate() {
+                        *si = sample_gradient(&g, i + (bit & 1), j + ((bit >> 1) & 1), k + (bit >> 2));
+                    }
+                    let lerp = |a: DVec3, b: DVec3, t: f64| a + (b - a) * t;
+                    let y0 = lerp(lerp(s[0], s[1], u.x), lerp(s[2], s[3], u.x), u.y);
+                    let y1 = lerp(lerp(s[4], s[5], u.x), lerp(s[6], s[7], u.x), u.y);
+                    assert_eq!(interpolated_gradient(&g, [i, j, k], u), lerp(y0, y1, u.z), "cell {i},{j},{k}");
+                }
+            }
+        }
     }
 
     #[test]
