@@ -103,6 +103,7 @@ impl<'a> Field<'a> {
     /// what is known of the ray's entry into its first step. With blocks, the
     /// walk starts where the ray enters the active box: if it crossed part of
     /// the grid before, that part was empty, so it enters from outside.
+    #[inline(always)]
     pub fn walk(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(HierWalk<'a>, Entry)> {
         let cd = self.classes.cell_dims();
         match self.blocks {
@@ -137,6 +138,7 @@ pub fn first_hit(field: &Field, ray: &Ray, t_min: f64, t_max: f64, method: Metho
 /// Continues a walk to the first crossing, knowing `entry` of its current
 /// step; also returns what is known at the end when there is no crossing
 /// (whether the ray ends inside the solid).
+#[inline(always)]
 pub fn walk_with_end(field: &Field, ray: &Ray, mut w: HierWalk, mut entry: Entry, method: Method, stats: &mut TraversalStats) -> (Option<Hit>, Entry) {
     let classes = field.classes;
     while let Some(step) = w.current() {

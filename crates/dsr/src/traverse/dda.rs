@@ -74,7 +74,7 @@ impl Dda {
     /// `ray` with reciprocal direction `inv`, over `[t0, t1]`, an interval
     /// already inside that box: the starting cell is the one holding
     /// `ray.at(t0)`, clamped into the box. `lo < hi` on every axis.
-    #[inline]
+    #[inline(always)]
     pub fn in_box(ray: &Ray, inv: DVec3, lo: [i64; 3], hi: [i64; 3], size: f64, t0: f64, t1: f64) -> Self {
         let p = ray.at(t0).to_array();
         let (origin, dir, inv) = (ray.origin.to_array(), ray.dir.to_array(), inv.to_array());
@@ -153,7 +153,7 @@ impl Dda {
     }
 
     /// Moves to the next cell along the ray.
-    #[inline]
+    #[inline(always)]
     pub fn advance(&mut self) {
         if self.done {
             return;
@@ -178,7 +178,7 @@ impl Dda {
     /// `skip(cell)` holds (a tight loop: no spans are built); returns how
     /// many cells were left behind. The walk then stands at the first cell
     /// for which `skip` is false, or is over.
-    #[inline]
+    #[inline(always)]
     pub fn advance_while(&mut self, mut skip: impl FnMut([i64; 3]) -> bool) -> u64 {
         let mut n = 0;
         loop {

@@ -53,6 +53,7 @@ impl<'b> HierWalk<'b> {
     }
 
     /// As [`HierWalk::new`] for an interval already inside the grid box.
+    #[inline(always)]
     pub fn from_clipped(ray: &Ray, cell_dims: [usize; 3], blocks: Option<&'b MinMaxBlocks>, iso: f64, t0: f64, t1: f64) -> Self {
         let inv = ray.dir.recip();
         let cd = cell_dims.map(|n| n as i64);
@@ -76,7 +77,7 @@ impl<'b> HierWalk<'b> {
     }
 
     /// Moves to the next step.
-    #[inline]
+    #[inline(always)]
     pub fn advance(&mut self) {
         let Some(blocks) = self.blocks else {
             self.outer.advance();
@@ -106,7 +107,7 @@ impl<'b> HierWalk<'b> {
     /// This is the inner loop of a surface search: cells of one class that
     /// change nothing (exterior cells while outside the solid) are crossed
     /// without building a step for each.
-    #[inline]
+    #[inline(always)]
     pub fn advance_while(&mut self, skip: impl FnMut([i64; 3]) -> bool) -> u64 {
         let Some(blocks) = self.blocks else {
             let n = self.outer.advance_while(skip);
@@ -131,7 +132,7 @@ impl<'b> HierWalk<'b> {
     /// The step at the outer walk's block: a run of empty blocks is one
     /// step, after which the walk is left standing at the first block after
     /// the run; a straddling block starts the inner walk over its cells.
-    #[inline]
+    #[inline(always)]
     fn next_block(&mut self, blocks: &MinMaxBlocks) -> Option<Step> {
         let mut empty = false;
         loop {
