@@ -1,5 +1,6 @@
 //! [`Grid`]: the sample array with its spacing and origin.
 
+use rayon::prelude::*;
 use crate::{limits, Error, Result};
 use glam::{DAffine3, DVec3};
 
@@ -37,7 +38,10 @@ impl Grid {
         if origin.iter().any(|o| !o.is_finite()) {
             return Err(Error::invalid(format!("origin {origin:?} is not finite")));
         }
-        if let Some(pos) = data.iter().position(|v| !v.is_finite()) {
+        // chunked so that the test vectorises, and in parallel for big grids
+        let all_finite = |c: &[f32]| c.iter().fold(true, |ok, v| ok & v.is_finite());
+        let bad_chunk = data.par_chunks(1 << 16).position_first(|c| !all_finite(c));
+        if let Some(pos) = bad_chunk.and_then(|ci| data[ci << 16..].iter().position(|v| !v.is_finite()).map(|p| (ci << 16) + p)) {
             let (i, j, k) = (pos % dims[0], (pos / dims[0]) % dims[1], pos / (dims[0] * dims[1]));
             return Err(Error::invalid(format!(
                 "sample ({i}, {j}, {k}) is {} (NaN and infinite samples are not allowed)",
