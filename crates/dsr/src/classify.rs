@@ -137,6 +137,12 @@ impl CellClasses {
         (self.transverse[w] >> b) & 1 == 0 && ((self.interior[w] >> b) & 1 != 0) == interior
     }
 
+    /// Whether cell `c` (in range) is wholly interior.
+    #[inline(always)]
+    pub fn is_interior_cell(&self, c: [i64; 3]) -> bool {
+        self.is_interior(self.cell_index(c.map(|x| x as usize)))
+    }
+
     /// Numbers of transverse and interior cells.
     pub fn counts(&self) -> (u64, u64) {
         let pop = |v: &[u64]| v.iter().map(|w| w.count_ones() as u64).sum();

@@ -100,12 +100,18 @@ pub fn fast_scan<'a>(
             }
             in_shell = false;
         }
-        stats.cells_visited += 1;
         if first.is_none() && classes.is_transverse(idx) {
             // the step before was exterior; at the first step, what the walk knew
             first = Some((w.clone(), if first_step { start } else { Entry::Outside }));
         }
-        w.advance();
+        // the cells after it that cannot change the verdict: exterior ones
+        // before the first transverse cell, any but interior ones after it
+        stats.cells_visited += if first.is_none() {
+            w.advance_while(|c| classes.is_plain(c, false))
+        } else {
+            w.advance_while(|c| !classes.is_interior_cell(c))
+        }
+        .max(1);
         first_step = false;
     }
     if in_shell && entry.is_inside() {
