@@ -543,6 +543,23 @@ def dsr_render(ctx, scene, width=None, height=None, extra=(), out_png=None, rss=
 def dsr_median(ctx, scene, width=None, height=None, extra=(), out_png=None, rss=False):
     """Median over ctx runs of pre, render, total and wall times; counters from the last run; with rss the largest peak RSS."""
     runs = [dsr_render(ctx, scene, width, height, extra, out_png, rss) for _ in range(ctx["runs"])]
+    return summarise_runs(runs, rss)
+
+
+def dsr_medians_interleaved(ctx, scenes, width=None, height=None):
+    """dsr_median of several scenes (a dict key -> scene path), run in turn
+    (round 1 of every scene, then round 2, ...), so that a drift in the
+    machine's speed during the measurement weighs on every scene alike and
+    their ratios stay fair."""
+    runs = {key: [] for key in scenes}
+    for _ in range(ctx["runs"]):
+        for key, scene in scenes.items():
+            runs[key].append(dsr_render(ctx, scene, width, height))
+    return {key: summarise_runs(r, False) for key, r in runs.items()}
+
+
+def summarise_runs(runs, rss):
+    """Medians of the times of `runs` (dsr_render results), counters from the last."""
     res = dict(runs[-1])
     for k in ("load_s", "preprocess_s", "pre_s", "render_s", "total_s", "wall_s"):
         res[k] = median([r[k] for r in runs])
@@ -1107,21 +1124,23 @@ def section_sweep(ctx):
         "",
         f"`{Path(args.scene).name}` at {n}x{n} with k point lights of colour 0.5 at "
         + ", ".join(f"L{i + 1} = {p}" for i, p in enumerate(SWEEP_LIGHTS))
-        + " (lights 1..k), each k rendered with shadows `off`, `fast` and `naive`; k = 0 is the scene without lights "
+        + " (lights 1..k), each k rendered with shadows `off`, `fast` and `naive`, the three in turn in every round "
+        "(so a drift in the machine's speed weighs on all three alike); k = 0 is the scene without lights "
         f"(dsr's headlight) and shadows off. {ctx['threads']} threads, median of {ctx['runs']} run(s).",
         "",
     ]
     res = {}
     for k in range(0, len(SWEEP_LIGHTS) + 1):
+        paths = {}
         for mode in ("off",) if k == 0 else ("off", "fast", "naive"):
             s = json.loads(json.dumps(base))
             s.setdefault("render", {})["shadows"] = mode
             s["lights"] = [{"type": "point", "position": p, "color": [0.5, 0.5, 0.5]} for p in SWEEP_LIGHTS[:k]]
             if not s["lights"]:
                 del s["lights"]
-            path = write_scene(s, ctx["work"] / f"sweep_{k}_{mode}.toml")
-            log(f"sweep: {k} light(s), shadows {mode} x{ctx['runs']}")
-            res[k, mode] = dsr_median(ctx, path, n, n)
+            paths[k, mode] = write_scene(s, ctx["work"] / f"sweep_{k}_{mode}.toml")
+        log(f"sweep: {k} light(s), shadows {', '.join(m for _, m in paths)} interleaved x{ctx['runs']}")
+        res.update(dsr_medians_interleaved(ctx, paths, n, n))
 
     t0 = res[0, "off"]["render_s"]
     summary, rows = [], []
