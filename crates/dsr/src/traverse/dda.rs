@@ -132,11 +132,12 @@ impl Dda {
         if self.done {
             return None;
         }
-        let a = self.next_axis();
+        // the first boundary ahead: the next axis's
+        let t = &self.t_next;
         Some(CellSpan {
             cell: [self.cell[0] as usize, self.cell[1] as usize, self.cell[2] as usize],
             t_enter: self.t,
-            t_exit: self.t_next[a].min(self.t_end).max(self.t),
+            t_exit: t[0].min(t[1]).min(t[2]).min(self.t_end).max(self.t),
         })
     }
 
@@ -158,20 +159,33 @@ impl Dda {
         if self.done {
             return;
         }
-        let a = self.next_axis();
-        let t_cross = self.t_next[a];
+        // the axis by branches, so that every index below is a constant
+        let t = &self.t_next;
+        if t[0] <= t[1] && t[0] <= t[2] {
+            self.step_on::<0>();
+        } else if t[1] <= t[2] {
+            self.step_on::<1>();
+        } else {
+            self.step_on::<2>();
+        }
+    }
+
+    /// One step along axis `A`, the axis whose boundary comes first.
+    #[inline(always)]
+    fn step_on<const A: usize>(&mut self) {
+        let t_cross = self.t_next[A];
         if t_cross >= self.t_end {
             self.done = true;
             return;
         }
-        self.cell[a] += self.step[a];
-        if self.cell[a] == self.limit[a] {
+        self.cell[A] += self.step[A];
+        if self.cell[A] == self.limit[A] {
             self.done = true;
             return;
         }
         self.t = t_cross.max(self.t);
-        self.bound[a] += self.bound_step[a];
-        self.t_next[a] = (self.bound[a] - self.origin[a]) * self.inv[a];
+        self.bound[A] += self.bound_step[A];
+        self.t_next[A] = (self.bound[A] - self.origin[A]) * self.inv[A];
     }
 
     /// Advances past the current cell and every following cell for which
@@ -180,31 +194,53 @@ impl Dda {
     /// for which `skip` is false, or is over.
     #[inline(always)]
     pub fn advance_while(&mut self, mut skip: impl FnMut([i64; 3]) -> bool) -> u64 {
+        if self.done {
+            return 1;
+        }
+        // the same steps as `advance`, on copies held in registers: the
+        // axis is chosen by branches, so no array is indexed at run time
+        let (step, limit, bound_step, origin, inv, t_end) = (self.step, self.limit, self.bound_step, self.origin, self.inv, self.t_end);
+        let [mut c0, mut c1, mut c2] = self.cell;
+        let [mut n0, mut n1, mut n2] = self.t_next;
+        let [mut b0, mut b1, mut b2] = self.bound;
+        let mut t = self.t;
         let mut n = 0;
-        loop {
-            self.advance();
+        macro_rules! step_axis {
+            ($a:literal, $c:ident, $tn:ident, $b:ident) => {{
+                if $tn >= t_end {
+                    true
+                } else {
+                    $c += step[$a];
+                    if $c == limit[$a] {
+                        true
+                    } else {
+                        t = $tn.max(t);
+                        $b += bound_step[$a];
+                        $tn = ($b - origin[$a]) * inv[$a];
+                        false
+                    }
+                }
+            }};
+        }
+        let done = loop {
             n += 1;
-            if self.done || !skip(self.cell) {
-                return n;
-            }
-        }
-    }
-
-    /// The axis whose cell boundary the ray meets first (ties: lowest axis).
-    #[inline(always)]
-    fn next_axis(&self) -> usize {
-        let t = &self.t_next;
-        if t[0] <= t[1] {
-            if t[0] <= t[2] {
-                0
+            let done = if n0 <= n1 && n0 <= n2 {
+                step_axis!(0, c0, n0, b0)
+            } else if n1 <= n2 {
+                step_axis!(1, c1, n1, b1)
             } else {
-                2
+                step_axis!(2, c2, n2, b2)
+            };
+            if done || !skip([c0, c1, c2]) {
+                break done;
             }
-        } else if t[1] <= t[2] {
-            1
-        } else {
-            2
-        }
+        };
+        self.cell = [c0, c1, c2];
+        self.t_next = [n0, n1, n2];
+        self.bound = [b0, b1, b2];
+        self.t = t;
+        self.done = done;
+        n
     }
 }
 

@@ -142,8 +142,10 @@ impl<'b> HierWalk<'b> {
             let b = self.outer.cell();
             let [mn, mx] = blocks.range(b.map(|c| c as usize));
             if (mx as f64) <= self.iso {
+                // the whole run of empty blocks in the tight loop
                 empty = true;
-                self.outer.advance();
+                let iso = self.iso;
+                self.outer.advance_while(|b| (blocks.range(b.map(|c| c as usize))[1] as f64) <= iso);
                 continue;
             }
             if empty {
