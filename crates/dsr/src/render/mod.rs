@@ -601,9 +601,9 @@ impl<'p, 's> Tracer<'p, 's> {
                     return true;
                 }
                 FastShadow::Empty => {}
-                FastShadow::Transverse(walk, entry) => {
+                FastShadow::Transverse { t, entry } => {
                     needed_exact = true;
-                    if shadow::exact_test(&field, &r, walk, entry, method, trav) {
+                    if shadow::exact_test(&field, &r, t, t_max, entry, method, trav) {
                         self.stats.shadow_exact_tests += 1;
                         return true;
                     }

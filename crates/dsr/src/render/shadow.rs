@@ -30,44 +30,48 @@
 
 use crate::intersect::{cell::Entry, test_span, walk_with_end, Field, Method, TraversalStats};
 use crate::math::Ray;
-use crate::traverse::{HierWalk, Step};
+use crate::traverse::Step;
 
 /// What the fast walk of one shadow ray through one grid concluded.
-// the walk is kept by value: boxing it would allocate per shadow ray
-#[allow(clippy::large_enum_variant)]
-#[derive(Clone, Debug)]
-pub enum FastShadow<'a> {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FastShadow {
     /// Met an interior cell or a full block: occluded.
     Interior,
     /// The surface was crossed inside the ray's starting shell: occluded.
     ShellHit,
     /// Met neither interior nor transverse cells (after the shell): lit by this grid.
     Empty,
-    /// Met transverse cells but no interior one: needs the exact test,
-    /// resumed with this walk, which stands at the first such cell, and
-    /// what is known of the ray's entry into it.
-    Transverse(HierWalk<'a>, Entry),
+    /// Met transverse cells but no interior one: needs the exact test
+    /// ([`exact_test`]) from `t`, where the ray enters the first such cell,
+    /// with what is known of its `entry` there.
+    Transverse {
+        /// Ray parameter of the first transverse cell's entry.
+        t: f64,
+        /// What is known of the ray's entry into it.
+        entry: Entry,
+    },
 }
 
 /// Walks `ray` (index space) over `[t_min, t_max]` with the fast test.
 /// `own_surface` says the ray starts on this grid's surface, so its leading
 /// transverse cells are tested on the spot.
-pub fn fast_scan<'a>(
-    field: &Field<'a>,
+pub fn fast_scan(
+    field: &Field,
     ray: &Ray,
     t_min: f64,
     t_max: f64,
     method: Method,
     own_surface: bool,
     stats: &mut TraversalStats,
-) -> FastShadow<'a> {
+) -> FastShadow {
     let Some((mut w, start)) = field.walk(ray, t_min, t_max) else {
         return FastShadow::Empty;
     };
     let classes = field.classes;
     let mut entry = start;
     let mut in_shell = own_surface;
-    let mut first: Option<(HierWalk<'a>, Entry)> = None;
+    // where the first transverse cell after the shell begins, and the entry there
+    let mut first: Option<(f64, Entry)> = None;
     let mut first_step = true;
     while let Some(step) = w.current() {
         let span = match step {
@@ -102,7 +106,7 @@ pub fn fast_scan<'a>(
         }
         if first.is_none() && classes.is_transverse(idx) {
             // the step before was exterior; at the first step, what the walk knew
-            first = Some((w.clone(), if first_step { start } else { Entry::Outside }));
+            first = Some((span.t_enter, if first_step { start } else { Entry::Outside }));
         }
         // the cells after it that cannot change the verdict: exterior ones
         // before the first transverse cell, any but interior ones after it
@@ -119,7 +123,7 @@ pub fn fast_scan<'a>(
         return FastShadow::ShellHit;
     }
     match first {
-        Some((w, e)) => FastShadow::Transverse(w, e),
+        Some((t, entry)) => FastShadow::Transverse { t, entry },
         None => FastShadow::Empty,
     }
 }
@@ -135,8 +139,13 @@ pub fn naive_blocked(field: &Field, ray: &Ray, t_max: f64, method: Method, stats
 }
 
 /// The exact test after [`FastShadow::Transverse`]: whether the surface is
-/// crossed from the walk's current cell on, given the ray's `entry` into it.
-pub fn exact_test(field: &Field, ray: &Ray, w: HierWalk, entry: Entry, method: Method, stats: &mut TraversalStats) -> bool {
+/// crossed on `[t, t_max]`, given the ray's `entry` at `t`. A fresh walk from
+/// `t` starts in the cell the scan met there (a point on a cell boundary
+/// belongs to the cell ahead), so it sees the cells the scan saw.
+pub fn exact_test(field: &Field, ray: &Ray, t: f64, t_max: f64, entry: Entry, method: Method, stats: &mut TraversalStats) -> bool {
+    let Some((w, _)) = field.walk(ray, t, t_max) else {
+        return false;
+    };
     let (hit, end) = walk_with_end(field, ray, w, entry, method, stats);
     hit.is_some() || end.is_inside()
 }
