@@ -16,7 +16,7 @@ camera {
   look_at <63.5, 63.5, 63.5>
 }
 
-light_source { <400.0, -300.0, 500.0> color rgb <1.0, 1.0, 1.0> shadowless }
+light_source { <400.0, -300.0, 500.0> color rgb <1.0, 1.0, 1.0> }
 
 // density_file samples the unit cube: sample i of n sits at i/n (trilinear
 // with interpolate 1; the last cell wraps round to sample 0), and values are
@@ -30,7 +30,7 @@ isosurface {
   function { 20.0 - (0.0 + 255.0 * Vol((x - 0.0) / 128.0, (y - 0.0) / 128.0, (z - 0.0) / 128.0)) }
   threshold 0
   contained_by { box { <0.0, 0.0, 0.0>, <127.0, 127.0, 127.0> } }
-  max_gradient 38.0
+  max_gradient 39.0
   pigment { rgb <0.9, 0.72, 0.35> }
   finish {
     ambient 0.1
