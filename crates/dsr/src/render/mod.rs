@@ -411,6 +411,8 @@ struct Tracer<'p, 's> {
     prep: &'p Prepared<'s>,
     /// Each surface's field and world-to-index map, looked up once.
     surfaces: Vec<(Field<'p>, DAffine3)>,
+    /// Scratch for the fast shadow test's exact pass, reused across rays.
+    pending: Vec<shadow::Pending>,
     stats: RenderStats,
 }
 
@@ -418,7 +420,7 @@ impl<'p, 's> Tracer<'p, 's> {
     fn new(prep: &'p Prepared<'s>) -> Self {
         let scene = prep.scene;
         let surfaces = (0..scene.surfaces.len()).map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world())).collect();
-        Tracer { prep, surfaces, stats: RenderStats::default() }
+        Tracer { prep, surfaces, pending: Vec::new(), stats: RenderStats::default() }
     }
 
     /// Colour of a camera ray, and (distance, normal) of its first hit.
@@ -591,7 +593,14 @@ impl<'p, 's> Tracer<'p, 's> {
         for si in 0..self.surfaces.len() {
             let (field, to_index) = self.surfaces[si];
             let r = ray.transformed(&to_index);
-            match shadow::fast_scan(&field, &r, 0.0, t_max, method, own_surface == Some(si), trav) {
+            let mut pending = std::mem::take(&mut self.pending);
+            let verdict = shadow::fast_scan(&field, &r, 0.0, t_max, method, own_surface == Some(si), &mut pending, trav);
+            let blocked = match verdict {
+                FastShadow::Transverse { entry } => shadow::exact_test(&field, &r, &pending, entry, method, trav),
+                _ => false,
+            };
+            self.pending = pending;
+            match verdict {
                 FastShadow::Interior => {
                     self.stats.shadow_occluded_interior += 1;
                     return true;
@@ -601,9 +610,9 @@ impl<'p, 's> Tracer<'p, 's> {
                     return true;
                 }
                 FastShadow::Empty => {}
-                FastShadow::Transverse { t, entry } => {
+                FastShadow::Transverse { .. } => {
                     needed_exact = true;
-                    if shadow::exact_test(&field, &r, t, t_max, entry, method, trav) {
+                    if blocked {
                         self.stats.shadow_exact_tests += 1;
                         return true;
                     }

@@ -30,7 +30,7 @@
 
 use crate::intersect::{cell::Entry, test_span, walk_with_end, Field, Method, TraversalStats};
 use crate::math::Ray;
-use crate::traverse::Step;
+use crate::traverse::{CellSpan, Step};
 
 /// What the fast walk of one shadow ray through one grid concluded.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,19 +42,32 @@ pub enum FastShadow {
     /// Met neither interior nor transverse cells (after the shell): lit by this grid.
     Empty,
     /// Met transverse cells but no interior one: needs the exact test
-    /// ([`exact_test`]) from `t`, where the ray enters the first such cell,
-    /// with what is known of its `entry` there.
+    /// ([`exact_test`]) over the cells the scan kept, from the first such
+    /// cell on, with what is known of the ray's `entry` into it.
     Transverse {
-        /// Ray parameter of the first transverse cell's entry.
-        t: f64,
-        /// What is known of the ray's entry into it.
+        /// What is known of the ray's entry into the first kept cell.
         entry: Entry,
     },
 }
 
+/// What the exact test after a scan has to look at, in ray order: the
+/// transverse cells from the first one on, each exterior cell that follows
+/// one (where a ray leaving the solid would cross on the facet), and the
+/// runs of empty blocks (after which the ray is outside). The cells in
+/// between are exterior and change nothing, so the test needs no second walk.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Pending {
+    /// A cell to test (transverse) or to cross (exterior).
+    Cell(CellSpan),
+    /// Empty blocks: the ray is outside after them.
+    EmptyBlocks,
+}
+
 /// Walks `ray` (index space) over `[t_min, t_max]` with the fast test.
 /// `own_surface` says the ray starts on this grid's surface, so its leading
-/// transverse cells are tested on the spot.
+/// transverse cells are tested on the spot. `pending` is cleared and, for a
+/// [`FastShadow::Transverse`] verdict, holds what the exact test needs.
+#[allow(clippy::too_many_arguments)]
 pub fn fast_scan(
     field: &Field,
     ray: &Ray,
@@ -62,16 +75,18 @@ pub fn fast_scan(
     t_max: f64,
     method: Method,
     own_surface: bool,
+    pending: &mut Vec<Pending>,
     stats: &mut TraversalStats,
 ) -> FastShadow {
+    pending.clear();
     let Some((mut w, start)) = field.walk(ray, t_min, t_max) else {
         return FastShadow::Empty;
     };
     let classes = field.classes;
     let mut entry = start;
     let mut in_shell = own_surface;
-    // where the first transverse cell after the shell begins, and the entry there
-    let mut first: Option<(f64, Entry)> = None;
+    // the entry into the first transverse cell after the shell
+    let mut first: Option<Entry> = None;
     let mut first_step = true;
     while let Some(step) = w.current() {
         let span = match step {
@@ -82,6 +97,9 @@ pub fn fast_scan(
             Step::Empty => {
                 stats.blocks_skipped += 1;
                 in_shell = false;
+                if matches!(pending.last(), Some(Pending::Cell(_))) {
+                    pending.push(Pending::EmptyBlocks);
+                }
                 w.advance();
                 first_step = false;
                 continue;
@@ -93,8 +111,9 @@ pub fn fast_scan(
             stats.cells_visited += 1;
             return FastShadow::Interior;
         }
+        let transverse = classes.is_transverse(idx);
         if in_shell {
-            if classes.is_transverse(idx) {
+            if transverse {
                 if test_span(field, ray, &span, &mut entry, method, stats).is_some() {
                     return FastShadow::ShellHit;
                 }
@@ -104,18 +123,21 @@ pub fn fast_scan(
             }
             in_shell = false;
         }
-        if first.is_none() && classes.is_transverse(idx) {
-            // the step before was exterior; at the first step, what the walk knew
-            first = Some((span.t_enter, if first_step { start } else { Entry::Outside }));
-        }
-        // the cells after it that cannot change the verdict: exterior ones
-        // before the first transverse cell, any but interior ones after it
-        stats.cells_visited += if first.is_none() {
-            w.advance_while(|c| classes.is_plain(c, false))
+        if transverse {
+            if first.is_none() {
+                // the step before was exterior; at the first step, what the walk knew
+                first = Some(if first_step { start } else { Entry::Outside });
+            }
+            pending.push(Pending::Cell(span));
+            stats.cells_visited += 1;
+            w.advance();
         } else {
-            w.advance_while(|c| !classes.is_interior_cell(c))
+            if matches!(pending.last(), Some(Pending::Cell(_))) {
+                pending.push(Pending::Cell(span));
+            }
+            // the exterior cells after it change nothing
+            stats.cells_visited += w.advance_while(|c| classes.is_plain(c, false)).max(1);
         }
-        .max(1);
         first_step = false;
     }
     if in_shell && entry.is_inside() {
@@ -123,7 +145,7 @@ pub fn fast_scan(
         return FastShadow::ShellHit;
     }
     match first {
-        Some((t, entry)) => FastShadow::Transverse { t, entry },
+        Some(entry) => FastShadow::Transverse { entry },
         None => FastShadow::Empty,
     }
 }
@@ -139,13 +161,20 @@ pub fn naive_blocked(field: &Field, ray: &Ray, t_max: f64, method: Method, stats
 }
 
 /// The exact test after [`FastShadow::Transverse`]: whether the surface is
-/// crossed on `[t, t_max]`, given the ray's `entry` at `t`. A fresh walk from
-/// `t` starts in the cell the scan met there (a point on a cell boundary
-/// belongs to the cell ahead), so it sees the cells the scan saw.
-pub fn exact_test(field: &Field, ray: &Ray, t: f64, t_max: f64, entry: Entry, method: Method, stats: &mut TraversalStats) -> bool {
-    let Some((w, _)) = field.walk(ray, t, t_max) else {
-        return false;
-    };
-    let (hit, end) = walk_with_end(field, ray, w, entry, method, stats);
-    hit.is_some() || end.is_inside()
+/// crossed in the cells the scan kept (`pending`), given the ray's `entry`
+/// into the first; a ray that ends inside the solid is blocked too. The same
+/// cell tests and facet crossings as a walk from the first transverse cell
+/// on (the cells left out are exterior ones after an exterior one).
+pub fn exact_test(field: &Field, ray: &Ray, pending: &[Pending], mut entry: Entry, method: Method, stats: &mut TraversalStats) -> bool {
+    for p in pending {
+        match p {
+            Pending::Cell(span) => {
+                if test_span(field, ray, span, &mut entry, method, stats).is_some() {
+                    return true;
+                }
+            }
+            Pending::EmptyBlocks => entry = Entry::Outside,
+        }
+    }
+    entry.is_inside()
 }
