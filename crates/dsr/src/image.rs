@@ -99,7 +99,7 @@ pub fn read_png_srgb8(path: &Path) -> Result<(u32, u32, Vec<u8>)> {
 ///
 /// Bit-identical to evaluating the formula (`12.92 c` below 0.0031308, else
 /// `1.055 c^(1/2.4) - 0.055`, then `(s * 255 + 0.5) as u8`) for every `f32`,
-/// but without a `powf`: see [`SrgbTable`].
+/// but without a `powf`: a table of the 255 thresholds where the 8-bit code steps up, built once from the formula.
 #[inline]
 pub fn linear_to_srgb8(c: f32) -> u8 {
     srgb_table().encode(c)

@@ -10,7 +10,9 @@
 //! * a ray that meets **no interior and no transverse** cell is lit with no
 //!   further test;
 //! * only a ray that met a transverse cell and no interior cell gets the
-//!   exact surface test ([`first_hit`] from the first such cell on).
+//!   exact surface test, the cell test of [`first_hit`](crate::intersect::first_hit) from the first such
+//!   cell on. The scan keeps those cells as it passes them ([`Pending`]), so
+//!   the exact test needs no second walk.
 //!
 //! A shadow ray leaving a surface starts in the transverse cells that hold
 //! that surface (its *shell*). Read literally, the paper's rule would send
