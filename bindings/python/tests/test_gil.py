@@ -34,7 +34,8 @@ def test_main_thread_runs_while_a_render_runs_in_a_thread():
 
     def work():
         before, t0 = state["count"], time.perf_counter()
-        dsr.render(vol, iso=0.0, width=256, height=256, samples=2)
+        # long enough (about 0.5 s on 2 cores) to tell a released GIL from a held one
+        dsr.render(vol, iso=0.0, width=512, height=512, samples=3)
         during.append((state["count"] - before, time.perf_counter() - t0))
         state["done"] = True
 
