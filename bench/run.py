@@ -546,14 +546,14 @@ def dsr_median(ctx, scene, width=None, height=None, extra=(), out_png=None, rss=
     return summarise_runs(runs, rss)
 
 
-def dsr_medians_interleaved(ctx, scenes, width=None, height=None):
-    """dsr_median of several scenes (a dict key -> scene path), run in turn
-    (round 1 of every scene, then round 2, ...), so that a drift in the
-    machine's speed during the measurement weighs on every scene alike and
-    their ratios stay fair."""
-    runs = {key: [] for key in scenes}
+def dsr_medians_interleaved(ctx, jobs):
+    """dsr_median of several renders (a dict key -> (scene path, width,
+    height)), run in turn (round 1 of every render, then round 2, ...), so
+    that a drift in the machine's speed during the measurement weighs on
+    every render alike and their ratios stay fair."""
+    runs = {key: [] for key in jobs}
     for _ in range(ctx["runs"]):
-        for key, scene in scenes.items():
+        for key, (scene, width, height) in jobs.items():
             runs[key].append(dsr_render(ctx, scene, width, height))
     return {key: summarise_runs(r, False) for key, r in runs.items()}
 
@@ -1069,14 +1069,17 @@ def section_table1(ctx):
     lines = [
         "## Table 1: render time against image size (dsr, hydrogen)",
         "",
-        f"`{Path(args.scene).name}` at N x N, {ctx['threads']} threads, median of {ctx['runs']} run(s); "
+        f"`{Path(args.scene).name}` at N x N, {ctx['threads']} threads, median of {ctx['runs']} run(s), the sizes in turn in every round; "
         "render = `render_s`, total = load + classify + render. The paper's times are a 275 MHz Alpha, one CPU.",
         "",
     ]
     rows, xs, ys, ys_total = [], [], [], []
+    # the sizes in turn in every round, so that a drift in the machine's
+    # speed does not bend the line
+    log(f"table1: {', '.join(f'{n}x{n}' for n in sizes)} interleaved x{ctx['runs']}")
+    results = dsr_medians_interleaved(ctx, {n: (path, n, n) for n in sizes})
     for n in sizes:
-        log(f"table1: {n}x{n} x{ctx['runs']}")
-        r = dsr_median(ctx, path, n, n)
+        r = results[n]
         xs.append(n * n)
         ys.append(r["render_s"])
         ys_total.append(r["total_s"])
@@ -1138,9 +1141,9 @@ def section_sweep(ctx):
             s["lights"] = [{"type": "point", "position": p, "color": [0.5, 0.5, 0.5]} for p in SWEEP_LIGHTS[:k]]
             if not s["lights"]:
                 del s["lights"]
-            paths[k, mode] = write_scene(s, ctx["work"] / f"sweep_{k}_{mode}.toml")
+            paths[k, mode] = (write_scene(s, ctx["work"] / f"sweep_{k}_{mode}.toml"), n, n)
         log(f"sweep: {k} light(s), shadows {', '.join(m for _, m in paths)} interleaved x{ctx['runs']}")
-        res.update(dsr_medians_interleaved(ctx, paths, n, n))
+        res.update(dsr_medians_interleaved(ctx, paths))
 
     t0 = res[0, "off"]["render_s"]
     summary, rows = [], []
