@@ -156,36 +156,7 @@ impl Dda {
     /// Moves to the next cell along the ray.
     #[inline(always)]
     pub fn advance(&mut self) {
-        if self.done {
-            return;
-        }
-        // the axis by branches, so that every index below is a constant
-        let t = &self.t_next;
-        if t[0] <= t[1] && t[0] <= t[2] {
-            self.step_on::<0>();
-        } else if t[1] <= t[2] {
-            self.step_on::<1>();
-        } else {
-            self.step_on::<2>();
-        }
-    }
-
-    /// One step along axis `A`, the axis whose boundary comes first.
-    #[inline(always)]
-    fn step_on<const A: usize>(&mut self) {
-        let t_cross = self.t_next[A];
-        if t_cross >= self.t_end {
-            self.done = true;
-            return;
-        }
-        self.cell[A] += self.step[A];
-        if self.cell[A] == self.limit[A] {
-            self.done = true;
-            return;
-        }
-        self.t = t_cross.max(self.t);
-        self.bound[A] += self.bound_step[A];
-        self.t_next[A] = (self.bound[A] - self.origin[A]) * self.inv[A];
+        self.advance_while(|_| false);
     }
 
     /// Advances past the current cell and every following cell for which
@@ -197,8 +168,8 @@ impl Dda {
         if self.done {
             return 1;
         }
-        // the same steps as `advance`, on copies held in registers: the
-        // axis is chosen by branches, so no array is indexed at run time
+        // the walk's state in registers, the axis chosen by branches, so
+        // that no array is indexed at run time
         let (step, limit, bound_step, origin, inv, t_end) = (self.step, self.limit, self.bound_step, self.origin, self.inv, self.t_end);
         let [mut c0, mut c1, mut c2] = self.cell;
         let [mut n0, mut n1, mut n2] = self.t_next;
