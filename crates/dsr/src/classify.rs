@@ -51,11 +51,11 @@ impl CellClasses {
         let [cx, cy, cz] = cell_dims;
         let n_cells: usize = cell_dims.iter().product();
         let n_words = n_cells.div_ceil(64);
-        let [nx, ny, _] = grid.dims();
+        let [nx, ny, nz] = grid.dims();
         let data = grid.data();
         let row_words = nx.div_ceil(64);
         // "above iso" bits of every sample row (j, k), at row_words * (j + ny * k)
-        let mut bits = vec![0u64; row_words * data.len().div_ceil(nx.max(1))];
+        let mut bits = vec![0u64; row_words * ny * nz];
         bits.par_chunks_mut(row_words).zip(data.par_chunks(nx)).for_each(|(out, row)| {
             for (w, chunk) in out.iter_mut().zip(row.chunks(64)) {
                 *w = chunk.iter().enumerate().fold(0u64, |acc, (b, &v)| acc | (((v as f64 > iso) as u64) << b));

@@ -366,9 +366,13 @@ fn render_tile(tracer: &mut Tracer, footprints: &[Option<[f64; 4]>], out: &mut B
     let scene = tracer.prep.scene;
     let s = scene.samples;
     let no_planes = scene.planes.is_empty();
-    // the surfaces a camera ray through continuous pixel position (x, y) can meet
+    // the surfaces a camera ray through continuous pixel position (x, y) can
+    // meet; a mask holds 64 surfaces, so a scene with more is not culled
     let visible = |x: f64, y: f64| -> u64 {
-        footprints.iter().take(64).enumerate().fold(if footprints.len() > 64 { ALL_SURFACES } else { 0 }, |m, (si, f)| match f {
+        if footprints.len() > 64 {
+            return ALL_SURFACES;
+        }
+        footprints.iter().enumerate().fold(0, |m, (si, f)| match f {
             Some([fx0, fy0, fx1, fy1]) if !(x >= *fx0 && x <= *fx1 && y >= *fy0 && y <= *fy1) => m,
             _ => m | 1 << si,
         })

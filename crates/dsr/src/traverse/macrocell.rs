@@ -90,9 +90,10 @@ impl<'b> HierWalk<'b> {
                 self.current = Some(Step::Cell(s));
                 return;
             }
-            self.inner = None;
-            self.outer.advance();
-        } else if self.current != Some(Step::Empty) {
+            self.current = self.leave_block(blocks);
+            return;
+        }
+        if self.current != Some(Step::Empty) {
             // an empty step already left the outer walk at the next block
             self.outer.advance();
         }
@@ -119,14 +120,19 @@ impl<'b> HierWalk<'b> {
             return 0;
         };
         let n = inner.advance_while(skip);
-        if let Some(s) = inner.current() {
-            self.current = Some(Step::Cell(s));
-        } else {
-            self.inner = None;
-            self.outer.advance();
-            self.current = self.next_block(blocks);
-        }
+        self.current = match inner.current() {
+            Some(s) => Some(Step::Cell(s)),
+            None => self.leave_block(blocks),
+        };
         n
+    }
+
+    /// The step after the cell walk has left its straddling block.
+    #[inline(always)]
+    fn leave_block(&mut self, blocks: &MinMaxBlocks) -> Option<Step> {
+        self.inner = None;
+        self.outer.advance();
+        self.next_block(blocks)
     }
 
     /// The step at the outer walk's block: a run of empty blocks is one
