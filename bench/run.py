@@ -609,6 +609,20 @@ def pov_vec(v):
     return "<" + ", ".join(repr(float(x)) for x in v) + ">"
 
 
+def pov_material(surf, color):
+    """POV-Ray pigment and finish lines for a dsr surface's Phong material (two-space indent)."""
+    return (
+        f"  pigment {{ rgb {pov_vec(color)} }}\n"
+        "  finish {\n"
+        f"    ambient {surf.get('ambient', 0.1)!r}\n"
+        f"    diffuse {surf.get('diffuse', 0.7)!r}\n"
+        f"    phong {surf.get('specular', 0.3)!r}\n"
+        f"    phong_size {surf.get('shininess', 32.0)!r}\n"
+        "    specular 0\n"
+        "  }"
+    )
+
+
 def pov_camera(cam, width, height):
     """POV-Ray camera block for a dsr perspective `[camera]` dict (right-handed, z up, vertical fov)."""
     fov = cam.get("fov", 40.0)
@@ -698,14 +712,7 @@ isosurface {{
   threshold 0
   contained_by {{ box {{ {pov_vec([ox, oy, oz])}, {pov_vec(box_hi)} }} }}
   max_gradient {max_gradient!r}
-  pigment {{ rgb {pov_vec(color)} }}
-  finish {{
-    ambient {surf.get('ambient', 0.1)!r}
-    diffuse {surf.get('diffuse', 0.7)!r}
-    phong {surf.get('specular', 0.3)!r}
-    phong_size {surf.get('shininess', 32.0)!r}
-    specular 0
-  }}
+{pov_material(surf, color)}
 }}
 """
 
@@ -776,14 +783,7 @@ mesh2 {{
     {len(faces)},
 {ftxt}
   }}
-  pigment {{ rgb {pov_vec(color)} }}
-  finish {{
-    ambient {surf.get('ambient', 0.1)!r}
-    diffuse {surf.get('diffuse', 0.7)!r}
-    phong {surf.get('specular', 0.3)!r}
-    phong_size {surf.get('shininess', 32.0)!r}
-    specular 0
-  }}
+{pov_material(surf, color)}
 }}
 """
 
