@@ -143,6 +143,12 @@ impl CellClasses {
         self.is_interior(self.cell_index(c.map(|x| x as usize)))
     }
 
+    /// The transverse bit set: bit `idx & 63` of word `idx >> 6` for the
+    /// cell with linear index `idx` ([`CellClasses::cell_index`]).
+    pub fn transverse_words(&self) -> &[u64] {
+        &self.transverse
+    }
+
     /// Numbers of transverse and interior cells.
     pub fn counts(&self) -> (u64, u64) {
         let pop = |v: &[u64]| v.iter().map(|w| w.count_ones() as u64).sum();

@@ -4,7 +4,7 @@
 use crate::common::*;
 use dsr::intersect::Method;
 use dsr::math::{DVec3, Ray};
-use dsr::scene::{Camera, Light, Plane, Projection, ShadowMode, Transform};
+use dsr::scene::{Camera, Light, Plane, Projection, ShadowBound, ShadowMode, Transform};
 use dsr::shade::Material;
 use dsr::{render_scene, Control, Prepared};
 
@@ -103,15 +103,22 @@ fn load_example(name: &str) -> dsr::Scene {
     dsr::scene::desc::load_scene(&repo_root().join("examples").join(name)).unwrap()
 }
 
+/// Fast shadows, with the light-space bound and without, against naive
+/// ones; returns the statistics of the fast render with the bound.
 fn assert_fast_equals_naive(mut s: dsr::Scene, label: &str) -> dsr::RenderStats {
-    s.settings.shadows = ShadowMode::Fast;
-    let fast = render_scene(&s, &Control::default()).unwrap();
     s.settings.shadows = ShadowMode::Naive;
     let naive = render_scene(&s, &Control::default()).unwrap();
-    let differ = fast.image.pixels.iter().zip(&naive.image.pixels).filter(|(a, b)| a != b).count();
-    assert_eq!(differ, 0, "{label}: {differ} pixels differ between fast and naive shadows");
-    assert_eq!(fast.stats.shadow_rays, naive.stats.shadow_rays);
-    let st = fast.stats;
+    s.settings.shadows = ShadowMode::Fast;
+    let runs = [ShadowBound::Off, ShadowBound::On].map(|mode| {
+        s.settings.shadow_bound = mode;
+        let fast = render_scene(&s, &Control::default()).unwrap();
+        let differ = fast.image.pixels.iter().zip(&naive.image.pixels).filter(|(a, b)| a != b).count();
+        assert_eq!(differ, 0, "{label}, bound {mode:?}: {differ} pixels differ between fast and naive shadows");
+        assert_eq!(fast.stats.shadow_rays, naive.stats.shadow_rays);
+        fast.stats
+    });
+    assert!(runs[1].shadow_bound_cells > 0, "{label}: the bound was not built");
+    let st = runs[1];
     assert_eq!(
         st.shadow_rays,
         st.shadow_occluded_plane + st.shadow_occluded_interior + st.shadow_occluded_shell + st.shadow_lit_empty + st.shadow_exact_tests,

@@ -6,3 +6,4 @@ mod common;
 mod golden;
 mod images;
 mod properties;
+mod shadow_bound;

@@ -17,17 +17,19 @@
 //! scene's size along the plane normal. So they do not re-hit the surface at
 //! their origin.
 
+pub mod light_depth;
 pub mod shadow;
 
 use crate::classify::{CellClasses, MinMaxBlocks};
 use crate::image::Image;
 use crate::intersect::{first_hit, Field, Hit, TraversalStats};
 use crate::math::{DAffine3, DVec3, Ray};
-use crate::scene::{NormalMethod, Plane, Scene, ShadowMode};
+use crate::scene::{NormalMethod, Plane, Scene, ShadowBound, ShadowMode};
 use crate::shade::{self, Material};
 use crate::volume::sample::{cell_corners, interpolated_gradient, trilinear, trilinear_gradient, value_at};
 use crate::{Error, Result};
 use rayon::prelude::*;
+use light_depth::LightDepth;
 use shadow::FastShadow;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -66,6 +68,9 @@ pub struct RenderStats {
     pub shadow_lit_empty: u64,
     /// Shadow rays that needed the exact surface test (all of them, naive).
     pub shadow_exact_tests: u64,
+    /// Cells rasterised into the lights' depth bounds, which shorten fast
+    /// shadow rays (0: no bound was built; see [`light_depth`]).
+    pub shadow_bound_cells: u64,
 }
 
 impl RenderStats {
@@ -82,6 +87,7 @@ impl RenderStats {
         self.shadow_occluded_shell += o.shadow_occluded_shell;
         self.shadow_lit_empty += o.shadow_lit_empty;
         self.shadow_exact_tests += o.shadow_exact_tests;
+        self.shadow_bound_cells += o.shadow_bound_cells;
     }
 
     fn add_traversal(&mut self, t: TraversalStats) {
@@ -149,19 +155,28 @@ impl<'s> Prepared<'s> {
     pub fn footprint(&self, si: usize) -> Option<[f64; 4]> {
         let scene = self.scene;
         let vol = &scene.volumes[scene.surfaces[si].volume];
-        let [lo, hi] = match (&self.blocks[scene.surfaces[si].volume], self.active[si]) {
-            // every block is empty for this isovalue: nowhere to be seen
-            (Some(_), None) => return Some([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY]),
-            (Some(_), Some(b)) => b,
-            (None, _) => {
-                let cd = vol.grid().cell_dims();
-                [DVec3::ZERO, DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64)]
-            }
+        // every block is empty for this isovalue: nowhere to be seen
+        let Some([lo, hi]) = self.walk_box(si) else {
+            return Some([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY]);
         };
         let m = vol.world_from_index();
         let corners: Vec<DVec3> =
             (0..8).map(|i| m.transform_point3(DVec3::new([lo.x, hi.x][i & 1], [lo.y, hi.y][(i >> 1) & 1], [lo.z, hi.z][i >> 2]))).collect();
         scene.camera.footprint(&corners, scene.width, scene.height)
+    }
+
+    /// The index-space box that rays searching surface `si` walk: the box
+    /// around its non-empty blocks, or the whole grid without blocks.
+    /// `None`: every block is empty for its isovalue.
+    pub fn walk_box(&self, si: usize) -> Option<[DVec3; 2]> {
+        let v = self.scene.surfaces[si].volume;
+        match &self.blocks[v] {
+            Some(_) => self.active[si],
+            None => {
+                let cd = self.scene.volumes[v].grid().cell_dims();
+                Some([DVec3::ZERO, DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64)])
+            }
+        }
     }
 
     /// The scene.
@@ -172,7 +187,7 @@ impl<'s> Prepared<'s> {
     /// The first hit of a world-space `ray` with `t` in `(t_min, t_max]`
     /// over every surface and plane, with the unit normal facing the ray.
     pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<SceneHit> {
-        let mut tracer = Tracer::new(self);
+        let mut tracer = Tracer::new(self, &[]);
         let (t, target) = tracer.nearest(ray, t_min, t_max, ALL_SURFACES)?;
         let Frame { p: point, n: normal, .. } = tracer.surface_frame(ray, t, &target);
         let (surface, plane) = match target {
@@ -185,13 +200,13 @@ impl<'s> Prepared<'s> {
     /// Whether the segment `origin + t·dir`, `t` in `(0, t_max)`, is blocked,
     /// by the scene's shadow mode (`own_surface`: the surface the ray leaves).
     pub fn occluded(&self, ray: &Ray, t_max: f64, own_surface: Option<usize>) -> bool {
-        let mut tracer = Tracer::new(self);
-        tracer.occluded(ray, t_max, own_surface)
+        let mut tracer = Tracer::new(self, &[]);
+        tracer.occluded(ray, t_max, own_surface, None)
     }
 
     /// The origin for secondary rays leaving a hit (see [`spawn_origin`]).
     pub fn spawn_point(&self, ray: &Ray, t_max: f64) -> Option<DVec3> {
-        let mut tracer = Tracer::new(self);
+        let mut tracer = Tracer::new(self, &[]);
         let (t, target) = tracer.nearest(ray, 0.0, t_max, ALL_SURFACES)?;
         Some(tracer.surface_frame(ray, t, &target).origin)
     }
@@ -306,6 +321,14 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     let n_tiles = (tiles_x * h.div_ceil(TILE)) as u64;
     let done = AtomicU64::new(0);
     let footprints: Vec<Option<[f64; 4]>> = (0..scene.surfaces.len()).map(|si| prep.footprint(si)).collect();
+    // built per render, so its cost is part of the render time
+    let build = scene.settings.shadows == ShadowMode::Fast
+        && match scene.settings.shadow_bound {
+            ShadowBound::On => true,
+            ShadowBound::Off => false,
+            ShadowBound::Auto => light_depth::worth_building(prep, &footprints),
+        };
+    let light_depth: Vec<Option<LightDepth>> = if build { scene.lights.iter().map(|l| LightDepth::build(prep, l)).collect() } else { Vec::new() };
     let n = (w * h) as usize;
     // every element is written below; zeroed memory costs nothing until then
     let mut pixels = vec![[0f32; 3]; n];
@@ -320,7 +343,7 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
         .enumerate()
         .map(|(by, ((rgb, dep), nor))| {
             let mut out = Band { width: w, y0: by as u32 * TILE, rgb, depth: dep, normals: nor };
-            let mut tracer = Tracer::new(prep);
+            let mut tracer = Tracer::new(prep, &light_depth);
             let th = TILE.min(h - out.y0);
             for tx in 0..tiles_x {
                 if control.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
@@ -335,7 +358,7 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
             Ok(tracer.stats)
         })
         .collect();
-    let mut stats = RenderStats::default();
+    let mut stats = RenderStats { shadow_bound_cells: light_depth.iter().flatten().map(|b| b.cells).sum(), ..RenderStats::default() };
     for r in results {
         stats.add(&r?);
     }
@@ -417,14 +440,16 @@ struct Tracer<'p, 's> {
     surfaces: Vec<(Field<'p>, DAffine3)>,
     /// Scratch for the fast shadow test's exact pass, reused across rays.
     pending: Vec<shadow::Pending>,
+    /// Per light, the depth bound that shortens fast shadow rays (empty: none).
+    light_depth: &'p [Option<LightDepth>],
     stats: RenderStats,
 }
 
 impl<'p, 's> Tracer<'p, 's> {
-    fn new(prep: &'p Prepared<'s>) -> Self {
+    fn new(prep: &'p Prepared<'s>, light_depth: &'p [Option<LightDepth>]) -> Self {
         let scene = prep.scene;
         let surfaces = (0..scene.surfaces.len()).map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world())).collect();
-        Tracer { prep, surfaces, pending: Vec::new(), stats: RenderStats::default() }
+        Tracer { prep, surfaces, pending: Vec::new(), light_depth, stats: RenderStats::default() }
     }
 
     /// Colour of a camera ray, and (distance, normal) of its first hit.
@@ -536,13 +561,13 @@ impl<'p, 's> Tracer<'p, 's> {
             Target::Surface(si, _) => Some(si),
             Target::Plane(_) => None,
         };
-        for light in &scene.lights {
+        for (li, light) in scene.lights.iter().enumerate() {
             let (to_light, t_max) = light.shadow_direction(origin);
             let l = to_light.normalize();
             if n.dot(l) <= 0.0 {
                 continue;
             }
-            if scene.settings.shadows != ShadowMode::Off && self.occluded(&Ray::new(origin, to_light), t_max, own_surface) {
+            if scene.settings.shadows != ShadowMode::Off && self.occluded(&Ray::new(origin, to_light), t_max, own_surface, Some(li)) {
                 continue;
             }
             local += shade::phong_light(&material, color, n, l, to_eye, light.color());
@@ -560,8 +585,9 @@ impl<'p, 's> Tracer<'p, 's> {
         Some(Shaded { color, t, normal: n })
     }
 
-    /// Whether anything blocks `ray` for `t` in `(0, t_max)`.
-    fn occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>) -> bool {
+    /// Whether anything blocks `ray` for `t` in `(0, t_max)`; `light`: the
+    /// light the ray goes to, whose depth bound may shorten the walk.
+    fn occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>, light: Option<usize>) -> bool {
         self.stats.shadow_rays += 1;
         let scene = self.prep.scene;
         if scene.planes.iter().any(|p| plane_hit(p, ray, 0.0, t_max).is_some_and(|t| t < t_max)) {
@@ -574,7 +600,7 @@ impl<'p, 's> Tracer<'p, 's> {
                 self.stats.shadow_exact_tests += 1;
                 self.naive_occluded(ray, t_max, &mut trav)
             }
-            ShadowMode::Fast => self.fast_occluded(ray, t_max, own_surface, &mut trav),
+            ShadowMode::Fast => self.fast_occluded(ray, t_max, own_surface, light, &mut trav),
         };
         self.stats.add_traversal(trav);
         result
@@ -589,16 +615,25 @@ impl<'p, 's> Tracer<'p, 's> {
     }
 
     /// The paper's fast test over every surface (see [`shadow`]).
-    fn fast_occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>, trav: &mut TraversalStats) -> bool {
+    fn fast_occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>, light: Option<usize>, trav: &mut TraversalStats) -> bool {
         let scene = self.prep.scene;
         let method = scene.settings.intersection;
+        // past this, the ray meets exterior cells and empty blocks only
+        let t_walk = match light.and_then(|li| self.light_depth.get(li)) {
+            Some(Some(bound)) => bound.walk_limit(ray, t_max),
+            _ => t_max,
+        };
+        if t_walk <= 0.0 {
+            self.stats.shadow_lit_empty += 1;
+            return false;
+        }
         // each shadow ray is counted once: by what decided it
         let mut needed_exact = false;
         for si in 0..self.surfaces.len() {
             let (field, to_index) = self.surfaces[si];
             let r = ray.transformed(&to_index);
             let mut pending = std::mem::take(&mut self.pending);
-            let verdict = shadow::fast_scan(&field, &r, 0.0, t_max, method, own_surface == Some(si), &mut pending, trav);
+            let verdict = shadow::fast_scan(&field, &r, 0.0, t_walk, method, own_surface == Some(si), &mut pending, trav);
             let blocked = match verdict {
                 FastShadow::Transverse { entry } => shadow::exact_test(&field, &r, &pending, entry, method, trav),
                 _ => false,

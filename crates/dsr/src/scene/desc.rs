@@ -24,6 +24,7 @@
 //! shadows = "fast"            # the paper's test (default), "naive" or "off"
 //! max_depth = 10              # mirror bounces (0 turns reflections off)
 //! skip_empty = true           # empty-space skipping with min/max blocks (default on)
+//! shadow_bound = "auto"       # shorten fast shadow rays with a light-space depth bound: "auto" (default), "on", "off"
 //!
 //! [[lights]]                  # optional: without lights, a point light sits at the eye
 //! type = "point"              # or "directional" with direction = [x, y, z]
@@ -84,7 +85,7 @@
 //! [`SceneDesc`] is the file as parsed; [`load_scene`] parses, loads the
 //! volumes and validates, giving a [`Scene`].
 
-use super::{auto_camera, Camera, Checker, Light, NormalMethod, Plane, Projection, RenderSettings, Scene, ShadowMode, Surface, Texture, Transform, Volume};
+use super::{auto_camera, Camera, Checker, Light, NormalMethod, Plane, Projection, RenderSettings, Scene, ShadowBound, ShadowMode, Surface, Texture, Transform, Volume};
 use crate::colormap::Colormap;
 use crate::intersect::Method;
 use crate::io::{self, DType, Endian, RawDesc};
@@ -198,12 +199,21 @@ pub struct RenderDesc {
     pub max_depth: u32,
     /// Empty-space skipping.
     pub skip_empty: bool,
+    /// Light-space depth bound for fast shadow rays.
+    pub shadow_bound: ShadowBound,
 }
 
 impl Default for RenderDesc {
     fn default() -> Self {
         let s = RenderSettings::default();
-        Self { intersection: s.intersection, normals: s.normals, shadows: s.shadows, max_depth: s.max_depth, skip_empty: s.skip_empty }
+        Self {
+            intersection: s.intersection,
+            normals: s.normals,
+            shadows: s.shadows,
+            max_depth: s.max_depth,
+            skip_empty: s.skip_empty,
+            shadow_bound: s.shadow_bound,
+        }
     }
 }
 
@@ -597,6 +607,7 @@ fn build_scene_with(desc: SceneDesc, text: &str, path: &Path, base: &Path, cance
             shadows: desc.render.shadows,
             max_depth: desc.render.max_depth,
             skip_empty: desc.render.skip_empty,
+            shadow_bound: desc.render.shadow_bound,
         },
         volumes,
         surfaces,

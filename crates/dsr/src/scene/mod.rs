@@ -254,6 +254,22 @@ impl std::str::FromStr for ShadowMode {
     }
 }
 
+/// Whether the fast shadow test shortens shadow rays with a light-space
+/// depth bound ([`crate::render::light_depth`]). The images are the same
+/// either way; only the time differs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShadowBound {
+    /// Build the bound when the image is large enough, against the number of
+    /// transverse cells, for it to pay (see [`crate::render::light_depth::worth_building`]).
+    #[default]
+    Auto,
+    /// Always build it (where the light allows one).
+    On,
+    /// Never: shadow rays walk in full.
+    Off,
+}
+
 /// How surface normals are estimated at a hit.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -281,11 +297,20 @@ pub struct RenderSettings {
     /// Cross blocks of cells that are wholly outside or inside in one step
     /// (min/max blocks); off walks every cell, as the paper does.
     pub skip_empty: bool,
+    /// Shorten fast shadow rays with a light-space depth bound.
+    pub shadow_bound: ShadowBound,
 }
 
 impl Default for RenderSettings {
     fn default() -> Self {
-        Self { intersection: Method::default(), normals: NormalMethod::default(), shadows: ShadowMode::default(), max_depth: 10, skip_empty: true }
+        Self {
+            intersection: Method::default(),
+            normals: NormalMethod::default(),
+            shadows: ShadowMode::default(),
+            max_depth: 10,
+            skip_empty: true,
+            shadow_bound: ShadowBound::default(),
+        }
     }
 }
 

@@ -1,0 +1,99 @@
+//! The light-space depth bound that shortens fast shadow rays: past its
+//! walk limit a shadow ray meets only exterior cells, and shadows with it
+//! are pixel-identical to the naive search.
+
+use crate::common::*;
+use dsr::math::{DVec3, Ray};
+use dsr::render::light_depth::LightDepth;
+use dsr::scene::{Light, ShadowBound, ShadowMode, Transform};
+use dsr::traverse::Dda;
+use dsr::{render_scene, Control, Prepared};
+
+/// Four noisy balls (transverse cells in their shells, exterior cells
+/// between them), one of them cut by the grid's face at x = 3 (interior
+/// cells on the face), on a grid with uneven spacing and an offset origin,
+/// so index and world space differ.
+fn noisy_scene(lights: Vec<Light>) -> dsr::Scene {
+    let balls = [(DVec3::new(8.0, 3.0, 6.0), 3.5), (DVec3::new(13.0, 11.0, 12.0), 4.0), (DVec3::new(7.0, 12.0, 14.0), 2.5), (DVec3::new(3.5, 9.0, 5.0), 3.0)];
+    let (spacing, origin) = (DVec3::new(0.7, 1.1, 0.9), DVec3::new(3.0, -2.0, 1.0));
+    let mut rng = Rng(7);
+    let grid = dsr::Grid::from_fn([22, 18, 20], spacing.to_array(), origin.to_array(), |i, j, k| {
+        let p = origin + DVec3::new(i as f64, j as f64, k as f64) * spacing;
+        let ball = balls.iter().map(|(c, r)| r - (p - *c).length()).fold(f64::NEG_INFINITY, f64::max);
+        (ball + 0.8 * (rng.next() - 0.5)) as f32
+    })
+    .unwrap();
+    let cam = perspective(DVec3::new(60.0, -30.0, 40.0), DVec3::new(10.0, 8.0, 9.0), 35.0);
+    one_surface_scene(grid, Transform::default(), 0.0, cam, lights, 48, 48)
+}
+
+#[test]
+fn past_the_walk_limit_a_shadow_ray_meets_only_exterior_cells() {
+    let lights = [
+        Light::Point { position: DVec3::new(45.0, -35.0, 50.0), color: DVec3::ONE },
+        Light::Point { position: DVec3::new(10.0, 8.0, -30.0), color: DVec3::ONE },
+        // beyond the face that cuts a ball
+        Light::Point { position: DVec3::new(-40.0, 9.0, 5.0), color: DVec3::ONE },
+        Light::Directional { direction: DVec3::new(-1.0, 0.5, -0.7).normalize(), color: DVec3::ONE },
+    ];
+    let s = noisy_scene(lights.to_vec());
+    let prep = Prepared::new(&s).unwrap();
+    let (classes, to_index) = (prep.classes(0), *s.volumes[0].index_from_world());
+    let cd = classes.cell_dims();
+    let mut rng = Rng(3);
+    for light in &lights {
+        let bound = LightDepth::build(&prep, light).expect("every light here lies outside the volume");
+        let (mut cut, mut checked) = (0, 0);
+        for _ in 0..4000 {
+            // origins in and around the grid's world box [3, 17.7] x [-2, 16.7] x [1, 18.1]
+            let p = DVec3::new(rng.next() * 20.0 + 0.5, rng.next() * 24.0 - 5.0, rng.next() * 22.0 - 1.0);
+            let (to_light, t_max) = light.shadow_direction(p);
+            let ray = Ray::new(p, to_light);
+            let t_walk = bound.walk_limit(&ray, t_max);
+            assert!((0.0..=t_max).contains(&t_walk), "{t_walk}");
+            if t_walk < t_max {
+                cut += 1;
+            }
+            let Some(dda) = Dda::new(&ray.transformed(&to_index), cd, t_walk, t_max) else { continue };
+            for span in dda.filter(|s| s.t_exit > s.t_enter) {
+                let idx = classes.cell_index(span.cell);
+                assert!(!classes.is_transverse(idx) && !classes.is_interior(idx), "{light:?} from {p}: cell {:?} at t {} past the limit {t_walk}", span.cell, span.t_enter);
+                checked += 1;
+            }
+        }
+        // the bound must actually shorten rays, and leave cells to check
+        assert!(cut > 2000 && checked > 1000, "{light:?}: {cut} rays cut, {checked} cells checked");
+    }
+}
+
+#[test]
+fn no_bound_for_a_point_light_among_the_surfaces() {
+    let s = noisy_scene(vec![]);
+    let prep = Prepared::new(&s).unwrap();
+    let inside = Light::Point { position: DVec3::new(10.0, 8.0, 9.0), color: DVec3::ONE };
+    assert!(LightDepth::build(&prep, &inside).is_none());
+}
+
+#[test]
+fn shadows_with_the_bound_equal_the_naive_search() {
+    let lights = vec![
+        Light::Point { position: DVec3::new(40.0, -40.0, 60.0), color: DVec3::splat(0.5) },
+        // among the surfaces: no bound for this one, the others keep theirs
+        Light::Point { position: DVec3::new(10.0, 8.0, 9.0), color: DVec3::splat(0.3) },
+        Light::Directional { direction: DVec3::new(-1.0, 0.5, -0.7).normalize(), color: DVec3::splat(0.5) },
+    ];
+    for method in [dsr::intersect::Method::Linear, dsr::intersect::Method::Exact] {
+        let mut s = noisy_scene(lights.clone());
+        s.settings.intersection = method;
+        s.settings.shadows = ShadowMode::Naive;
+        let naive = render_scene(&s, &Control::default()).unwrap();
+        s.settings.shadows = ShadowMode::Fast;
+        for mode in [ShadowBound::On, ShadowBound::Off] {
+            s.settings.shadow_bound = mode;
+            let fast = render_scene(&s, &Control::default()).unwrap();
+            let differ = fast.image.pixels.iter().zip(&naive.image.pixels).filter(|(a, b)| a != b).count();
+            assert_eq!(differ, 0, "{method:?} {mode:?}: {differ} pixels differ from naive shadows");
+            assert_eq!(fast.stats.shadow_bound_cells > 0, mode == ShadowBound::On, "{:?}", fast.stats);
+        }
+    }
+}
