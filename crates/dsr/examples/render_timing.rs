@@ -2,16 +2,17 @@
 //! the median and the fastest (seconds), so a change to the render loop can
 //! be judged without process start-up, loading or PNG encoding.
 //!
-//! `cargo run --release -p dsr --example render_timing -- SCENE.toml [SIZE] [RUNS] [SHADOWS]`
+//! `cargo run --release -p dsr --example render_timing -- SCENE.toml [SIZE] [RUNS] [SHADOWS] [BOUND]`
+//! (`SHADOWS`: off, fast or naive; `BOUND`: the shadow bound, auto, on or off).
 
 use dsr::render::{render, Control, Prepared};
 use dsr::scene::desc::load_scene;
-use dsr::scene::ShadowMode;
+use dsr::scene::{ShadowBound, ShadowMode};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let path = args.first().ok_or("usage: render_timing SCENE.toml [SIZE] [RUNS] [off|fast|naive]")?;
+    let path = args.first().ok_or("usage: render_timing SCENE.toml [SIZE] [RUNS] [off|fast|naive] [auto|on|off]")?;
     let mut scene = load_scene(std::path::Path::new(path))?;
     if let Some(n) = args.get(1) {
         let n: u32 = n.parse()?;
@@ -20,6 +21,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let runs: usize = args.get(2).map(|r| r.parse()).transpose()?.unwrap_or(7);
     if let Some(m) = args.get(3) {
         scene.settings.shadows = m.parse::<ShadowMode>()?;
+    }
+    if let Some(b) = args.get(4) {
+        scene.settings.shadow_bound = match b.as_str() {
+            "auto" => ShadowBound::Auto,
+            "on" => ShadowBound::On,
+            "off" => ShadowBound::Off,
+            _ => return Err(format!("unknown shadow bound {b:?}; expected one of: auto, on, off").into()),
+        };
     }
     let prep = Prepared::new(&scene)?;
     let mut times = Vec::with_capacity(runs);

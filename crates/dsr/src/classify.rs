@@ -143,10 +143,25 @@ impl CellClasses {
         self.is_interior(self.cell_index(c.map(|x| x as usize)))
     }
 
-    /// The transverse bit set: bit `idx & 63` of word `idx >> 6` for the
-    /// cell with linear index `idx` ([`CellClasses::cell_index`]).
-    pub fn transverse_words(&self) -> &[u64] {
-        &self.transverse
+    /// The `x` of every transverse cell `(x, y, z)` in the row `(y, z)`, ascending.
+    pub fn transverse_in_row(&self, y: usize, z: usize) -> impl Iterator<Item = usize> + '_ {
+        let start = self.cell_index([0, y, z]);
+        let end = start + self.cell_dims[0];
+        (start / 64..end.div_ceil(64)).flat_map(move |w| {
+            let base = w * 64;
+            // the bits of this word inside [start, end)
+            let lo = start.saturating_sub(base).min(64);
+            let hi = (end - base).min(64);
+            let mask = (u64::MAX >> (64 - (hi - lo))) << lo;
+            let mut bits = self.transverse[w] & mask;
+            std::iter::from_fn(move || {
+                (bits != 0).then(|| {
+                    let b = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    base + b - start
+                })
+            })
+        })
     }
 
     /// Numbers of transverse and interior cells.
@@ -276,6 +291,23 @@ impl MinMaxBlocks {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn transverse_in_row_lists_the_rows_transverse_cells() {
+        // rows of 70 cells cross word boundaries at different offsets
+        let g = Grid::from_fn([71, 5, 4], [1.0; 3], [0.0; 3], |i, j, k| ((i * 7 + j * 3 + k * 5) % 11) as f32).unwrap();
+        let c = CellClasses::new(&g, 4.5);
+        let mut total = 0;
+        for z in 0..3 {
+            for y in 0..4 {
+                let want: Vec<usize> = (0..70).filter(|&x| c.is_transverse(c.cell_index([x, y, z]))).collect();
+                let got: Vec<usize> = c.transverse_in_row(y, z).collect();
+                assert_eq!(got, want, "row ({y}, {z})");
+                total += got.len();
+            }
+        }
+        assert!(total > 100);
+    }
 
     fn sphere(n: usize) -> Grid {
         let c = (n - 1) as f64 / 2.0;

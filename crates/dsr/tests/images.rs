@@ -117,7 +117,7 @@ fn assert_fast_equals_naive(mut s: dsr::Scene, label: &str) -> dsr::RenderStats 
         assert_eq!(fast.stats.shadow_rays, naive.stats.shadow_rays);
         fast.stats
     });
-    assert!(runs[1].shadow_bound_cells > 0, "{label}: the bound was not built");
+    assert!(runs[1].shadow_bound_boxes > 0, "{label}: the bound was not built");
     let st = runs[1];
     assert_eq!(
         st.shadow_rays,

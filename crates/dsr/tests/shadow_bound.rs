@@ -93,7 +93,7 @@ fn shadows_with_the_bound_equal_the_naive_search() {
             let fast = render_scene(&s, &Control::default()).unwrap();
             let differ = fast.image.pixels.iter().zip(&naive.image.pixels).filter(|(a, b)| a != b).count();
             assert_eq!(differ, 0, "{method:?} {mode:?}: {differ} pixels differ from naive shadows");
-            assert_eq!(fast.stats.shadow_bound_cells > 0, mode == ShadowBound::On, "{:?}", fast.stats);
+            assert_eq!(fast.stats.shadow_bound_boxes > 0, mode == ShadowBound::On, "{:?}", fast.stats);
         }
     }
 }

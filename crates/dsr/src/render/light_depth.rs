@@ -10,13 +10,17 @@
 //! # What
 //! The light's view of the scene is divided into texels (a perspective grid
 //! for a point light, an orthographic one for a directional light). Each
-//! texel keeps the smallest light-space depth `z` of any cell whose
-//! projection touches it, over the cells that can stop a shadow ray first:
-//! every *transverse* cell of every surface, and every *interior* cell on
-//! the face of its grid. The projection of a cell is bounded by the box
-//! around its eight projected corners, so the bound is conservative, as in
-//! conservative rasterisation (Hasselgren et al. 2005) and in the depth
-//! bounds that hybrid shadow-map/ray-traced shadows use to shorten rays.
+//! texel keeps a lower bound of the light-space depth `z` of every cell
+//! whose projection touches it, over the cells that can stop a shadow ray
+//! first: every *transverse* cell of every surface, and every *interior*
+//! cell on the face of its grid. This is conservative rasterisation
+//! (Hasselgren et al. 2005), used here the way hybrid shadow-map/ray-traced
+//! shadows use depth bounds to shorten rays, with every verdict still taken
+//! by the ray. Depth and texel-plane numerators are affine in the grid's
+//! index space, so a box of cells projects into a rectangle found from two
+//! depths and two numerators per axis; transverse cells are rasterised in
+//! groups of 2³ cells, each group's box at the least depth of the
+//! transverse cells in it.
 //!
 //! # Why no verdict changes
 //! Take a point `x` on the segment from the light to a shadow ray's origin
@@ -39,8 +43,6 @@
 //! the view axis; otherwise (a light among the surfaces) there is no bound
 //! and shadow rays walk in full.
 
-use std::sync::atomic::{AtomicU64, Ordering};
-
 use rayon::prelude::*;
 
 use super::Prepared;
@@ -49,7 +51,10 @@ use crate::math::{DAffine3, DVec3, Ray};
 use crate::scene::Light;
 
 /// Texels per axis at most.
-const MAX_TEXELS: usize = 1024;
+const MAX_TEXELS: usize = 512;
+
+/// Edge, in cells, of the groups in which transverse cells are rasterised.
+const GROUP: usize = 2;
 
 /// Relative margin by which depths are lowered against rounding.
 const DEPTH_MARGIN: f64 = 1e-7;
@@ -75,13 +80,11 @@ pub struct LightDepth {
     uv0: [f64; 2],
     per_unit: [f64; 2],
     size: [usize; 2],
-    /// Per texel, row-major: the smallest depth found, minus `z_base`
-    /// (so positive), as `f64` bits; `u64::MAX` where no cell projects.
-    depth: Vec<u64>,
-    /// Subtracted from depths so that stored values are positive.
-    z_base: f64,
-    /// Cells rasterised.
-    pub cells: u64,
+    /// Per texel, row-major: the least depth found (lowered by a relative
+    /// `DEPTH_MARGIN`), `inf` where no cell projects.
+    depth: Vec<f64>,
+    /// Boxes rasterised (groups of transverse cells, and face cells).
+    pub boxes: u64,
 }
 
 impl LightDepth {
@@ -121,8 +124,7 @@ impl LightDepth {
             per_unit: [0.0; 2],
             size: [1, 1],
             depth: Vec::new(),
-            z_base: 0.0,
-            cells: 0,
+            boxes: 0,
         };
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         let mut z_near = f64::INFINITY;
@@ -154,18 +156,14 @@ impl LightDepth {
             map.uv0[a] = lo[a] - pad;
             map.per_unit[a] = n as f64 / (extent + 2.0 * pad);
         }
-        map.z_base = match projection {
-            Projection::Perspective { .. } => 0.0,
-            Projection::Orthographic => z_near - 1.0 - z_near.abs(),
-        };
-        let depth: Vec<AtomicU64> = (0..map.size[0] * map.size[1]).map(|_| AtomicU64::new(u64::MAX)).collect();
-        let mut cells = 0;
+        let mut depth = vec![f64::INFINITY; map.size[0] * map.size[1]];
+        let mut boxes = 0;
         for (si, classes) in distinct_classes(prep) {
             let m = scene.volumes[scene.surfaces[si].volume].world_from_index();
-            cells += map.rasterise(&depth, classes, m);
+            boxes += map.rasterise(&mut depth, classes, m);
         }
-        map.depth = depth.into_iter().map(AtomicU64::into_inner).collect();
-        map.cells = cells;
+        map.depth = depth;
+        map.boxes = boxes;
         Some(map)
     }
 
@@ -185,27 +183,58 @@ impl LightDepth {
 
     /// Rasterises the transverse cells, and the interior cells on the grid's
     /// faces, of `classes` (index space mapped to world by `m`) into `depth`;
-    /// returns how many cells.
-    fn rasterise(&self, depth: &[AtomicU64], classes: &CellClasses, m: &DAffine3) -> u64 {
+    /// returns how many boxes. Transverse cells go in groups of `GROUP`³
+    /// cells: the box of each group holding one is rasterised once, at the
+    /// least depth of the transverse cells in it (which bounds them all), in
+    /// a quarter or so of the work of one box per cell. Slabs of groups are
+    /// rasterised in parallel into maps of their own, merged by taking the
+    /// least depth (atomic minima cost more than the merge).
+    fn rasterise(&self, depth: &mut [f64], classes: &CellClasses, m: &DAffine3) -> u64 {
         let cd = classes.cell_dims();
         let lin = CellProjector::new(self, m);
-        let words = classes.transverse_words();
-        let chunk = 1024;
-        let from_bits = words.par_chunks(chunk).enumerate().map(|(ci, ws)| {
-            let mut n = 0;
-            for (wi, &w) in ws.iter().enumerate() {
-                let mut bits = w;
-                while bits != 0 {
-                    let idx = (ci * chunk + wi) * 64 + bits.trailing_zeros() as usize;
-                    bits &= bits - 1;
-                    let c = [idx % cd[0], (idx / cd[0]) % cd[1], idx / (cd[0] * cd[1])];
-                    self.splat(depth, &lin, c);
-                    n += 1;
-                }
-            }
-            n
-        });
-        let mut n: u64 = from_bits.sum();
+        let gd = cd.map(|n| n.div_ceil(GROUP));
+        let texels = depth.len();
+        let slabs_per_part = gd[2].div_ceil(4 * rayon::current_num_threads()).max(1);
+        let (part, n) = (0..gd[2])
+            .into_par_iter()
+            .with_min_len(slabs_per_part)
+            .fold(
+                || (vec![f64::INFINITY; texels], 0u64, vec![f64::INFINITY; gd[0]]),
+                |(mut map, mut n, mut nearest), gz| {
+                    for gy in 0..gd[1] {
+                        // per group of the row, the least depth of its transverse cells
+                        nearest.fill(f64::INFINITY);
+                        let mut any = false;
+                        for z in gz * GROUP..((gz + 1) * GROUP).min(cd[2]) {
+                            for y in gy * GROUP..((gy + 1) * GROUP).min(cd[1]) {
+                                for x in classes.transverse_in_row(y, z) {
+                                    let d = &mut nearest[x / GROUP];
+                                    *d = d.min(lin.z_min([x, y, z]));
+                                    any = true;
+                                }
+                            }
+                        }
+                        if any {
+                            for (gx, &z) in nearest.iter().enumerate().filter(|(_, z)| z.is_finite()) {
+                                let (_, lo, hi) = lin.bounds([gx * GROUP, gy * GROUP, gz * GROUP], GROUP as f64);
+                                self.splat(&mut map, z, lo, hi);
+                                n += 1;
+                            }
+                        }
+                    }
+                    (map, n, nearest)
+                },
+            )
+            .map(|(map, n, _)| (map, n))
+            .reduce(
+                || (vec![f64::INFINITY; texels], 0),
+                |(mut a, na), (b, nb)| {
+                    lower(&mut a, &b);
+                    (a, na + nb)
+                },
+            );
+        lower(depth, &part);
+        let mut n = n;
         // interior cells on the six faces of the grid
         for a in 0..3 {
             let (b, c) = ((a + 1) % 3, (a + 2) % 3);
@@ -216,7 +245,8 @@ impl LightDepth {
                         let mut cell = [0; 3];
                         (cell[a], cell[b], cell[c]) = (l, j, k);
                         if classes.is_interior(classes.cell_index(cell)) {
-                            self.splat(depth, &lin, cell);
+                            let (z, lo, hi) = lin.bounds(cell, 1.0);
+                            self.splat(depth, z, lo, hi);
                             n += 1;
                         }
                     }
@@ -226,12 +256,11 @@ impl LightDepth {
         n
     }
 
-    /// Lowers the depth of every texel that cell `c` may project to.
+    /// Lowers to `z_min` the depth of every texel that meets the box
+    /// `[lo, hi]` of texel-plane coordinates.
     #[inline]
-    fn splat(&self, depth: &[AtomicU64], lin: &CellProjector, c: [usize; 3]) {
-        let (z_min, lo, hi) = lin.bounds(c);
-        let z = z_min - self.z_base;
-        let stored = (z - DEPTH_MARGIN * z.abs()).max(0.0).to_bits();
+    fn splat(&self, depth: &mut [f64], z_min: f64, lo: [f64; 2], hi: [f64; 2]) {
+        let z = z_min - DEPTH_MARGIN * z_min.abs();
         let range = |a: usize| {
             let slack = 1e-9 * (hi[a] - lo[a] + 1.0 / self.per_unit[a]);
             // truncation of a non-negative value is its floor (NaN maps to 0)
@@ -240,9 +269,9 @@ impl LightDepth {
         };
         let (ru, rv) = (range(0), range(1));
         for j in rv {
-            for d in &depth[j * self.size[0]..][ru.clone()] {
-                if d.load(Ordering::Relaxed) > stored {
-                    d.fetch_min(stored, Ordering::Relaxed);
+            for d in &mut depth[j * self.size[0]..][ru.clone()] {
+                if z < *d {
+                    *d = z;
                 }
             }
         }
@@ -261,11 +290,10 @@ impl LightDepth {
         if !(fu >= 0.0 && fv >= 0.0 && fu < self.size[0] as f64 && fv < self.size[1] as f64) {
             return t_max;
         }
-        let bits = self.depth[fv as usize * self.size[0] + fu as usize];
-        if bits == u64::MAX {
+        let bound = self.depth[fv as usize * self.size[0] + fu as usize];
+        if bound == f64::INFINITY {
             return 0.0;
         }
-        let bound = f64::from_bits(bits) + self.z_base;
         let t = match self.projection {
             // z falls linearly from z(origin) at t = 0 to 0 at the light (t = 1)
             Projection::Perspective { .. } if z > 0.0 => 1.0 - bound / z,
@@ -287,17 +315,20 @@ impl LightDepth {
     }
 }
 
-/// The light-space depth and texel-plane numerators of a grid's cell
-/// corners, as linear functions of the index-space corner (the map from
-/// index to world space is affine, so each is one dot product plus a
-/// constant, and the eight corners of a cell differ from its lowest one by
-/// fixed offsets).
+/// Bounds of a grid's cells in light space. The depth `z` and the
+/// texel-plane numerators `nu`, `nv` (`u = nu / z` for a point light, `nu`
+/// for a directional one) are affine in the index-space point, so over a
+/// cell each ranges over its value at the cell's lowest corner plus a fixed
+/// interval (the same for every cell). The texel-plane box of a cell is
+/// then bounded by the four corners of `[nu] / [z]` (and likewise for `v`):
+/// a little wider than the box around the eight projected corners, and
+/// much cheaper.
 struct CellProjector {
     /// Gradient and constant of `z`, `nu`, `nv` (in that order).
     grad: [DVec3; 3],
     constant: [f64; 3],
-    /// Offsets of the eight corners from the lowest one, per quantity.
-    offsets: [[f64; 8]; 3],
+    /// The least and greatest change of each over a cell, from its lowest corner.
+    spread: [[f64; 2]; 3],
     /// `false`: orthographic (`u = nu`, no division by `z`).
     perspective: bool,
 }
@@ -312,45 +343,62 @@ impl CellProjector {
         let axes = [map.axis, map.e1, map.e2];
         let grad = axes.map(|a| lin * a);
         let constant = axes.map(|a| origin.dot(a));
-        let offsets = grad.map(|g| std::array::from_fn(|i| g.dot(DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64))));
-        CellProjector { grad, constant, offsets, perspective }
+        // per axis, a negative gradient lowers the value across the cell
+        let spread = grad.map(|g| {
+            let [x, y, z] = g.to_array();
+            [x.min(0.0) + y.min(0.0) + z.min(0.0), x.max(0.0) + y.max(0.0) + z.max(0.0)]
+        });
+        CellProjector { grad, constant, spread, perspective }
     }
 
-    /// The smallest depth and the box of texel-plane coordinates over the
-    /// corners of cell `c`.
+    /// The smallest depth over cell `c`.
     #[inline(always)]
-    fn bounds(&self, c: [usize; 3]) -> (f64, [f64; 2], [f64; 2]) {
+    fn z_min(&self, c: [usize; 3]) -> f64 {
+        self.grad[0].dot(DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64)) + self.constant[0] + self.spread[0][0]
+    }
+
+    /// The smallest depth and a box of texel-plane coordinates holding the
+    /// projection of the box of `size`³ cells from cell `c` on.
+    #[inline(always)]
+    fn bounds(&self, c: [usize; 3], size: f64) -> (f64, [f64; 2], [f64; 2]) {
         let p = DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64);
-        let base: [f64; 3] = std::array::from_fn(|q| self.grad[q].dot(p) + self.constant[q]);
-        // comparisons rather than f64::min/max: nothing here is NaN, and
-        // this is the loop the build spends its time in
-        let (mut z_min, mut lo, mut hi) = (f64::INFINITY, [f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for i in 0..8 {
-            let z = base[0] + self.offsets[0][i];
-            let s = if self.perspective { 1.0 / z } else { 1.0 };
-            let uv = [(base[1] + self.offsets[1][i]) * s, (base[2] + self.offsets[2][i]) * s];
-            if z < z_min {
-                z_min = z;
-            }
-            for a in 0..2 {
-                if uv[a] < lo[a] {
-                    lo[a] = uv[a];
-                }
-                if uv[a] > hi[a] {
-                    hi[a] = uv[a];
-                }
+        let range = |q: usize| {
+            let base = self.grad[q].dot(p) + self.constant[q];
+            [base + size * self.spread[q][0], base + size * self.spread[q][1]]
+        };
+        let [z_lo, z_hi] = range(0);
+        let (mut lo, mut hi) = ([0.0; 2], [0.0; 2]);
+        for a in 0..2 {
+            let [n_lo, n_hi] = range(a + 1);
+            if self.perspective {
+                // z > 0 over the cell: n / z is monotone in each of n and z
+                let (r_near, r_far) = (1.0 / z_lo, 1.0 / z_hi);
+                let q = [n_lo * r_near, n_lo * r_far, n_hi * r_near, n_hi * r_far];
+                lo[a] = q[0].min(q[1]).min(q[2]).min(q[3]);
+                hi[a] = q[0].max(q[1]).max(q[2]).max(q[3]);
+            } else {
+                (lo[a], hi[a]) = (n_lo, n_hi);
             }
         }
-        (z_min, lo, hi)
+        (z_lo, lo, hi)
     }
 }
 
-/// Whether building the bounds is likely to pay for itself: when the cells
-/// to rasterise (per light) are no more than the camera rays that may meet a
+/// Lowers each depth of `a` to the one of `b` where that is less.
+fn lower(a: &mut [f64], b: &[f64]) {
+    for (x, y) in a.iter_mut().zip(b) {
+        if *y < *x {
+            *x = *y;
+        }
+    }
+}
+
+/// Whether building the bounds is likely to pay for itself: when the
+/// transverse cells are at most twice the camera rays that may meet a
 /// surface (the pixels inside the surfaces' footprints, times samples per
-/// pixel). A cell costs about as much to rasterise as the bound saves one
-/// shadow ray (hydrogen, callgrind: some 400 and 1,100 instructions), and a
-/// fraction of those rays hits and casts one.
+/// pixel). On the hydrogen atom (callgrind) the bound costs some 125
+/// instructions per transverse cell and saves some 900 per shadow ray, and
+/// a fraction of those camera rays hits and casts one.
 pub fn worth_building(prep: &Prepared, footprints: &[Option<[f64; 4]>]) -> bool {
     let scene = prep.scene();
     let (w, h) = (scene.width as f64, scene.height as f64);
@@ -363,7 +411,7 @@ pub fn worth_building(prep: &Prepared, footprints: &[Option<[f64; 4]>]) -> bool 
         .sum();
     let rays = covered.min(w * h) * (scene.samples * scene.samples) as f64;
     let cells: u64 = distinct_classes(prep).iter().map(|(_, c)| c.counts().0).sum();
-    cells > 0 && (cells as f64) <= rays
+    cells > 0 && (cells as f64) <= 2.0 * rays
 }
 
 /// The surfaces with something to walk, each with its cell classes, once per

@@ -68,9 +68,9 @@ pub struct RenderStats {
     pub shadow_lit_empty: u64,
     /// Shadow rays that needed the exact surface test (all of them, naive).
     pub shadow_exact_tests: u64,
-    /// Cells rasterised into the lights' depth bounds, which shorten fast
-    /// shadow rays (0: no bound was built; see [`light_depth`]).
-    pub shadow_bound_cells: u64,
+    /// Boxes of cells rasterised into the lights' depth bounds, which
+    /// shorten fast shadow rays (0: no bound was built; see [`light_depth`]).
+    pub shadow_bound_boxes: u64,
 }
 
 impl RenderStats {
@@ -87,7 +87,7 @@ impl RenderStats {
         self.shadow_occluded_shell += o.shadow_occluded_shell;
         self.shadow_lit_empty += o.shadow_lit_empty;
         self.shadow_exact_tests += o.shadow_exact_tests;
-        self.shadow_bound_cells += o.shadow_bound_cells;
+        self.shadow_bound_boxes += o.shadow_bound_boxes;
     }
 
     fn add_traversal(&mut self, t: TraversalStats) {
@@ -358,7 +358,7 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
             Ok(tracer.stats)
         })
         .collect();
-    let mut stats = RenderStats { shadow_bound_cells: light_depth.iter().flatten().map(|b| b.cells).sum(), ..RenderStats::default() };
+    let mut stats = RenderStats { shadow_bound_boxes: light_depth.iter().flatten().map(|b| b.boxes).sum(), ..RenderStats::default() };
     for r in results {
         stats.add(&r?);
     }
