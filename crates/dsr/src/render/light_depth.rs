@@ -160,7 +160,8 @@ impl LightDepth {
         let mut boxes = 0;
         for (si, classes) in distinct_classes(prep) {
             let m = scene.volumes[scene.surfaces[si].volume].world_from_index();
-            boxes += map.rasterise(&mut depth, classes, m);
+            let walk_box = prep.walk_box(si).expect("distinct_classes lists surfaces with a walk box");
+            boxes += map.rasterise(&mut depth, classes, m, walk_box);
         }
         map.depth = depth;
         map.boxes = boxes;
@@ -189,35 +190,38 @@ impl LightDepth {
     /// a quarter or so of the work of one box per cell. Slabs of groups are
     /// rasterised in parallel into maps of their own, merged by taking the
     /// least depth (atomic minima cost more than the merge).
-    fn rasterise(&self, depth: &mut [f64], classes: &CellClasses, m: &DAffine3) -> u64 {
+    fn rasterise(&self, depth: &mut [f64], classes: &CellClasses, m: &DAffine3, walk_box: [DVec3; 2]) -> u64 {
         let cd = classes.cell_dims();
         let lin = CellProjector::new(self, m);
-        let gd = cd.map(|n| n.div_ceil(GROUP));
+        // the cells of the walk box (every cell that is not exterior lies in it)
+        let c0: [usize; 3] = std::array::from_fn(|a| (walk_box[0][a].max(0.0) as usize).min(cd[a]));
+        let c1: [usize; 3] = std::array::from_fn(|a| (walk_box[1][a].ceil().max(0.0) as usize).min(cd[a]));
+        let (g0, g1) = (c0.map(|c| c / GROUP), c1.map(|c| c.div_ceil(GROUP)));
         let texels = depth.len();
-        let slabs_per_part = gd[2].div_ceil(4 * rayon::current_num_threads()).max(1);
-        let (part, n) = (0..gd[2])
+        let slabs_per_part = (g1[2].saturating_sub(g0[2])).div_ceil(4 * rayon::current_num_threads()).max(1);
+        let (part, n) = (g0[2]..g1[2].max(g0[2]))
             .into_par_iter()
             .with_min_len(slabs_per_part)
             .fold(
-                || (vec![f64::INFINITY; texels], 0u64, vec![f64::INFINITY; gd[0]]),
+                || (vec![f64::INFINITY; texels], 0u64, vec![f64::INFINITY; cd[0].div_ceil(GROUP)]),
                 |(mut map, mut n, mut nearest), gz| {
-                    for gy in 0..gd[1] {
+                    for gy in g0[1]..g1[1] {
                         // per group of the row, the least depth of its transverse cells
-                        nearest.fill(f64::INFINITY);
-                        let mut any = false;
+                        let (mut lo, mut hi) = (usize::MAX, 0);
                         for z in gz * GROUP..((gz + 1) * GROUP).min(cd[2]) {
                             for y in gy * GROUP..((gy + 1) * GROUP).min(cd[1]) {
                                 for x in classes.transverse_in_row(y, z) {
-                                    let d = &mut nearest[x / GROUP];
-                                    *d = d.min(lin.z_min([x, y, z]));
-                                    any = true;
+                                    let g = x / GROUP;
+                                    nearest[g] = nearest[g].min(lin.z_min([x, y, z]));
+                                    (lo, hi) = (lo.min(g), hi.max(g));
                                 }
                             }
                         }
-                        if any {
-                            for (gx, &z) in nearest.iter().enumerate().filter(|(_, z)| z.is_finite()) {
-                                let (_, lo, hi) = lin.bounds([gx * GROUP, gy * GROUP, gz * GROUP], GROUP as f64);
-                                self.splat(&mut map, z, lo, hi);
+                        for gx in lo..hi.saturating_add(1).min(nearest.len()) {
+                            let z = std::mem::replace(&mut nearest[gx], f64::INFINITY);
+                            if z.is_finite() {
+                                let (_, uv_lo, uv_hi) = lin.bounds([gx * GROUP, gy * GROUP, gz * GROUP], GROUP as f64);
+                                self.splat(&mut map, z, uv_lo, uv_hi);
                                 n += 1;
                             }
                         }
@@ -235,13 +239,20 @@ impl LightDepth {
             );
         lower(depth, &part);
         let mut n = n;
-        // interior cells on the six faces of the grid
+        // interior cells on the six faces of the grid, where the walk box
+        // reaches them
         for a in 0..3 {
             let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-            let layers: &[usize] = if cd[a] > 1 { &[0, cd[a] - 1] } else { &[0] };
-            for &l in layers {
-                for j in 0..cd[b] {
-                    for k in 0..cd[c] {
+            let mut layers = Vec::with_capacity(2);
+            if c0[a] == 0 {
+                layers.push(0);
+            }
+            if c1[a] == cd[a] && cd[a] > 1 {
+                layers.push(cd[a] - 1);
+            }
+            for l in layers {
+                for j in c0[b]..c1[b] {
+                    for k in c0[c]..c1[c] {
                         let mut cell = [0; 3];
                         (cell[a], cell[b], cell[c]) = (l, j, k);
                         if classes.is_interior(classes.cell_index(cell)) {
@@ -394,11 +405,12 @@ fn lower(a: &mut [f64], b: &[f64]) {
 }
 
 /// Whether building the bounds is likely to pay for itself: when the
-/// transverse cells are at most twice the camera rays that may meet a
+/// transverse cells are no more than the camera rays that may meet a
 /// surface (the pixels inside the surfaces' footprints, times samples per
-/// pixel). On the hydrogen atom (callgrind) the bound costs some 125
+/// pixel). On the hydrogen atom (callgrind) the bound costs some 200
 /// instructions per transverse cell and saves some 900 per shadow ray, and
-/// a fraction of those camera rays hits and casts one.
+/// a fraction of those camera rays hits and casts one; there it breaks even
+/// at about 384², where this test starts building it.
 pub fn worth_building(prep: &Prepared, footprints: &[Option<[f64; 4]>]) -> bool {
     let scene = prep.scene();
     let (w, h) = (scene.width as f64, scene.height as f64);
@@ -411,7 +423,7 @@ pub fn worth_building(prep: &Prepared, footprints: &[Option<[f64; 4]>]) -> bool 
         .sum();
     let rays = covered.min(w * h) * (scene.samples * scene.samples) as f64;
     let cells: u64 = distinct_classes(prep).iter().map(|(_, c)| c.counts().0).sum();
-    cells > 0 && (cells as f64) <= 2.0 * rays
+    cells > 0 && (cells as f64) <= rays
 }
 
 /// The surfaces with something to walk, each with its cell classes, once per
