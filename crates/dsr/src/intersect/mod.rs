@@ -100,14 +100,31 @@ pub struct Field<'a> {
 
 impl<'a> Field<'a> {
     /// Starts a hierarchical walk along `ray` over `[t_min, t_max]`, and says
-    /// what is known of the ray's entry into its first step. With blocks, the
-    /// walk starts where the ray enters the active box: if it crossed part of
-    /// the grid before, that part was empty, so it enters from outside.
+    /// what is known of the ray's entry into its first step (see
+    /// [`Field::walk_span`]).
     #[inline(always)]
     pub fn walk(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(HierWalk<'a>, Entry)> {
+        let (t0, t1, entry) = self.walk_span(ray, t_min, t_max)?;
+        Some((self.walk_over(ray, t0, t1), entry))
+    }
+
+    /// The part `[t0, t1]` of `[t_min, t_max]` a walk along `ray` covers, and
+    /// what is known of the ray's entry into it. With blocks, the walk starts
+    /// where the ray enters the active box: if it crossed part of the grid
+    /// before, that part was empty, so it enters from outside. Without
+    /// blocks, the part inside the grid's box. `None`: nothing to walk.
+    #[inline(always)]
+    pub fn walk_span(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, f64, Entry)> {
         let cd = self.classes.cell_dims();
+        let grid_hi = DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64);
+        if cd.contains(&0) {
+            return None;
+        }
         match self.blocks {
-            None => Some((HierWalk::new(ray, cd, None, self.classes.iso(), t_min, t_max)?, Entry::Unknown)),
+            None => {
+                let (t0, t1) = clip_to_box(ray, DVec3::ZERO, grid_hi, t_min, t_max)?;
+                Some((t0, t1, Entry::Unknown))
+            }
             Some(_) => {
                 // the active box lies inside the grid's box
                 let [lo, hi] = self.active?;
@@ -115,7 +132,6 @@ impl<'a> Field<'a> {
                 // entering the active box after crossing part of the grid
                 // means having crossed empty blocks only
                 let entry = if t0 > t_min {
-                    let grid_hi = DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64);
                     match clip_to_box(ray, DVec3::ZERO, grid_hi, t_min, t_max) {
                         Some((t_grid, _)) if t0 > t_grid => Entry::Outside,
                         _ => Entry::Unknown,
@@ -123,16 +139,24 @@ impl<'a> Field<'a> {
                 } else {
                     Entry::Unknown
                 };
-                Some((HierWalk::from_clipped(ray, cd, self.blocks, self.classes.iso(), t0, t1), entry))
+                Some((t0, t1, entry))
             }
         }
+    }
+
+    /// The hierarchical walk over `[t0, t1]` from [`Field::walk_span`],
+    /// built where the caller binds it (a walk is a few hundred bytes, and
+    /// moving it out of an `Option` cost a copy per ray).
+    #[inline(always)]
+    pub fn walk_over(&self, ray: &Ray, t0: f64, t1: f64) -> HierWalk<'a> {
+        HierWalk::from_clipped(ray, self.classes.cell_dims(), self.blocks, self.classes.iso(), t0, t1)
     }
 }
 
 /// The first crossing of `iso` along `ray` (index space) with `t` in `[t_min, t_max]`.
 pub fn first_hit(field: &Field, ray: &Ray, t_min: f64, t_max: f64, method: Method, stats: &mut TraversalStats) -> Option<Hit> {
-    let (w, entry) = field.walk(ray, t_min, t_max)?;
-    walk_with_end(field, ray, w, entry, method, stats).0
+    let (t0, t1, entry) = field.walk_span(ray, t_min, t_max)?;
+    walk_with_end(field, ray, field.walk_over(ray, t0, t1), entry, method, stats).0
 }
 
 /// Continues a walk to the first crossing, knowing `entry` of its current

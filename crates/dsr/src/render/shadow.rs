@@ -81,9 +81,10 @@ pub fn fast_scan(
     stats: &mut TraversalStats,
 ) -> FastShadow {
     pending.clear();
-    let Some((mut w, start)) = field.walk(ray, t_min, t_max) else {
+    let Some((t0, t1, start)) = field.walk_span(ray, t_min, t_max) else {
         return FastShadow::Empty;
     };
+    let mut w = field.walk_over(ray, t0, t1);
     let classes = field.classes;
     let mut entry = start;
     let mut in_shell = own_surface;
@@ -155,10 +156,10 @@ pub fn fast_scan(
 /// The naive test: a full first-hit search along the ray (a ray that ends
 /// inside the solid is blocked too, see the module docs).
 pub fn naive_blocked(field: &Field, ray: &Ray, t_max: f64, method: Method, stats: &mut TraversalStats) -> bool {
-    let Some((w, start)) = field.walk(ray, 0.0, t_max) else {
+    let Some((t0, t1, start)) = field.walk_span(ray, 0.0, t_max) else {
         return false;
     };
-    let (hit, end) = walk_with_end(field, ray, w, start, method, stats);
+    let (hit, end) = walk_with_end(field, ray, field.walk_over(ray, t0, t1), start, method, stats);
     hit.is_some() || end.is_inside()
 }
 
