@@ -27,11 +27,12 @@
 //! `p` (every such point projects to `p`'s texel `T`) with `z(x) < Z[T]`.
 //! It lies in no transverse cell and in no interior cell on a grid's face,
 //! or that cell would have lowered `Z[T]` to at most `z(x)`. Nor can it lie
-//! in any other interior cell: the segment from the light (outside every
-//! active box) to `x` enters a grid through a face cell and moves through
-//! cells that touch, and an interior cell (every corner above iso) never
+//! in any other interior cell. The segment from the light to `x` starts
+//! outside every active box (outside the grid, or in its empty blocks, whose
+//! cells are exterior), enters a grid only through a face cell, and moves
+//! through cells that touch; an interior cell (every corner above iso) never
 //! touches an exterior one (every corner at most iso), since touching cells
-//! share a corner; so it would have met a transverse or interior face cell
+//! share a corner. So it would have met a transverse or interior face cell
 //! before `x`, at a smaller depth in the same texel. Hence the part of the
 //! shadow ray with `z < Z[T]` crosses exterior cells and empty blocks only,
 //! which neither the fast nor the naive test can stop at, and the fast test
