@@ -97,3 +97,17 @@ fn shadows_with_the_bound_equal_the_naive_search() {
         }
     }
 }
+
+#[test]
+fn auto_builds_the_bound_for_large_images_only() {
+    let mut s = dsr::scene::desc::load_scene(&repo_root().join("examples/hydrogen_shadows.toml")).unwrap();
+    assert_eq!(s.settings.shadow_bound, ShadowBound::Auto);
+    let mut built = |n: u32| {
+        (s.width, s.height) = (n, n);
+        render_scene(&s, &Control::default()).unwrap().stats.shadow_bound_boxes > 0
+    };
+    // hydrogen has some 22,500 transverse cells: too many to pay at 64²
+    // (about 1,500 shadow rays), few enough at 512²
+    assert!(!built(64));
+    assert!(built(512));
+}
