@@ -49,6 +49,10 @@ pub struct RenderArgs {
     /// Override [render] shadows: fast, naive or off.
     #[arg(long)]
     pub shadows: Option<String>,
+    /// Override [render] shadow_bound: auto, on or off (the light-space
+    /// bound that shortens fast shadow rays; the image is the same).
+    #[arg(long)]
+    pub shadow_bound: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,

@@ -34,6 +34,9 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     if let Some(s) = &a.shadows {
         scene.settings.shadows = s.parse().context("--shadows")?;
     }
+    if let Some(b) = &a.shadow_bound {
+        scene.settings.shadow_bound = b.parse().context("--shadow-bound")?;
+    }
     let load_s = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();

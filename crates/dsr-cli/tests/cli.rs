@@ -94,6 +94,29 @@ fn render_writes_png_stats_depth_and_normals() {
 }
 
 #[test]
+fn shadow_bound_flag_changes_the_work_not_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    write_ball(dir.path());
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, GOOD_SCENE).unwrap();
+    let run = |mode: &str| {
+        let (out, st) = (dir.path().join(format!("{mode}.png")), dir.path().join(format!("{mode}.json")));
+        let o = dsr()
+            .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet", "--shadows", "fast", "--shadow-bound", mode, "--stats"])
+            .arg(&st)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&st).unwrap()).unwrap();
+        (std::fs::read(&out).unwrap(), stats["shadow_bound_boxes"].as_u64().unwrap(), stats["shadow_rays"].as_u64().unwrap())
+    };
+    let (on, off) = (run("on"), run("off"));
+    assert!(on.1 > 0 && off.1 == 0, "boxes: on {}, off {}", on.1, off.1);
+    assert!(on.2 > 0 && on.2 == off.2, "shadow rays: {} and {}", on.2, off.2);
+    assert_eq!(on.0, off.0, "the bound must not change the image");
+}
+
+#[test]
 fn same_bytes_for_any_thread_count() {
     let dir = tempfile::tempdir().unwrap();
     write_ball(dir.path());
@@ -196,6 +219,8 @@ fn cases() -> Vec<Bad> {
         Bad { name: "zero transform scale", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\ntransform = { scale = 0.0 }"), setup: no_setup, extra_args: &[], expect: &["s.toml", "scale"] },
         Bad { name: "unknown enum value", scene: |s| format!("[render]\nintersection = \"cubic\"\n{s}"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 2", "cubic", "linear", "exact"] },
         Bad { name: "unknown intersection override", scene: |s| s.to_string(), setup: no_setup, extra_args: &["--intersection", "cubic"], expect: &["cubic", "linear", "exact"] },
+        Bad { name: "unknown shadow bound override", scene: |s| s.to_string(), setup: no_setup, extra_args: &["--shadow-bound", "maybe"], expect: &["--shadow-bound", "maybe", "auto", "on", "off"] },
+        Bad { name: "unknown shadow bound", scene: |s| format!("[render]\nshadow_bound = \"always\"\n{s}"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 2", "always", "auto"] },
         Bad { name: "negative spacing", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nspacing = [1.0, -1.0, 1.0]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "spacing"] },
         Bad { name: "directory instead of data file", scene: |s| s.replace("ball.raw", "adir"), setup: |d| std::fs::create_dir(d.join("adir")).unwrap(), extra_args: &[], expect: &["adir"] },
         Bad { name: "not TOML", scene: |_| "this is [not toml".to_string(), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 1"] },

@@ -23,12 +23,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scene.settings.shadows = m.parse::<ShadowMode>()?;
     }
     if let Some(b) = args.get(4) {
-        scene.settings.shadow_bound = match b.as_str() {
-            "auto" => ShadowBound::Auto,
-            "on" => ShadowBound::On,
-            "off" => ShadowBound::Off,
-            _ => return Err(format!("unknown shadow bound {b:?}; expected one of: auto, on, off").into()),
-        };
+        scene.settings.shadow_bound = b.parse::<ShadowBound>()?;
     }
     let prep = Prepared::new(&scene)?;
     let mut times = Vec::with_capacity(runs);

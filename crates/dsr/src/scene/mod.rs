@@ -270,6 +270,18 @@ pub enum ShadowBound {
     Off,
 }
 
+impl std::str::FromStr for ShadowBound {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "auto" => Ok(ShadowBound::Auto),
+            "on" => Ok(ShadowBound::On),
+            "off" => Ok(ShadowBound::Off),
+            _ => Err(Error::invalid(format!("unknown shadow bound {s:?}; expected one of: auto, on, off"))),
+        }
+    }
+}
+
 /// How surface normals are estimated at a hit.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
