@@ -137,12 +137,6 @@ impl CellClasses {
         (self.transverse[w] >> b) & 1 == 0 && ((self.interior[w] >> b) & 1 != 0) == interior
     }
 
-    /// Whether cell `c` (in range) is wholly interior.
-    #[inline(always)]
-    pub fn is_interior_cell(&self, c: [i64; 3]) -> bool {
-        self.is_interior(self.cell_index(c.map(|x| x as usize)))
-    }
-
     /// The `x` of every transverse cell `(x, y, z)` in the row `(y, z)`, ascending.
     pub fn transverse_in_row(&self, y: usize, z: usize) -> impl Iterator<Item = usize> + '_ {
         let start = self.cell_index([0, y, z]);

@@ -66,6 +66,12 @@ pub fn clip_to_box(ray: &Ray, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> O
     (t0 <= t1).then_some((t0, t1))
 }
 
+/// The eight corners of the box `[lo, hi]`, corner `i` taking `hi` on axis
+/// `a` where bit `a` of `i` is set.
+pub fn box_corners(lo: DVec3, hi: DVec3) -> [DVec3; 8] {
+    std::array::from_fn(|i| DVec3::new([lo.x, hi.x][i & 1], [lo.y, hi.y][(i >> 1) & 1], [lo.z, hi.z][i >> 2]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -99,15 +99,6 @@ pub struct Field<'a> {
 }
 
 impl<'a> Field<'a> {
-    /// Starts a hierarchical walk along `ray` over `[t_min, t_max]`, and says
-    /// what is known of the ray's entry into its first step (see
-    /// [`Field::walk_span`]).
-    #[inline(always)]
-    pub fn walk(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(HierWalk<'a>, Entry)> {
-        let (t0, t1, entry) = self.walk_span(ray, t_min, t_max)?;
-        Some((self.walk_over(ray, t0, t1), entry))
-    }
-
     /// The part `[t0, t1]` of `[t_min, t_max]` a walk along `ray` covers, and
     /// what is known of the ray's entry into it. With blocks, the walk starts
     /// where the ray enters the active box: if it crossed part of the grid

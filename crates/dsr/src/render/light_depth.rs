@@ -48,7 +48,7 @@ use rayon::prelude::*;
 
 use super::Prepared;
 use crate::classify::CellClasses;
-use crate::math::{DAffine3, DVec3, Ray};
+use crate::math::{box_corners, DAffine3, DVec3, Ray};
 use crate::scene::Light;
 
 /// Texels per axis at most.
@@ -440,7 +440,3 @@ fn distinct_classes<'a>(prep: &'a Prepared) -> Vec<(usize, &'a CellClasses)> {
     out
 }
 
-/// The eight corners of the box `[lo, hi]`.
-fn box_corners(lo: DVec3, hi: DVec3) -> [DVec3; 8] {
-    std::array::from_fn(|i| DVec3::new([lo.x, hi.x][i & 1], [lo.y, hi.y][(i >> 1) & 1], [lo.z, hi.z][i >> 2]))
-}

@@ -23,7 +23,7 @@ pub mod shadow;
 use crate::classify::{CellClasses, MinMaxBlocks};
 use crate::image::Image;
 use crate::intersect::{first_hit, Field, Hit, TraversalStats};
-use crate::math::{DAffine3, DVec3, Ray};
+use crate::math::{box_corners, DAffine3, DVec3, Ray};
 use crate::scene::{NormalMethod, Plane, Scene, ShadowBound, ShadowMode};
 use crate::shade::{self, Material};
 use crate::volume::sample::{cell_corners, interpolated_gradient, trilinear, trilinear_gradient, value_at};
@@ -160,8 +160,7 @@ impl<'s> Prepared<'s> {
             return Some([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY]);
         };
         let m = vol.world_from_index();
-        let corners: Vec<DVec3> =
-            (0..8).map(|i| m.transform_point3(DVec3::new([lo.x, hi.x][i & 1], [lo.y, hi.y][(i >> 1) & 1], [lo.z, hi.z][i >> 2]))).collect();
+        let corners = box_corners(lo, hi).map(|c| m.transform_point3(c));
         scene.camera.footprint(&corners, scene.width, scene.height)
     }
 

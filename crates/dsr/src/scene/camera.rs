@@ -210,7 +210,7 @@ mod tests {
             };
             let look = (lo + hi) * 0.5 + DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 3.0;
             let Ok(cam) = Camera::new(eye, look, DVec3::Z, projection) else { continue };
-            let corners: Vec<DVec3> = (0..8).map(|i| DVec3::new([lo.x, hi.x][i & 1], [lo.y, hi.y][(i >> 1) & 1], [lo.z, hi.z][i >> 2])).collect();
+            let corners = crate::math::box_corners(lo, hi);
             let Some([x0, y0, x1, y1]) = cam.footprint(&corners, w, h) else { continue };
             for py in 0..h {
                 for px in 0..w {

@@ -128,12 +128,7 @@ impl Volume {
         let d = self.grid.cell_dims();
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for c in 0..8 {
-            let p = DVec3::new(
-                if c & 1 != 0 { d[0] as f64 } else { 0.0 },
-                if c & 2 != 0 { d[1] as f64 } else { 0.0 },
-                if c & 4 != 0 { d[2] as f64 } else { 0.0 },
-            );
+        for p in crate::math::box_corners(DVec3::ZERO, DVec3::new(d[0] as f64, d[1] as f64, d[2] as f64)) {
             let w = self.world_from_index.transform_point3(p);
             lo = lo.min(w);
             hi = hi.max(w);
