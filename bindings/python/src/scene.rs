@@ -35,7 +35,8 @@ impl Scene {
         let (inner, warnings) = py.detach(|| dsr::scene::desc::load_scene_with_warnings(&path, &cancel)).py()?;
         let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
         for w in &warnings {
-            let msg = std::ffi::CString::new(w.replace('\0', " ")).map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+            let msg = std::ffi::CString::new(w.replace('\0', " "))
+                .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
             PyErr::warn(py, category.as_any(), &msg, 1)?;
         }
         Ok(Self { inner, path })

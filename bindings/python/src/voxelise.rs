@@ -44,7 +44,8 @@ pub fn voxelise(
     for (i, r) in f.rows().into_iter().enumerate() {
         let mut t = [0u32; 3];
         for k in 0..3 {
-            t[k] = u32::try_from(r[k]).map_err(|_| PyValueError::new_err(format!("faces[{i}, {k}] = {} is not a vertex index", r[k])))?;
+            t[k] = u32::try_from(r[k])
+                .map_err(|_| PyValueError::new_err(format!("faces[{i}, {k}] = {} is not a vertex index", r[k])))?;
         }
         triangles.push(t);
     }

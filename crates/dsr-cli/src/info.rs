@@ -9,7 +9,12 @@ use std::io::Write as _;
 pub fn run(a: &InfoArgs) -> anyhow::Result<()> {
     let raw = match (&a.dims, &a.dtype) {
         (Some(d), Some(_)) if d.len() != 3 => bail!("--dims needs three numbers NX,NY,NZ, got {}", d.len()),
-        (Some(d), Some(t)) => Some(RawDesc { dims: [d[0], d[1], d[2]], dtype: t.parse::<DType>()?, endian: a.endian.parse::<Endian>()?, header_bytes: 0 }),
+        (Some(d), Some(t)) => Some(RawDesc {
+            dims: [d[0], d[1], d[2]],
+            dtype: t.parse::<DType>()?,
+            endian: a.endian.parse::<Endian>()?,
+            header_bytes: 0,
+        }),
         (None, None) => None,
         _ => bail!("raw volumes need both --dims and --dtype"),
     };

@@ -69,7 +69,8 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
             m.insert("width".into(), w.into());
             m.insert("height".into(), h.into());
             m.insert("threads".into(), rayon::current_num_threads().into());
-            let (t, i): (u64, u64) = (0..scene.surfaces.len()).map(|s| prep.classes(s).counts()).fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+            let (t, i): (u64, u64) =
+                (0..scene.surfaces.len()).map(|s| prep.classes(s).counts()).fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
             m.insert("transverse_cells".into(), t.into());
             m.insert("interior_cells".into(), i.into());
         }

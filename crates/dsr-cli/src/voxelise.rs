@@ -92,11 +92,7 @@ pub fn run(args: &VoxeliseArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     let grid = &voxelized.grid;
     if !args.quiet {
         let [nx, ny, nz] = grid.dims();
-        eprintln!(
-            "grid {nx}x{ny}x{nz}, spacing {:.6}, origin {:.4}",
-            grid.spacing().x,
-            grid.origin()
-        );
+        eprintln!("grid {nx}x{ny}x{nz}, spacing {:.6}, origin {:.4}", grid.spacing().x, grid.origin());
     }
     dsr::io::write_volume(&args.output, grid).context("writing volume")?;
     Ok(())

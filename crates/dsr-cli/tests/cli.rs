@@ -80,7 +80,19 @@ fn render_writes_png_stats_depth_and_normals() {
     let corner = &rgb[0..3];
     assert_ne!(centre, corner, "the ball should cover the centre");
     let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&st).unwrap()).unwrap();
-    for key in ["load_s", "preprocess_s", "render_s", "width", "height", "primary_rays", "cells_visited", "shadow_rays", "shadow_occluded_interior", "shadow_lit_empty", "shadow_exact_tests"] {
+    for key in [
+        "load_s",
+        "preprocess_s",
+        "render_s",
+        "width",
+        "height",
+        "primary_rays",
+        "cells_visited",
+        "shadow_rays",
+        "shadow_occluded_interior",
+        "shadow_lit_empty",
+        "shadow_exact_tests",
+    ] {
         assert!(stats.get(key).is_some(), "stats lack {key}");
     }
     assert_eq!(stats["primary_rays"], 1200);
@@ -102,13 +114,28 @@ fn shadow_bound_flag_changes_the_work_not_the_image() {
     let run = |mode: &str| {
         let (out, st) = (dir.path().join(format!("{mode}.png")), dir.path().join(format!("{mode}.json")));
         let o = dsr()
-            .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet", "--shadows", "fast", "--shadow-bound", mode, "--stats"])
+            .args([
+                "render",
+                scene.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--quiet",
+                "--shadows",
+                "fast",
+                "--shadow-bound",
+                mode,
+                "--stats",
+            ])
             .arg(&st)
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&st).unwrap()).unwrap();
-        (std::fs::read(&out).unwrap(), stats["shadow_bound_boxes"].as_u64().unwrap(), stats["shadow_rays"].as_u64().unwrap())
+        (
+            std::fs::read(&out).unwrap(),
+            stats["shadow_bound_boxes"].as_u64().unwrap(),
+            stats["shadow_rays"].as_u64().unwrap(),
+        )
     };
     let (on, off) = (run("on"), run("off"));
     assert!(on.1 > 0 && off.1 == 0, "boxes: on {}, off {}", on.1, off.1);
@@ -125,7 +152,10 @@ fn same_bytes_for_any_thread_count() {
     let mut outs = vec![];
     for t in ["1", "2"] {
         let out = dir.path().join(format!("o{t}.png"));
-        let o = dsr().args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--threads", t]).output().unwrap();
+        let o = dsr()
+            .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--threads", t])
+            .output()
+            .unwrap();
         assert!(o.status.success());
         outs.push(std::fs::read(out).unwrap());
     }
@@ -187,13 +217,55 @@ fn npy(dir: &Path, header: &str, data: &[u8]) {
 
 fn cases() -> Vec<Bad> {
     vec![
-        Bad { name: "unknown key", scene: |s| s.replace("width = 40", "widht = 40"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 3", "widht"] },
-        Bad { name: "unknown dtype", scene: |s| s.replace("\"u8\"", "\"u9\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "u9", "u8"] },
-        Bad { name: "unknown volume", scene: |s| s.replace("volume = \"ball\"", "volume = \"balll\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "line", "balll", "ball"] },
-        Bad { name: "missing data file", scene: |s| s.replace("ball.raw", "nothere.raw"), setup: no_setup, extra_args: &[], expect: &["nothere.raw"] },
-        Bad { name: "dims disagree with size", scene: |s| s.replace("dims = [16, 16, 16]", "dims = [16, 16, 17]"), setup: no_setup, extra_args: &[], expect: &["ball.raw", "bytes"] },
-        Bad { name: "dims overflow", scene: |s| s.replace("dims = [16, 16, 16]", "dims = [18446744073709551615, 16, 16]"), setup: no_setup, extra_args: &[], expect: &["ball.raw"] },
-        Bad { name: "dims too large for memory", scene: |s| s.replace("dims = [16, 16, 16]", "dims = [100000, 100000, 100000]"), setup: no_setup, extra_args: &[], expect: &["ball.raw", "bytes"] },
+        Bad {
+            name: "unknown key",
+            scene: |s| s.replace("width = 40", "widht = 40"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "line 3", "widht"],
+        },
+        Bad {
+            name: "unknown dtype",
+            scene: |s| s.replace("\"u8\"", "\"u9\""),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "u9", "u8"],
+        },
+        Bad {
+            name: "unknown volume",
+            scene: |s| s.replace("volume = \"ball\"", "volume = \"balll\""),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "line", "balll", "ball"],
+        },
+        Bad {
+            name: "missing data file",
+            scene: |s| s.replace("ball.raw", "nothere.raw"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["nothere.raw"],
+        },
+        Bad {
+            name: "dims disagree with size",
+            scene: |s| s.replace("dims = [16, 16, 16]", "dims = [16, 16, 17]"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["ball.raw", "bytes"],
+        },
+        Bad {
+            name: "dims overflow",
+            scene: |s| s.replace("dims = [16, 16, 16]", "dims = [18446744073709551615, 16, 16]"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["ball.raw"],
+        },
+        Bad {
+            name: "dims too large for memory",
+            scene: |s| s.replace("dims = [16, 16, 16]", "dims = [100000, 100000, 100000]"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["ball.raw", "bytes"],
+        },
         Bad {
             name: "NaN samples",
             scene: |s| s.replace("ball.raw", "nan.raw").replace("\"u8\"", "\"f32\""),
@@ -208,61 +280,366 @@ fn cases() -> Vec<Bad> {
             extra_args: &[],
             expect: &["nan.raw", "NaN"],
         },
-        Bad { name: "zero up vector", scene: |s| s.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [7.5, 7.5, 7.5]\nup = [0.0, 0.0, 0.0]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "up", "zero"] },
-        Bad { name: "up parallel to view", scene: |s| s.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [40.0, -30.0, 0.0]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "parallel"] },
-        Bad { name: "zero-size image", scene: |s| s.replace("width = 40", "width = 0"), setup: no_setup, extra_args: &[], expect: &["s.toml", "image size"] },
-        Bad { name: "zero width override", scene: |s| s.to_string(), setup: no_setup, extra_args: &["--width", "0"], expect: &["image size"] },
-        Bad { name: "reflectivity out of range", scene: |s| s.replace("iso = 100.0", "iso = 100.0\nreflectivity = 1.5"), setup: no_setup, extra_args: &[], expect: &["s.toml", "reflectivity", "[0, 1]"] },
-        Bad { name: "zero plane normal", scene: |s| format!("{s}\n[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 0, 0]\n"), setup: no_setup, extra_args: &[], expect: &["s.toml", "planes[0]", "normal"] },
-        Bad { name: "texture names a missing volume", scene: |s| s.replace("iso = 100.0", "iso = 100.0\ntexture = { volume = \"temp\" }"), setup: no_setup, extra_args: &[], expect: &["s.toml", "texture", "temp"] },
-        Bad { name: "unknown colormap", scene: |s| s.replace("iso = 100.0", "iso = 100.0\ntexture = { volume = \"ball\", colormap = \"jet\" }"), setup: no_setup, extra_args: &[], expect: &["s.toml", "jet", "viridis"] },
-        Bad { name: "zero transform scale", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\ntransform = { scale = 0.0 }"), setup: no_setup, extra_args: &[], expect: &["s.toml", "scale"] },
-        Bad { name: "unknown enum value", scene: |s| format!("[render]\nintersection = \"cubic\"\n{s}"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 2", "cubic", "linear", "exact"] },
-        Bad { name: "unknown intersection override", scene: |s| s.to_string(), setup: no_setup, extra_args: &["--intersection", "cubic"], expect: &["cubic", "linear", "exact"] },
-        Bad { name: "unknown shadow bound override", scene: |s| s.to_string(), setup: no_setup, extra_args: &["--shadow-bound", "maybe"], expect: &["--shadow-bound", "maybe", "auto", "on", "off"] },
-        Bad { name: "unknown shadow bound", scene: |s| format!("[render]\nshadow_bound = \"always\"\n{s}"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 2", "always", "auto"] },
-        Bad { name: "negative spacing", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nspacing = [1.0, -1.0, 1.0]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "spacing"] },
-        Bad { name: "directory instead of data file", scene: |s| s.replace("ball.raw", "adir"), setup: |d| std::fs::create_dir(d.join("adir")).unwrap(), extra_args: &[], expect: &["adir"] },
-        Bad { name: "not TOML", scene: |_| "this is [not toml".to_string(), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 1"] },
-        Bad { name: "point light without position", scene: |s| s.replace("position = [50.0, -40.0, 60.0]", ""), setup: no_setup, extra_args: &[], expect: &["s.toml", "lights[0]", "position"] },
-        Bad { name: "orthographic without height", scene: |s| s.replace("[camera]", "[camera]\nprojection = \"orthographic\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "ortho_height"] },
-        Bad { name: "samples zero", scene: |s| s.replace("height = 30", "height = 30\nsamples = 0"), setup: no_setup, extra_args: &[], expect: &["s.toml", "samples"] },
+        Bad {
+            name: "zero up vector",
+            scene: |s| s.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [7.5, 7.5, 7.5]\nup = [0.0, 0.0, 0.0]"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "up", "zero"],
+        },
+        Bad {
+            name: "up parallel to view",
+            scene: |s| s.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [40.0, -30.0, 0.0]"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "parallel"],
+        },
+        Bad {
+            name: "zero-size image",
+            scene: |s| s.replace("width = 40", "width = 0"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "image size"],
+        },
+        Bad {
+            name: "zero width override",
+            scene: |s| s.to_string(),
+            setup: no_setup,
+            extra_args: &["--width", "0"],
+            expect: &["image size"],
+        },
+        Bad {
+            name: "reflectivity out of range",
+            scene: |s| s.replace("iso = 100.0", "iso = 100.0\nreflectivity = 1.5"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "reflectivity", "[0, 1]"],
+        },
+        Bad {
+            name: "zero plane normal",
+            scene: |s| format!("{s}\n[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 0, 0]\n"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "planes[0]", "normal"],
+        },
+        Bad {
+            name: "texture names a missing volume",
+            scene: |s| s.replace("iso = 100.0", "iso = 100.0\ntexture = { volume = \"temp\" }"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "texture", "temp"],
+        },
+        Bad {
+            name: "unknown colormap",
+            scene: |s| s.replace("iso = 100.0", "iso = 100.0\ntexture = { volume = \"ball\", colormap = \"jet\" }"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "jet", "viridis"],
+        },
+        Bad {
+            name: "zero transform scale",
+            scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\ntransform = { scale = 0.0 }"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "scale"],
+        },
+        Bad {
+            name: "unknown enum value",
+            scene: |s| format!("[render]\nintersection = \"cubic\"\n{s}"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "line 2", "cubic", "linear", "exact"],
+        },
+        Bad {
+            name: "unknown intersection override",
+            scene: |s| s.to_string(),
+            setup: no_setup,
+            extra_args: &["--intersection", "cubic"],
+            expect: &["cubic", "linear", "exact"],
+        },
+        Bad {
+            name: "unknown shadow bound override",
+            scene: |s| s.to_string(),
+            setup: no_setup,
+            extra_args: &["--shadow-bound", "maybe"],
+            expect: &["--shadow-bound", "maybe", "auto", "on", "off"],
+        },
+        Bad {
+            name: "unknown shadow bound",
+            scene: |s| format!("[render]\nshadow_bound = \"always\"\n{s}"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "line 2", "always", "auto"],
+        },
+        Bad {
+            name: "negative spacing",
+            scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nspacing = [1.0, -1.0, 1.0]"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "spacing"],
+        },
+        Bad {
+            name: "directory instead of data file",
+            scene: |s| s.replace("ball.raw", "adir"),
+            setup: |d| std::fs::create_dir(d.join("adir")).unwrap(),
+            extra_args: &[],
+            expect: &["adir"],
+        },
+        Bad {
+            name: "not TOML",
+            scene: |_| "this is [not toml".to_string(),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "line 1"],
+        },
+        Bad {
+            name: "point light without position",
+            scene: |s| s.replace("position = [50.0, -40.0, 60.0]", ""),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "lights[0]", "position"],
+        },
+        Bad {
+            name: "orthographic without height",
+            scene: |s| s.replace("[camera]", "[camera]\nprojection = \"orthographic\""),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "ortho_height"],
+        },
+        Bad {
+            name: "samples zero",
+            scene: |s| s.replace("height = 30", "height = 30\nsamples = 0"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "samples"],
+        },
         Bad {
             name: "header claims 10^15 voxels",
             scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"huge.nrrd\""),
-            setup: |d| std::fs::write(d.join("huge.nrrd"), "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n\n0123").unwrap(),
+            setup: |d| {
+                std::fs::write(
+                    d.join("huge.nrrd"),
+                    "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n\n0123",
+                )
+                .unwrap()
+            },
             extra_args: &[],
             expect: &["huge.nrrd", "limit"],
         },
-        Bad { name: "NRRD with an unknown type", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: complex\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"), extra_args: &[], expect: &["v.nrrd", "complex"] },
-        Bad { name: "NRRD of dimension 2", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: uchar\ndimension: 2\nsizes: 2 2\nencoding: raw\n"), extra_args: &[], expect: &["v.nrrd", "dimension"] },
-        Bad { name: "NRRD sizes disagree with dimension", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 2\nencoding: raw\n"), extra_args: &[], expect: &["v.nrrd", "sizes"] },
-        Bad { name: "NRRD unknown encoding", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: bzip2\n"), extra_args: &[], expect: &["v.nrrd", "bzip2"] },
-        Bad { name: "NRRD truncated data", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: short\ndimension: 3\nsizes: 4 4 4\nencoding: raw\nendian: little\n"), extra_args: &[], expect: &["v.nrrd"] },
-        Bad { name: "NRRD zero spacing", scene: |s| nrrd_scene(s), setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 2 2\nspacings: 1 0 1\nencoding: raw\n"), extra_args: &[], expect: &["v.nrrd", "spacing"] },
-        Bad { name: "NRRD bad magic", scene: |s| nrrd_scene(s), setup: |d| std::fs::write(d.join("v.nrrd"), "NOPE0004\ntype: uchar\n\n").unwrap(), extra_args: &[], expect: &["v.nrrd"] },
-        Bad { name: "detached header names a missing data file", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.nhdr\""), setup: |d| std::fs::write(d.join("v.nhdr"), "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: gone.raw\n").unwrap(), extra_args: &[], expect: &["gone.raw"] },
-        Bad { name: "npy with a bad magic", scene: |s| npy_scene(s), setup: |d| std::fs::write(d.join("v.npy"), b"not an npy file at all").unwrap(), extra_args: &[], expect: &["v.npy"] },
-        Bad { name: "npy of 2 dimensions", scene: |s| npy_scene(s), setup: |d| npy(d, "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2), }", &[0u8; 16]), extra_args: &[], expect: &["v.npy", "3"] },
-        Bad { name: "npy of booleans", scene: |s| npy_scene(s), setup: |d| npy(d, "{'descr': '|b1', 'fortran_order': False, 'shape': (2, 2, 2), }", &[0u8; 8]), extra_args: &[], expect: &["v.npy"] },
-        Bad { name: "npy truncated data", scene: |s| npy_scene(s), setup: |d| npy(d, "{'descr': '<f4', 'fortran_order': False, 'shape': (4, 4, 4), }", &[0u8; 20]), extra_args: &[], expect: &["v.npy"] },
-        Bad { name: "npy with inf samples", scene: |s| npy_scene(s), setup: |d| { let mut b = Vec::new(); for i in 0..8 { b.extend(if i == 3 { f32::INFINITY } else { 0.0f32 }.to_le_bytes()); } npy(d, "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2, 2), }", &b) }, extra_args: &[], expect: &["v.npy", "inf"] },
-        Bad { name: "NIfTI truncated header", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.nii\""), setup: |d| std::fs::write(d.join("v.nii"), [92u8, 1, 0, 0, 0, 0]).unwrap(), extra_args: &[], expect: &["v.nii"] },
-        Bad { name: "gzip raw that is not gzip", scene: |s| s.replace("ball.raw", "bad.raw.gz"), setup: |d| std::fs::write(d.join("bad.raw.gz"), b"plain bytes, no gzip header here").unwrap(), extra_args: &[], expect: &["bad.raw.gz"] },
-        Bad { name: "empty data file", scene: |s| s.replace("ball.raw", "empty.raw"), setup: |d| std::fs::write(d.join("empty.raw"), b"").unwrap(), extra_args: &[], expect: &["empty.raw", "bytes"] },
-        Bad { name: "unknown file extension", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.xyz\""), setup: |d| std::fs::write(d.join("v.xyz"), b"??").unwrap(), extra_args: &[], expect: &["v.xyz", ".nrrd"] },
-        Bad { name: "unknown key in [render]", scene: |s| format!("[render]\nshadow = \"fast\"\n{s}"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 2", "shadow"] },
-        Bad { name: "unknown light type", scene: |s| s.replace("type = \"point\"", "type = \"spot\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "spot", "point"] },
-        Bad { name: "negative diffuse", scene: |s| s.replace("iso = 100.0", "iso = 100.0\ndiffuse = -0.5"), setup: no_setup, extra_args: &[], expect: &["s.toml", "diffuse"] },
-        Bad { name: "NaN iso", scene: |s| s.replace("iso = 100.0", "iso = nan"), setup: no_setup, extra_args: &[], expect: &["s.toml", "iso"] },
-        Bad { name: "fov out of range", scene: |s| s.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [7.5, 7.5, 7.5]\nfov = 200.0"), setup: no_setup, extra_args: &[], expect: &["s.toml", "fov"] },
-        Bad { name: "two data sources", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nmesh = \"m.obj\""), setup: no_setup, extra_args: &[], expect: &["s.toml", "exactly one"] },
-        Bad { name: "mesh volume with a missing mesh", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "mesh = \"gone.stl\""), setup: no_setup, extra_args: &[], expect: &["gone.stl"] },
-        Bad { name: "blobs without bounds", scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "blobs = [{ center = [0, 0, 0], radius = 1.0 }]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "bounds"] },
-        Bad { name: "unknown CSG op", scene: |s| format!("{s}\n[volumes.c]\ncsg = {{ op = \"xor\", a = \"ball\", b = \"ball\" }}\n"), setup: no_setup, extra_args: &[], expect: &["s.toml", "xor"] },
+        Bad {
+            name: "NRRD with an unknown type",
+            scene: |s| nrrd_scene(s),
+            setup: |d| nrrd(d, "type: complex\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"),
+            extra_args: &[],
+            expect: &["v.nrrd", "complex"],
+        },
+        Bad {
+            name: "NRRD of dimension 2",
+            scene: |s| nrrd_scene(s),
+            setup: |d| nrrd(d, "type: uchar\ndimension: 2\nsizes: 2 2\nencoding: raw\n"),
+            extra_args: &[],
+            expect: &["v.nrrd", "dimension"],
+        },
+        Bad {
+            name: "NRRD sizes disagree with dimension",
+            scene: |s| nrrd_scene(s),
+            setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 2\nencoding: raw\n"),
+            extra_args: &[],
+            expect: &["v.nrrd", "sizes"],
+        },
+        Bad {
+            name: "NRRD unknown encoding",
+            scene: |s| nrrd_scene(s),
+            setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: bzip2\n"),
+            extra_args: &[],
+            expect: &["v.nrrd", "bzip2"],
+        },
+        Bad {
+            name: "NRRD truncated data",
+            scene: |s| nrrd_scene(s),
+            setup: |d| nrrd(d, "type: short\ndimension: 3\nsizes: 4 4 4\nencoding: raw\nendian: little\n"),
+            extra_args: &[],
+            expect: &["v.nrrd"],
+        },
+        Bad {
+            name: "NRRD zero spacing",
+            scene: |s| nrrd_scene(s),
+            setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 2 2\nspacings: 1 0 1\nencoding: raw\n"),
+            extra_args: &[],
+            expect: &["v.nrrd", "spacing"],
+        },
+        Bad {
+            name: "NRRD bad magic",
+            scene: |s| nrrd_scene(s),
+            setup: |d| std::fs::write(d.join("v.nrrd"), "NOPE0004\ntype: uchar\n\n").unwrap(),
+            extra_args: &[],
+            expect: &["v.nrrd"],
+        },
+        Bad {
+            name: "detached header names a missing data file",
+            scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.nhdr\""),
+            setup: |d| {
+                std::fs::write(
+                    d.join("v.nhdr"),
+                    "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: gone.raw\n",
+                )
+                .unwrap()
+            },
+            extra_args: &[],
+            expect: &["gone.raw"],
+        },
+        Bad {
+            name: "npy with a bad magic",
+            scene: |s| npy_scene(s),
+            setup: |d| std::fs::write(d.join("v.npy"), b"not an npy file at all").unwrap(),
+            extra_args: &[],
+            expect: &["v.npy"],
+        },
+        Bad {
+            name: "npy of 2 dimensions",
+            scene: |s| npy_scene(s),
+            setup: |d| npy(d, "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2), }", &[0u8; 16]),
+            extra_args: &[],
+            expect: &["v.npy", "3"],
+        },
+        Bad {
+            name: "npy of booleans",
+            scene: |s| npy_scene(s),
+            setup: |d| npy(d, "{'descr': '|b1', 'fortran_order': False, 'shape': (2, 2, 2), }", &[0u8; 8]),
+            extra_args: &[],
+            expect: &["v.npy"],
+        },
+        Bad {
+            name: "npy truncated data",
+            scene: |s| npy_scene(s),
+            setup: |d| npy(d, "{'descr': '<f4', 'fortran_order': False, 'shape': (4, 4, 4), }", &[0u8; 20]),
+            extra_args: &[],
+            expect: &["v.npy"],
+        },
+        Bad {
+            name: "npy with inf samples",
+            scene: |s| npy_scene(s),
+            setup: |d| {
+                let mut b = Vec::new();
+                for i in 0..8 {
+                    b.extend(if i == 3 { f32::INFINITY } else { 0.0f32 }.to_le_bytes());
+                }
+                npy(d, "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2, 2), }", &b)
+            },
+            extra_args: &[],
+            expect: &["v.npy", "inf"],
+        },
+        Bad {
+            name: "NIfTI truncated header",
+            scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.nii\""),
+            setup: |d| std::fs::write(d.join("v.nii"), [92u8, 1, 0, 0, 0, 0]).unwrap(),
+            extra_args: &[],
+            expect: &["v.nii"],
+        },
+        Bad {
+            name: "gzip raw that is not gzip",
+            scene: |s| s.replace("ball.raw", "bad.raw.gz"),
+            setup: |d| std::fs::write(d.join("bad.raw.gz"), b"plain bytes, no gzip header here").unwrap(),
+            extra_args: &[],
+            expect: &["bad.raw.gz"],
+        },
+        Bad {
+            name: "empty data file",
+            scene: |s| s.replace("ball.raw", "empty.raw"),
+            setup: |d| std::fs::write(d.join("empty.raw"), b"").unwrap(),
+            extra_args: &[],
+            expect: &["empty.raw", "bytes"],
+        },
+        Bad {
+            name: "unknown file extension",
+            scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "file = \"v.xyz\""),
+            setup: |d| std::fs::write(d.join("v.xyz"), b"??").unwrap(),
+            extra_args: &[],
+            expect: &["v.xyz", ".nrrd"],
+        },
+        Bad {
+            name: "unknown key in [render]",
+            scene: |s| format!("[render]\nshadow = \"fast\"\n{s}"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "line 2", "shadow"],
+        },
+        Bad {
+            name: "unknown light type",
+            scene: |s| s.replace("type = \"point\"", "type = \"spot\""),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "spot", "point"],
+        },
+        Bad {
+            name: "negative diffuse",
+            scene: |s| s.replace("iso = 100.0", "iso = 100.0\ndiffuse = -0.5"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "diffuse"],
+        },
+        Bad {
+            name: "NaN iso",
+            scene: |s| s.replace("iso = 100.0", "iso = nan"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "iso"],
+        },
+        Bad {
+            name: "fov out of range",
+            scene: |s| s.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [7.5, 7.5, 7.5]\nfov = 200.0"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "fov"],
+        },
+        Bad {
+            name: "two data sources",
+            scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nmesh = \"m.obj\""),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "exactly one"],
+        },
+        Bad {
+            name: "mesh volume with a missing mesh",
+            scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "mesh = \"gone.stl\""),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["gone.stl"],
+        },
+        Bad {
+            name: "blobs without bounds",
+            scene: |s| {
+                s.replace(
+                    "file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"",
+                    "blobs = [{ center = [0, 0, 0], radius = 1.0 }]",
+                )
+            },
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "bounds"],
+        },
+        Bad {
+            name: "unknown CSG op",
+            scene: |s| format!("{s}\n[volumes.c]\ncsg = {{ op = \"xor\", a = \"ball\", b = \"ball\" }}\n"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "xor"],
+        },
         // the TOML parser names the line and column but not the key here
-        Bad { name: "spacing override of the wrong length", scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nspacing = [1.0, 1.0]"), setup: no_setup, extra_args: &[], expect: &["s.toml", "line 18", "length 3"] },
-        Bad { name: "1x1x1 volume", scene: |s| s.replace("ball.raw", "one.raw").replace("dims = [16, 16, 16]", "dims = [1, 1, 1]"), setup: |d| std::fs::write(d.join("one.raw"), [7u8]).unwrap(), extra_args: &[], expect: &["s.toml", "at least 2 samples"] },
+        Bad {
+            name: "spacing override of the wrong length",
+            scene: |s| s.replace("dtype = \"u8\"", "dtype = \"u8\"\nspacing = [1.0, 1.0]"),
+            setup: no_setup,
+            extra_args: &[],
+            expect: &["s.toml", "line 18", "length 3"],
+        },
+        Bad {
+            name: "1x1x1 volume",
+            scene: |s| s.replace("ball.raw", "one.raw").replace("dims = [16, 16, 16]", "dims = [1, 1, 1]"),
+            setup: |d| std::fs::write(d.join("one.raw"), [7u8]).unwrap(),
+            extra_args: &[],
+            expect: &["s.toml", "at least 2 samples"],
+        },
     ]
 }
 
@@ -276,7 +653,11 @@ fn bad_inputs_exit_2_with_a_clear_message_and_write_nothing() {
         let scene = dir.path().join("s.toml");
         std::fs::write(&scene, (case.scene)(GOOD_SCENE)).unwrap();
         let out = dir.path().join("out.png");
-        let o = dsr().args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]).args(case.extra_args).output().unwrap();
+        let o = dsr()
+            .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()])
+            .args(case.extra_args)
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&o.stderr).to_string();
         if o.status.code() != Some(2) {
             failures.push(format!("{}: exit {:?}, stderr {err}", case.name, o.status.code()));
@@ -296,12 +677,22 @@ fn bad_inputs_exit_2_with_a_clear_message_and_write_nothing() {
         if out.exists() {
             failures.push(format!("{}: output was written", case.name));
         }
-        let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with(".dsr-")).collect();
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().starts_with(".dsr-"))
+            .collect();
         if !leftovers.is_empty() {
             failures.push(format!("{}: temporary files left", case.name));
         }
     }
-    assert!(failures.is_empty(), "{} of {} bad inputs mishandled:\n{}", failures.len(), cases().len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} bad inputs mishandled:\n{}",
+        failures.len(),
+        cases().len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -340,7 +731,19 @@ fn ctrl_c_cancels_a_long_render_and_writes_nothing() {
     let scene = repo().join("examples/hydrogen_shadows.toml");
     // far too much work to finish before the signal arrives
     let child = dsr()
-        .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "6000", "--height", "6000", "--samples", "4", "--quiet"])
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "6000",
+            "--height",
+            "6000",
+            "--samples",
+            "4",
+            "--quiet",
+        ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -360,7 +763,10 @@ fn voxelise_writes_a_volume_that_renders() {
     let mesh = repo().join("testdata/meshes/cube.obj");
     for ext in ["nrrd", "npy", "raw.gz"] {
         let out = dir.path().join(format!("cube.{ext}"));
-        let o = dsr().args(["voxelise", mesh.to_str().unwrap(), "-o", out.to_str().unwrap(), "--resolution", "24", "--quiet"]).output().unwrap();
+        let o = dsr()
+            .args(["voxelise", mesh.to_str().unwrap(), "-o", out.to_str().unwrap(), "--resolution", "24", "--quiet"])
+            .output()
+            .unwrap();
         assert!(o.status.success(), "{ext}: {}", String::from_utf8_lossy(&o.stderr));
         assert!(out.exists());
     }
@@ -370,7 +776,10 @@ fn voxelise_writes_a_volume_that_renders() {
     // an open mesh voxelises with a warning
     let open = repo().join("testdata/meshes/cube_open.obj");
     let out = dir.path().join("open.nrrd");
-    let o = dsr().args(["voxelise", open.to_str().unwrap(), "-o", out.to_str().unwrap(), "--resolution", "16"]).output().unwrap();
+    let o = dsr()
+        .args(["voxelise", open.to_str().unwrap(), "-o", out.to_str().unwrap(), "--resolution", "16"])
+        .output()
+        .unwrap();
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("warning"), "{}", String::from_utf8_lossy(&o.stderr));
 }
@@ -398,7 +807,11 @@ fn voxelise_bad_inputs_exit_2_and_write_nothing() {
     ];
     for (mesh, extra, want) in cases {
         let out = dir.path().join("out.nrrd");
-        let o = dsr().args(["voxelise", mesh.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"]).args(&extra).output().unwrap();
+        let o = dsr()
+            .args(["voxelise", mesh.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"])
+            .args(&extra)
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{mesh:?} {extra:?}: {err}");
         assert!(err.contains(want), "{mesh:?} {extra:?}: {err}");

@@ -17,8 +17,10 @@ use std::sync::Arc;
 
 fn sphere(n: usize) -> Grid {
     let c = (n - 1) as f64 / 2.0;
-    Grid::from_fn([n; 3], [1.0; 3], [0.0; 3], |i, j, k| (0.35 * n as f64 - (DVec3::new(i as f64, j as f64, k as f64) - DVec3::splat(c)).length()) as f32)
-        .expect("grid")
+    Grid::from_fn([n; 3], [1.0; 3], [0.0; 3], |i, j, k| {
+        (0.35 * n as f64 - (DVec3::new(i as f64, j as f64, k as f64) - DVec3::splat(c)).length()) as f32
+    })
+    .expect("grid")
 }
 
 fn rays(n: usize, count: usize) -> Vec<Ray> {
@@ -41,10 +43,13 @@ fn bench_traverse(c: &mut Criterion) {
     let mut g = c.benchmark_group("traverse");
     for n in [64usize, 256] {
         let rs = rays(n, 2000);
-        let cells: u64 = rs.iter().filter_map(|r| Dda::new(r, [n - 1; 3], 0.0, f64::INFINITY)).map(|d| d.count() as u64).sum();
+        let cells: u64 =
+            rs.iter().filter_map(|r| Dda::new(r, [n - 1; 3], 0.0, f64::INFINITY)).map(|d| d.count() as u64).sum();
         g.throughput(Throughput::Elements(cells));
         g.bench_with_input(BenchmarkId::new("dda_cells", n), &rs, |b, rs| {
-            b.iter(|| rs.iter().filter_map(|r| Dda::new(r, [n - 1; 3], 0.0, f64::INFINITY)).map(|d| d.count()).sum::<usize>())
+            b.iter(|| {
+                rs.iter().filter_map(|r| Dda::new(r, [n - 1; 3], 0.0, f64::INFINITY)).map(|d| d.count()).sum::<usize>()
+            })
         });
     }
     g.finish();
@@ -100,7 +105,11 @@ fn bench_render(c: &mut Criterion) {
         planes: vec![],
     };
     g.throughput(Throughput::Elements(256 * 256));
-    for (label, shadows) in [("primary", dsr::scene::ShadowMode::Off), ("shadows_fast", dsr::scene::ShadowMode::Fast), ("shadows_naive", dsr::scene::ShadowMode::Naive)] {
+    for (label, shadows) in [
+        ("primary", dsr::scene::ShadowMode::Off),
+        ("shadows_fast", dsr::scene::ShadowMode::Fast),
+        ("shadows_naive", dsr::scene::ShadowMode::Naive),
+    ] {
         scene.settings.shadows = shadows;
         let prep = dsr::Prepared::new(&scene).expect("scene");
         g.bench_function(label, |b| b.iter(|| dsr::render(&prep, &dsr::Control::default()).expect("render")));

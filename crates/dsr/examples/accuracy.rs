@@ -94,7 +94,8 @@ fn study(name: &'static str, grid: &Grid, iso: f64, rays: usize, rows: &mut Vec<
     let classes = CellClasses::new(grid, iso);
     let dims = grid.dims();
     let size = DVec3::new(dims[0] as f64 - 1.0, dims[1] as f64 - 1.0, dims[2] as f64 - 1.0);
-    let cam = Camera::new(size * 2.0, size * 0.5, DVec3::Z, Projection::Perspective { fov_y_radians: 0.6 }).expect("valid camera");
+    let cam = Camera::new(size * 2.0, size * 0.5, DVec3::Z, Projection::Perspective { fov_y_radians: 0.6 })
+        .expect("valid camera");
     let mut rng = Rng(2024);
     let mut ray_set = Vec::with_capacity(rays);
     for _ in 0..rays {
@@ -130,7 +131,15 @@ fn study(name: &'static str, grid: &Grid, iso: f64, rays: usize, rows: &mut Vec<
             }
         }
         let hits = (with - missed - wrong).max(1);
-        rows.push(Row { field: name, method, rays_with_surface: with, missed, wrong_crossing: wrong, max_err, mean_err: sum / hits as f64 });
+        rows.push(Row {
+            field: name,
+            method,
+            rays_with_surface: with,
+            missed,
+            wrong_crossing: wrong,
+            max_err,
+            mean_err: sum / hits as f64,
+        });
     }
 }
 
@@ -170,7 +179,9 @@ fn main() {
     .expect("valid grid");
     study("thin sheet 32³ (σ = 0.3 cell)", &sheet, 0.5, 20_000, &mut rows);
 
-    println!("| field | method | rays with a crossing | missed | later crossing | max error (cells) | mean error (cells) |");
+    println!(
+        "| field | method | rays with a crossing | missed | later crossing | max error (cells) | mean error (cells) |"
+    );
     println!("|---|---|---|---|---|---|---|");
     for r in &rows {
         println!(
@@ -188,9 +199,12 @@ fn main() {
     }
 
     // side-by-side images
-    for (name, grid, iso, eye) in [("sheet", &sheet, 0.5, DVec3::new(60.0, -30.0, 40.0)), ("ml41", &ml41, 0.5, DVec3::new(70.0, -50.0, 60.0))] {
+    for (name, grid, iso, eye) in
+        [("sheet", &sheet, 0.5, DVec3::new(60.0, -30.0, 40.0)), ("ml41", &ml41, 0.5, DVec3::new(70.0, -50.0, 60.0))]
+    {
         let centre = DVec3::splat((grid.dims()[0] - 1) as f64 / 2.0);
-        let cam = Camera::new(eye, centre, DVec3::Z, Projection::Perspective { fov_y_radians: 0.75 }).expect("valid camera");
+        let cam =
+            Camera::new(eye, centre, DVec3::Z, Projection::Perspective { fov_y_radians: 0.75 }).expect("valid camera");
         for method in [Method::Linear, Method::Exact] {
             let mut s = scene(grid.clone(), iso, method, cam, 320);
             s.lights = vec![Light::Point { position: eye + DVec3::new(20.0, -40.0, 60.0), color: DVec3::ONE }];

@@ -35,6 +35,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         stats = Some(out.stats);
     }
     times.sort_by(f64::total_cmp);
-    println!("{}x{} runs {} median {:.4} s min {:.4} s  {:?}", scene.width, scene.height, runs, times[runs / 2], times[0], stats);
+    println!(
+        "{}x{} runs {} median {:.4} s min {:.4} s  {:?}",
+        scene.width,
+        scene.height,
+        runs,
+        times[runs / 2],
+        times[0],
+        stats
+    );
     Ok(())
 }

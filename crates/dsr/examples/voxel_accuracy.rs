@@ -36,7 +36,13 @@ fn main() {
             let opts = VoxelizeOptions { resolution: res, ..VoxelizeOptions::default() };
             let v = voxelize(mesh, &opts, &AtomicBool::new(false), &|_, _| {}).expect("voxelise");
             let voxel = v.grid.spacing().x;
-            let cam = Camera::new(centre + DVec3::new(3.0, -2.0, 1.5) * extent, centre, DVec3::Z, Projection::Perspective { fov_y_radians: 0.5 }).expect("camera");
+            let cam = Camera::new(
+                centre + DVec3::new(3.0, -2.0, 1.5) * extent,
+                centre,
+                DVec3::Z,
+                Projection::Perspective { fov_y_radians: 0.5 },
+            )
+            .expect("camera");
             let scene = Scene {
                 width: 4,
                 height: 4,
@@ -44,7 +50,10 @@ fn main() {
                 background: DVec3::ZERO,
                 camera: cam,
                 lights: vec![Light::Point { position: cam.eye(), color: DVec3::ONE }],
-                settings: RenderSettings { skip_empty: std::env::var_os("DSR_NO_SKIP").is_none(), ..RenderSettings::default() },
+                settings: RenderSettings {
+                    skip_empty: std::env::var_os("DSR_NO_SKIP").is_none(),
+                    ..RenderSettings::default()
+                },
                 volumes: vec![Volume::new("m", Arc::new(v.grid), &Transform::default()).expect("volume")],
                 surfaces: vec![Surface { volume: 0, iso: 0.0, material: Material::default(), texture: None }],
                 planes: vec![],
@@ -69,7 +78,9 @@ fn main() {
                     eprintln!("miss: {name} res {res} aim {aim:?} dir {d:?}");
                 }
                 if let Some(h) = hit {
-                    let dist = tris.iter().map(|t| point_triangle_dist2(h.point, t)).fold(f64::INFINITY, f64::min).sqrt() / voxel;
+                    let dist =
+                        tris.iter().map(|t| point_triangle_dist2(h.point, t)).fold(f64::INFINITY, f64::min).sqrt()
+                            / voxel;
                     hits += 1;
                     max = max.max(dist);
                     sum += dist;

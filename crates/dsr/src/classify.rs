@@ -21,10 +21,7 @@ use rayon::prelude::*;
 /// The paper's corner flag of cell `c`: bit `x | y<<1 | z<<2` is set where that
 /// corner's value is greater than `iso`.
 pub fn corner_flag(grid: &Grid, c: [usize; 3], iso: f64) -> u8 {
-    cell_corners(grid, c)
-        .iter()
-        .enumerate()
-        .fold(0u8, |f, (bit, &v)| if v > iso { f | (1 << bit) } else { f })
+    cell_corners(grid, c).iter().enumerate().fold(0u8, |f, (bit, &v)| if v > iso { f | (1 << bit) } else { f })
 }
 
 /// Transverse and interior bit sets of every cell, for one (grid, iso) pair.
@@ -273,11 +270,13 @@ impl MinMaxBlocks {
         if lo[0] == usize::MAX {
             return None;
         }
-        let to = |v: [usize; 3]| DVec3::new(
-            (v[0] * BLOCK_CELLS).min(cell_dims[0]) as f64,
-            (v[1] * BLOCK_CELLS).min(cell_dims[1]) as f64,
-            (v[2] * BLOCK_CELLS).min(cell_dims[2]) as f64,
-        );
+        let to = |v: [usize; 3]| {
+            DVec3::new(
+                (v[0] * BLOCK_CELLS).min(cell_dims[0]) as f64,
+                (v[1] * BLOCK_CELLS).min(cell_dims[1]) as f64,
+                (v[2] * BLOCK_CELLS).min(cell_dims[2]) as f64,
+            )
+        };
         Some([to(lo), to(hi)])
     }
 }
@@ -353,7 +352,11 @@ mod tests {
                         for i in 0..cx {
                             let f = corner_flag(&g, [i, j, k], iso);
                             let idx = cls.cell_index([i, j, k]);
-                            assert_eq!(cls.is_transverse(idx), f != 0 && f != 255, "{dims:?} iso {iso} cell {i},{j},{k}");
+                            assert_eq!(
+                                cls.is_transverse(idx),
+                                f != 0 && f != 255,
+                                "{dims:?} iso {iso} cell {i},{j},{k}"
+                            );
                             assert_eq!(cls.is_interior(idx), f == 255, "{dims:?} iso {iso} cell {i},{j},{k}");
                         }
                     }

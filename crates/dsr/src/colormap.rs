@@ -48,10 +48,9 @@ impl Colormap {
     /// # Errors
     /// [`Error::InvalidInput`] listing the valid names.
     pub fn from_name(name: &str) -> Result<Self> {
-        MAPS.iter()
-            .find(|(n, _)| *n == name)
-            .map(|&(name, gradient)| Colormap { name, gradient })
-            .ok_or_else(|| Error::invalid(format!("unknown colormap {name:?}; expected one of: {}", Self::names().join(", "))))
+        MAPS.iter().find(|(n, _)| *n == name).map(|&(name, gradient)| Colormap { name, gradient }).ok_or_else(|| {
+            Error::invalid(format!("unknown colormap {name:?}; expected one of: {}", Self::names().join(", ")))
+        })
     }
 
     /// All valid names.

@@ -268,11 +268,8 @@ mod tests {
             assert_eq!((usize::from(below), usize::from(at)), (k - 1, k));
         }
         for (i, &base) in t.base.iter().enumerate() {
-            let hi = if i + 1 == BUCKETS {
-                1.0f32.to_bits()
-            } else {
-                ((i + 1 + BUCKET_OFFSET) << BUCKET_SHIFT) as u32 - 1
-            };
+            let hi =
+                if i + 1 == BUCKETS { 1.0f32.to_bits() } else { ((i + 1 + BUCKET_OFFSET) << BUCKET_SHIFT) as u32 - 1 };
             let next2 = t.thresholds.get(usize::from(base) + 2).copied().unwrap_or(u32::MAX);
             assert!(next2 > hi, "bucket {i} holds two thresholds");
         }
@@ -331,4 +328,3 @@ mod tests {
         assert_eq!(rgb, vec![255, 0, 0, 0, 128, 255]);
     }
 }
-

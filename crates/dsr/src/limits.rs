@@ -43,9 +43,7 @@ fn available_memory() -> u64 {
 pub fn checked_bytes(dims: &[usize], elem_bytes: usize, what: &str) -> Result<u128> {
     let mut n: u128 = elem_bytes as u128;
     for &d in dims {
-        n = n
-            .checked_mul(d as u128)
-            .ok_or_else(|| Error::invalid(format!("{what}: size {dims:?} overflows")))?;
+        n = n.checked_mul(d as u128).ok_or_else(|| Error::invalid(format!("{what}: size {dims:?} overflows")))?;
     }
     Ok(n)
 }

@@ -15,7 +15,13 @@ fn light() -> Vec<Light> {
 
 /// f(q) = d0 - n·q in the grid's own coordinates; checks hit t and normal
 /// against the analytic plane for rays in many directions.
-fn check_linear_field(spacing: [f64; 3], origin: [f64; 3], transform: Transform, method: Method, normals: NormalMethod) {
+fn check_linear_field(
+    spacing: [f64; 3],
+    origin: [f64; 3],
+    transform: Transform,
+    method: Method,
+    normals: NormalMethod,
+) {
     let n_plane = DVec3::new(0.3, -0.5, 0.8).normalize();
     let dims = [9, 10, 11];
     let lo = DVec3::from(origin);
@@ -83,7 +89,8 @@ fn linear_field_is_exact_for_both_methods_and_normals() {
 
 #[test]
 fn linear_field_is_exact_under_anisotropic_spacing_offset_and_transform() {
-    let t = Transform { translate: DVec3::new(5.0, -3.0, 2.0), rotate_degrees: DVec3::new(20.0, -35.0, 50.0), scale: 1.7 };
+    let t =
+        Transform { translate: DVec3::new(5.0, -3.0, 2.0), rotate_degrees: DVec3::new(20.0, -35.0, 50.0), scale: 1.7 };
     for method in METHODS {
         check_linear_field([1.0, 1.0, 2.0], [-4.0, 10.0, 3.5], Transform::default(), method, NormalMethod::Central);
         check_linear_field([0.5, 2.0, 1.25], [1.0, 2.0, 3.0], t, method, NormalMethod::Central);
@@ -92,7 +99,15 @@ fn linear_field_is_exact_under_anisotropic_spacing_offset_and_transform() {
 
 fn sphere_scene(method: Method) -> dsr::Scene {
     let grid = sphere_field(33, DVec3::splat(16.0), 10.0);
-    let mut s = one_surface_scene(grid, Transform::default(), 0.0, perspective(DVec3::new(60.0, 16.0, 16.0), DVec3::splat(16.0), 30.0), light(), 8, 8);
+    let mut s = one_surface_scene(
+        grid,
+        Transform::default(),
+        0.0,
+        perspective(DVec3::new(60.0, 16.0, 16.0), DVec3::splat(16.0), 30.0),
+        light(),
+        8,
+        8,
+    );
     s.settings.intersection = method;
     s
 }
@@ -132,7 +147,10 @@ fn sphere_hits_match_analytic_distance() {
                 (Some(t), None) | (None, Some(dsr::render::SceneHit { t, .. })) => {
                     let closest = (c - ray.origin).dot(ray.dir);
                     let dist = (ray.at(closest) - c).length();
-                    assert!((dist - r).abs() < 0.25, "hit/miss disagreement far from the silhouette: dist {dist}, t {t}");
+                    assert!(
+                        (dist - r).abs() < 0.25,
+                        "hit/miss disagreement far from the silhouette: dist {dist}, t {t}"
+                    );
                 }
             }
         }
@@ -145,9 +163,9 @@ fn rays_that_miss_return_no_hit() {
     let scene = sphere_scene(Method::Exact);
     let prep = Prepared::new(&scene).unwrap();
     for ray in [
-        Ray::new(DVec3::new(-10.0, 0.5, 0.5), DVec3::X),           // along the box edge region, far from sphere
+        Ray::new(DVec3::new(-10.0, 0.5, 0.5), DVec3::X), // along the box edge region, far from sphere
         Ray::new(DVec3::new(16.0, 16.0, 60.0), DVec3::new(1.0, 0.0, 0.0)), // above the box
-        Ray::new(DVec3::new(60.0, 16.0, 16.0), DVec3::X),          // pointing away
+        Ray::new(DVec3::new(60.0, 16.0, 16.0), DVec3::X), // pointing away
     ] {
         assert!(prep.intersect(&ray, 0.0, f64::INFINITY).is_none(), "{ray:?}");
     }
@@ -170,7 +188,11 @@ fn nasty_rays_axis_aligned_negative_zero_inside_and_grazing() {
         assert!((h.t - 8.0).abs() < 0.05, "t = {}", h.t);
         assert!(h.normal.dot(DVec3::Z) < 0.0, "normal faces the ray");
         // grazing the box along an edge and a face: no hit, no panic
-        for ray in [Ray::new(DVec3::new(-5.0, 0.0, 0.0), DVec3::X), Ray::new(DVec3::new(-5.0, 32.0, 10.0), DVec3::X), Ray::new(DVec3::new(-1.0, -1.0, -1.0), DVec3::ONE.normalize())] {
+        for ray in [
+            Ray::new(DVec3::new(-5.0, 0.0, 0.0), DVec3::X),
+            Ray::new(DVec3::new(-5.0, 32.0, 10.0), DVec3::X),
+            Ray::new(DVec3::new(-1.0, -1.0, -1.0), DVec3::ONE.normalize()),
+        ] {
             let h = prep.intersect(&ray, 0.0, f64::INFINITY);
             if let Some(h) = h {
                 assert!(h.t.is_finite() && h.normal.is_finite());
@@ -184,7 +206,15 @@ fn ray_in_a_face_at_exactly_the_iso_value_gives_finite_results() {
     // f = 5 - z on integer samples; the ray runs in the plane z = 5 where f == iso
     let grid = field([8, 8, 11], [1.0; 3], [0.0; 3], |p| 5.0 - p.z);
     for method in METHODS {
-        let mut s = one_surface_scene(grid.clone(), Transform::default(), 0.0, perspective(DVec3::new(30.0, 3.5, 5.0), DVec3::new(0.0, 3.5, 5.0), 30.0), light(), 16, 16);
+        let mut s = one_surface_scene(
+            grid.clone(),
+            Transform::default(),
+            0.0,
+            perspective(DVec3::new(30.0, 3.5, 5.0), DVec3::new(0.0, 3.5, 5.0), 30.0),
+            light(),
+            16,
+            16,
+        );
         s.settings.intersection = method;
         let prep = Prepared::new(&s).unwrap();
         let ray = Ray::new(DVec3::new(-3.0, 3.5, 5.0), DVec3::X);
@@ -205,7 +235,15 @@ fn torus_hits_lie_on_the_torus_and_nothing_is_skipped() {
         small_r - (ring * ring + q.z * q.z).sqrt()
     };
     let grid = field([41; 3], [1.0; 3], [0.0; 3], sdf);
-    let scene = one_surface_scene(grid, Transform::default(), 0.0, perspective(DVec3::new(80.0, 20.0, 40.0), c, 30.0), light(), 8, 8);
+    let scene = one_surface_scene(
+        grid,
+        Transform::default(),
+        0.0,
+        perspective(DVec3::new(80.0, 20.0, 40.0), c, 30.0),
+        light(),
+        8,
+        8,
+    );
     let prep = Prepared::new(&scene).unwrap();
     let mut rng = Rng(3);
     let mut hits = 0;
@@ -242,7 +280,15 @@ fn exact_finds_a_thin_sheet_the_linear_method_misses() {
     assert!(f(0.0) < iso && f(1.0) < iso && f(0.5) > iso);
     let mut found = [false; 2];
     for (i, method) in METHODS.iter().enumerate() {
-        let mut s = one_surface_scene(grid.clone(), Transform::default(), iso, perspective(DVec3::new(5.0, 5.0, 5.0), DVec3::splat(0.5), 30.0), light(), 4, 4);
+        let mut s = one_surface_scene(
+            grid.clone(),
+            Transform::default(),
+            iso,
+            perspective(DVec3::new(5.0, 5.0, 5.0), DVec3::splat(0.5), 30.0),
+            light(),
+            4,
+            4,
+        );
         s.settings.intersection = *method;
         let prep = Prepared::new(&s).unwrap();
         found[i] = prep.intersect(&ray, 0.0, f64::INFINITY).is_some();
@@ -254,13 +300,24 @@ fn exact_finds_a_thin_sheet_the_linear_method_misses() {
 fn exact_hits_lie_on_the_interpolants_surface_to_1e5_of_a_cell() {
     let mut rng = Rng(21);
     let grid = dsr::Grid::from_fn([12, 12, 12], [1.0; 3], [0.0; 3], |_, _, _| rng.next() as f32).unwrap();
-    let mut s = one_surface_scene(grid.clone(), Transform::default(), 0.5, perspective(DVec3::splat(40.0), DVec3::splat(5.5), 30.0), light(), 4, 4);
+    let mut s = one_surface_scene(
+        grid.clone(),
+        Transform::default(),
+        0.5,
+        perspective(DVec3::splat(40.0), DVec3::splat(5.5), 30.0),
+        light(),
+        4,
+        4,
+    );
     s.settings.intersection = Method::Exact;
     let prep = Prepared::new(&s).unwrap();
     let mut checked = 0;
     for _ in 0..3000 {
         let dir = rng.unit_vector();
-        let ray = Ray::new(DVec3::splat(5.5) + (DVec3::new(rng.next(), rng.next(), rng.next()) - 0.5) * 8.0 - dir * 30.0, dir);
+        let ray = Ray::new(
+            DVec3::splat(5.5) + (DVec3::new(rng.next(), rng.next(), rng.next()) - 0.5) * 8.0 - dir * 30.0,
+            dir,
+        );
         if let Some(h) = prep.intersect(&ray, 0.0, f64::INFINITY) {
             // distance to the interpolant's isosurface ~ |f - iso| / |grad f|
             let p = h.point;
@@ -329,7 +386,15 @@ fn r1_surface_lying_on_a_plane_of_samples_has_no_holes() {
     let v = dsr::voxelize::voxelize(&mesh, &opts, &std::sync::atomic::AtomicBool::new(false), &|_, _| {}).unwrap();
     for method in METHODS {
         for skip in [true, false] {
-            let mut s = one_surface_scene(v.grid.clone(), Transform::default(), 0.0, perspective(DVec3::new(8.0, -5.0, 4.0), DVec3::ZERO, 30.0), light(), 4, 4);
+            let mut s = one_surface_scene(
+                v.grid.clone(),
+                Transform::default(),
+                0.0,
+                perspective(DVec3::new(8.0, -5.0, 4.0), DVec3::ZERO, 30.0),
+                light(),
+                4,
+                4,
+            );
             s.settings.intersection = method;
             s.settings.skip_empty = skip;
             let prep = Prepared::new(&s).unwrap();

@@ -22,7 +22,15 @@ fn lit_plane_field_is_ambient_plus_kd_cos_theta() {
     let grid = field([12, 12, 10], [1.0; 3], [0.0; 3], |p| 4.5 - p.z);
     let theta = 60f64.to_radians();
     let dir = -DVec3::new(theta.sin(), 0.0, theta.cos());
-    let mut s = one_surface_scene(grid, Transform::default(), 0.0, ortho_down(DVec3::new(5.5, 5.5, 4.5), 6.0), vec![Light::Directional { direction: dir, color: DVec3::ONE }], 16, 16);
+    let mut s = one_surface_scene(
+        grid,
+        Transform::default(),
+        0.0,
+        ortho_down(DVec3::new(5.5, 5.5, 4.5), 6.0),
+        vec![Light::Directional { direction: dir, color: DVec3::ONE }],
+        16,
+        16,
+    );
     s.surfaces[0].material = matte(DVec3::new(1.0, 0.5, 0.25));
     for method in [Method::Linear, Method::Exact] {
         s.settings.intersection = method;
@@ -41,8 +49,22 @@ fn lit_plane_field_is_ambient_plus_kd_cos_theta() {
 fn slab_over_floor() -> dsr::Scene {
     // slab occupying z in [4.5, 9.5] (positive inside), x, y over the whole grid
     let grid = field([20, 20, 14], [1.0; 3], [0.0; 3], |p| 2.5 - (p.z - 7.0).abs());
-    let mut s = one_surface_scene(grid, Transform::default(), 0.0, ortho_down(DVec3::new(9.5, 9.5, 0.0), 30.0), vec![Light::Point { position: DVec3::new(9.5, 9.5, 40.0), color: DVec3::ONE }], 24, 24);
-    s.camera = Camera::new(DVec3::new(9.5, 9.5, 3.0), DVec3::new(9.5, 9.5, 0.0), DVec3::Y, Projection::Orthographic { ortho_height: 30.0 }).unwrap();
+    let mut s = one_surface_scene(
+        grid,
+        Transform::default(),
+        0.0,
+        ortho_down(DVec3::new(9.5, 9.5, 0.0), 30.0),
+        vec![Light::Point { position: DVec3::new(9.5, 9.5, 40.0), color: DVec3::ONE }],
+        24,
+        24,
+    );
+    s.camera = Camera::new(
+        DVec3::new(9.5, 9.5, 3.0),
+        DVec3::new(9.5, 9.5, 0.0),
+        DVec3::Y,
+        Projection::Orthographic { ortho_height: 30.0 },
+    )
+    .unwrap();
     s.planes.push(Plane::new(DVec3::ZERO, DVec3::Z, None, matte(DVec3::new(0.8, 0.8, 0.8)), None).unwrap());
     s
 }
@@ -75,8 +97,17 @@ fn slab_between_plane_and_light_leaves_exactly_ambient() {
 #[test]
 fn mirror_facing_the_background_is_exactly_the_background() {
     let grid = sphere_field(9, DVec3::splat(4.0), 2.0);
-    let mut s = one_surface_scene(grid, Transform::default(), 0.0, ortho_down(DVec3::new(100.0, 100.0, 0.0), 10.0), vec![Light::Point { position: DVec3::new(100.0, 100.0, 30.0), color: DVec3::ONE }], 16, 16);
-    let mirror = Material { color: DVec3::ZERO, ambient: 0.0, diffuse: 0.0, specular: 0.0, shininess: 1.0, reflectivity: 1.0 };
+    let mut s = one_surface_scene(
+        grid,
+        Transform::default(),
+        0.0,
+        ortho_down(DVec3::new(100.0, 100.0, 0.0), 10.0),
+        vec![Light::Point { position: DVec3::new(100.0, 100.0, 30.0), color: DVec3::ONE }],
+        16,
+        16,
+    );
+    let mirror =
+        Material { color: DVec3::ZERO, ambient: 0.0, diffuse: 0.0, specular: 0.0, shininess: 1.0, reflectivity: 1.0 };
     s.planes.push(Plane::new(DVec3::new(100.0, 100.0, 0.0), DVec3::Z, Some((50.0, 50.0)), mirror, None).unwrap());
     let out = render_scene(&s, &Control::default()).unwrap();
     let bg = s.background.as_vec3().to_array();
@@ -121,7 +152,11 @@ fn assert_fast_equals_naive(mut s: dsr::Scene, label: &str) -> dsr::RenderStats 
     let st = runs[1];
     assert_eq!(
         st.shadow_rays,
-        st.shadow_occluded_plane + st.shadow_occluded_interior + st.shadow_occluded_shell + st.shadow_lit_empty + st.shadow_exact_tests,
+        st.shadow_occluded_plane
+            + st.shadow_occluded_interior
+            + st.shadow_occluded_shell
+            + st.shadow_lit_empty
+            + st.shadow_exact_tests,
         "{label}: shadow-ray outcomes must partition the rays"
     );
     st
@@ -181,7 +216,15 @@ fn lit_convex_surface_has_no_self_shadowing_speckles() {
     let grid = sphere_field(33, DVec3::splat(16.0), 11.0);
     for method in [Method::Linear, Method::Exact] {
         let lights = vec![Light::Point { position: DVec3::new(60.0, -40.0, 50.0), color: DVec3::ONE }];
-        let mut s = one_surface_scene(grid.clone(), Transform::default(), 0.0, perspective(DVec3::new(70.0, -20.0, 30.0), DVec3::splat(16.0), 30.0), lights, 64, 64);
+        let mut s = one_surface_scene(
+            grid.clone(),
+            Transform::default(),
+            0.0,
+            perspective(DVec3::new(70.0, -20.0, 30.0), DVec3::splat(16.0), 30.0),
+            lights,
+            64,
+            64,
+        );
         s.settings.intersection = method;
         s.settings.shadows = ShadowMode::Off;
         let off = render_scene(&s, &Control::default()).unwrap();
@@ -197,7 +240,15 @@ fn rays_spawned_from_a_closed_surface_do_not_rehit_it_at_their_origin() {
     let (c, r) = (DVec3::splat(16.0), 11.0);
     let grid = sphere_field(33, c, r);
     for method in [Method::Linear, Method::Exact] {
-        let mut s = one_surface_scene(grid.clone(), Transform::default(), 0.0, perspective(DVec3::new(70.0, 0.0, 0.0), c, 30.0), vec![], 4, 4);
+        let mut s = one_surface_scene(
+            grid.clone(),
+            Transform::default(),
+            0.0,
+            perspective(DVec3::new(70.0, 0.0, 0.0), c, 30.0),
+            vec![],
+            4,
+            4,
+        );
         s.settings.intersection = method;
         let prep = Prepared::new(&s).unwrap();
         let mut rng = Rng(5);
@@ -288,7 +339,11 @@ fn two_placed_volumes_shadow_each_other() {
     let h = prep.intersect(&down, 0.0, f64::INFINITY).unwrap();
     assert_eq!(h.surface, Some(1));
     assert!((h.point.z + 6.0).abs() < 0.2, "{:?}", h.point);
-    assert!(prep.occluded(&Ray::new(prep.spawn_point(&down, f64::INFINITY).unwrap(), DVec3::new(8.0, 8.0, 60.0) - h.point), 1.0, Some(1)));
+    assert!(prep.occluded(
+        &Ray::new(prep.spawn_point(&down, f64::INFINITY).unwrap(), DVec3::new(8.0, 8.0, 60.0) - h.point),
+        1.0,
+        Some(1)
+    ));
 }
 
 #[test]
@@ -305,7 +360,13 @@ fn empty_space_skipping_changes_no_pixel() {
             let on = render_scene(&s, &Control::default()).unwrap();
             s.settings.skip_empty = false;
             let off = render_scene(&s, &Control::default()).unwrap();
-            let differ = on.image.pixels.iter().zip(&off.image.pixels).filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| (x - y).abs() > 1e-4)).count();
+            let differ = on
+                .image
+                .pixels
+                .iter()
+                .zip(&off.image.pixels)
+                .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| (x - y).abs() > 1e-4))
+                .count();
             assert_eq!(differ, 0, "{file} {method:?}: {differ} pixels differ");
             assert!(on.stats.cells_visited < off.stats.cells_visited, "{file}: skipping should visit fewer cells");
             assert!(on.stats.blocks_skipped > 0);

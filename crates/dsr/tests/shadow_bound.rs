@@ -14,7 +14,12 @@ use dsr::{render_scene, Control, Prepared};
 /// cells on the face), on a grid with uneven spacing and an offset origin,
 /// so index and world space differ.
 fn noisy_scene(lights: Vec<Light>) -> dsr::Scene {
-    let balls = [(DVec3::new(8.0, 3.0, 6.0), 3.5), (DVec3::new(13.0, 11.0, 12.0), 4.0), (DVec3::new(7.0, 12.0, 14.0), 2.5), (DVec3::new(3.5, 9.0, 5.0), 3.0)];
+    let balls = [
+        (DVec3::new(8.0, 3.0, 6.0), 3.5),
+        (DVec3::new(13.0, 11.0, 12.0), 4.0),
+        (DVec3::new(7.0, 12.0, 14.0), 2.5),
+        (DVec3::new(3.5, 9.0, 5.0), 3.0),
+    ];
     let (spacing, origin) = (DVec3::new(0.7, 1.1, 0.9), DVec3::new(3.0, -2.0, 1.0));
     let mut rng = Rng(7);
     let grid = dsr::Grid::from_fn([22, 18, 20], spacing.to_array(), origin.to_array(), |i, j, k| {
@@ -57,7 +62,12 @@ fn past_the_walk_limit_a_shadow_ray_meets_only_exterior_cells() {
             let Some(dda) = Dda::new(&ray.transformed(&to_index), cd, t_walk, t_max) else { continue };
             for span in dda.filter(|s| s.t_exit > s.t_enter) {
                 let idx = classes.cell_index(span.cell);
-                assert!(!classes.is_transverse(idx) && !classes.is_interior(idx), "{light:?} from {p}: cell {:?} at t {} past the limit {t_walk}", span.cell, span.t_enter);
+                assert!(
+                    !classes.is_transverse(idx) && !classes.is_interior(idx),
+                    "{light:?} from {p}: cell {:?} at t {} past the limit {t_walk}",
+                    span.cell,
+                    span.t_enter
+                );
                 checked += 1;
             }
         }

@@ -17,16 +17,11 @@ use dsr::Error;
 use glam::DVec3;
 
 fn testdata(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../testdata/meshes")
-        .join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/meshes").join(name)
 }
 
 fn voxelize_default(mesh: &TriMesh, resolution: usize) -> dsr::voxelize::Voxelized {
-    let opts = VoxelizeOptions {
-        resolution,
-        ..Default::default()
-    };
+    let opts = VoxelizeOptions { resolution, ..Default::default() };
     voxelize(mesh, &opts, &AtomicBool::new(false), &|_, _| {}).expect("voxelize")
 }
 
@@ -85,13 +80,7 @@ fn tetrahedron_signs_match_the_analytic_inside_test() {
 fn open_mesh_warns() {
     let mesh = load_mesh(&testdata("cube_open.obj")).unwrap();
     let v = voxelize_default(&mesh, 16);
-    assert!(
-        v.warnings
-            .iter()
-            .any(|w| w.starts_with("mesh is not closed: 4 boundary edges")),
-        "{:?}",
-        v.warnings
-    );
+    assert!(v.warnings.iter().any(|w| w.starts_with("mesh is not closed: 4 boundary edges")), "{:?}", v.warnings);
 }
 
 /// Writes `bytes` to a temporary file called `name` and loads it.
@@ -127,10 +116,7 @@ struct Lcg(u64);
 
 impl Lcg {
     fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         self.0 >> 33
     }
 }
@@ -200,11 +186,7 @@ fn truncated_and_corrupted_files_never_panic() {
                 let specials = [b'-', b'9', b'\n', b' ', 0xff, 0, b'e', b'.'];
                 for _ in 0..1 + rng.next() % 4 {
                     let at = rng.next() as usize % b.len();
-                    b[at] = if rng.next() % 2 == 0 {
-                        rng.next() as u8
-                    } else {
-                        specials[rng.next() as usize % 8]
-                    };
+                    b[at] = if rng.next() % 2 == 0 { rng.next() as u8 } else { specials[rng.next() as usize % 8] };
                 }
             }
             std::fs::write(&path, &b).unwrap();

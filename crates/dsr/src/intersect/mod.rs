@@ -11,11 +11,11 @@
 pub mod cell;
 
 use crate::classify::CellClasses;
-use crate::math::{clip_to_box, DVec3, Ray};
 use crate::classify::MinMaxBlocks;
+use crate::math::{clip_to_box, DVec3, Ray};
 use crate::traverse::{CellSpan, HierWalk, Step};
-use cell::{CellResult, Entry};
 use crate::volume::{sample::cell_corners, Grid};
+use cell::{CellResult, Entry};
 
 /// How the surface point is found inside a transverse cell.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -46,9 +46,9 @@ impl std::str::FromStr for Method {
         match s {
             "linear" => Ok(Method::Linear),
             "exact" => Ok(Method::Exact),
-            _ => Err(crate::Error::invalid(format!(
-                "unknown intersection method {s:?}; expected one of: linear, exact"
-            ))),
+            _ => {
+                Err(crate::Error::invalid(format!("unknown intersection method {s:?}; expected one of: linear, exact")))
+            }
         }
     }
 }
@@ -145,7 +145,14 @@ impl<'a> Field<'a> {
 }
 
 /// The first crossing of `iso` along `ray` (index space) with `t` in `[t_min, t_max]`.
-pub fn first_hit(field: &Field, ray: &Ray, t_min: f64, t_max: f64, method: Method, stats: &mut TraversalStats) -> Option<Hit> {
+pub fn first_hit(
+    field: &Field,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> Option<Hit> {
     let (t0, t1, entry) = field.walk_span(ray, t_min, t_max)?;
     walk_with_end(field, ray, field.walk_over(ray, t0, t1), entry, method, stats).0
 }
@@ -154,7 +161,14 @@ pub fn first_hit(field: &Field, ray: &Ray, t_min: f64, t_max: f64, method: Metho
 /// step; also returns what is known at the end when there is no crossing
 /// (whether the ray ends inside the solid).
 #[inline(always)]
-pub fn walk_with_end(field: &Field, ray: &Ray, mut w: HierWalk, mut entry: Entry, method: Method, stats: &mut TraversalStats) -> (Option<Hit>, Entry) {
+pub fn walk_with_end(
+    field: &Field,
+    ray: &Ray,
+    mut w: HierWalk,
+    mut entry: Entry,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> (Option<Hit>, Entry) {
     let classes = field.classes;
     while let Some(step) = w.current() {
         if let Step::Cell(span) = step {
@@ -201,7 +215,14 @@ fn plain_cell(entry: &mut Entry, interior: bool, t_enter: f64) -> Option<f64> {
 /// One step of a walk: whole empty or full blocks, the paper's bit test for
 /// cells, then the cell test in a transverse cell; updates `entry`.
 #[inline]
-pub fn test_step(field: &Field, ray: &Ray, step: &Step, entry: &mut Entry, method: Method, stats: &mut TraversalStats) -> Option<Hit> {
+pub fn test_step(
+    field: &Field,
+    ray: &Ray,
+    step: &Step,
+    entry: &mut Entry,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> Option<Hit> {
     match step {
         Step::Empty => {
             stats.blocks_skipped += 1;
@@ -220,7 +241,14 @@ pub fn test_step(field: &Field, ray: &Ray, step: &Step, entry: &mut Entry, metho
 /// One cell: the paper's bit test, then the cell test in a transverse cell;
 /// updates `entry` for the next cell.
 #[inline]
-pub fn test_span(field: &Field, ray: &Ray, span: &CellSpan, entry: &mut Entry, method: Method, stats: &mut TraversalStats) -> Option<f64> {
+pub fn test_span(
+    field: &Field,
+    ray: &Ray,
+    span: &CellSpan,
+    entry: &mut Entry,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> Option<f64> {
     stats.cells_visited += 1;
     let classes = field.classes;
     let idx = classes.cell_index(span.cell);

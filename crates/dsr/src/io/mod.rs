@@ -60,16 +60,8 @@ pub enum DType {
 
 impl DType {
     /// Every sample type, in the order of the short names below.
-    pub const ALL: [DType; 8] = [
-        DType::U8,
-        DType::I8,
-        DType::U16,
-        DType::I16,
-        DType::U32,
-        DType::I32,
-        DType::F32,
-        DType::F64,
-    ];
+    pub const ALL: [DType; 8] =
+        [DType::U8, DType::I8, DType::U16, DType::I16, DType::U32, DType::I32, DType::F32, DType::F64];
 
     /// Bytes per sample.
     pub fn size_bytes(&self) -> usize {
@@ -123,18 +115,15 @@ impl FromStr for DType {
     /// `uint8, ..., float32, float64` (case-insensitive).
     fn from_str(s: &str) -> Result<Self> {
         let t = s.trim().to_ascii_lowercase();
-        DType::ALL
-            .into_iter()
-            .find(|d| d.name() == t || d.long_name() == t)
-            .ok_or_else(|| {
-                let short: Vec<_> = DType::ALL.iter().map(|d| d.name()).collect();
-                let long: Vec<_> = DType::ALL.iter().map(|d| d.long_name()).collect();
-                Error::invalid(format!(
-                    "unknown sample type {s:?}; expected one of: {} (or {})",
-                    short.join(", "),
-                    long.join(", ")
-                ))
-            })
+        DType::ALL.into_iter().find(|d| d.name() == t || d.long_name() == t).ok_or_else(|| {
+            let short: Vec<_> = DType::ALL.iter().map(|d| d.name()).collect();
+            let long: Vec<_> = DType::ALL.iter().map(|d| d.long_name()).collect();
+            Error::invalid(format!(
+                "unknown sample type {s:?}; expected one of: {} (or {})",
+                short.join(", "),
+                long.join(", ")
+            ))
+        })
     }
 }
 
@@ -165,9 +154,7 @@ impl FromStr for Endian {
         match s.trim().to_ascii_lowercase().as_str() {
             "little" => Ok(Endian::Little),
             "big" => Ok(Endian::Big),
-            _ => Err(Error::invalid(format!(
-                "unknown byte order {s:?}; expected one of: little, big"
-            ))),
+            _ => Err(Error::invalid(format!("unknown byte order {s:?}; expected one of: little, big"))),
         }
     }
 }
@@ -188,12 +175,7 @@ pub struct RawDesc {
 impl RawDesc {
     /// A little-endian description with no header bytes.
     pub fn new(dims: [usize; 3], dtype: DType) -> Self {
-        Self {
-            dims,
-            dtype,
-            endian: Endian::Little,
-            header_bytes: 0,
-        }
+        Self { dims, dtype, endian: Endian::Little, header_bytes: 0 }
     }
 }
 
@@ -274,10 +256,7 @@ impl VolumeFormat {
 pub fn load_volume(path: &Path, raw: Option<&RawDesc>) -> Result<Grid> {
     let need_raw = || {
         raw.ok_or_else(|| {
-            Error::format(
-                path,
-                "raw volumes need dims and dtype (they have no header to read them from)",
-            )
+            Error::format(path, "raw volumes need dims and dtype (they have no header to read them from)")
         })
     };
     match VolumeFormat::from_path(path) {
@@ -288,10 +267,9 @@ pub fn load_volume(path: &Path, raw: Option<&RawDesc>) -> Result<Grid> {
         Some(VolumeFormat::Npy) => npy::read_file(path),
         None => match raw {
             Some(desc) => raw::read_file(path, desc, is_gzip(path)?),
-            None => Err(Error::format(
-                path,
-                format!("unknown volume file extension; supported: {SUPPORTED_EXTENSIONS}"),
-            )),
+            None => {
+                Err(Error::format(path, format!("unknown volume file extension; supported: {SUPPORTED_EXTENSIONS}")))
+            }
         },
     }
 }
@@ -377,33 +355,17 @@ impl From<DType> for Scalar {
 /// in memory as both the file's bytes (overflow-safe) and the `f32` grid;
 /// `copies` is how many `f32` buffers the reader holds at its peak.
 /// Returns the number of bytes of sample data the file must hold.
-pub(crate) fn check_volume_size(
-    path: &Path,
-    dims: [usize; 3],
-    scalar: Scalar,
-    copies: u32,
-) -> Result<u64> {
-    let what = format!(
-        "{}: a {}x{}x{} volume",
-        path.display(),
-        dims[0],
-        dims[1],
-        dims[2]
-    );
+pub(crate) fn check_volume_size(path: &Path, dims: [usize; 3], scalar: Scalar, copies: u32) -> Result<u64> {
+    let what = format!("{}: a {}x{}x{} volume", path.display(), dims[0], dims[1], dims[2]);
     if dims.contains(&0) {
-        return Err(Error::format(
-            path,
-            format!("volume dims {dims:?} contain a zero"),
-        ));
+        return Err(Error::format(path, format!("volume dims {dims:?} contain a zero")));
     }
     let overflow = |_| Error::format(path, format!("volume dims {dims:?} overflow"));
-    let file_bytes =
-        limits::checked_bytes(&dims, scalar.size_bytes(), "volume").map_err(overflow)?;
+    let file_bytes = limits::checked_bytes(&dims, scalar.size_bytes(), "volume").map_err(overflow)?;
     let grid_bytes = limits::checked_bytes(&dims, 4, "volume").map_err(overflow)?;
     limits::check_allocation(grid_bytes.saturating_mul(copies.into()), &what)?;
     // Guaranteed to fit now (the limit is a u64), but do not rely on it silently.
-    u64::try_from(file_bytes)
-        .map_err(|_| Error::format(path, format!("volume dims {dims:?} overflow")))
+    u64::try_from(file_bytes).map_err(|_| Error::format(path, format!("volume dims {dims:?} overflow")))
 }
 
 /// Maps an error from reading sample data: malformed compressed data and
@@ -434,13 +396,9 @@ fn read_full(r: &mut impl Read, buf: &mut [u8], path: &Path) -> Result<usize> {
 
 /// Discards exactly `n` bytes (a header or byte skip).
 pub(crate) fn skip_bytes(r: &mut impl Read, n: u64, path: &Path, what: &str) -> Result<()> {
-    let skipped = std::io::copy(&mut r.by_ref().take(n), &mut std::io::sink())
-        .map_err(|e| read_error(path, e))?;
+    let skipped = std::io::copy(&mut r.by_ref().take(n), &mut std::io::sink()).map_err(|e| read_error(path, e))?;
     if skipped < n {
-        return Err(Error::format(
-            path,
-            format!("file ends after {skipped} bytes, inside the {n}-byte {what}"),
-        ));
+        return Err(Error::format(path, format!("file ends after {skipped} bytes, inside the {n}-byte {what}")));
     }
     Ok(())
 }
@@ -460,8 +418,7 @@ pub(crate) fn read_samples(
     let size = scalar.size_bytes();
     let expected = count as u128 * size as u128;
     let mut out = Vec::new();
-    out.try_reserve_exact(count)
-        .map_err(|_| Error::format(path, format!("cannot allocate {count} samples")))?;
+    out.try_reserve_exact(count).map_err(|_| Error::format(path, format!("cannot allocate {count} samples")))?;
     let mut buf = vec![0u8; CHUNK_SAMPLES.min(count) * size];
     let mut found: u128 = 0;
     while out.len() < count {
@@ -469,10 +426,7 @@ pub(crate) fn read_samples(
         let got = read_full(r, &mut buf[..want], path)?;
         found += got as u128;
         if got < want {
-            return Err(Error::format(
-                path,
-                format!("expected {expected} bytes of sample data, found {found}"),
-            ));
+            return Err(Error::format(path, format!("expected {expected} bytes of sample data, found {found}")));
         }
         decode(&buf[..want], scalar, endian, &mut out);
     }
@@ -581,21 +535,14 @@ mod tests {
     #[test]
     fn unknown_dtype_lists_valid_names() {
         let e = "u24".parse::<DType>().unwrap_err().to_string();
-        assert!(
-            e.contains("u24") && e.contains("u8, i8, u16") && e.contains("float64"),
-            "{e}"
-        );
+        assert!(e.contains("u24") && e.contains("u8, i8, u16") && e.contains("float64"), "{e}");
     }
 
     #[test]
     fn endian_parses() {
         assert_eq!("little".parse::<Endian>().unwrap(), Endian::Little);
         assert_eq!("Big".parse::<Endian>().unwrap(), Endian::Big);
-        assert!("middle"
-            .parse::<Endian>()
-            .unwrap_err()
-            .to_string()
-            .contains("little, big"));
+        assert!("middle".parse::<Endian>().unwrap_err().to_string().contains("little, big"));
     }
 
     #[test]
@@ -627,10 +574,7 @@ mod tests {
         let p = dir.path().join("v.raw");
         std::fs::write(&p, [0u8; 8]).unwrap();
         let e = load_volume(&p, None).unwrap_err().to_string();
-        assert!(
-            e.contains("v.raw") && e.contains("raw volumes need dims and dtype"),
-            "{e}"
-        );
+        assert!(e.contains("v.raw") && e.contains("raw volumes need dims and dtype"), "{e}");
     }
 
     #[test]
@@ -639,10 +583,7 @@ mod tests {
         let p = dir.path().join("v.xyz");
         std::fs::write(&p, [1u8, 2, 3, 4, 5, 6, 7, 8]).unwrap();
         let e = load_volume(&p, None).unwrap_err().to_string();
-        assert!(
-            e.contains("v.xyz") && e.contains(".nrrd") && e.contains(".npy"),
-            "{e}"
-        );
+        assert!(e.contains("v.xyz") && e.contains(".nrrd") && e.contains(".npy"), "{e}");
         let g = load_volume(&p, Some(&RawDesc::new([2, 2, 2], DType::U8))).unwrap();
         assert_eq!(g.get(1, 1, 1), 8.0);
     }
@@ -663,9 +604,7 @@ mod tests {
     fn write_volume_refuses_unknown_extension() {
         let dir = tempfile::tempdir().unwrap();
         let g = Grid::new([1, 1, 1], vec![1.0], [1.0; 3], [0.0; 3]).unwrap();
-        let e = write_volume(&dir.path().join("v.png"), &g)
-            .unwrap_err()
-            .to_string();
+        let e = write_volume(&dir.path().join("v.png"), &g).unwrap_err().to_string();
         assert!(e.contains("v.png") && e.contains(".nrrd"), "{e}");
     }
 
@@ -678,10 +617,7 @@ mod tests {
         let bytes = std::fs::read(&p).unwrap();
         let npy = npyz::NpyFile::new(&bytes[..]).unwrap();
         assert_eq!(npy.shape(), &[2, 3]);
-        assert_eq!(
-            npy.into_vec::<f32>().unwrap(),
-            vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
-        );
+        assert_eq!(npy.into_vec::<f32>().unwrap(), vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
     }
 
     #[test]
@@ -689,18 +625,8 @@ mod tests {
         let mut out = Vec::new();
         decode(&[0xff, 0x80], Scalar::I8, Endian::Little, &mut out);
         decode(&[0x01, 0x00], Scalar::U16, Endian::Big, &mut out);
-        decode(
-            &[0xff, 0xff, 0xff, 0xfe],
-            Scalar::I32,
-            Endian::Big,
-            &mut out,
-        );
-        decode(
-            &(-3i64).to_le_bytes(),
-            Scalar::I64,
-            Endian::Little,
-            &mut out,
-        );
+        decode(&[0xff, 0xff, 0xff, 0xfe], Scalar::I32, Endian::Big, &mut out);
+        decode(&(-3i64).to_le_bytes(), Scalar::I64, Endian::Little, &mut out);
         decode(&2.5f64.to_be_bytes(), Scalar::F64, Endian::Big, &mut out);
         assert_eq!(out, vec![-1.0, -128.0, 256.0, -2.0, -3.0, 2.5]);
     }

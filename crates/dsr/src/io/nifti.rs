@@ -81,12 +81,7 @@ pub fn read(mut r: impl Read, path: &Path) -> Result<Grid> {
     let count: usize = info.dims.iter().product();
     let data_bytes = count as u64 * info.scalar.size_bytes() as u64;
     let mut r = r.take(info.vox_offset - HEADER_BYTES + data_bytes);
-    skip_bytes(
-        &mut r,
-        info.vox_offset - HEADER_BYTES,
-        path,
-        "extension area before vox_offset",
-    )?;
+    skip_bytes(&mut r, info.vox_offset - HEADER_BYTES, path, "extension area before vox_offset")?;
     let mut data = read_samples(&mut r, count, info.scalar, info.endian, path)?;
     if let Some((slope, inter)) = info.scaling {
         for v in &mut data {
@@ -102,10 +97,9 @@ fn header_error(path: &Path, e: nifti::NiftiError) -> Error {
             Error::format(path, "file ends inside the 348-byte NIfTI-1 header")
         }
         nifti::NiftiError::Io(io) => read_error(path, io),
-        nifti::NiftiError::InvalidFormat => Error::format(
-            path,
-            "not a NIfTI-1 file (bad header size or magic; NIfTI-2 is not supported)",
-        ),
+        nifti::NiftiError::InvalidFormat => {
+            Error::format(path, "not a NIfTI-1 file (bad header size or magic; NIfTI-2 is not supported)")
+        }
         other => Error::format(path, format!("bad NIfTI-1 header: {other}")),
     }
 }
@@ -117,17 +111,11 @@ fn header_error(path: &Path, e: nifti::NiftiError) -> Error {
 pub fn validate_header(h: &NiftiHeader, path: &Path) -> Result<NiftiInfo> {
     let bad = |msg: String| Error::format(path, msg);
     if &h.magic == nifti::header::MAGIC_CODE_NI1 {
-        return Err(bad(
-            "header/image pairs (.hdr/.img, magic \"ni1\") are not supported; use a single .nii"
-                .into(),
-        ));
+        return Err(bad("header/image pairs (.hdr/.img, magic \"ni1\") are not supported; use a single .nii".into()));
     }
     let ndim = h.dim[0] as usize;
     if !(3..=7).contains(&ndim) {
-        return Err(bad(format!(
-            "dim[0] = {}: only 3-D volumes are supported",
-            h.dim[0] as i16
-        )));
+        return Err(bad(format!("dim[0] = {}: only 3-D volumes are supported", h.dim[0] as i16)));
     }
     if let Some(axis) = (4..=ndim).find(|&a| h.dim[a] != 1) {
         return Err(bad(format!(
@@ -166,10 +154,7 @@ pub fn validate_header(h: &NiftiHeader, path: &Path) -> Result<NiftiInfo> {
     for (a, s) in spacing.iter_mut().enumerate() {
         let p = h.pixdim[a + 1] as f64;
         if !(p.is_finite() && p != 0.0) {
-            return Err(bad(format!(
-                "pixdim[{}] = {p} is not a usable voxel size",
-                a + 1
-            )));
+            return Err(bad(format!("pixdim[{}] = {p} is not a usable voxel size", a + 1)));
         }
         *s = p.abs();
     }
@@ -190,23 +175,13 @@ pub fn validate_header(h: &NiftiHeader, path: &Path) -> Result<NiftiInfo> {
     };
     let vox = h.vox_offset;
     if !(vox.is_finite() && vox >= HEADER_BYTES as f32 && vox.fract() == 0.0 && vox < 1.0e9) {
-        return Err(bad(format!(
-            "vox_offset = {vox} is not a byte offset of at least {HEADER_BYTES}"
-        )));
+        return Err(bad(format!("vox_offset = {vox} is not a byte offset of at least {HEADER_BYTES}")));
     }
     let endian = match h.endianness {
         nifti::Endianness::Little => Endian::Little,
         nifti::Endianness::Big => Endian::Big,
     };
-    Ok(NiftiInfo {
-        dims,
-        endian,
-        spacing,
-        origin,
-        scaling,
-        vox_offset: vox as u64,
-        scalar,
-    })
+    Ok(NiftiInfo { dims, endian, spacing, origin, scaling, vox_offset: vox as u64, scalar })
 }
 
 /// Writes `grid` as a `float32` NIfTI-1 file, gzip-compressed if `gzip`; atomically.
@@ -218,12 +193,8 @@ pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
     let mut dim = [1i16; 8];
     dim[0] = 3;
     for (a, &d) in grid.dims().iter().enumerate() {
-        dim[a + 1] = i16::try_from(d).map_err(|_| {
-            Error::format(
-                path,
-                format!("dimension {d} exceeds NIfTI-1's limit of 32767"),
-            )
-        })?;
+        dim[a + 1] = i16::try_from(d)
+            .map_err(|_| Error::format(path, format!("dimension {d} exceeds NIfTI-1's limit of 32767")))?;
     }
     let s = grid.spacing().to_array().map(|v| v as f32);
     let o = grid.origin().to_array().map(|v| v as f32);
@@ -238,11 +209,7 @@ pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
         qform_code: 1,
         sform_code: 1,
         qoffset: o,
-        srow: [
-            [s[0], 0.0, 0.0, o[0]],
-            [0.0, s[1], 0.0, o[1]],
-            [0.0, 0.0, s[2], o[2]],
-        ],
+        srow: [[s[0], 0.0, 0.0, o[0]], [0.0, s[1], 0.0, o[1]], [0.0, 0.0, s[2], o[2]]],
     };
     let bytes = header.encode(Endian::Little);
     crate::output::write_atomic(path, |w| {
@@ -365,17 +332,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let values: Vec<i16> = (0..24).map(|v| v * 100 - 1000).collect();
         let data: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
-        let p = write_tmp(
-            dir.path(),
-            "v.nii",
-            &file(&header([2, 3, 4], 4, 16), Endian::Little, &data),
-        );
+        let p = write_tmp(dir.path(), "v.nii", &file(&header([2, 3, 4], 4, 16), Endian::Little, &data));
         let g = load_volume(&p, None).unwrap();
         assert_eq!(g.dims(), [2, 3, 4]);
-        assert_eq!(
-            g.data(),
-            &values.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]
-        );
+        assert_eq!(g.data(), &values.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]);
         assert_eq!(g.spacing().to_array(), [0.5, 0.75, 2.0]);
         assert_eq!(g.origin().to_array(), [10.0, -20.0, 30.5]);
     }
@@ -391,10 +351,7 @@ mod tests {
         enc.write_all(&file(&h, Endian::Big, &data)).unwrap();
         let p = write_tmp(dir.path(), "v.nii.gz", &enc.finish().unwrap());
         let g = load_volume(&p, None).unwrap();
-        assert_eq!(
-            g.data(),
-            &values.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]
-        );
+        assert_eq!(g.data(), &values.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]);
     }
 
     #[test]
@@ -403,25 +360,11 @@ mod tests {
         let mut h = header([2, 2, 1], 2, 8);
         h.scl_slope = 0.5;
         h.scl_inter = -10.0;
-        let p = write_tmp(
-            dir.path(),
-            "s.nii",
-            &file(&h, Endian::Little, &[0, 2, 4, 255]),
-        );
-        assert_eq!(
-            load_volume(&p, None).unwrap().data(),
-            &[-10.0, -9.0, -8.0, 117.5]
-        );
+        let p = write_tmp(dir.path(), "s.nii", &file(&h, Endian::Little, &[0, 2, 4, 255]));
+        assert_eq!(load_volume(&p, None).unwrap().data(), &[-10.0, -9.0, -8.0, 117.5]);
         h.scl_slope = 0.0; // slope 0: no scaling
-        let p = write_tmp(
-            dir.path(),
-            "s0.nii",
-            &file(&h, Endian::Little, &[0, 2, 4, 255]),
-        );
-        assert_eq!(
-            load_volume(&p, None).unwrap().data(),
-            &[0.0, 2.0, 4.0, 255.0]
-        );
+        let p = write_tmp(dir.path(), "s0.nii", &file(&h, Endian::Little, &[0, 2, 4, 255]));
+        assert_eq!(load_volume(&p, None).unwrap().data(), &[0.0, 2.0, 4.0, 255.0]);
     }
 
     #[test]
@@ -429,49 +372,15 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let cases: [(i16, i16, Vec<u8>, f32); 7] = [
             (256, 8, vec![0xff, 1], -1.0),
-            (
-                512,
-                16,
-                [65535u16, 1].iter().flat_map(|v| v.to_le_bytes()).collect(),
-                65535.0,
-            ),
-            (
-                8,
-                32,
-                [-7i32, 1].iter().flat_map(|v| v.to_le_bytes()).collect(),
-                -7.0,
-            ),
-            (
-                768,
-                32,
-                [70000u32, 1].iter().flat_map(|v| v.to_le_bytes()).collect(),
-                70000.0,
-            ),
-            (
-                1024,
-                64,
-                [-5i64, 1].iter().flat_map(|v| v.to_le_bytes()).collect(),
-                -5.0,
-            ),
-            (
-                1280,
-                64,
-                [5u64, 1].iter().flat_map(|v| v.to_le_bytes()).collect(),
-                5.0,
-            ),
-            (
-                16,
-                32,
-                [1.5f32, 1.0].iter().flat_map(|v| v.to_le_bytes()).collect(),
-                1.5,
-            ),
+            (512, 16, [65535u16, 1].iter().flat_map(|v| v.to_le_bytes()).collect(), 65535.0),
+            (8, 32, [-7i32, 1].iter().flat_map(|v| v.to_le_bytes()).collect(), -7.0),
+            (768, 32, [70000u32, 1].iter().flat_map(|v| v.to_le_bytes()).collect(), 70000.0),
+            (1024, 64, [-5i64, 1].iter().flat_map(|v| v.to_le_bytes()).collect(), -5.0),
+            (1280, 64, [5u64, 1].iter().flat_map(|v| v.to_le_bytes()).collect(), 5.0),
+            (16, 32, [1.5f32, 1.0].iter().flat_map(|v| v.to_le_bytes()).collect(), 1.5),
         ];
         for (datatype, bitpix, data, first) in cases {
-            let p = write_tmp(
-                dir.path(),
-                "t.nii",
-                &file(&header([2, 1, 1], datatype, bitpix), Endian::Little, &data),
-            );
+            let p = write_tmp(dir.path(), "t.nii", &file(&header([2, 1, 1], datatype, bitpix), Endian::Little, &data));
             let g = load_volume(&p, None).unwrap();
             assert_eq!(g.data(), &[first, 1.0], "datatype {datatype}");
         }
@@ -485,11 +394,7 @@ mod tests {
         let p = write_tmp(dir.path(), "a.nii", &file(&h, Endian::Little, &[3, 4]));
         assert_eq!(load_volume(&p, None).unwrap().data(), &[3.0, 4.0]);
         h.dim[4] = 2;
-        let p = write_tmp(
-            dir.path(),
-            "b.nii",
-            &file(&h, Endian::Little, &[3, 4, 5, 6]),
-        );
+        let p = write_tmp(dir.path(), "b.nii", &file(&h, Endian::Little, &[3, 4, 5, 6]));
         let e = load_volume(&p, None).unwrap_err().to_string();
         assert!(e.contains("b.nii") && e.contains("dim[4] = 2"), "{e}");
     }
@@ -527,42 +432,25 @@ mod tests {
     #[test]
     fn truncated_data_says_expected_and_found() {
         let dir = tempfile::tempdir().unwrap();
-        let p = write_tmp(
-            dir.path(),
-            "t.nii",
-            &file(&header([2, 2, 2], 4, 16), Endian::Little, &[0; 10]),
-        );
+        let p = write_tmp(dir.path(), "t.nii", &file(&header([2, 2, 2], 4, 16), Endian::Little, &[0; 10]));
         let e = load_volume(&p, None).unwrap_err().to_string();
-        assert!(
-            e.contains("t.nii") && e.contains("expected 16 bytes") && e.contains("found 10"),
-            "{e}"
-        );
+        assert!(e.contains("t.nii") && e.contains("expected 16 bytes") && e.contains("found 10"), "{e}");
     }
 
     #[test]
     fn huge_dims_are_refused_before_allocating() {
         let dir = tempfile::tempdir().unwrap();
-        let p = write_tmp(
-            dir.path(),
-            "h.nii",
-            &file(&header([32767, 32767, 32767], 64, 64), Endian::Little, &[]),
-        );
+        let p = write_tmp(dir.path(), "h.nii", &file(&header([32767, 32767, 32767], 64, 64), Endian::Little, &[]));
         let e = load_volume(&p, None).unwrap_err();
-        assert!(
-            matches!(e, Error::TooLarge { .. }) && e.to_string().contains("h.nii"),
-            "{e}"
-        );
+        assert!(matches!(e, Error::TooLarge { .. }) && e.to_string().contains("h.nii"), "{e}");
     }
 
     #[test]
     fn write_then_load_round_trips() {
         let dir = tempfile::tempdir().unwrap();
-        let g = Grid::from_fn(
-            [3, 2, 4],
-            [0.5, 1.25, 3.0],
-            [-4.0, 2.5, 100.0],
-            |i, j, k| i as f32 - 2.0 * j as f32 + 0.125 * k as f32,
-        )
+        let g = Grid::from_fn([3, 2, 4], [0.5, 1.25, 3.0], [-4.0, 2.5, 100.0], |i, j, k| {
+            i as f32 - 2.0 * j as f32 + 0.125 * k as f32
+        })
         .unwrap();
         for name in ["w.nii", "w.nii.gz"] {
             let p = dir.path().join(name);

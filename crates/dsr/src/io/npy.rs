@@ -60,19 +60,10 @@ pub fn read(mut r: impl Read, path: &Path) -> Result<Grid> {
         _ => read_error(path, e),
     })?;
     let info = validate_header(&header, path)?;
-    check_volume_size(
-        path,
-        info.dims,
-        info.scalar,
-        if info.fortran_order { 2 } else { 1 },
-    )?;
+    check_volume_size(path, info.dims, info.scalar, if info.fortran_order { 2 } else { 1 })?;
     let count: usize = info.dims.iter().product();
     let data = read_samples(&mut r, count, info.scalar, info.endian, path)?;
-    let data = if info.fortran_order {
-        from_fortran(&data, info.dims)
-    } else {
-        data
-    };
+    let data = if info.fortran_order { from_fortran(&data, info.dims) } else { data };
     make_grid(path, info.dims, data, [1.0; 3], [0.0; 3])
 }
 
@@ -90,9 +81,7 @@ pub fn validate_header(h: &NpyHeader, path: &Path) -> Result<NpyInfo> {
         )));
     }
     let npyz::DType::Plain(ts) = h.dtype() else {
-        return Err(bad(
-            "structured or sub-array dtypes are not supported".into()
-        ));
+        return Err(bad("structured or sub-array dtypes are not supported".into()));
     };
     let size = ts.size_field();
     let scalar = match (ts.type_char(), size) {
@@ -107,13 +96,13 @@ pub fn validate_header(h: &NpyHeader, path: &Path) -> Result<NpyInfo> {
         (TypeChar::Float, 4) => Scalar::F32,
         (TypeChar::Float, 8) => Scalar::F64,
         (TypeChar::Bool, _) => {
-            return Err(bad(
-                "bool arrays are not supported; convert to uint8 (a.astype(np.uint8))".into(),
-            ))
+            return Err(bad("bool arrays are not supported; convert to uint8 (a.astype(np.uint8))".into()))
         }
-        _ => return Err(bad(format!(
-            "dtype {ts} is not supported (supported: int8..int64, uint8..uint64, float32, float64)"
-        ))),
+        _ => {
+            return Err(bad(format!(
+                "dtype {ts} is not supported (supported: int8..int64, uint8..uint64, float32, float64)"
+            )))
+        }
     };
     let endian = match ts.endianness() {
         npyz::Endianness::Big => Endian::Big,
@@ -123,12 +112,7 @@ pub fn validate_header(h: &NpyHeader, path: &Path) -> Result<NpyInfo> {
     for (d, &s) in dims.iter_mut().zip(shape.iter().rev()) {
         *d = usize::try_from(s).map_err(|_| bad(format!("shape {shape:?} is too large")))?;
     }
-    Ok(NpyInfo {
-        dims,
-        endian,
-        fortran_order: h.order() == Order::Fortran,
-        scalar,
-    })
+    Ok(NpyInfo { dims, endian, fortran_order: h.order() == Order::Fortran, scalar })
 }
 
 /// Reorders samples of a Fortran-order array of shape `(nz, ny, nx)` (z
@@ -169,9 +153,7 @@ pub fn write_f32(path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
         )));
     }
     let io = |e| Error::io(path, e);
-    let ts: npyz::TypeStr = "<f4"
-        .parse()
-        .map_err(|e| Error::invalid(format!("internal: bad npy type string: {e}")))?;
+    let ts: npyz::TypeStr = "<f4".parse().map_err(|e| Error::invalid(format!("internal: bad npy type string: {e}")))?;
     crate::output::write_atomic(path, |w| {
         let mut writer = npyz::WriteOptions::<f32>::new()
             .dtype(npyz::DType::Plain(ts))
@@ -190,12 +172,7 @@ mod tests {
     use super::super::load_volume;
     use super::*;
 
-    fn npy_bytes<T: npyz::Serialize + Copy>(
-        type_str: &str,
-        shape: &[u64],
-        order: Order,
-        values: &[T],
-    ) -> Vec<u8> {
+    fn npy_bytes<T: npyz::Serialize + Copy>(type_str: &str, shape: &[u64], order: Order, values: &[T]) -> Vec<u8> {
         let mut out = Vec::new();
         let ts: npyz::TypeStr = type_str.parse().unwrap();
         let mut w = npyz::WriteOptions::<T>::new()
@@ -220,17 +197,9 @@ mod tests {
     fn c_order_shape_maps_to_x_fastest_dims() {
         let dir = tempfile::tempdir().unwrap();
         // shape (nz, ny, nx) = (4, 3, 2); a[k, j, i] = 100k + 10j + i
-        let values: Vec<f32> = (0..4)
-            .flat_map(|k| {
-                (0..3).flat_map(move |j| (0..2).map(move |i| (100 * k + 10 * j + i) as f32))
-            })
-            .collect();
-        let g = load(
-            dir.path(),
-            "c.npy",
-            &npy_bytes("<f4", &[4, 3, 2], Order::C, &values),
-        )
-        .unwrap();
+        let values: Vec<f32> =
+            (0..4).flat_map(|k| (0..3).flat_map(move |j| (0..2).map(move |i| (100 * k + 10 * j + i) as f32))).collect();
+        let g = load(dir.path(), "c.npy", &npy_bytes("<f4", &[4, 3, 2], Order::C, &values)).unwrap();
         assert_eq!(g.dims(), [2, 3, 4]);
         assert_eq!(g.get(1, 2, 3), 321.0);
         assert_eq!(g.data(), &values[..]);
@@ -248,12 +217,7 @@ mod tests {
                 }
             }
         }
-        let g = load(
-            dir.path(),
-            "f.npy",
-            &npy_bytes("<f8", &[4, 3, 2], Order::Fortran, &values),
-        )
-        .unwrap();
+        let g = load(dir.path(), "f.npy", &npy_bytes("<f8", &[4, 3, 2], Order::Fortran, &values)).unwrap();
         assert_eq!(g.dims(), [2, 3, 4]);
         for (i, j, k) in [(0, 0, 0), (1, 2, 3), (1, 0, 2), (0, 1, 1)] {
             assert_eq!(g.get(i, j, k), (100 * k + 10 * j + i) as f32);
@@ -265,56 +229,16 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let s = [2, 1, 1];
         let cases: Vec<(&str, Vec<u8>, [f32; 2])> = vec![
-            (
-                "|u1",
-                npy_bytes("|u1", &s, Order::C, &[255u8, 1]),
-                [255.0, 1.0],
-            ),
-            (
-                "|i1",
-                npy_bytes("|i1", &s, Order::C, &[-128i8, 1]),
-                [-128.0, 1.0],
-            ),
-            (
-                ">u2",
-                npy_bytes(">u2", &s, Order::C, &[65535u16, 1]),
-                [65535.0, 1.0],
-            ),
-            (
-                "<i2",
-                npy_bytes("<i2", &s, Order::C, &[-300i16, 1]),
-                [-300.0, 1.0],
-            ),
-            (
-                ">i4",
-                npy_bytes(">i4", &s, Order::C, &[-70000i32, 1]),
-                [-70000.0, 1.0],
-            ),
-            (
-                "<u4",
-                npy_bytes("<u4", &s, Order::C, &[70000u32, 1]),
-                [70000.0, 1.0],
-            ),
-            (
-                "<i8",
-                npy_bytes("<i8", &s, Order::C, &[-9i64, 1]),
-                [-9.0, 1.0],
-            ),
-            (
-                ">u8",
-                npy_bytes(">u8", &s, Order::C, &[9u64, 1]),
-                [9.0, 1.0],
-            ),
-            (
-                ">f4",
-                npy_bytes(">f4", &s, Order::C, &[0.25f32, 1.0]),
-                [0.25, 1.0],
-            ),
-            (
-                ">f8",
-                npy_bytes(">f8", &s, Order::C, &[-0.5f64, 1.0]),
-                [-0.5, 1.0],
-            ),
+            ("|u1", npy_bytes("|u1", &s, Order::C, &[255u8, 1]), [255.0, 1.0]),
+            ("|i1", npy_bytes("|i1", &s, Order::C, &[-128i8, 1]), [-128.0, 1.0]),
+            (">u2", npy_bytes(">u2", &s, Order::C, &[65535u16, 1]), [65535.0, 1.0]),
+            ("<i2", npy_bytes("<i2", &s, Order::C, &[-300i16, 1]), [-300.0, 1.0]),
+            (">i4", npy_bytes(">i4", &s, Order::C, &[-70000i32, 1]), [-70000.0, 1.0]),
+            ("<u4", npy_bytes("<u4", &s, Order::C, &[70000u32, 1]), [70000.0, 1.0]),
+            ("<i8", npy_bytes("<i8", &s, Order::C, &[-9i64, 1]), [-9.0, 1.0]),
+            (">u8", npy_bytes(">u8", &s, Order::C, &[9u64, 1]), [9.0, 1.0]),
+            (">f4", npy_bytes(">f4", &s, Order::C, &[0.25f32, 1.0]), [0.25, 1.0]),
+            (">f8", npy_bytes(">f8", &s, Order::C, &[-0.5f64, 1.0]), [-0.5, 1.0]),
         ];
         for (name, bytes, want) in cases {
             let g = load(dir.path(), "t.npy", &bytes).unwrap();
@@ -325,32 +249,12 @@ mod tests {
     #[test]
     fn wrong_rank_and_bool_are_refused() {
         let dir = tempfile::tempdir().unwrap();
-        let e = load(
-            dir.path(),
-            "a.npy",
-            &npy_bytes("<f4", &[2, 2], Order::C, &[0f32; 4]),
-        )
-        .unwrap_err()
-        .to_string();
-        assert!(
-            e.contains("a.npy") && e.contains("2-D") && e.contains("(nz, ny, nx)"),
-            "{e}"
-        );
-        let e = load(
-            dir.path(),
-            "b.npy",
-            &npy_bytes("<f4", &[4], Order::C, &[0f32; 4]),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = load(dir.path(), "a.npy", &npy_bytes("<f4", &[2, 2], Order::C, &[0f32; 4])).unwrap_err().to_string();
+        assert!(e.contains("a.npy") && e.contains("2-D") && e.contains("(nz, ny, nx)"), "{e}");
+        let e = load(dir.path(), "b.npy", &npy_bytes("<f4", &[4], Order::C, &[0f32; 4])).unwrap_err().to_string();
         assert!(e.contains("1-D"), "{e}");
-        let e = load(
-            dir.path(),
-            "c.npy",
-            &npy_bytes("|b1", &[1, 1, 2], Order::C, &[true, false]),
-        )
-        .unwrap_err()
-        .to_string();
+        let e =
+            load(dir.path(), "c.npy", &npy_bytes("|b1", &[1, 1, 2], Order::C, &[true, false])).unwrap_err().to_string();
         assert!(e.contains("c.npy") && e.contains("bool"), "{e}");
     }
 
@@ -360,15 +264,9 @@ mod tests {
         let mut bytes = npy_bytes("<f4", &[2, 2, 2], Order::C, &[1f32; 8]);
         bytes.truncate(bytes.len() - 3);
         let e = load(dir.path(), "t.npy", &bytes).unwrap_err().to_string();
-        assert!(
-            e.contains("t.npy") && e.contains("expected 32 bytes") && e.contains("found 29"),
-            "{e}"
-        );
+        assert!(e.contains("t.npy") && e.contains("expected 32 bytes") && e.contains("found 29"), "{e}");
         let e = load(dir.path(), "j.npy", b"not numpy at all").unwrap_err();
-        assert!(
-            matches!(e, Error::Format { .. }) && e.to_string().contains("j.npy"),
-            "{e:?}"
-        );
+        assert!(matches!(e, Error::Format { .. }) && e.to_string().contains("j.npy"), "{e:?}");
     }
 
     #[test]
@@ -381,19 +279,14 @@ mod tests {
         bytes.extend((text.len() as u16).to_le_bytes());
         bytes.append(&mut text);
         let e = load(dir.path(), "h.npy", &bytes).unwrap_err();
-        assert!(
-            matches!(e, Error::TooLarge { .. }) && e.to_string().contains("h.npy"),
-            "{e}"
-        );
+        assert!(matches!(e, Error::TooLarge { .. }) && e.to_string().contains("h.npy"), "{e}");
     }
 
     #[test]
     fn write_then_load_round_trips() {
         let dir = tempfile::tempdir().unwrap();
-        let g = Grid::from_fn([5, 3, 2], [1.0; 3], [0.0; 3], |i, j, k| {
-            i as f32 * 1.5 - j as f32 + 1e-3 * k as f32
-        })
-        .unwrap();
+        let g = Grid::from_fn([5, 3, 2], [1.0; 3], [0.0; 3], |i, j, k| i as f32 * 1.5 - j as f32 + 1e-3 * k as f32)
+            .unwrap();
         let p = dir.path().join("g.npy");
         super::super::write_volume(&p, &g).unwrap();
         let back = load_volume(&p, None).unwrap();

@@ -32,9 +32,7 @@ use std::path::{Path, PathBuf};
 
 use flate2::read::MultiGzDecoder;
 
-use super::{
-    check_volume_size, make_grid, read_error, read_samples, skip_bytes, DType, Endian, Scalar,
-};
+use super::{check_volume_size, make_grid, read_error, read_samples, skip_bytes, DType, Endian, Scalar};
 use crate::{Error, Grid, Result};
 
 /// Longest header line accepted (bytes), so a binary file is not read as one line.
@@ -143,25 +141,17 @@ pub fn parse_header(r: &mut impl BufRead, path: &Path) -> Result<NrrdHeader> {
     let mut buf = Vec::new();
     loop {
         buf.clear();
-        let n = r
-            .by_ref()
-            .take(MAX_LINE_BYTES)
-            .read_until(b'\n', &mut buf)
-            .map_err(|e| read_error(path, e))?;
+        let n = r.by_ref().take(MAX_LINE_BYTES).read_until(b'\n', &mut buf).map_err(|e| read_error(path, e))?;
         if n == 0 {
             break;
         }
         line_no += 1;
         let at = |msg: String| Error::format(path, format!("line {line_no}: {msg}"));
         if buf.last() != Some(&b'\n') && n as u64 == MAX_LINE_BYTES {
-            return Err(at(format!(
-                "header line longer than {MAX_LINE_BYTES} bytes"
-            )));
+            return Err(at(format!("header line longer than {MAX_LINE_BYTES} bytes")));
         }
         if line_no > MAX_HEADER_LINES {
-            return Err(at(format!(
-                "header longer than {MAX_HEADER_LINES} lines (missing blank line?)"
-            )));
+            return Err(at(format!("header longer than {MAX_HEADER_LINES} lines (missing blank line?)")));
         }
         let text = std::str::from_utf8(&buf).map_err(|_| {
             if line_no == 1 {
@@ -172,14 +162,10 @@ pub fn parse_header(r: &mut impl BufRead, path: &Path) -> Result<NrrdHeader> {
         })?;
         let line = text.trim_end_matches(['\n', '\r']);
         if line_no == 1 {
-            let ok = line.len() == 8
-                && line.starts_with("NRRD000")
-                && matches!(line.as_bytes().get(7), Some(b'1'..=b'5'));
+            let ok =
+                line.len() == 8 && line.starts_with("NRRD000") && matches!(line.as_bytes().get(7), Some(b'1'..=b'5'));
             if !ok {
-                return Err(at(format!(
-                    "not a NRRD file (expected NRRD0001..NRRD0005, found {:?})",
-                    preview(line)
-                )));
+                return Err(at(format!("not a NRRD file (expected NRRD0001..NRRD0005, found {:?})", preview(line))));
             }
             continue;
         }
@@ -190,14 +176,8 @@ pub fn parse_header(r: &mut impl BufRead, path: &Path) -> Result<NrrdHeader> {
         if line.starts_with('#') || is_key_value_pair(line) {
             continue;
         }
-        let Some((key, value)) = line
-            .split_once(": ")
-            .or_else(|| line.strip_suffix(':').map(|k| (k, "")))
-        else {
-            return Err(at(format!(
-                "expected \"field: value\", found {:?}",
-                preview(line)
-            )));
+        let Some((key, value)) = line.split_once(": ").or_else(|| line.strip_suffix(':').map(|k| (k, ""))) else {
+            return Err(at(format!("expected \"field: value\", found {:?}", preview(line))));
         };
         let key = key.trim().to_ascii_lowercase();
         let value = value.trim();
@@ -210,9 +190,7 @@ pub fn parse_header(r: &mut impl BufRead, path: &Path) -> Result<NrrdHeader> {
         }
         .to_string();
         if let Some((_, first)) = seen.iter().find(|(k, _)| *k == canonical) {
-            return Err(at(format!(
-                "field \"{key}\" given twice (first on line {first})"
-            )));
+            return Err(at(format!("field \"{key}\" given twice (first on line {first})")));
         }
         seen.push((canonical.clone(), line_no));
         parse_field(&mut f, &canonical, value).map_err(|msg| at(format!("{key}: {msg}")))?;
@@ -225,28 +203,20 @@ pub fn parse_header(r: &mut impl BufRead, path: &Path) -> Result<NrrdHeader> {
 
 /// Parses one field into `f`; the error is the message without the location.
 fn parse_field(f: &mut Fields, key: &str, value: &str) -> std::result::Result<(), String> {
-    let per_axis =
-        |dimension: Option<usize>| dimension.ok_or("must come after \"dimension\"".to_string());
+    let per_axis = |dimension: Option<usize>| dimension.ok_or("must come after \"dimension\"".to_string());
     match key {
         "type" => f.dtype = Some(parse_type(value)?),
         "dimension" => {
-            let d: usize = value
-                .parse()
-                .map_err(|_| format!("{value:?} is not a positive integer"))?;
+            let d: usize = value.parse().map_err(|_| format!("{value:?} is not a positive integer"))?;
             match d {
                 3 | 4 => f.dimension = Some(d),
-                _ => return Err(format!(
-                    "{d}: only 3-D volumes are supported (or 4-D with a leading axis of size 1)"
-                )),
+                _ => return Err(format!("{d}: only 3-D volumes are supported (or 4-D with a leading axis of size 1)")),
             }
         }
         "sizes" => {
             let n = per_axis(f.dimension)?;
             let sizes = split_axes(value, n, |t| {
-                t.parse::<usize>()
-                    .ok()
-                    .filter(|&s| s > 0)
-                    .ok_or_else(|| format!("{t:?} is not a positive integer"))
+                t.parse::<usize>().ok().filter(|&s| s > 0).ok_or_else(|| format!("{t:?} is not a positive integer"))
             })?;
             f.sizes = Some(sizes);
         }
@@ -262,9 +232,7 @@ fn parse_field(f: &mut Fields, key: &str, value: &str) -> std::result::Result<()
                 "raw" => Encoding::Raw,
                 "gzip" | "gz" => Encoding::Gzip,
                 "txt" | "text" | "ascii" | "hex" | "bzip2" | "bz2" => {
-                    return Err(format!(
-                        "encoding {value:?} is not supported (supported: raw, gzip)"
-                    ))
+                    return Err(format!("encoding {value:?} is not supported (supported: raw, gzip)"))
                 }
                 _ => return Err(format!("unknown encoding {value:?} (supported: raw, gzip)")),
             })
@@ -294,27 +262,16 @@ fn parse_field(f: &mut Fields, key: &str, value: &str) -> std::result::Result<()
                 ));
             }
         }
-        "space dimension" if value != "3" => {
-            return Err(format!("{value}: only 3-D spaces are supported"))
-        }
+        "space dimension" if value != "3" => return Err(format!("{value}: only 3-D spaces are supported")),
         "space directions" => {
             let n = per_axis(f.dimension)?;
             let tokens = tokens(value)?;
             if tokens.len() != n {
-                return Err(format!(
-                    "expected {n} entries (one per axis), found {}",
-                    tokens.len()
-                ));
+                return Err(format!("expected {n} entries (one per axis), found {}", tokens.len()));
             }
             let dirs = tokens
                 .iter()
-                .map(|t| {
-                    if t.eq_ignore_ascii_case("none") {
-                        Ok(None)
-                    } else {
-                        parse_vector(t).map(Some)
-                    }
-                })
+                .map(|t| if t.eq_ignore_ascii_case("none") { Ok(None) } else { parse_vector(t).map(Some) })
                 .collect::<std::result::Result<Vec<_>, _>>()?;
             f.directions = Some(dirs);
         }
@@ -333,11 +290,7 @@ fn parse_field(f: &mut Fields, key: &str, value: &str) -> std::result::Result<()
             })
         }
         "line skip" => {
-            f.line_skip = Some(
-                value
-                    .parse()
-                    .map_err(|_| format!("{value:?} is not a non-negative integer"))?,
-            )
+            f.line_skip = Some(value.parse().map_err(|_| format!("{value:?} is not a non-negative integer"))?)
         }
         "data file" => {
             if value.is_empty() {
@@ -345,9 +298,7 @@ fn parse_field(f: &mut Fields, key: &str, value: &str) -> std::result::Result<()
             }
             let words: Vec<&str> = value.split_whitespace().collect();
             if words[0] == "LIST" || (value.contains('%') && words.len() >= 4) {
-                return Err(
-                    "multi-file data (LIST or a format with a range) is not supported".into(),
-                );
+                return Err("multi-file data (LIST or a format with a range) is not supported".into());
             }
             f.data_file = Some(value.to_string());
         }
@@ -367,10 +318,7 @@ fn validate(f: Fields, path: &Path, ended_by_blank: bool) -> Result<NrrdHeader> 
         (Some(e), _) => e,
         (None, 1) => Endian::Little,
         (None, _) => {
-            return Err(Error::format(
-                path,
-                format!("header has no \"endian\" field (required for type {dtype})"),
-            ))
+            return Err(Error::format(path, format!("header has no \"endian\" field (required for type {dtype})")))
         }
     };
     let mut spacings = f.spacings;
@@ -412,27 +360,18 @@ fn validate(f: Fields, path: &Path, ended_by_blank: bool) -> Result<NrrdHeader> 
         };
         if !(s.is_finite() && s > 0.0) {
             let name = ["x", "y", "z"][axis];
-            return Err(Error::format(
-                path,
-                format!("spacing along {name} is {s} (must be finite and positive)"),
-            ));
+            return Err(Error::format(path, format!("spacing along {name} is {s} (must be finite and positive)")));
         }
         spacing[axis] = s;
     }
 
     let byte_skip = f.byte_skip.unwrap_or(ByteSkip::Bytes(0));
     if byte_skip == ByteSkip::AtEnd && encoding != Encoding::Raw {
-        return Err(Error::format(
-            path,
-            "byte skip -1 is only allowed with raw encoding",
-        ));
+        return Err(Error::format(path, "byte skip -1 is only allowed with raw encoding"));
     }
     let data_file = f.data_file.map(|name| resolve_data_file(path, &name));
     if data_file.is_none() && !ended_by_blank {
-        return Err(Error::format(
-            path,
-            "header has no \"data file\" field and no blank line before attached data",
-        ));
+        return Err(Error::format(path, "header has no \"data file\" field and no blank line before attached data"));
     }
     Ok(NrrdHeader {
         dims,
@@ -468,19 +407,9 @@ fn read_data(h: &NrrdHeader, r: &mut (impl BufRead + Seek), path: &Path) -> Resu
     let data_bytes = count as u64 * scalar.size_bytes() as u64;
     for line in 0..h.line_skip {
         let mut sink = Vec::new();
-        let n = r
-            .by_ref()
-            .take(MAX_LINE_BYTES)
-            .read_until(b'\n', &mut sink)
-            .map_err(|e| read_error(path, e))?;
+        let n = r.by_ref().take(MAX_LINE_BYTES).read_until(b'\n', &mut sink).map_err(|e| read_error(path, e))?;
         if n == 0 {
-            return Err(Error::format(
-                path,
-                format!(
-                    "data ends after {line} of the {} lines to skip",
-                    h.line_skip
-                ),
-            ));
+            return Err(Error::format(path, format!("data ends after {line} of the {} lines to skip", h.line_skip)));
         }
     }
     match h.encoding {
@@ -489,20 +418,15 @@ fn read_data(h: &NrrdHeader, r: &mut (impl BufRead + Seek), path: &Path) -> Resu
                 ByteSkip::Bytes(n) => skip_bytes(r, n, path, "byte skip")?,
                 ByteSkip::AtEnd => {
                     let pos = r.stream_position().map_err(|e| Error::io(path, e))?;
-                    let end = r
-                        .seek(std::io::SeekFrom::End(0))
-                        .map_err(|e| Error::io(path, e))?;
+                    let end = r.seek(std::io::SeekFrom::End(0)).map_err(|e| Error::io(path, e))?;
                     let available = end.saturating_sub(pos);
                     if available < data_bytes {
                         return Err(Error::format(
                             path,
-                            format!(
-                                "expected {data_bytes} bytes of sample data, found {available}"
-                            ),
+                            format!("expected {data_bytes} bytes of sample data, found {available}"),
                         ));
                     }
-                    r.seek(std::io::SeekFrom::End(-(data_bytes as i64)))
-                        .map_err(|e| Error::io(path, e))?;
+                    r.seek(std::io::SeekFrom::End(-(data_bytes as i64))).map_err(|e| Error::io(path, e))?;
                 }
             }
             read_samples(r, count, scalar, h.endian, path)
@@ -545,8 +469,7 @@ pub fn write(path: &Path, grid: &Grid) -> Result<()> {
         s.x, s.y, s.z, o.x, o.y, o.z
     );
     crate::output::write_atomic(path, |w| {
-        w.write_all(header.as_bytes())
-            .map_err(|e| Error::io(path, e))?;
+        w.write_all(header.as_bytes()).map_err(|e| Error::io(path, e))?;
         let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
         super::write_f32_le(&mut enc, grid.data(), path)?;
         enc.finish().map_err(|e| Error::io(path, e))?;
@@ -565,10 +488,18 @@ fn parse_type(value: &str) -> std::result::Result<DType, String> {
         "uint" | "unsigned int" | "uint32" | "uint32_t" => DType::U32,
         "float" => DType::F32,
         "double" => DType::F64,
-        "longlong" | "long long" | "long long int" | "signed long long" | "signed long long int" | "int64"
-        | "int64_t" | "ulonglong" | "unsigned long long" | "unsigned long long int" | "uint64" | "uint64_t" => {
-            return Err(format!("64-bit integer type {value:?} is not supported"))
-        }
+        "longlong"
+        | "long long"
+        | "long long int"
+        | "signed long long"
+        | "signed long long int"
+        | "int64"
+        | "int64_t"
+        | "ulonglong"
+        | "unsigned long long"
+        | "unsigned long long int"
+        | "uint64"
+        | "uint64_t" => return Err(format!("64-bit integer type {value:?} is not supported")),
         "block" => return Err("type \"block\" is not supported".into()),
         _ => {
             return Err(format!(
@@ -579,8 +510,7 @@ fn parse_type(value: &str) -> std::result::Result<DType, String> {
 }
 
 fn parse_float(t: &str) -> std::result::Result<f64, String> {
-    t.parse::<f64>()
-        .map_err(|_| format!("{t:?} is not a number"))
+    t.parse::<f64>().map_err(|_| format!("{t:?} is not a number"))
 }
 
 /// Splits `value` into exactly `n` whitespace-separated items parsed by `parse`.
@@ -591,10 +521,7 @@ fn split_axes<T>(
 ) -> std::result::Result<Vec<T>, String> {
     let items: Vec<&str> = value.split_whitespace().collect();
     if items.len() != n {
-        return Err(format!(
-            "expected {n} values (one per axis), found {}",
-            items.len()
-        ));
+        return Err(format!("expected {n} values (one per axis), found {}", items.len()));
     }
     items.into_iter().map(parse).collect()
 }
@@ -605,9 +532,7 @@ fn tokens(value: &str) -> std::result::Result<Vec<&str>, String> {
     let mut rest = value.trim_start();
     while !rest.is_empty() {
         let end = if rest.starts_with('(') {
-            rest.find(')')
-                .map(|i| i + 1)
-                .ok_or_else(|| format!("unclosed \"(\" in {value:?}"))?
+            rest.find(')').map(|i| i + 1).ok_or_else(|| format!("unclosed \"(\" in {value:?}"))?
         } else {
             rest.find(char::is_whitespace).unwrap_or(rest.len())
         };
@@ -626,10 +551,7 @@ fn parse_vector(t: &str) -> std::result::Result<[f64; 3], String> {
         .ok_or_else(|| format!("{t:?} is not a vector \"(a,b,c)\""))?;
     let parts: Vec<&str> = inner.split(',').map(str::trim).collect();
     if parts.len() != 3 {
-        return Err(format!(
-            "{t:?} has {} components; only 3-D spaces are supported",
-            parts.len()
-        ));
+        return Err(format!("{t:?} has {} components; only 3-D spaces are supported", parts.len()));
     }
     let mut v = [0.0; 3];
     for (c, p) in v.iter_mut().zip(parts) {
@@ -707,10 +629,7 @@ mod tests {
                       space directions: (0.5,0,0) (0, 0.25, 0) (0,0,-3)\r\nspace origin: (1,-2,3.5)\r\nencoding: gzip\r\n\r\n";
         let p = write_file(dir.path(), "g.nrrd", header, &gzip(&data));
         let g = load_volume(&p, None).unwrap();
-        assert_eq!(
-            g.data(),
-            &data.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]
-        );
+        assert_eq!(g.data(), &data.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]);
         assert_eq!(g.spacing().to_array(), [0.5, 0.25, 3.0]);
         assert_eq!(g.origin().to_array(), [1.0, -2.0, 3.5]);
     }
@@ -734,14 +653,10 @@ mod tests {
         let mut data = b"skip me\nand me\nXY".to_vec();
         data.extend(u16_be(&values));
         std::fs::write(dir.path().join("sub/data.bin"), &data).unwrap();
-        let header =
-            format!("{BASE}encoding: raw\ndata file: data.bin\nline skip: 2\nbyte skip: 2\n");
+        let header = format!("{BASE}encoding: raw\ndata file: data.bin\nline skip: 2\nbyte skip: 2\n");
         let p = write_file(&dir.path().join("sub"), "h.nhdr", &header, b"");
         let g = load_volume(&p, None).unwrap();
-        assert_eq!(
-            g.data(),
-            &values.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]
-        );
+        assert_eq!(g.data(), &values.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]);
 
         // byte skip -1: the samples are the last bytes of the data file.
         let header = format!("{BASE}encoding: raw\ndatafile: data.bin\nbyte skip: -1\n");
@@ -751,10 +666,7 @@ mod tests {
         let header = format!("{BASE}encoding: raw\ndata file: missing.raw\n");
         let p = write_file(dir.path(), "m.nhdr", &header, b"");
         let e = load_volume(&p, None).unwrap_err();
-        assert!(
-            matches!(e, Error::Io { .. }) && e.to_string().contains("missing.raw"),
-            "{e}"
-        );
+        assert!(matches!(e, Error::Io { .. }) && e.to_string().contains("missing.raw"), "{e}");
     }
 
     #[test]
@@ -777,82 +689,36 @@ mod tests {
         assert_eq!(h.dims, [4, 5, 6]);
         assert_eq!(h.spacing, [2.0; 3]);
         let e = parse("NRRD0004\ntype: double\ndimension: 4\nsizes: 3 4 5 6\nendian: little\nencoding: raw\n\n");
-        assert!(e
-            .unwrap_err()
-            .to_string()
-            .contains("leading axis of size 1"));
+        assert!(e.unwrap_err().to_string().contains("leading axis of size 1"));
     }
 
     #[test]
     fn bad_header_lines_name_the_line() {
         let cases = [
-            (
-                "NRRD0004\ntype: ushort\ndimension: 3\nsizes 2 3 2\n\n",
-                "line 4",
-                "field: value",
-            ),
+            ("NRRD0004\ntype: ushort\ndimension: 3\nsizes 2 3 2\n\n", "line 4", "field: value"),
             ("NRRD0004\ntype: half\n\n", "line 2", "unknown type"),
             ("NRRD0004\ntype: int64\n\n", "line 2", "64-bit"),
             ("NRRD0004\ndimension: 2\n\n", "line 2", "only 3-D"),
-            (
-                "NRRD0004\nsizes: 1 2 3\n\n",
-                "line 2",
-                "after \"dimension\"",
-            ),
-            (
-                "NRRD0004\ndimension: 3\nsizes: 1 2\n\n",
-                "line 3",
-                "expected 3 values",
-            ),
-            (
-                "NRRD0004\ndimension: 3\nsizes: 1 0 2\n\n",
-                "line 3",
-                "positive integer",
-            ),
-            (
-                "NRRD0004\ndimension: 3\nsizes: 1 99999999999999999999999 2\n\n",
-                "line 3",
-                "positive integer",
-            ),
+            ("NRRD0004\nsizes: 1 2 3\n\n", "line 2", "after \"dimension\""),
+            ("NRRD0004\ndimension: 3\nsizes: 1 2\n\n", "line 3", "expected 3 values"),
+            ("NRRD0004\ndimension: 3\nsizes: 1 0 2\n\n", "line 3", "positive integer"),
+            ("NRRD0004\ndimension: 3\nsizes: 1 99999999999999999999999 2\n\n", "line 3", "positive integer"),
             ("NRRD0004\nencoding: bzip2\n\n", "line 2", "not supported"),
             ("NRRD0004\nendian: middle\n\n", "line 2", "little, big"),
-            (
-                "NRRD0004\ndimension: 3\nspacings: 1 x 1\n\n",
-                "line 3",
-                "not a number",
-            ),
-            (
-                "NRRD0004\ndimension: 3\nspace directions: (1,0) (0,1,0) (0,0,1)\n\n",
-                "line 3",
-                "2 components",
-            ),
-            (
-                "NRRD0004\ndimension: 3\nspace directions: (1,0,0) (0,1,0\n\n",
-                "line 3",
-                "unclosed",
-            ),
-            (
-                "NRRD0004\nspace origin: (1,2,nan)\n\n",
-                "line 2",
-                "not finite",
-            ),
+            ("NRRD0004\ndimension: 3\nspacings: 1 x 1\n\n", "line 3", "not a number"),
+            ("NRRD0004\ndimension: 3\nspace directions: (1,0) (0,1,0) (0,0,1)\n\n", "line 3", "2 components"),
+            ("NRRD0004\ndimension: 3\nspace directions: (1,0,0) (0,1,0\n\n", "line 3", "unclosed"),
+            ("NRRD0004\nspace origin: (1,2,nan)\n\n", "line 2", "not finite"),
             ("NRRD0004\nspace: RAST\n\n", "line 2", "3-D space"),
             ("NRRD0004\nbyte skip: -2\n\n", "line 2", "byte skip"),
-            (
-                "NRRD0004\ntype: float\n# c\ntype: float\n\n",
-                "line 4",
-                "twice (first on line 2)",
-            ),
+            ("NRRD0004\ntype: float\n# c\ntype: float\n\n", "line 4", "twice (first on line 2)"),
             ("NRRD0004\ndata file: LIST\n\n", "line 2", "multi-file"),
             ("NRRD0009\n", "line 1", "not a NRRD file"),
             ("P6\n", "line 1", "not a NRRD file"),
         ];
         for (header, line, what) in cases {
             let e = parse(header).unwrap_err().to_string();
-            assert!(
-                e.contains("/d/h.nrrd") && e.contains(line) && e.contains(what),
-                "{header:?} -> {e}"
-            );
+            assert!(e.contains("/d/h.nrrd") && e.contains(line) && e.contains(what), "{header:?} -> {e}");
         }
     }
 
@@ -894,28 +760,12 @@ mod tests {
     #[test]
     fn truncated_data_says_expected_and_found() {
         let dir = tempfile::tempdir().unwrap();
-        let p = write_file(
-            dir.path(),
-            "t.nrrd",
-            &format!("{BASE}encoding: raw\n\n"),
-            &[0u8; 20],
-        );
+        let p = write_file(dir.path(), "t.nrrd", &format!("{BASE}encoding: raw\n\n"), &[0u8; 20]);
         let e = load_volume(&p, None).unwrap_err().to_string();
-        assert!(
-            e.contains("t.nrrd") && e.contains("expected 24 bytes") && e.contains("found 20"),
-            "{e}"
-        );
-        let p = write_file(
-            dir.path(),
-            "t2.nrrd",
-            &format!("{BASE}encoding: gzip\n\n"),
-            &gzip(&[0u8; 20]),
-        );
+        assert!(e.contains("t.nrrd") && e.contains("expected 24 bytes") && e.contains("found 20"), "{e}");
+        let p = write_file(dir.path(), "t2.nrrd", &format!("{BASE}encoding: gzip\n\n"), &gzip(&[0u8; 20]));
         let e = load_volume(&p, None).unwrap_err().to_string();
-        assert!(
-            e.contains("expected 24 bytes") && e.contains("found 20"),
-            "{e}"
-        );
+        assert!(e.contains("expected 24 bytes") && e.contains("found 20"), "{e}");
     }
 
     #[test]
@@ -935,12 +785,9 @@ mod tests {
     #[test]
     fn write_then_load_round_trips() {
         let dir = tempfile::tempdir().unwrap();
-        let g = Grid::from_fn(
-            [4, 3, 5],
-            [0.1, 2.5, 1e-7],
-            [-1.25, 0.0, 1e10],
-            |i, j, k| (i as f32).sin() * 100.0 + j as f32 - 0.3 * k as f32,
-        )
+        let g = Grid::from_fn([4, 3, 5], [0.1, 2.5, 1e-7], [-1.25, 0.0, 1e10], |i, j, k| {
+            (i as f32).sin() * 100.0 + j as f32 - 0.3 * k as f32
+        })
         .unwrap();
         let p = dir.path().join("out.nrrd");
         super::super::write_volume(&p, &g).unwrap();

@@ -34,15 +34,8 @@ pub fn read_file(path: &Path, desc: &RawDesc, gzip: bool) -> Result<Grid> {
     let file = super::open(path)?;
     if gzip {
         // Limit: the expected size plus one byte, to detect (not read) excess.
-        let limit = desc
-            .header_bytes
-            .saturating_add(data_bytes)
-            .saturating_add(1);
-        read(
-            MultiGzDecoder::new(BufReader::new(file)).take(limit),
-            desc,
-            path,
-        )
+        let limit = desc.header_bytes.saturating_add(data_bytes).saturating_add(1);
+        read(MultiGzDecoder::new(BufReader::new(file)).take(limit), desc, path)
     } else {
         // The size is known up front: check it before allocating anything.
         let found = file.metadata().map_err(|e| Error::io(path, e))?.len();
@@ -91,14 +84,10 @@ pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
 /// Bytes of sample data `desc` implies (overflow-safe).
 fn data_bytes(path: &Path, desc: &RawDesc) -> Result<u64> {
     if desc.dims.contains(&0) {
-        return Err(Error::format(
-            path,
-            format!("raw dims {:?} contain a zero", desc.dims),
-        ));
+        return Err(Error::format(path, format!("raw dims {:?} contain a zero", desc.dims)));
     }
     let overflow = || Error::format(path, format!("raw dims {:?} overflow", desc.dims));
-    let n = limits::checked_bytes(&desc.dims, desc.dtype.size_bytes(), "raw volume")
-        .map_err(|_| overflow())?;
+    let n = limits::checked_bytes(&desc.dims, desc.dtype.size_bytes(), "raw volume").map_err(|_| overflow())?;
     u64::try_from(n).map_err(|_| overflow())
 }
 
@@ -154,10 +143,7 @@ mod tests {
     }
 
     fn values_for(dtype: DType) -> Vec<f64> {
-        let signed = matches!(
-            dtype,
-            DType::I8 | DType::I16 | DType::I32 | DType::F32 | DType::F64
-        );
+        let signed = matches!(dtype, DType::I8 | DType::I16 | DType::I32 | DType::F32 | DType::F64);
         let big = match dtype {
             DType::U8 => 255.0,
             DType::I8 => 127.0,
@@ -185,12 +171,7 @@ mod tests {
                 let values = values_for(dtype);
                 let p = dir.path().join(format!("v_{dtype}_{endian}.raw"));
                 std::fs::write(&p, encode(&values, dtype, endian)).unwrap();
-                let desc = RawDesc {
-                    dims: [2, 3, 4],
-                    dtype,
-                    endian,
-                    header_bytes: 0,
-                };
+                let desc = RawDesc { dims: [2, 3, 4], dtype, endian, header_bytes: 0 };
                 let g = load_volume(&p, Some(&desc)).unwrap();
                 let want: Vec<f32> = values.iter().map(|&v| v as f32).collect();
                 assert_eq!(g.data(), &want[..], "{dtype} {endian}");
@@ -207,12 +188,7 @@ mod tests {
         let mut bytes = b"HEADER".to_vec();
         bytes.extend(encode(&[1.0, 2.0], DType::U16, Endian::Big));
         std::fs::write(&p, bytes).unwrap();
-        let desc = RawDesc {
-            dims: [2, 1, 1],
-            dtype: DType::U16,
-            endian: Endian::Big,
-            header_bytes: 6,
-        };
+        let desc = RawDesc { dims: [2, 1, 1], dtype: DType::U16, endian: Endian::Big, header_bytes: 6 };
         assert_eq!(load_volume(&p, Some(&desc)).unwrap().data(), &[1.0, 2.0]);
     }
 
@@ -223,10 +199,7 @@ mod tests {
         std::fs::write(&p, [0u8; 15]).unwrap();
         let desc = RawDesc::new([2, 2, 2], DType::U16);
         let e = load_volume(&p, Some(&desc)).unwrap_err().to_string();
-        assert!(
-            e.contains("t.raw") && e.contains("expected 16 bytes") && e.contains("found 15"),
-            "{e}"
-        );
+        assert!(e.contains("t.raw") && e.contains("expected 16 bytes") && e.contains("found 15"), "{e}");
     }
 
     #[test]
@@ -234,13 +207,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("l.raw");
         std::fs::write(&p, [0u8; 17]).unwrap();
-        let e = load_volume(&p, Some(&RawDesc::new([2, 2, 2], DType::U16)))
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("expected 16 bytes") && e.contains("found 17"),
-            "{e}"
-        );
+        let e = load_volume(&p, Some(&RawDesc::new([2, 2, 2], DType::U16))).unwrap_err().to_string();
+        assert!(e.contains("expected 16 bytes") && e.contains("found 17"), "{e}");
     }
 
     fn gzip(bytes: &[u8]) -> Vec<u8> {
@@ -261,17 +229,11 @@ mod tests {
 
         std::fs::write(&p, gzip(&[0u8; 15])).unwrap();
         let e = load_volume(&p, Some(&desc)).unwrap_err().to_string();
-        assert!(
-            e.contains("v.raw.gz") && e.contains("expected 16 bytes") && e.contains("found 15"),
-            "{e}"
-        );
+        assert!(e.contains("v.raw.gz") && e.contains("expected 16 bytes") && e.contains("found 15"), "{e}");
 
         std::fs::write(&p, gzip(&[0u8; 17])).unwrap();
         let e = load_volume(&p, Some(&desc)).unwrap_err().to_string();
-        assert!(
-            e.contains("expected 16 bytes") && e.contains("found more"),
-            "{e}"
-        );
+        assert!(e.contains("expected 16 bytes") && e.contains("found more"), "{e}");
     }
 
     #[test]
@@ -285,9 +247,7 @@ mod tests {
             enc.write_all(&zeros).unwrap();
         }
         std::fs::write(&p, enc.finish().unwrap()).unwrap();
-        let e = load_volume(&p, Some(&RawDesc::new([2, 2, 2], DType::U8)))
-            .unwrap_err()
-            .to_string();
+        let e = load_volume(&p, Some(&RawDesc::new([2, 2, 2], DType::U8))).unwrap_err().to_string();
         assert!(e.contains("found more"), "{e}");
     }
 
@@ -314,23 +274,13 @@ mod tests {
         assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");
         assert!(e.to_string().contains("h.raw.gz"), "{e}");
         let desc = RawDesc::new([usize::MAX, usize::MAX, 2], DType::F32);
-        assert!(load_volume(&p, Some(&desc))
-            .unwrap_err()
-            .to_string()
-            .contains("overflow"));
+        assert!(load_volume(&p, Some(&desc)).unwrap_err().to_string().contains("overflow"));
     }
 
     #[test]
     fn missing_file_is_an_io_error_naming_it() {
-        let e = load_volume(
-            Path::new("/nonexistent/v.raw"),
-            Some(&RawDesc::new([1, 1, 1], DType::U8)),
-        )
-        .unwrap_err();
-        assert!(
-            matches!(e, Error::Io { .. }) && e.to_string().contains("/nonexistent/v.raw"),
-            "{e}"
-        );
+        let e = load_volume(Path::new("/nonexistent/v.raw"), Some(&RawDesc::new([1, 1, 1], DType::U8))).unwrap_err();
+        assert!(matches!(e, Error::Io { .. }) && e.to_string().contains("/nonexistent/v.raw"), "{e}");
     }
 
     #[test]
@@ -340,19 +290,14 @@ mod tests {
         std::fs::write(&p, encode(&[1.0, f64::NAN], DType::F32, Endian::Little)).unwrap();
         let e = load_volume(&p, Some(&RawDesc::new([2, 1, 1], DType::F32))).unwrap_err();
         assert!(matches!(e, Error::Format { .. }), "{e:?}");
-        assert!(
-            e.to_string().contains("n.raw") && e.to_string().contains("(1, 0, 0)"),
-            "{e}"
-        );
+        assert!(e.to_string().contains("n.raw") && e.to_string().contains("(1, 0, 0)"), "{e}");
     }
 
     #[test]
     fn write_then_load_round_trips() {
         let dir = tempfile::tempdir().unwrap();
-        let g = Grid::from_fn([3, 4, 5], [1.0; 3], [0.0; 3], |i, j, k| {
-            i as f32 * 0.25 - j as f32 + 7.0 * k as f32
-        })
-        .unwrap();
+        let g = Grid::from_fn([3, 4, 5], [1.0; 3], [0.0; 3], |i, j, k| i as f32 * 0.25 - j as f32 + 7.0 * k as f32)
+            .unwrap();
         for name in ["g.raw", "g.raw.gz"] {
             let p = dir.path().join(name);
             super::super::write_volume(&p, &g).unwrap();

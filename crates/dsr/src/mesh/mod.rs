@@ -91,17 +91,10 @@ impl TriMesh {
             return Err(Error::invalid("mesh has no triangles"));
         }
         if let Some((i, p)) = self.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-            return Err(Error::invalid(format!(
-                "vertex {i} has a non-finite coordinate ({}, {}, {})",
-                p.x, p.y, p.z
-            )));
+            return Err(Error::invalid(format!("vertex {i} has a non-finite coordinate ({}, {}, {})", p.x, p.y, p.z)));
         }
         let n = self.positions.len();
-        if let Some((t, tri)) = self
-            .triangles
-            .iter()
-            .enumerate()
-            .find(|(_, tri)| tri.iter().any(|&v| v as usize >= n))
+        if let Some((t, tri)) = self.triangles.iter().enumerate().find(|(_, tri)| tri.iter().any(|&v| v as usize >= n))
         {
             return Err(Error::invalid(format!(
                 "triangle {t} refers to vertex {tri:?} but the mesh has only {n} vertices"
@@ -235,10 +228,7 @@ pub fn load_mesh(path: &Path) -> Result<TriMesh> {
 /// [`Error::Format`] naming `path`.
 pub(crate) fn mesh_from_parts(path: &Path, positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<TriMesh> {
     if triangles.is_empty() {
-        return Err(Error::format(
-            path,
-            "no triangles found (the file holds only points or lines, or nothing)",
-        ));
+        return Err(Error::format(path, "no triangles found (the file holds only points or lines, or nothing)"));
     }
     TriMesh::new(positions, triangles).map_err(|e| match e {
         Error::InvalidInput(msg) => Error::format(path, msg),
@@ -314,10 +304,7 @@ mod tests {
     fn unknown_extension_lists_supported_ones() {
         let e = load_mesh(Path::new("model.xyz")).unwrap_err();
         let msg = e.to_string();
-        assert!(
-            msg.contains("model.xyz") && msg.contains(".obj") && msg.contains(".off"),
-            "{msg}"
-        );
+        assert!(msg.contains("model.xyz") && msg.contains(".obj") && msg.contains(".off"), "{msg}");
     }
 
     #[test]

@@ -21,12 +21,7 @@ use crate::{Error, Result};
 /// [`Error::Format`] naming `path` for malformed content, out-of-range
 /// indices, non-finite coordinates or a file without triangles.
 pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
-    let options = tobj::LoadOptions {
-        single_index: false,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
+    let options = tobj::LoadOptions { single_index: false, triangulate: true, ignore_points: true, ignore_lines: true };
     let text = without_points_and_lines(bytes);
     let mut reader = BufReader::new(&text[..]);
     let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
@@ -38,9 +33,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
         let mesh = &model.mesh;
         let base = positions.len();
         positions.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|c| DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]))),
+            mesh.positions.chunks_exact(3).map(|c| DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]))),
         );
         let local_count = positions.len() - base;
         for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {

@@ -40,30 +40,20 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
 
     // Header keyword, possibly followed by the counts.
     let (line_no, first) = lines.next().ok_or_else(|| Error::format(path, "file is empty"))?;
-    let keyword_end = first
-        .find(|c: char| c.is_whitespace() || c.is_ascii_digit())
-        .unwrap_or(first.len());
+    let keyword_end = first.find(|c: char| c.is_whitespace() || c.is_ascii_digit()).unwrap_or(first.len());
     let (keyword, rest) = first.split_at(keyword_end);
     if !keyword.ends_with("OFF") {
-        return Err(err(
-            line_no,
-            format!("expected the OFF header keyword, found {keyword:?}"),
-        ));
+        return Err(err(line_no, format!("expected the OFF header keyword, found {keyword:?}")));
     }
     if keyword.contains('4') || keyword.contains('n') {
-        return Err(err(
-            line_no,
-            format!("{keyword} (4D or n-dimensional OFF) is not supported"),
-        ));
+        return Err(err(line_no, format!("{keyword} (4D or n-dimensional OFF) is not supported")));
     }
     let rest = rest.trim();
     if rest.starts_with("BINARY") {
         return Err(err(line_no, "binary OFF is not supported".into()));
     }
     let (counts_line, counts) = if rest.is_empty() {
-        lines
-            .next()
-            .ok_or_else(|| Error::format(path, "missing vertex/face counts after the OFF header"))?
+        lines.next().ok_or_else(|| Error::format(path, "missing vertex/face counts after the OFF header"))?
     } else {
         (line_no, rest)
     };
@@ -83,18 +73,13 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
     // Vertices.
     let mut positions = Vec::with_capacity(nv.min(cap));
     for v in 0..nv {
-        let (line_no, line) = lines
-            .next()
-            .ok_or_else(|| Error::format(path, format!("truncated: expected {nv} vertices, found {v}")))?;
+        let (line_no, line) =
+            lines.next().ok_or_else(|| Error::format(path, format!("truncated: expected {nv} vertices, found {v}")))?;
         let mut xyz = [0.0; 3];
         let mut tokens = line.split_whitespace();
         for c in &mut xyz {
-            let tok = tokens
-                .next()
-                .ok_or_else(|| err(line_no, format!("vertex {v} needs three coordinates")))?;
-            *c = tok
-                .parse()
-                .map_err(|e| err(line_no, format!("vertex {v}: bad coordinate {tok:?}: {e}")))?;
+            let tok = tokens.next().ok_or_else(|| err(line_no, format!("vertex {v} needs three coordinates")))?;
+            *c = tok.parse().map_err(|e| err(line_no, format!("vertex {v}: bad coordinate {tok:?}: {e}")))?;
         }
         positions.push(DVec3::from(xyz));
     }
@@ -103,9 +88,8 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
     let mut triangles = Vec::with_capacity(nf.min(cap));
     let mut face = Vec::new();
     for f in 0..nf {
-        let (line_no, line) = lines
-            .next()
-            .ok_or_else(|| Error::format(path, format!("truncated: expected {nf} faces, found {f}")))?;
+        let (line_no, line) =
+            lines.next().ok_or_else(|| Error::format(path, format!("truncated: expected {nf} faces, found {f}")))?;
         let mut tokens = line.split_whitespace();
         let n: usize = tokens
             .next()
@@ -113,9 +97,8 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
             .ok_or_else(|| err(line_no, format!("face {f}: expected a corner count")))?;
         face.clear();
         for _ in 0..n {
-            let tok = tokens
-                .next()
-                .ok_or_else(|| err(line_no, format!("face {f} declares {n} corners but lists fewer")))?;
+            let tok =
+                tokens.next().ok_or_else(|| err(line_no, format!("face {f} declares {n} corners but lists fewer")))?;
             let index = tok
                 .parse::<u32>()
                 .ok()

@@ -43,10 +43,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
     }
 
     let Some(faces) = ply.payload.get("face") else {
-        return Err(Error::format(
-            path,
-            "no triangles found: the file has no `face` element (a point cloud?)",
-        ));
+        return Err(Error::format(path, "no triangles found: the file has no `face` element (a point cloud?)"));
     };
     let mut triangles = Vec::with_capacity(faces.len());
     for (f, face) in faces.iter().enumerate() {
@@ -54,12 +51,9 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
             .get("vertex_indices")
             .or_else(|| face.get("vertex_index"))
             .ok_or_else(|| Error::format(path, format!("face {f} has no `vertex_indices` list")))?;
-        let indices = list.to_u32_list().ok_or_else(|| {
-            Error::format(
-                path,
-                format!("face {f}: indices must be a list of non-negative integers"),
-            )
-        })?;
+        let indices = list
+            .to_u32_list()
+            .ok_or_else(|| Error::format(path, format!("face {f}: indices must be a list of non-negative integers")))?;
         push_fan(&indices, &mut triangles);
     }
     mesh_from_parts(path, positions, triangles)

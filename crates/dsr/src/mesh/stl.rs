@@ -65,11 +65,8 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
         read_binary(bytes).map_err(|e| Error::format(path, format!("not a valid binary STL file: {e}")))?
     };
 
-    let positions = mesh
-        .vertices
-        .iter()
-        .map(|v| DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])))
-        .collect();
+    let positions =
+        mesh.vertices.iter().map(|v| DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))).collect();
     let mut triangles = Vec::with_capacity(mesh.faces.len());
     for f in &mesh.faces {
         let [a, b, c] = f.vertices;
@@ -106,10 +103,7 @@ fn binary_count(bytes: &[u8]) -> Option<u32> {
 }
 
 fn trim_leading_whitespace(bytes: &[u8]) -> &[u8] {
-    let start = bytes
-        .iter()
-        .position(|b| !b.is_ascii_whitespace())
-        .unwrap_or(bytes.len());
+    let start = bytes.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(bytes.len());
     &bytes[start..]
 }
 
@@ -176,10 +170,7 @@ mod tests {
         assert!(m.is_closed());
         // Also without a solid name.
         let bare = text.replacen("solid test", "solid", 1);
-        assert_eq!(
-            parse(Path::new("cube.stl"), bare.as_bytes()).unwrap().triangles.len(),
-            12
-        );
+        assert_eq!(parse(Path::new("cube.stl"), bare.as_bytes()).unwrap().triangles.len(), 12);
     }
 
     #[test]
@@ -193,13 +184,7 @@ mod tests {
 
     #[test]
     fn zero_triangles_is_an_error() {
-        let bytes = to_binary(
-            &TriMesh {
-                positions: vec![],
-                triangles: vec![],
-            },
-            b"",
-        );
+        let bytes = to_binary(&TriMesh { positions: vec![], triangles: vec![] }, b"");
         let e = parse(Path::new("empty.stl"), &bytes).unwrap_err();
         assert!(e.to_string().contains("no triangles"), "{e}");
     }
@@ -209,10 +194,7 @@ mod tests {
         let mut bytes = to_binary(&unit_cube(), b"");
         bytes[84 + 12..84 + 16].copy_from_slice(&f32::NAN.to_le_bytes());
         let e = parse(Path::new("nan.stl"), &bytes).unwrap_err();
-        assert!(
-            e.to_string().contains("nan.stl") && e.to_string().contains("vertex"),
-            "{e}"
-        );
+        assert!(e.to_string().contains("nan.stl") && e.to_string().contains("vertex"), "{e}");
     }
 
     #[test]

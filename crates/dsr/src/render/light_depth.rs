@@ -109,7 +109,9 @@ impl LightDepth {
         }
         let centre = corners.iter().fold(DVec3::ZERO, |s, c| s + *c) / corners.len() as f64;
         let (projection, axis) = match *light {
-            Light::Point { position, .. } => (Projection::Perspective { eye: position }, (centre - position).normalize()),
+            Light::Point { position, .. } => {
+                (Projection::Perspective { eye: position }, (centre - position).normalize())
+            }
             Light::Directional { direction, .. } => (Projection::Orthographic, direction.normalize()),
         };
         if !axis.is_finite() {
@@ -439,4 +441,3 @@ fn distinct_classes<'a>(prep: &'a Prepared) -> Vec<(usize, &'a CellClasses)> {
     }
     out
 }
-

@@ -28,8 +28,8 @@ use crate::scene::{NormalMethod, Plane, Scene, ShadowBound, ShadowMode};
 use crate::shade::{self, Material};
 use crate::volume::sample::{cell_corners, interpolated_gradient, trilinear, trilinear_gradient, value_at};
 use crate::{Error, Result};
-use rayon::prelude::*;
 use light_depth::LightDepth;
+use rayon::prelude::*;
 use shadow::FastShadow;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -126,7 +126,10 @@ impl<'s> Prepared<'s> {
             .volumes
             .iter()
             .enumerate()
-            .map(|(vi, v)| (scene.settings.skip_empty && scene.surfaces.iter().any(|s| s.volume == vi)).then(|| MinMaxBlocks::new(v.grid())))
+            .map(|(vi, v)| {
+                (scene.settings.skip_empty && scene.surfaces.iter().any(|s| s.volume == vi))
+                    .then(|| MinMaxBlocks::new(v.grid()))
+            })
             .collect();
         let active = scene
             .surfaces
@@ -145,7 +148,12 @@ impl<'s> Prepared<'s> {
     #[inline]
     pub fn field(&self, si: usize) -> Field<'_> {
         let v = self.scene.surfaces[si].volume;
-        Field { grid: self.scene.volumes[v].grid(), classes: &self.classes[si], blocks: self.blocks[v].as_ref(), active: self.active[si] }
+        Field {
+            grid: self.scene.volumes[v].grid(),
+            classes: &self.classes[si],
+            blocks: self.blocks[v].as_ref(),
+            active: self.active[si],
+        }
     }
 
     /// The pixel rectangle outside of which no camera ray meets surface
@@ -327,7 +335,8 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
             ShadowBound::Off => false,
             ShadowBound::Auto => light_depth::worth_building(prep, &footprints),
         };
-    let light_depth: Vec<Option<LightDepth>> = if build { scene.lights.iter().map(|l| LightDepth::build(prep, l)).collect() } else { Vec::new() };
+    let light_depth: Vec<Option<LightDepth>> =
+        if build { scene.lights.iter().map(|l| LightDepth::build(prep, l)).collect() } else { Vec::new() };
     let n = (w * h) as usize;
     // every element is written below; zeroed memory costs nothing until then
     let mut pixels = vec![[0f32; 3]; n];
@@ -357,7 +366,10 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
             Ok(tracer.stats)
         })
         .collect();
-    let mut stats = RenderStats { shadow_bound_boxes: light_depth.iter().flatten().map(|b| b.boxes).sum(), ..RenderStats::default() };
+    let mut stats = RenderStats {
+        shadow_bound_boxes: light_depth.iter().flatten().map(|b| b.boxes).sum(),
+        ..RenderStats::default()
+    };
     for r in results {
         stats.add(&r?);
     }
@@ -447,7 +459,9 @@ struct Tracer<'p, 's> {
 impl<'p, 's> Tracer<'p, 's> {
     fn new(prep: &'p Prepared<'s>, light_depth: &'p [Option<LightDepth>]) -> Self {
         let scene = prep.scene;
-        let surfaces = (0..scene.surfaces.len()).map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world())).collect();
+        let surfaces = (0..scene.surfaces.len())
+            .map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world()))
+            .collect();
         Tracer { prep, surfaces, pending: Vec::new(), light_depth, stats: RenderStats::default() }
     }
 
@@ -528,8 +542,15 @@ impl<'p, 's> Tracer<'p, 's> {
                     None => s.material.color,
                 };
                 let eps = SPAWN_OFFSET_VOXELS * vol.min_spacing_world();
-                let origin = spawn_origin(p, ray.dir, trilinear(&corners, hit.local) - s.iso, *vol.normal_from_index() * g_interp, eps, vol.min_spacing_world())
-                    .unwrap_or(p);
+                let origin = spawn_origin(
+                    p,
+                    ray.dir,
+                    trilinear(&corners, hit.local) - s.iso,
+                    *vol.normal_from_index() * g_interp,
+                    eps,
+                    vol.min_spacing_world(),
+                )
+                .unwrap_or(p);
                 Frame { p, n, material: s.material, color, origin }
             }
             Target::Plane(pi) => {
@@ -541,10 +562,11 @@ impl<'p, 's> Tracer<'p, 's> {
             frame.n = -frame.n;
         }
         if frame.origin == p {
-            frame.origin = p + frame.n * self.prep.spawn_offset(match *target {
-                Target::Surface(si, _) => Some(si),
-                Target::Plane(_) => None,
-            });
+            frame.origin = p + frame.n
+                * self.prep.spawn_offset(match *target {
+                    Target::Surface(si, _) => Some(si),
+                    Target::Plane(_) => None,
+                });
         }
         frame
     }
@@ -566,7 +588,9 @@ impl<'p, 's> Tracer<'p, 's> {
             if n.dot(l) <= 0.0 {
                 continue;
             }
-            if scene.settings.shadows != ShadowMode::Off && self.occluded(&Ray::new(origin, to_light), t_max, own_surface, Some(li)) {
+            if scene.settings.shadows != ShadowMode::Off
+                && self.occluded(&Ray::new(origin, to_light), t_max, own_surface, Some(li))
+            {
                 continue;
             }
             local += shade::phong_light(&material, color, n, l, to_eye, light.color());
@@ -614,7 +638,14 @@ impl<'p, 's> Tracer<'p, 's> {
     }
 
     /// The paper's fast test over every surface (see [`shadow`]).
-    fn fast_occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>, light: Option<usize>, trav: &mut TraversalStats) -> bool {
+    fn fast_occluded(
+        &mut self,
+        ray: &Ray,
+        t_max: f64,
+        own_surface: Option<usize>,
+        light: Option<usize>,
+        trav: &mut TraversalStats,
+    ) -> bool {
         let scene = self.prep.scene;
         let method = scene.settings.intersection;
         // past this, the ray meets exterior cells and empty blocks only
@@ -632,7 +663,8 @@ impl<'p, 's> Tracer<'p, 's> {
             let (field, to_index) = self.surfaces[si];
             let r = ray.transformed(&to_index);
             let mut pending = std::mem::take(&mut self.pending);
-            let verdict = shadow::fast_scan(&field, &r, 0.0, t_walk, method, own_surface == Some(si), &mut pending, trav);
+            let verdict =
+                shadow::fast_scan(&field, &r, 0.0, t_walk, method, own_surface == Some(si), &mut pending, trav);
             let blocked = match verdict {
                 FastShadow::Transverse { entry } => shadow::exact_test(&field, &r, &pending, entry, method, trav),
                 _ => false,

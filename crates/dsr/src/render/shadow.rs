@@ -168,7 +168,14 @@ pub fn naive_blocked(field: &Field, ray: &Ray, t_max: f64, method: Method, stats
 /// into the first; a ray that ends inside the solid is blocked too. The same
 /// cell tests and facet crossings as a walk from the first transverse cell
 /// on (the cells left out are exterior ones after an exterior one).
-pub fn exact_test(field: &Field, ray: &Ray, pending: &[Pending], mut entry: Entry, method: Method, stats: &mut TraversalStats) -> bool {
+pub fn exact_test(
+    field: &Field,
+    ray: &Ray,
+    pending: &[Pending],
+    mut entry: Entry,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> bool {
     for p in pending {
         match p {
             Pending::Cell(span) => {

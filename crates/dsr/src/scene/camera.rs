@@ -65,7 +65,9 @@ impl Camera {
         let right = side.normalize();
         let true_up = right.cross(forward);
         match projection {
-            Projection::Perspective { fov_y_radians } if !(fov_y_radians > 0.0 && fov_y_radians < std::f64::consts::PI) => {
+            Projection::Perspective { fov_y_radians }
+                if !(fov_y_radians > 0.0 && fov_y_radians < std::f64::consts::PI) =>
+            {
                 return Err(Error::invalid(format!(
                     "camera fov {} degrees must be in (0, 180)",
                     fov_y_radians.to_degrees()
@@ -169,7 +171,13 @@ mod tests {
 
     #[test]
     fn centre_pixel_looks_forward_and_corners_are_symmetric() {
-        let cam = Camera::new(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0), DVec3::Z, Projection::Perspective { fov_y_radians: 90f64.to_radians() }).unwrap();
+        let cam = Camera::new(
+            DVec3::ZERO,
+            DVec3::new(0.0, 10.0, 0.0),
+            DVec3::Z,
+            Projection::Perspective { fov_y_radians: 90f64.to_radians() },
+        )
+        .unwrap();
         let r = cam.ray(1, 1, 0.5, 0.5, 3, 3);
         assert!((r.dir - DVec3::Y).length() < 1e-12);
         // top-left pixel corner at (u, v) = (-1, 1): direction (-1, 1, 1) normalised
@@ -217,7 +225,11 @@ mod tests {
                     let r = cam.ray(px, py, 0.5, 0.5, w, h);
                     if clip_to_box(&r, lo, hi, 0.0, f64::INFINITY).is_some() {
                         let (x, y) = (px as f64 + 0.5, py as f64 + 0.5);
-                        assert!(x >= x0 && x <= x1 && y >= y0 && y <= y1, "case {case}: pixel ({px}, {py}) outside {:?}", [x0, y0, x1, y1]);
+                        assert!(
+                            x >= x0 && x <= x1 && y >= y0 && y <= y1,
+                            "case {case}: pixel ({px}, {py}) outside {:?}",
+                            [x0, y0, x1, y1]
+                        );
                         inside += 1;
                     }
                 }

@@ -85,17 +85,20 @@
 //! [`SceneDesc`] is the file as parsed; [`load_scene`] parses, loads the
 //! volumes and validates, giving a [`Scene`].
 
-use super::{auto_camera, Camera, Checker, Light, NormalMethod, Plane, Projection, RenderSettings, Scene, ShadowBound, ShadowMode, Surface, Texture, Transform, Volume};
+use super::{
+    auto_camera, Camera, Checker, Light, NormalMethod, Plane, Projection, RenderSettings, Scene, ShadowBound,
+    ShadowMode, Surface, Texture, Transform, Volume,
+};
 use crate::colormap::Colormap;
 use crate::intersect::Method;
 use crate::io::{self, DType, Endian, RawDesc};
 use crate::math::DVec3;
 use crate::shade::Material;
+use crate::voxelize::{csg, resample_onto, voxelize_implicit, Blob, CsgOp, Implicit, VoxelizeOptions};
 use crate::{Error, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use crate::voxelize::{csg, resample_onto, voxelize_implicit, Blob, CsgOp, Implicit, VoxelizeOptions};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use toml::Spanned;
@@ -498,7 +501,8 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// As [`load_scene`], and [`Error::Cancelled`].
 pub fn load_scene_with_warnings(path: &Path, cancel: &AtomicBool) -> Result<(Scene, Vec<String>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let text = String::from_utf8(bytes).map_err(|e| scene_error(path, None, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| scene_error(path, None, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
     let desc = SceneDesc::parse(&text, path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut warnings = Vec::new();
@@ -514,15 +518,26 @@ pub fn build_scene(desc: SceneDesc, text: &str, path: &Path, base: &Path) -> Res
     build_scene_with(desc, text, path, base, &AtomicBool::new(false), &mut Vec::new())
 }
 
-fn build_scene_with(desc: SceneDesc, text: &str, path: &Path, base: &Path, cancel: &AtomicBool, warnings: &mut Vec<String>) -> Result<Scene> {
+fn build_scene_with(
+    desc: SceneDesc,
+    text: &str,
+    path: &Path,
+    base: &Path,
+    cancel: &AtomicBool,
+    warnings: &mut Vec<String>,
+) -> Result<Scene> {
     let err = |span: std::ops::Range<usize>, msg: String| scene_error(path, Some(line_col(text, span.start)), msg);
 
     let mut volumes = Vec::new();
     let mut names = Vec::new();
     let mut grids: BTreeMap<String, Arc<crate::Grid>> = BTreeMap::new();
     // CSG volumes last, so that their operands are loaded
-    let order: Vec<(&String, &Spanned<VolumeDesc>)> =
-        desc.volumes.iter().filter(|(_, v)| v.get_ref().csg.is_none()).chain(desc.volumes.iter().filter(|(_, v)| v.get_ref().csg.is_some())).collect();
+    let order: Vec<(&String, &Spanned<VolumeDesc>)> = desc
+        .volumes
+        .iter()
+        .filter(|(_, v)| v.get_ref().csg.is_none())
+        .chain(desc.volumes.iter().filter(|(_, v)| v.get_ref().csg.is_some()))
+        .collect();
     for (name, v) in order {
         let span = v.span();
         let grid = make_volume(name, v.get_ref(), base, &grids, cancel, warnings).map_err(|e| match e {
@@ -539,7 +554,8 @@ fn build_scene_with(desc: SceneDesc, text: &str, path: &Path, base: &Path, cance
             },
             None => Transform::default(),
         };
-        let vol = Volume::new(name.clone(), grid, &transform).map_err(|e| err(span.clone(), format!("volumes.{name}: {e}")))?;
+        let vol = Volume::new(name.clone(), grid, &transform)
+            .map_err(|e| err(span.clone(), format!("volumes.{name}: {e}")))?;
         volumes.push(vol);
         names.push(name.clone());
     }
@@ -550,7 +566,9 @@ fn build_scene_with(desc: SceneDesc, text: &str, path: &Path, base: &Path, cance
     for (i, s) in desc.surfaces.iter().enumerate() {
         let span = s.span();
         let d = s.get_ref();
-        let volume = find(&d.volume).ok_or_else(|| err(span.clone(), format!("surfaces[{i}].volume: unknown volume {:?}; defined: {}", d.volume, known())))?;
+        let volume = find(&d.volume).ok_or_else(|| {
+            err(span.clone(), format!("surfaces[{i}].volume: unknown volume {:?}; defined: {}", d.volume, known()))
+        })?;
         let material = material(d.color, d.ambient, d.diffuse, d.specular, d.shininess, d.reflectivity);
         super::validate_material(&material).map_err(|m| err(span.clone(), format!("surfaces[{i}]: {m}")))?;
         if !d.iso.is_finite() {
@@ -558,11 +576,22 @@ fn build_scene_with(desc: SceneDesc, text: &str, path: &Path, base: &Path, cance
         }
         let texture = match &d.texture {
             Some(t) => {
-                let tv = find(&t.volume).ok_or_else(|| err(span.clone(), format!("surfaces[{i}].texture.volume: unknown volume {:?}; defined: {}", t.volume, known())))?;
-                let colormap = Colormap::from_name(&t.colormap).map_err(|e| err(span.clone(), format!("surfaces[{i}].texture.colormap: {e}")))?;
+                let tv = find(&t.volume).ok_or_else(|| {
+                    err(
+                        span.clone(),
+                        format!("surfaces[{i}].texture.volume: unknown volume {:?}; defined: {}", t.volume, known()),
+                    )
+                })?;
+                let colormap = Colormap::from_name(&t.colormap)
+                    .map_err(|e| err(span.clone(), format!("surfaces[{i}].texture.colormap: {e}")))?;
                 let range = match t.range {
                     Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo != hi => (lo, hi),
-                    Some(r) => return Err(err(span, format!("surfaces[{i}].texture.range {r:?} must be two different finite numbers"))),
+                    Some(r) => {
+                        return Err(err(
+                            span,
+                            format!("surfaces[{i}].texture.range {r:?} must be two different finite numbers"),
+                        ))
+                    }
                     None => {
                         let (lo, hi) = volumes[tv].grid().value_range();
                         (lo as f64, hi as f64)
@@ -623,10 +652,13 @@ fn build_scene_with(desc: SceneDesc, text: &str, path: &Path, base: &Path, cance
             let projection = match d.projection {
                 ProjectionName::Perspective => Projection::Perspective { fov_y_radians: d.fov.to_radians() },
                 ProjectionName::Orthographic => Projection::Orthographic {
-                    ortho_height: d.ortho_height.ok_or_else(|| err(span.clone(), "camera.ortho_height is required for an orthographic camera".into()))?,
+                    ortho_height: d.ortho_height.ok_or_else(|| {
+                        err(span.clone(), "camera.ortho_height is required for an orthographic camera".into())
+                    })?,
                 },
             };
-            Camera::new(DVec3::from(d.eye), DVec3::from(d.look_at), DVec3::from(d.up), projection).map_err(|e| err(span, format!("{e}")))?
+            Camera::new(DVec3::from(d.eye), DVec3::from(d.look_at), DVec3::from(d.up), projection)
+                .map_err(|e| err(span, format!("{e}")))?
         }
         None => {
             let (lo, hi) = scene.world_bounds();
@@ -642,11 +674,15 @@ fn build_scene_with(desc: SceneDesc, text: &str, path: &Path, base: &Path, cance
         let color = DVec3::from(d.color) * d.intensity;
         let light = match d.kind {
             LightKind::Point => {
-                let p = d.position.ok_or_else(|| err(span.clone(), format!("lights[{i}]: a point light needs position = [x, y, z]")))?;
+                let p = d.position.ok_or_else(|| {
+                    err(span.clone(), format!("lights[{i}]: a point light needs position = [x, y, z]"))
+                })?;
                 Light::Point { position: DVec3::from(p), color }
             }
             LightKind::Directional => {
-                let dir = DVec3::from(d.direction.ok_or_else(|| err(span.clone(), format!("lights[{i}]: a directional light needs direction = [x, y, z]")))?);
+                let dir = DVec3::from(d.direction.ok_or_else(|| {
+                    err(span.clone(), format!("lights[{i}]: a directional light needs direction = [x, y, z]"))
+                })?);
                 if !(dir.is_finite() && dir.length() > 0.0) {
                     return Err(err(span, format!("lights[{i}].direction must be a finite, non-zero vector")));
                 }
@@ -662,7 +698,14 @@ fn build_scene_with(desc: SceneDesc, text: &str, path: &Path, base: &Path, cance
     Ok(scene)
 }
 
-fn material(color: Option<[f64; 3]>, ambient: Option<f64>, diffuse: Option<f64>, specular: Option<f64>, shininess: Option<f64>, reflectivity: Option<f64>) -> Material {
+fn material(
+    color: Option<[f64; 3]>,
+    ambient: Option<f64>,
+    diffuse: Option<f64>,
+    specular: Option<f64>,
+    shininess: Option<f64>,
+    reflectivity: Option<f64>,
+) -> Material {
     let d = Material::default();
     Material {
         color: color.map(DVec3::from).unwrap_or(d.color),
@@ -675,8 +718,18 @@ fn material(color: Option<[f64; 3]>, ambient: Option<f64>, diffuse: Option<f64>,
 }
 
 /// Loads, voxelises or combines one volume.
-fn make_volume(name: &str, d: &VolumeDesc, base: &Path, done: &BTreeMap<String, Arc<crate::Grid>>, cancel: &AtomicBool, warnings: &mut Vec<String>) -> Result<crate::Grid> {
-    let sources = [d.file.is_some(), d.mesh.is_some(), d.blobs.is_some(), d.implicit.is_some(), d.csg.is_some()].iter().filter(|x| **x).count();
+fn make_volume(
+    name: &str,
+    d: &VolumeDesc,
+    base: &Path,
+    done: &BTreeMap<String, Arc<crate::Grid>>,
+    cancel: &AtomicBool,
+    warnings: &mut Vec<String>,
+) -> Result<crate::Grid> {
+    let sources = [d.file.is_some(), d.mesh.is_some(), d.blobs.is_some(), d.implicit.is_some(), d.csg.is_some()]
+        .iter()
+        .filter(|x| **x)
+        .count();
     if sources != 1 {
         return Err(Error::invalid("needs exactly one of file, mesh, blobs, implicit or csg".to_string()));
     }
@@ -693,18 +746,25 @@ fn make_volume(name: &str, d: &VolumeDesc, base: &Path, done: &BTreeMap<String, 
         warnings.extend(v.warnings.into_iter().map(|w| format!("{}: {w}", mesh_path.display())));
         v.grid
     } else if let Some(blobs) = &d.blobs {
-        let blobs = blobs.iter().map(|b| Blob { center: DVec3::from(b.center), radius: b.radius, strength: b.strength }).collect();
+        let blobs = blobs
+            .iter()
+            .map(|b| Blob { center: DVec3::from(b.center), radius: b.radius, strength: b.strength })
+            .collect();
         implicit_grid(&Implicit::Blobs { blobs, threshold: d.threshold.unwrap_or(0.5) }, d)?
     } else if let Some(imp) = &d.implicit {
         let model = match *imp {
             ImplicitDesc::Sphere { center, radius } => Implicit::Sphere { center: DVec3::from(center), radius },
-            ImplicitDesc::Torus { center, major, minor } => Implicit::Torus { center: DVec3::from(center), major, minor },
+            ImplicitDesc::Torus { center, major, minor } => {
+                Implicit::Torus { center: DVec3::from(center), major, minor }
+            }
             ImplicitDesc::Gyroid { scale, thickness } => Implicit::Gyroid { scale, thickness },
         };
         implicit_grid(&model, d)?
     } else if let Some(c) = &d.csg {
         let get = |n: &str| {
-            done.get(n).cloned().ok_or_else(|| Error::invalid(format!("csg operand {n:?} is not a non-CSG volume of this scene")))
+            done.get(n)
+                .cloned()
+                .ok_or_else(|| Error::invalid(format!("csg operand {n:?} is not a non-CSG volume of this scene")))
         };
         let (a, b) = (get(&c.a)?, get(&c.b)?);
         let b_on_a = resample_onto(&b, &a);
@@ -730,7 +790,9 @@ fn make_volume(name: &str, d: &VolumeDesc, base: &Path, done: &BTreeMap<String, 
 }
 
 fn implicit_grid(model: &Implicit, d: &VolumeDesc) -> Result<crate::Grid> {
-    let [lo, hi] = d.bounds.ok_or_else(|| Error::invalid("blob and implicit volumes need bounds = [[x0, y0, z0], [x1, y1, z1]]".to_string()))?;
+    let [lo, hi] = d.bounds.ok_or_else(|| {
+        Error::invalid("blob and implicit volumes need bounds = [[x0, y0, z0], [x1, y1, z1]]".to_string())
+    })?;
     voxelize_implicit(model, (DVec3::from(lo), DVec3::from(hi)), d.resolution.unwrap_or(128))
 }
 

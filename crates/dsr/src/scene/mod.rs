@@ -54,7 +54,9 @@ impl Transform {
             * DMat3::from_rotation_y(r.y.to_radians())
             * DMat3::from_rotation_x(r.x.to_radians());
         let lin = rot * self.scale;
-        Ok(DAffine3::from_translation(pivot + self.translate) * DAffine3::from_mat3(lin) * DAffine3::from_translation(-pivot))
+        Ok(DAffine3::from_translation(pivot + self.translate)
+            * DAffine3::from_mat3(lin)
+            * DAffine3::from_translation(-pivot))
     }
 }
 
@@ -194,7 +196,13 @@ impl Plane {
     ///
     /// # Errors
     /// [`Error::InvalidInput`] for a zero or non-finite normal or a non-positive size.
-    pub fn new(point: DVec3, normal: DVec3, size: Option<(f64, f64)>, material: Material, checker: Option<Checker>) -> Result<Self> {
+    pub fn new(
+        point: DVec3,
+        normal: DVec3,
+        size: Option<(f64, f64)>,
+        material: Material,
+        checker: Option<Checker>,
+    ) -> Result<Self> {
         if !normal.is_finite() || normal.length() == 0.0 || !point.is_finite() {
             return Err(Error::invalid("plane normal must be a finite, non-zero vector"));
         }
@@ -365,7 +373,11 @@ impl Scene {
         crate::limits::check_allocation(bytes, &format!("a {}x{} image", self.width, self.height))?;
         for (i, s) in self.surfaces.iter().enumerate() {
             if s.volume >= self.volumes.len() {
-                return Err(Error::invalid(format!("surface {i} names volume index {} but there are {}", s.volume, self.volumes.len())));
+                return Err(Error::invalid(format!(
+                    "surface {i} names volume index {} but there are {}",
+                    s.volume,
+                    self.volumes.len()
+                )));
             }
             if let Some(t) = &s.texture {
                 if t.volume >= self.volumes.len() {
@@ -409,7 +421,9 @@ pub fn validate_material(m: &Material) -> std::result::Result<(), String> {
     if !(0.0..=1.0).contains(&m.reflectivity) {
         return Err(format!("reflectivity {} must be in [0, 1]", m.reflectivity));
     }
-    for (name, v) in [("ambient", m.ambient), ("diffuse", m.diffuse), ("specular", m.specular), ("shininess", m.shininess)] {
+    for (name, v) in
+        [("ambient", m.ambient), ("diffuse", m.diffuse), ("specular", m.specular), ("shininess", m.shininess)]
+    {
         if !(v >= 0.0 && v.is_finite()) {
             return Err(format!("{name} {v} must be finite and non-negative"));
         }

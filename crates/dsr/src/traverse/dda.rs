@@ -170,7 +170,8 @@ impl Dda {
         }
         // the walk's state in registers, the axis chosen by branches, so
         // that no array is indexed at run time
-        let (step, limit, bound_step, origin, inv, t_end) = (self.step, self.limit, self.bound_step, self.origin, self.inv, self.t_end);
+        let (step, limit, bound_step, origin, inv, t_end) =
+            (self.step, self.limit, self.bound_step, self.origin, self.inv, self.t_end);
         let [mut c0, mut c1, mut c2] = self.cell;
         let [mut n0, mut n1, mut n2] = self.t_next;
         let [mut b0, mut b1, mut b2] = self.bound;

@@ -43,7 +43,14 @@ impl<'b> HierWalk<'b> {
     /// Starts a walk of the `cell_dims` cells along `ray` over `[t_min, t_max]`;
     /// `blocks: None` walks every cell (no skipping). `None` if the ray misses
     /// the grid box.
-    pub fn new(ray: &Ray, cell_dims: [usize; 3], blocks: Option<&'b MinMaxBlocks>, iso: f64, t_min: f64, t_max: f64) -> Option<Self> {
+    pub fn new(
+        ray: &Ray,
+        cell_dims: [usize; 3],
+        blocks: Option<&'b MinMaxBlocks>,
+        iso: f64,
+        t_min: f64,
+        t_max: f64,
+    ) -> Option<Self> {
         if cell_dims.contains(&0) {
             return None;
         }
@@ -54,7 +61,14 @@ impl<'b> HierWalk<'b> {
 
     /// As [`HierWalk::new`] for an interval already inside the grid box.
     #[inline(always)]
-    pub fn from_clipped(ray: &Ray, cell_dims: [usize; 3], blocks: Option<&'b MinMaxBlocks>, iso: f64, t0: f64, t1: f64) -> Self {
+    pub fn from_clipped(
+        ray: &Ray,
+        cell_dims: [usize; 3],
+        blocks: Option<&'b MinMaxBlocks>,
+        iso: f64,
+        t0: f64,
+        t1: f64,
+    ) -> Self {
         let inv = ray.dir.recip();
         let cd = cell_dims.map(|n| n as i64);
         let outer = match blocks {

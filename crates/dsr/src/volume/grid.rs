@@ -1,8 +1,8 @@
 //! [`Grid`]: the sample array with its spacing and origin.
 
-use rayon::prelude::*;
 use crate::{limits, Error, Result};
 use glam::{DAffine3, DVec3};
+use rayon::prelude::*;
 
 /// A regular 3D grid of `f32` samples with voxel spacing and origin.
 ///
@@ -29,10 +29,7 @@ impl Grid {
         }
         let n = limits::checked_bytes(&dims, 1, "grid")?;
         if n != data.len() as u128 {
-            return Err(Error::invalid(format!(
-                "grid dims {dims:?} need {n} samples but {} were given",
-                data.len()
-            )));
+            return Err(Error::invalid(format!("grid dims {dims:?} need {n} samples but {} were given", data.len())));
         }
         validate_spacing(spacing)?;
         if origin.iter().any(|o| !o.is_finite()) {
@@ -41,7 +38,9 @@ impl Grid {
         // chunked so that the test vectorises, and in parallel for big grids
         let all_finite = |c: &[f32]| c.iter().fold(true, |ok, v| ok & v.is_finite());
         let bad_chunk = data.par_chunks(1 << 16).position_first(|c| !all_finite(c));
-        if let Some(pos) = bad_chunk.and_then(|ci| data[ci << 16..].iter().position(|v| !v.is_finite()).map(|p| (ci << 16) + p)) {
+        if let Some(pos) =
+            bad_chunk.and_then(|ci| data[ci << 16..].iter().position(|v| !v.is_finite()).map(|p| (ci << 16) + p))
+        {
             let (i, j, k) = (pos % dims[0], (pos / dims[0]) % dims[1], pos / (dims[0] * dims[1]));
             return Err(Error::invalid(format!(
                 "sample ({i}, {j}, {k}) is {} (NaN and infinite samples are not allowed)",
@@ -141,9 +140,7 @@ impl Grid {
 
     /// Smallest and largest sample.
     pub fn value_range(&self) -> (f32, f32) {
-        self.data
-            .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+        self.data.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
     }
 
     /// The affine map from index space to the grid's world space
@@ -154,11 +151,7 @@ impl Grid {
 
     /// World-space extent of the grid: `origin` to `origin + spacing * (dims - 1)`.
     pub fn world_bounds(&self) -> (DVec3, DVec3) {
-        let d = DVec3::new(
-            (self.dims[0] - 1) as f64,
-            (self.dims[1] - 1) as f64,
-            (self.dims[2] - 1) as f64,
-        );
+        let d = DVec3::new((self.dims[0] - 1) as f64, (self.dims[1] - 1) as f64, (self.dims[2] - 1) as f64);
         (self.origin, self.origin + self.spacing * d)
     }
 }
@@ -176,9 +169,7 @@ impl WithTranslation for DAffine3 {
 
 fn validate_spacing(spacing: [f64; 3]) -> Result<()> {
     if spacing.iter().any(|s| !s.is_finite() || *s <= 0.0) {
-        return Err(Error::invalid(format!(
-            "spacing {spacing:?} must be finite and positive along every axis"
-        )));
+        return Err(Error::invalid(format!("spacing {spacing:?} must be finite and positive along every axis")));
     }
     Ok(())
 }

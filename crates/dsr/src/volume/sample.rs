@@ -154,7 +154,8 @@ mod tests {
     /// gradients, next to the border and inside.
     #[test]
     fn interpolated_gradient_matches_sample_gradients_everywhere() {
-        let g = Grid::from_fn([6, 7, 5], [1.0; 3], [0.0; 3], |i, j, k| ((i * 7 + j * 13 + k * 29) % 11) as f32 * 0.37).unwrap();
+        let g = Grid::from_fn([6, 7, 5], [1.0; 3], [0.0; 3], |i, j, k| ((i * 7 + j * 13 + k * 29) % 11) as f32 * 0.37)
+            .unwrap();
         let u = DVec3::new(0.3, 0.61, 0.87);
         for k in 0..4 {
             for j in 0..6 {

@@ -46,14 +46,7 @@ pub fn stats(grid: &Grid, bins: usize) -> VolumeStats {
         let (counts, edges) = bin_counts(data, OTSU_BINS, lo, hi);
         otsu(&counts, &edges).unwrap_or((lo + hi) / 2.0)
     };
-    VolumeStats {
-        min,
-        max,
-        mean,
-        histogram,
-        bin_edges,
-        suggested_iso,
-    }
+    VolumeStats { min, max, mean, histogram, bin_edges, suggested_iso }
 }
 
 fn histogram_range(min: f32, max: f32) -> (f64, f64) {
@@ -69,9 +62,7 @@ fn histogram_range(min: f32, max: f32) -> (f64, f64) {
 fn bin_counts(data: &[f32], bins: usize, lo: f64, hi: f64) -> (Vec<u64>, Vec<f64>) {
     debug_assert!(hi > lo && bins > 0);
     let width = hi - lo;
-    let edges: Vec<f64> = (0..=bins)
-        .map(|b| lo + width * (b as f64 / bins as f64))
-        .collect();
+    let edges: Vec<f64> = (0..=bins).map(|b| lo + width * (b as f64 / bins as f64)).collect();
     let scale = bins as f64 / width;
     let mut counts = vec![0u64; bins];
     for &v in data {
@@ -86,21 +77,13 @@ fn bin_counts(data: &[f32], bins: usize, lo: f64, hi: f64) -> (Vec<u64>, Vec<f64
 fn otsu(counts: &[u64], edges: &[f64]) -> Option<f64> {
     let total: f64 = counts.iter().map(|&c| c as f64).sum();
     let centre = |b: usize| 0.5 * (edges[b] + edges[b + 1]);
-    let sum_all: f64 = counts
-        .iter()
-        .enumerate()
-        .map(|(b, &c)| c as f64 * centre(b))
-        .sum();
+    let sum_all: f64 = counts.iter().enumerate().map(|(b, &c)| c as f64 * centre(b)).sum();
     // Between-class variance (up to the constant factor 1/total^2) for the
     // split after bin k, k = 0 .. bins-2.
     let mut w0 = 0.0;
     let mut sum0 = 0.0;
     let mut variance = Vec::with_capacity(counts.len().saturating_sub(1));
-    for (k, &c) in counts
-        .iter()
-        .enumerate()
-        .take(counts.len().saturating_sub(1))
-    {
+    for (k, &c) in counts.iter().enumerate().take(counts.len().saturating_sub(1)) {
         w0 += c as f64;
         sum0 += c as f64 * centre(k);
         let w1 = total - w0;
@@ -151,14 +134,7 @@ mod tests {
 
     #[test]
     fn otsu_on_two_values_is_their_midpoint() {
-        let g = Grid::from_fn([8, 8, 8], [1.0; 3], [0.0; 3], |i, _, _| {
-            if i < 3 {
-                10.0
-            } else {
-                110.0
-            }
-        })
-        .unwrap();
+        let g = Grid::from_fn([8, 8, 8], [1.0; 3], [0.0; 3], |i, _, _| if i < 3 { 10.0 } else { 110.0 }).unwrap();
         let s = stats(&g, 16);
         assert!((s.suggested_iso - 60.0).abs() < 1e-9, "{}", s.suggested_iso);
     }
@@ -167,8 +143,7 @@ mod tests {
     fn otsu_on_a_bimodal_grid_lands_between_the_modes() {
         // Background around 20 and a ball around 200, each with deterministic spread.
         let g = Grid::from_fn([32, 32, 32], [1.0; 3], [0.0; 3], |i, j, k| {
-            let r2 =
-                (i as f32 - 16.0).powi(2) + (j as f32 - 16.0).powi(2) + (k as f32 - 16.0).powi(2);
+            let r2 = (i as f32 - 16.0).powi(2) + (j as f32 - 16.0).powi(2) + (k as f32 - 16.0).powi(2);
             let jitter = ((i * 7 + j * 13 + k * 29) % 21) as f32 - 10.0;
             if r2 < 100.0 {
                 200.0 + 2.0 * jitter
@@ -178,11 +153,7 @@ mod tests {
         })
         .unwrap();
         let s = stats(&g, 64);
-        assert!(
-            s.suggested_iso > 30.0 && s.suggested_iso < 180.0,
-            "{}",
-            s.suggested_iso
-        );
+        assert!(s.suggested_iso > 30.0 && s.suggested_iso < 180.0, "{}", s.suggested_iso);
         assert_eq!(s.histogram.len(), 64);
         assert_eq!(s.bin_edges.len(), 65);
         assert_eq!(s.histogram.iter().sum::<u64>(), 32 * 32 * 32);

@@ -89,12 +89,7 @@ fn build_node(
         c_hi = c_hi.max(centroids[t as usize]);
     }
     let me = nodes.len();
-    nodes.push(Node {
-        lo,
-        hi,
-        index: offset as u32,
-        count: order.len() as u32,
-    });
+    nodes.push(Node { lo, hi, index: offset as u32, count: order.len() as u32 });
     if order.len() <= LEAF_SIZE {
         return me;
     }
@@ -109,9 +104,7 @@ fn build_node(
         2
     };
     let mid = order.len() / 2;
-    order.select_nth_unstable_by(mid, |&a, &b| {
-        centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis])
-    });
+    order.select_nth_unstable_by(mid, |&a, &b| centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis]));
     let (left, right) = order.split_at_mut(mid);
     build_node(tris, centroids, left, offset, nodes);
     let right_index = build_node(tris, centroids, right, offset + mid, nodes);

@@ -51,12 +51,7 @@ pub fn csg(op: CsgOp, a: &Grid, b: &Grid) -> Result<Grid> {
         CsgOp::Intersection => f32::min,
         CsgOp::Difference => |a, b| a.min(-b),
     };
-    let data = a
-        .data()
-        .par_iter()
-        .zip(b.data().par_iter())
-        .map(|(&x, &y)| f(x, y))
-        .collect();
+    let data = a.data().par_iter().zip(b.data().par_iter()).map(|(&x, &y)| f(x, y)).collect();
     Grid::new(a.dims(), data, a.spacing().to_array(), a.origin().to_array())
 }
 
@@ -127,15 +122,7 @@ mod tests {
     }
 
     fn sphere(x: f64) -> Grid {
-        voxelize_implicit(
-            &Implicit::Sphere {
-                center: DVec3::new(x, 0.0, 0.0),
-                radius: 1.0,
-            },
-            bounds(),
-            41,
-        )
-        .unwrap()
+        voxelize_implicit(&Implicit::Sphere { center: DVec3::new(x, 0.0, 0.0), radius: 1.0 }, bounds(), 41).unwrap()
     }
 
     /// The grid value at world point `p` (a sample).
@@ -167,15 +154,7 @@ mod tests {
     #[test]
     fn mismatched_grids_are_refused_naming_both_dims() {
         let a = sphere(0.0);
-        let b = voxelize_implicit(
-            &Implicit::Sphere {
-                center: DVec3::ZERO,
-                radius: 1.0,
-            },
-            bounds(),
-            21,
-        )
-        .unwrap();
+        let b = voxelize_implicit(&Implicit::Sphere { center: DVec3::ZERO, radius: 1.0 }, bounds(), 21).unwrap();
         let e = csg(CsgOp::Union, &a, &b).unwrap_err();
         let msg = e.to_string();
         assert!(msg.contains("[41, 31, 31]") && msg.contains("[21, 16, 16]"), "{msg}");
@@ -185,10 +164,7 @@ mod tests {
     fn resampling_makes_grids_combinable() {
         let a = sphere(-0.5);
         let coarse = voxelize_implicit(
-            &Implicit::Sphere {
-                center: DVec3::new(0.5, 0.0, 0.0),
-                radius: 1.0,
-            },
+            &Implicit::Sphere { center: DVec3::new(0.5, 0.0, 0.0), radius: 1.0 },
             (DVec3::new(-1.0, -1.2, -1.2), DVec3::new(2.0, 1.2, 1.2)),
             25,
         )
@@ -204,12 +180,7 @@ mod tests {
         assert!(at(&u, DVec3::new(1.2, 0.0, 0.0)) > 0.0 && at(&u, DVec3::new(-1.2, 0.0, 0.0)) > 0.0);
         // Resampling onto itself is the identity (to rounding).
         let same = resample_onto(&a, &a);
-        let diff = same
-            .data()
-            .iter()
-            .zip(a.data())
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f32::max);
+        let diff = same.data().iter().zip(a.data()).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
         assert!(diff < 1e-6, "{diff}");
     }
 }

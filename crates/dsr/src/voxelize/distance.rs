@@ -27,11 +27,7 @@ use crate::{limits, Result};
 fn segment_dist2(p: DVec3, a: DVec3, b: DVec3) -> f64 {
     let ab = b - a;
     let len2 = ab.length_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let t = if len2 > 0.0 { ((p - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
     (p - (a + ab * t)).length_squared()
 }
 
@@ -44,9 +40,7 @@ pub fn point_triangle_dist2(p: DVec3, tri: &[DVec3; 3]) -> f64 {
     } else {
         // Degenerate (zero-area) triangle: the barycentric divisions were 0/0.
         let [a, b, c] = *tri;
-        segment_dist2(p, a, b)
-            .min(segment_dist2(p, b, c))
-            .min(segment_dist2(p, c, a))
+        segment_dist2(p, a, b).min(segment_dist2(p, b, c)).min(segment_dist2(p, c, a))
     }
 }
 
@@ -111,10 +105,7 @@ impl Poly {
 
     /// Keeps the part with `sign * (p[axis] - at) ≥ 0`.
     fn clip_half(&self, axis: usize, at: f64, sign: f64) -> Self {
-        let mut out = Self {
-            pts: [DVec3::ZERO; 8],
-            n: 0,
-        };
+        let mut out = Self { pts: [DVec3::ZERO; 8], n: 0 };
         for i in 0..self.n {
             let (p, q) = (self.pts[i], self.pts[(i + 1) % self.n]);
             let (dp, dq) = (sign * (p[axis] - at), sign * (q[axis] - at));
@@ -141,10 +132,7 @@ impl Poly {
     fn range(&self, axis: usize) -> Option<(f64, f64)> {
         let pts = &self.pts[..self.n];
         let first = pts.first()?[axis];
-        Some(
-            pts.iter()
-                .fold((first, first), |(lo, hi), p| (lo.min(p[axis]), hi.max(p[axis]))),
-        )
+        Some(pts.iter().fold((first, first), |(lo, hi), p| (lo.min(p[axis]), hi.max(p[axis]))))
     }
 }
 
@@ -187,10 +175,7 @@ impl SliceBuckets {
             offsets[k + 1] = offsets[k] + counts[k];
         }
         let total = offsets[nz];
-        limits::check_allocation(
-            limits::checked_bytes(&[total], 4, "triangle lists")?,
-            "voxeliser triangle lists",
-        )?;
+        limits::check_allocation(limits::checked_bytes(&[total], 4, "triangle lists")?, "voxeliser triangle lists")?;
         let mut items = vec![0u32; total];
         let mut fill = offsets[..nz].to_vec();
         for (t, tri) in tris.iter().enumerate() {
@@ -298,10 +283,7 @@ mod tests {
             let p = v() * 2.0;
             let exact = point_triangle_dist2(p, &tri).sqrt();
             let sampled = sampled_dist2(p, &tri).sqrt();
-            assert!(
-                exact <= sampled + 1e-12 && sampled - exact < 0.02,
-                "{exact} vs {sampled}"
-            );
+            assert!(exact <= sampled + 1e-12 && sampled - exact < 0.02, "{exact} vs {sampled}");
         }
     }
 
@@ -328,10 +310,7 @@ mod tests {
             for j in 0..dims[1] {
                 for i in 0..dims[0] {
                     let p = DVec3::new(i as f64, j as f64, k as f64);
-                    let brute = tris
-                        .iter()
-                        .map(|t| point_triangle_dist2(p, t))
-                        .fold(radius * radius, f64::min);
+                    let brute = tris.iter().map(|t| point_triangle_dist2(p, t)).fold(radius * radius, f64::min);
                     assert!((d2[i + dims[0] * j] - brute).abs() < 1e-9, "({i},{j},{k})");
                 }
             }

@@ -159,18 +159,11 @@ impl Implicit {
                 let grad = k * DVec3::new(cx * cy - sz * sx, cy * cz - sx * sy, cz * cx - sy * sz);
                 let cap = scale / 4.0;
                 let grad_len = grad.length();
-                let estimate = if grad_len * cap > g.abs() {
-                    g.abs() / grad_len
-                } else {
-                    cap
-                };
+                let estimate = if grad_len * cap > g.abs() { g.abs() / grad_len } else { cap };
                 thickness / 2.0 - estimate
             }
             Implicit::Blobs { blobs, threshold } => {
-                blobs
-                    .iter()
-                    .map(|b| b.strength * soft_falloff((p - b.center).length(), b.radius))
-                    .sum::<f64>()
+                blobs.iter().map(|b| b.strength * soft_falloff((p - b.center).length(), b.radius)).sum::<f64>()
                     - threshold
             }
         }
@@ -232,11 +225,7 @@ mod tests {
 
     #[test]
     fn torus_has_a_hole() {
-        let t = Implicit::Torus {
-            center: DVec3::ZERO,
-            major: 1.0,
-            minor: 0.25,
-        };
+        let t = Implicit::Torus { center: DVec3::ZERO, major: 1.0, minor: 0.25 };
         assert!((t.eval(DVec3::X) - 0.25).abs() < 1e-12);
         assert!(t.eval(DVec3::ZERO) < 0.0);
         assert!(t.eval(DVec3::new(0.0, 1.25, 0.0)).abs() < 1e-12);
@@ -245,10 +234,7 @@ mod tests {
 
     #[test]
     fn gyroid_sheet_is_thin_and_periodic() {
-        let gy = Implicit::Gyroid {
-            scale: 2.0,
-            thickness: 0.2,
-        };
+        let gy = Implicit::Gyroid { scale: 2.0, thickness: 0.2 };
         // g = 0 at the origin: inside the sheet, by half the thickness.
         assert!((gy.eval(DVec3::ZERO) - 0.1).abs() < 1e-12);
         let p = DVec3::new(0.3, 0.7, 0.1);
@@ -267,16 +253,8 @@ mod tests {
         assert!(soft_falloff(2.0, 2.0).abs() < 1e-12 && soft_falloff(3.0, 2.0) == 0.0);
         let pair = |gap: f64| Implicit::Blobs {
             blobs: vec![
-                Blob {
-                    center: DVec3::new(-gap / 2.0, 0.0, 0.0),
-                    radius: 1.0,
-                    strength: 1.0,
-                },
-                Blob {
-                    center: DVec3::new(gap / 2.0, 0.0, 0.0),
-                    radius: 1.0,
-                    strength: 1.0,
-                },
+                Blob { center: DVec3::new(-gap / 2.0, 0.0, 0.0), radius: 1.0, strength: 1.0 },
+                Blob { center: DVec3::new(gap / 2.0, 0.0, 0.0), radius: 1.0, strength: 1.0 },
             ],
             threshold: 0.5,
         };
@@ -290,45 +268,22 @@ mod tests {
 
     #[test]
     fn invalid_models_and_bounds_are_refused() {
-        let s = Implicit::Sphere {
-            center: DVec3::ZERO,
-            radius: 1.0,
-        };
+        let s = Implicit::Sphere { center: DVec3::ZERO, radius: 1.0 };
         assert!(voxelize_implicit(&s, cube(1.0), 1).is_err());
         assert!(voxelize_implicit(&s, (DVec3::ONE, DVec3::ZERO), 8).is_err());
         assert!(voxelize_implicit(&s, (DVec3::ZERO, DVec3::ZERO), 8).is_err());
         assert!(voxelize_implicit(&s, cube(1.0), 1 << 22).is_err());
         for bad in [
-            Implicit::Sphere {
-                center: DVec3::ZERO,
-                radius: -1.0,
-            },
-            Implicit::Torus {
-                center: DVec3::NAN,
-                major: 1.0,
-                minor: 0.1,
-            },
-            Implicit::Gyroid {
-                scale: 0.0,
-                thickness: 0.1,
-            },
+            Implicit::Sphere { center: DVec3::ZERO, radius: -1.0 },
+            Implicit::Torus { center: DVec3::NAN, major: 1.0, minor: 0.1 },
+            Implicit::Gyroid { scale: 0.0, thickness: 0.1 },
+            Implicit::Blobs { blobs: vec![], threshold: 0.5 },
             Implicit::Blobs {
-                blobs: vec![],
-                threshold: 0.5,
-            },
-            Implicit::Blobs {
-                blobs: vec![Blob {
-                    center: DVec3::ZERO,
-                    radius: 1.0,
-                    strength: f64::INFINITY,
-                }],
+                blobs: vec![Blob { center: DVec3::ZERO, radius: 1.0, strength: f64::INFINITY }],
                 threshold: 0.5,
             },
         ] {
-            assert!(
-                matches!(voxelize_implicit(&bad, cube(1.0), 8), Err(Error::InvalidInput(_))),
-                "{bad:?}"
-            );
+            assert!(matches!(voxelize_implicit(&bad, cube(1.0), 8), Err(Error::InvalidInput(_))), "{bad:?}");
         }
     }
 }

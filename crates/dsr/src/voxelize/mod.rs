@@ -46,8 +46,8 @@ use sign::{NEAR_VOXELS, PENDING, SIGNED};
 use winding::FastWinding;
 
 pub use csg::{csg, resample_onto, CsgOp};
-pub use implicit::{voxelize_implicit, Blob, Implicit};
 pub use distance::point_triangle_dist2;
+pub use implicit::{voxelize_implicit, Blob, Implicit};
 pub use winding::winding_number;
 
 /// Longest triangle edge, in voxels, in the winding number's tree (see
@@ -69,11 +69,7 @@ pub struct VoxelizeOptions {
 
 impl Default for VoxelizeOptions {
     fn default() -> Self {
-        Self {
-            resolution: 128,
-            padding: 2,
-            band_voxels: 3.0,
-        }
+        Self { resolution: 128, padding: 2, band_voxels: 3.0 }
     }
 }
 
@@ -106,9 +102,7 @@ impl Layout {
             return Err(Error::invalid(format!("bounds {lo} to {hi} are not a finite box")));
         }
         if longest <= 0.0 {
-            return Err(Error::invalid(format!(
-                "bounds {lo} to {hi} have no extent (a single point)"
-            )));
+            return Err(Error::invalid(format!("bounds {lo} to {hi} have no extent (a single point)")));
         }
         if resolution > u32::MAX as usize || padding > u32::MAX as usize {
             return Err(Error::invalid(format!(
@@ -215,19 +209,14 @@ pub fn voxelize(
 ) -> Result<Voxelized> {
     mesh.validate()?;
     if !(opts.band_voxels.is_finite() && opts.band_voxels > 0.0) {
-        return Err(Error::invalid(format!(
-            "band_voxels must be finite and positive, not {}",
-            opts.band_voxels
-        )));
+        return Err(Error::invalid(format!("band_voxels must be finite and positive, not {}", opts.band_voxels)));
     }
     let layout = Layout::new(mesh.bounds(), opts.resolution, opts.padding)?;
     let [nx, ny, nz] = layout.dims;
     let what = format!("a {nx}x{ny}x{nz} voxelised grid");
     let n = limits::checked_bytes(&layout.dims, 1, &what)?;
     if n >= u128::from(PENDING) {
-        return Err(Error::invalid(format!(
-            "{what} has more samples than the voxeliser supports (2^32 - 2)"
-        )));
+        return Err(Error::invalid(format!("{what} has more samples than the voxeliser supports (2^32 - 2)")));
     }
 
     // Geometry in index space, where distances are in voxels.
@@ -240,11 +229,7 @@ pub fn voxelize(
     let per_sample = if keep_winding { 16 } else { 12 };
     limits::check_allocation(limits::checked_bytes(&layout.dims, per_sample, &what)?, &what)?;
     let n = n as usize; // < 2^32, checked above
-    let tris: Vec<[DVec3; 3]> = mesh
-        .triangles
-        .iter()
-        .map(|t| t.map(|v| positions[v as usize]))
-        .collect();
+    let tris: Vec<[DVec3; 3]> = mesh.triangles.iter().map(|t| t.map(|v| positions[v as usize])).collect();
     // The winding number's tree, over pieces at most a few voxels long.
     let pieces = winding::subdivide(&tris, WINDING_PIECE_VOXELS, (4 * tris.len()).max(1 << 19));
     let bvh = Bvh::build(&pieces);
@@ -267,47 +252,38 @@ pub fn voxelize(
     if rims.len() == 0 {
         // Balanced mesh: constant winding number off the surface.
         // Pass 1: exact distances (up to the scan radius, at least one voxel).
-        values
-            .par_chunks_mut(slice_len)
-            .enumerate()
-            .try_for_each(|(k, values)| {
-                if cancel.load(Ordering::Relaxed) {
-                    return Err(Error::Cancelled);
-                }
-                let mut d2 = vec![scan_radius * scan_radius; slice_len];
-                distance::scan_slice(&tris, buckets.slice(k), k, [nx, ny], scan_radius, &mut d2);
-                for (v, &d2) in values.iter_mut().zip(&d2) {
-                    *v = (d2.sqrt() * h) as f32;
-                }
-                tick();
-                Ok(())
-            })?;
+        values.par_chunks_mut(slice_len).enumerate().try_for_each(|(k, values)| {
+            if cancel.load(Ordering::Relaxed) {
+                return Err(Error::Cancelled);
+            }
+            let mut d2 = vec![scan_radius * scan_radius; slice_len];
+            distance::scan_slice(&tris, buckets.slice(k), k, [nx, ny], scan_radius, &mut d2);
+            for (v, &d2) in values.iter_mut().zip(&d2) {
+                *v = (d2.sqrt() * h) as f32;
+            }
+            tick();
+            Ok(())
+        })?;
         // Components the surface does not cross, one winding number each.
         let representatives = sign::label_certified(layout.dims, &values, h, &mut labels, cancel)?;
         let position = |s: u32| {
             let s = s as usize;
             DVec3::new((s % nx) as f64, ((s / nx) % ny) as f64, (s / slice_len) as f64)
         };
-        let inside: Vec<bool> = representatives
-            .par_iter()
-            .map(|&s| winding.inside(position(s)))
-            .collect();
+        let inside: Vec<bool> = representatives.par_iter().map(|&s| winding.inside(position(s))).collect();
         // Pass 2: clamp to the band and apply the signs.
         let band_world = (band * h) as f32;
-        values
-            .par_chunks_mut(slice_len)
-            .zip(labels.par_chunks(slice_len))
-            .try_for_each(|(values, labels)| {
-                if cancel.load(Ordering::Relaxed) {
-                    return Err(Error::Cancelled);
-                }
-                for (v, &label) in values.iter_mut().zip(labels) {
-                    let magnitude = v.min(band_world);
-                    *v = if inside[label as usize] { magnitude } else { -magnitude };
-                }
-                tick();
-                Ok(())
-            })?;
+        values.par_chunks_mut(slice_len).zip(labels.par_chunks(slice_len)).try_for_each(|(values, labels)| {
+            if cancel.load(Ordering::Relaxed) {
+                return Err(Error::Cancelled);
+            }
+            for (v, &label) in values.iter_mut().zip(labels) {
+                let magnitude = v.min(band_world);
+                *v = if inside[label as usize] { magnitude } else { -magnitude };
+            }
+            tick();
+            Ok(())
+        })?;
     } else {
         // Pass 1: exact distances; signs of the samples near the surface.
         let pass1 = |k: usize, values: &mut [f32], labels: &mut [u32], mut near_w: Option<&mut [f32]>| {
@@ -398,10 +374,7 @@ pub(crate) mod testutil {
     impl Lcg {
         /// Uniform in `[0, 1)`.
         pub fn next_f64(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (self.0 >> 11) as f64 / (1u64 << 53) as f64
         }
 
@@ -421,10 +394,7 @@ mod tests {
     use testutil::Lcg;
 
     fn run(mesh: &TriMesh, resolution: usize) -> Voxelized {
-        let opts = VoxelizeOptions {
-            resolution,
-            ..Default::default()
-        };
+        let opts = VoxelizeOptions { resolution, ..Default::default() };
         voxelize(mesh, &opts, &AtomicBool::new(false), &|_, _| {}).unwrap()
     }
 
@@ -470,49 +440,25 @@ mod tests {
         let cube = unit_cube();
         let cancel = AtomicBool::new(false);
         for opts in [
-            VoxelizeOptions {
-                resolution: 0,
-                ..Default::default()
-            },
-            VoxelizeOptions {
-                resolution: 1,
-                ..Default::default()
-            },
-            VoxelizeOptions {
-                band_voxels: f64::NAN,
-                ..Default::default()
-            },
-            VoxelizeOptions {
-                band_voxels: 0.0,
-                ..Default::default()
-            },
+            VoxelizeOptions { resolution: 0, ..Default::default() },
+            VoxelizeOptions { resolution: 1, ..Default::default() },
+            VoxelizeOptions { band_voxels: f64::NAN, ..Default::default() },
+            VoxelizeOptions { band_voxels: 0.0, ..Default::default() },
         ] {
-            assert!(matches!(
-                voxelize(&cube, &opts, &cancel, &|_, _| {}),
-                Err(Error::InvalidInput(_))
-            ));
+            assert!(matches!(voxelize(&cube, &opts, &cancel, &|_, _| {}), Err(Error::InvalidInput(_))));
         }
         for resolution in [1 << 20, usize::MAX / 2, usize::MAX] {
-            let huge = VoxelizeOptions {
-                resolution,
-                ..Default::default()
-            };
+            let huge = VoxelizeOptions { resolution, ..Default::default() };
             assert!(voxelize(&cube, &huge, &cancel, &|_, _| {}).is_err());
         }
-        let bad = TriMesh {
-            positions: vec![DVec3::ZERO],
-            triangles: vec![[0, 0, 5]],
-        };
+        let bad = TriMesh { positions: vec![DVec3::ZERO], triangles: vec![[0, 0, 5]] };
         assert!(voxelize(&bad, &VoxelizeOptions::default(), &cancel, &|_, _| {}).is_err());
     }
 
     #[test]
     fn cancel_and_progress() {
         let cube = unit_cube();
-        let opts = VoxelizeOptions {
-            resolution: 16,
-            ..Default::default()
-        };
+        let opts = VoxelizeOptions { resolution: 16, ..Default::default() };
         let r = voxelize(&cube, &opts, &AtomicBool::new(true), &|_, _| {});
         assert!(matches!(r, Err(Error::Cancelled)));
         let calls = AtomicU64::new(0);
@@ -568,11 +514,7 @@ mod tests {
                 continue;
             }
             let w = winding_number(mesh, p);
-            assert_eq!(
-                w > 0.5,
-                d > 0.0,
-                "winding {w} disagrees with analytic distance {d} at {p}"
-            );
+            assert_eq!(w > 0.5, d > 0.0, "winding {w} disagrees with analytic distance {d} at {p}");
             let value = g.get(i, j, k);
             assert_eq!(value > 0.0, d > 0.0, "sign at {p}: value {value}, analytic {d}");
             checked += 1;
@@ -634,11 +576,7 @@ mod tests {
         let defect_hole = sphere.corners(hole).iter().sum::<DVec3>() / 3.0;
         sphere.triangles.remove(hole);
         let v = run(&sphere, 48);
-        assert!(
-            v.warnings.iter().any(|w| w.contains("not closed: 3 boundary edges")),
-            "{:?}",
-            v.warnings
-        );
+        assert!(v.warnings.iter().any(|w| w.contains("not closed: 3 boundary edges")), "{:?}", v.warnings);
         let g = &v.grid;
         let h = g.spacing().x;
         let [nx, ny, nz] = g.dims();
@@ -698,11 +636,7 @@ mod tests {
     fn small_band_still_signs_every_sample() {
         let c = DVec3::new(0.3, 0.1, 0.0);
         let sphere = uv_sphere(c, 1.0, 24, 48);
-        let opts = VoxelizeOptions {
-            resolution: 24,
-            padding: 2,
-            band_voxels: 0.3,
-        };
+        let opts = VoxelizeOptions { resolution: 24, padding: 2, band_voxels: 0.3 };
         let v = voxelize(&sphere, &opts, &AtomicBool::new(false), &|_, _| {}).unwrap();
         let g = &v.grid;
         let h = g.spacing().x as f32;
@@ -728,11 +662,7 @@ mod tests {
             t.swap(1, 2);
         }
         let v = run(&cube, 16);
-        assert!(
-            v.warnings.iter().any(|w| w.starts_with("mesh is inside out")),
-            "{:?}",
-            v.warnings
-        );
+        assert!(v.warnings.iter().any(|w| w.starts_with("mesh is inside out")), "{:?}", v.warnings);
         // Nothing is inside (samples on the surface may round either way).
         assert!(v.grid.value_range().1 < 1e-6);
     }
@@ -742,13 +672,7 @@ mod tests {
         let mut open = unit_cube();
         open.triangles.truncate(10); // no +x face
         let v = run(&open, 24);
-        assert!(
-            v.warnings
-                .iter()
-                .any(|w| w.starts_with("mesh is not closed: 4 boundary edges")),
-            "{:?}",
-            v.warnings
-        );
+        assert!(v.warnings.iter().any(|w| w.starts_with("mesh is not closed: 4 boundary edges")), "{:?}", v.warnings);
         // The centre is inside (w = 5/6 there), far outside is outside.
         let g = &v.grid;
         assert!(sample(g, DVec3::splat(0.5)) > 0.0);
@@ -798,12 +722,8 @@ mod tests {
         let c = DVec3::new(0.2, 0.1, -0.3);
         let sphere = uv_sphere(c, 1.0, 64, 128);
         let tris: Vec<[DVec3; 3]> = (0..sphere.triangles.len()).map(|t| sphere.corners(t)).collect();
-        let to_mesh = |p: DVec3| {
-            tris.iter()
-                .map(|t| distance::point_triangle_dist2(p, t))
-                .fold(f64::INFINITY, f64::min)
-                .sqrt()
-        };
+        let to_mesh =
+            |p: DVec3| tris.iter().map(|t| distance::point_triangle_dist2(p, t)).fold(f64::INFINITY, f64::min).sqrt();
         for resolution in [32, 64] {
             let v = run(&sphere, resolution);
             let (max_err, mean_err) = crossing_errors(&v.grid, to_mesh, 5);

@@ -68,11 +68,7 @@ impl Rims {
         let nonmanifold_edges = census.values().filter(|&&(uses, _)| uses > 2).count();
         let mut edges = Vec::new();
         let mut weight = Vec::new();
-        let mut keys: Vec<_> = census
-            .into_iter()
-            .map(|(k, (_, m))| (k, m))
-            .filter(|&(_, m)| m != 0)
-            .collect();
+        let mut keys: Vec<_> = census.into_iter().map(|(k, (_, m))| (k, m)).filter(|&(_, m)| m != 0).collect();
         keys.sort_unstable(); // deterministic tree
         for ((a, b), m) in keys {
             if let (Some(&pa), Some(&pb)) = (positions.get(a as usize), positions.get(b as usize)) {
@@ -81,14 +77,7 @@ impl Rims {
             }
         }
         if edges.is_empty() {
-            return Self {
-                edges,
-                weight,
-                bvh: None,
-                node_weight: Vec::new(),
-                boundary_edges,
-                nonmanifold_edges,
-            };
+            return Self { edges, weight, bvh: None, node_weight: Vec::new(), boundary_edges, nonmanifold_edges };
         }
         let bvh = Bvh::build(&edges);
         let mut node_weight = vec![0.0; bvh.nodes.len()];
@@ -100,14 +89,7 @@ impl Rims {
                 node_weight[n + 1] + node_weight[node.index as usize]
             };
         }
-        Self {
-            edges,
-            weight,
-            bvh: Some(bvh),
-            node_weight,
-            boundary_edges,
-            nonmanifold_edges,
-        }
+        Self { edges, weight, bvh: Some(bvh), node_weight, boundary_edges, nonmanifold_edges }
     }
 
     /// Number of unbalanced edges.
@@ -202,11 +184,7 @@ mod tests {
                 winding_number(&sphere, q + DVec3::Z * h) - winding_number(&sphere, q - DVec3::Z * h),
             ) / (2.0 * h);
             let bound = rims.gradient_bound(q, q);
-            assert!(
-                grad.length() <= bound * 1.0001 + 1e-6,
-                "at {q}: |grad| {} > bound {bound}",
-                grad.length()
-            );
+            assert!(grad.length() <= bound * 1.0001 + 1e-6, "at {q}: |grad| {} > bound {bound}", grad.length());
             checked += 1;
         }
     }

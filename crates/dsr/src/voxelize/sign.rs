@@ -426,15 +426,10 @@ mod tests {
     #[test]
     fn regions_take_their_neighbours_sign() {
         // Row of 9 samples: P P S(-) S(+) P P S(+) S(-) P
-        let mut labels = vec![
-            PENDING, PENDING, SIGNED, SIGNED, PENDING, PENDING, SIGNED, SIGNED, PENDING,
-        ];
+        let mut labels = vec![PENDING, PENDING, SIGNED, SIGNED, PENDING, PENDING, SIGNED, SIGNED, PENDING];
         let values = [0.0, 0.0, -0.5, 0.5, 0.0, 0.0, 0.5, -0.5, 0.0];
         let regions = label_regions([9, 1, 1], &mut labels, &values, 1e-6, &AtomicBool::new(false)).unwrap();
-        assert_eq!(
-            regions,
-            vec![RegionSign::Outside, RegionSign::Inside, RegionSign::Outside]
-        );
+        assert_eq!(regions, vec![RegionSign::Outside, RegionSign::Inside, RegionSign::Outside]);
         assert_eq!(labels, vec![0, 0, SIGNED, SIGNED, 1, 1, SIGNED, SIGNED, 2]);
     }
 

@@ -83,11 +83,7 @@ pub(crate) fn subdivide(tris: &[[DVec3; 3]], mut max_edge: f64, budget: usize) -
         for &tri in tris {
             stack.push(tri);
             while let Some([a, b, c]) = stack.pop() {
-                let (ab, bc, ca) = (
-                    (b - a).length_squared(),
-                    (c - b).length_squared(),
-                    (a - c).length_squared(),
-                );
+                let (ab, bc, ca) = ((b - a).length_squared(), (c - b).length_squared(), (a - c).length_squared());
                 let longest = ab.max(bc).max(ca);
                 if longest <= limit2 || longest.is_nan() {
                     out.push([a, b, c]);
@@ -142,16 +138,8 @@ impl FastWinding {
     pub fn new(tris: &[[DVec3; 3]], bvh: &Bvh) -> Self {
         let count = bvh.nodes.len();
         let ordered: Vec<[DVec3; 3]> = bvh.order.iter().map(|&t| tris[t as usize]).collect();
-        let mut nodes = vec![
-            Node {
-                center: DVec3::ZERO,
-                normal: DVec3::ZERO,
-                radius2: 0.0,
-                index: 0,
-                count: 0
-            };
-            count
-        ];
+        let mut nodes =
+            vec![Node { center: DVec3::ZERO, normal: DVec3::ZERO, radius2: 0.0, index: 0, count: 0 }; count];
         // Area-weighted moments; children come after their parent in
         // depth-first order, so go backwards.
         let mut area = vec![0.0; count];
@@ -183,11 +171,7 @@ impl FastWinding {
             let reach = (center - node.lo).abs().max((node.hi - center).abs());
             let mut radius2 = reach.length_squared();
             if node.is_leaf() {
-                let farthest = leaf
-                    .iter()
-                    .flatten()
-                    .map(|&v| (v - center).length_squared())
-                    .fold(0.0, f64::max);
+                let farthest = leaf.iter().flatten().map(|&v| (v - center).length_squared()).fold(0.0, f64::max);
                 radius2 = radius2.min(farthest);
             } else {
                 let (l, r) = (&nodes[n + 1], &nodes[node.index as usize]);
@@ -281,12 +265,8 @@ mod tests {
         assert!(coarse.len() <= 50 && coarse.len() >= tris.len());
         let bvh = Bvh::build(&fine);
         let fast = FastWinding::new(&fine, &bvh);
-        for q in [
-            DVec3::new(2.0, 0.5, 0.25),
-            DVec3::new(3.9, 0.1, 0.4),
-            DVec3::new(-1.0, 0.5, 0.2),
-            DVec3::splat(7.0),
-        ] {
+        for q in [DVec3::new(2.0, 0.5, 0.25), DVec3::new(3.9, 0.1, 0.4), DVec3::new(-1.0, 0.5, 0.2), DVec3::splat(7.0)]
+        {
             let exact = winding_number(&mesh, q);
             let sum: f64 = fine.iter().map(|t| solid_angle(q, t)).sum::<f64>() / (4.0 * PI);
             assert!((sum - exact).abs() < 1e-9, "{sum} vs {exact}");
@@ -312,9 +292,6 @@ mod tests {
         eprintln!(
             "fast winding number: max |error| {max_err:.2e} (beta {BETA}), {max_refined:.2e} (beta {BETA_REFINE}) over 2000 points"
         );
-        assert!(
-            max_err < 0.05 && max_refined < 0.01,
-            "max error {max_err}, refined {max_refined}"
-        );
+        assert!(max_err < 0.05 && max_refined < 0.01, "max error {max_err}, refined {max_refined}");
     }
 }

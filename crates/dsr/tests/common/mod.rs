@@ -29,7 +29,15 @@ pub fn sphere_field(n: usize, c: DVec3, r: f64) -> Grid {
 }
 
 /// A scene of one surface on `grid`, seen by `camera`, lit by `lights`.
-pub fn one_surface_scene(grid: Grid, transform: Transform, iso: f64, camera: Camera, lights: Vec<Light>, w: u32, h: u32) -> Scene {
+pub fn one_surface_scene(
+    grid: Grid,
+    transform: Transform,
+    iso: f64,
+    camera: Camera,
+    lights: Vec<Light>,
+    w: u32,
+    h: u32,
+) -> Scene {
     let vol = Volume::new("v", Arc::new(grid), &transform).unwrap();
     Scene {
         width: w,
@@ -120,6 +128,10 @@ pub fn assert_image_close(name: &str, img: &dsr::Image, tol: Tol) {
             pixels: diff.chunks_exact(3).map(|p| [p[0], p[1], p[2]].map(|v| (v as f32 / 255.0).powf(2.2))).collect(),
         };
         d.write_png(&dir.join("diff.png")).unwrap();
-        panic!("{name}: {failing} pixels differ by more than {} (allowed {allowed}); see {}", tol.channel, dir.display());
+        panic!(
+            "{name}: {failing} pixels differ by more than {} (allowed {allowed}); see {}",
+            tol.channel,
+            dir.display()
+        );
     }
 }
