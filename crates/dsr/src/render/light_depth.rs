@@ -46,7 +46,7 @@
 
 use rayon::prelude::*;
 
-use super::Prepared;
+use super::prepared::Prepared;
 use crate::classify::CellClasses;
 use crate::math::{box_corners, DAffine3, DVec3, Ray};
 use crate::scene::Light;

@@ -12,9 +12,12 @@
 pub mod camera;
 pub mod desc;
 pub mod light;
+pub mod plane;
 
+pub use crate::shade::NormalMethod;
 pub use camera::{Camera, Projection};
 pub use light::Light;
+pub use plane::{Checker, Plane};
 
 use crate::colormap::Colormap;
 use crate::intersect::Method;
@@ -163,73 +166,6 @@ pub struct Surface {
     pub texture: Option<Texture>,
 }
 
-/// A two-colour checker pattern on a plane.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Checker {
-    /// The second colour (linear RGB); the first is the material colour.
-    pub color: DVec3,
-    /// Edge length of one tile, world units.
-    pub tile: f64,
-}
-
-/// An infinite or rectangular plane (floors, mirrors).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Plane {
-    /// A point on the plane (the centre of a finite one).
-    pub point: DVec3,
-    /// Unit normal.
-    pub normal: DVec3,
-    /// In-plane unit axes for `size` and the checker pattern.
-    pub axes: (DVec3, DVec3),
-    /// Half extents along `axes`, or `None` for an infinite plane.
-    pub half_size: Option<(f64, f64)>,
-    /// Appearance.
-    pub material: Material,
-    /// Optional checker pattern.
-    pub checker: Option<Checker>,
-}
-
-impl Plane {
-    /// A plane through `point` with normal `normal`, optionally `size = (w, h)`.
-    /// The in-plane axes are `u = normalize(normal × a)` with `a` the world
-    /// axis least aligned with the normal, and `v = normal × u`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidInput`] for a zero or non-finite normal or a non-positive size.
-    pub fn new(
-        point: DVec3,
-        normal: DVec3,
-        size: Option<(f64, f64)>,
-        material: Material,
-        checker: Option<Checker>,
-    ) -> Result<Self> {
-        if !normal.is_finite() || normal.length() == 0.0 || !point.is_finite() {
-            return Err(Error::invalid("plane normal must be a finite, non-zero vector"));
-        }
-        if let Some((w, h)) = size {
-            if !(w > 0.0 && h > 0.0 && w.is_finite() && h.is_finite()) {
-                return Err(Error::invalid(format!("plane size [{w}, {h}] must be positive")));
-            }
-        }
-        if let Some(c) = checker {
-            if !(c.tile > 0.0 && c.tile.is_finite()) {
-                return Err(Error::invalid(format!("plane checker tile {} must be positive", c.tile)));
-            }
-        }
-        let n = normal.normalize();
-        let a = if n.x.abs() <= n.y.abs() && n.x.abs() <= n.z.abs() {
-            DVec3::X
-        } else if n.y.abs() <= n.z.abs() {
-            DVec3::Y
-        } else {
-            DVec3::Z
-        };
-        let u = n.cross(a).normalize();
-        let v = n.cross(u);
-        Ok(Self { point, normal: n, axes: (u, v), half_size: size.map(|(w, h)| (0.5 * w, 0.5 * h)), material, checker })
-    }
-}
-
 /// How shadow rays are resolved.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -283,19 +219,6 @@ impl std::str::FromStr for ShadowBound {
             _ => Err(Error::invalid(format!("unknown shadow bound {s:?}; expected one of: auto, on, off"))),
         }
     }
-}
-
-/// How surface normals are estimated at a hit.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum NormalMethod {
-    /// The paper's: central-difference gradients at the 8 corners,
-    /// trilinearly interpolated.
-    #[default]
-    Central,
-    /// The exact gradient of the trilinear interpolant (the true normal of
-    /// the surface being intersected; only C0 across cells).
-    Trilinear,
 }
 
 /// Render settings.

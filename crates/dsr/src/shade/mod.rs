@@ -1,6 +1,12 @@
-//! Materials and the Phong shading model (Jones 1997, section 3: "a shading
-//! technique, such as Phong shading"). All colours are **linear RGB**; the
-//! image is encoded to sRGB only when written.
+//! Shading: what a hit looks like. Materials and the Phong model (Jones
+//! 1997, section 3: "a shading technique, such as Phong shading") here; the
+//! shading frame of a hit (normal, base or texture colour, where secondary
+//! rays start) in [`surface`]. All colours are **linear RGB**; the image is
+//! encoded to sRGB only when written.
+
+pub mod surface;
+
+pub use surface::{NormalMethod, SurfacePoint};
 
 use crate::math::DVec3;
 

@@ -1,0 +1,129 @@
+//! The prepared scene: a [`Scene`] with its pre-processing done, the work the
+//! paper does once per isovalue before any ray is cast (Jones 1997, section
+//! 3: the 8-bit corner flags of every cell), plus the min/max blocks that
+//! let rays skip empty space.
+//!
+//! A [`Prepared`] is what every stage after it reads: the tracer looks up a
+//! surface's [`Field`] here, the camera culls pixels with each surface's
+//! [`footprint`](Prepared::footprint), and the light-space depth bound
+//! rasterises the cells inside each [`walk_box`](Prepared::walk_box). Ray
+//! queries on a prepared scene (first hit, occlusion) are in
+//! [`query`](super::query).
+
+use crate::classify::{CellClasses, MinMaxBlocks};
+use crate::intersect::Field;
+use crate::math::{box_corners, DVec3};
+use crate::scene::Scene;
+use crate::shade::surface::{PLANE_OFFSET_RELATIVE, SPAWN_OFFSET_VOXELS};
+use crate::Result;
+use std::sync::Arc;
+
+/// A scene with its pre-processing done: the cell classes of every surface.
+pub struct Prepared<'s> {
+    scene: &'s Scene,
+    classes: Vec<Arc<CellClasses>>,
+    blocks: Vec<Option<MinMaxBlocks>>,
+    active: Vec<Option<[DVec3; 2]>>,
+    plane_offset: f64,
+}
+
+impl<'s> Prepared<'s> {
+    /// Classifies the cells of every surface (shared between surfaces with
+    /// the same volume and isovalue).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`](crate::Error::InvalidInput) if the scene does not validate.
+    pub fn new(scene: &'s Scene) -> Result<Self> {
+        scene.validate()?;
+        let mut classes: Vec<Arc<CellClasses>> = Vec::with_capacity(scene.surfaces.len());
+        for (i, s) in scene.surfaces.iter().enumerate() {
+            let shared = scene.surfaces[..i]
+                .iter()
+                .position(|o| o.volume == s.volume && o.iso == s.iso)
+                .map(|j| classes[j].clone());
+            classes.push(shared.unwrap_or_else(|| Arc::new(CellClasses::new(scene.volumes[s.volume].grid(), s.iso))));
+        }
+        let blocks: Vec<Option<MinMaxBlocks>> = scene
+            .volumes
+            .iter()
+            .enumerate()
+            .map(|(vi, v)| {
+                (scene.settings.skip_empty && scene.surfaces.iter().any(|s| s.volume == vi))
+                    .then(|| MinMaxBlocks::new(v.grid()))
+            })
+            .collect();
+        let active = scene
+            .surfaces
+            .iter()
+            .map(|s| {
+                let b: &Option<MinMaxBlocks> = &blocks[s.volume];
+                b.as_ref().and_then(|b| b.active_bounds(s.iso, scene.volumes[s.volume].grid().cell_dims()))
+            })
+            .collect();
+        let (lo, hi) = scene.world_bounds();
+        let plane_offset = PLANE_OFFSET_RELATIVE * (hi - lo).length().max(1.0);
+        Ok(Self { scene, classes, blocks, active, plane_offset })
+    }
+
+    /// The scene.
+    #[inline]
+    pub fn scene(&self) -> &'s Scene {
+        self.scene
+    }
+
+    /// Surface `si`'s grid, cell classes and blocks.
+    #[inline]
+    pub fn field(&self, si: usize) -> Field<'_> {
+        let v = self.scene.surfaces[si].volume;
+        Field {
+            grid: self.scene.volumes[v].grid(),
+            classes: &self.classes[si],
+            blocks: self.blocks[v].as_ref(),
+            active: self.active[si],
+        }
+    }
+
+    /// The cell classes of surface `i`.
+    pub fn classes(&self, i: usize) -> &CellClasses {
+        &self.classes[i]
+    }
+
+    /// The pixel rectangle outside of which no camera ray meets surface
+    /// `si` (see [`crate::scene::Camera::footprint`]): the box around its
+    /// non-empty blocks, or the whole grid without blocks, projected.
+    /// `None`: no bound (every pixel may see it).
+    pub fn footprint(&self, si: usize) -> Option<[f64; 4]> {
+        let scene = self.scene;
+        let vol = &scene.volumes[scene.surfaces[si].volume];
+        // every block is empty for this isovalue: nowhere to be seen
+        let Some([lo, hi]) = self.walk_box(si) else {
+            return Some([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY]);
+        };
+        let m = vol.world_from_index();
+        let corners = box_corners(lo, hi).map(|c| m.transform_point3(c));
+        scene.camera.footprint(&corners, scene.width, scene.height)
+    }
+
+    /// The index-space box that rays searching surface `si` walk: the box
+    /// around its non-empty blocks, or the whole grid without blocks.
+    /// `None`: every block is empty for its isovalue.
+    pub fn walk_box(&self, si: usize) -> Option<[DVec3; 2]> {
+        let v = self.scene.surfaces[si].volume;
+        match &self.blocks[v] {
+            Some(_) => self.active[si],
+            None => {
+                let cd = self.scene.volumes[v].grid().cell_dims();
+                Some([DVec3::ZERO, DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64)])
+            }
+        }
+    }
+
+    /// The offset of secondary rays from a hit on surface `surface`, or on
+    /// a plane for `None` (world units; see [`crate::shade::surface`]).
+    pub fn spawn_offset(&self, surface: Option<usize>) -> f64 {
+        match surface {
+            Some(si) => SPAWN_OFFSET_VOXELS * self.scene.volumes[self.scene.surfaces[si].volume].min_spacing_world(),
+            None => self.plane_offset,
+        }
+    }
+}

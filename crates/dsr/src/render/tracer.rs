@@ -1,0 +1,253 @@
+//! The tracer: follows one ray through the prepared scene. The nearest hit
+//! over every surface (the DDA search of Jones 1997, section 3) and plane,
+//! Phong shading of that hit with a shadow ray per light (section 4, the fast
+//! test of [`shadow`](super::shadow)), and mirror reflections up to the
+//! scene's `max_depth` (section 5).
+//!
+//! One [`Tracer`] serves one thread: it keeps each surface's field and
+//! world-to-index map, scratch space for the fast shadow test, and the work
+//! counters it adds to.
+
+use super::light_depth::LightDepth;
+use super::prepared::Prepared;
+use super::shadow::{self, FastShadow};
+use super::stats::RenderStats;
+use crate::intersect::{first_hit, Field, Hit, TraversalStats};
+use crate::math::{DAffine3, DVec3, Ray};
+use crate::scene::ShadowMode;
+use crate::shade::{self, SurfacePoint};
+
+/// A `nearest` mask that searches every surface.
+pub const ALL_SURFACES: u64 = u64::MAX;
+
+/// What a ray hit first.
+#[derive(Clone, Copy, Debug)]
+pub enum Target {
+    /// Surface `.0`, at the hit `.1` in its grid.
+    Surface(usize, Hit),
+    /// Plane `.0`.
+    Plane(usize),
+}
+
+/// A shaded hit: what a primary ray reports beside its colour.
+pub struct Shaded {
+    /// Linear RGB.
+    pub color: DVec3,
+    /// Ray parameter of the hit.
+    pub t: f64,
+    /// Unit normal, facing the ray.
+    pub normal: DVec3,
+}
+
+/// Traces rays through a prepared scene (one per thread).
+pub struct Tracer<'p, 's> {
+    prep: &'p Prepared<'s>,
+    /// Each surface's field and world-to-index map, looked up once.
+    surfaces: Vec<(Field<'p>, DAffine3)>,
+    /// Scratch for the fast shadow test's exact pass, reused across rays.
+    pending: Vec<shadow::Pending>,
+    /// Per light, the depth bound that shortens fast shadow rays (empty: none).
+    light_depth: &'p [Option<LightDepth>],
+    /// The work done so far.
+    pub stats: RenderStats,
+}
+
+impl<'p, 's> Tracer<'p, 's> {
+    /// A tracer over `prep`, with the lights' depth bounds (may be empty).
+    pub fn new(prep: &'p Prepared<'s>, light_depth: &'p [Option<LightDepth>]) -> Self {
+        let scene = prep.scene();
+        let surfaces = (0..scene.surfaces.len())
+            .map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world()))
+            .collect();
+        Tracer { prep, surfaces, pending: Vec::new(), light_depth, stats: RenderStats::default() }
+    }
+
+    /// The scene traced.
+    #[inline]
+    pub fn scene(&self) -> &'s crate::scene::Scene {
+        self.prep.scene()
+    }
+
+    /// Colour of a camera ray, and (distance, normal) of its first hit.
+    pub fn primary(&mut self, ray: &Ray, mask: u64) -> (DVec3, (f64, DVec3)) {
+        self.stats.primary_rays += 1;
+        match self.trace(ray, 0, mask) {
+            Some(s) => {
+                self.stats.primary_hits += 1;
+                (s.color, (s.t, s.normal))
+            }
+            None => (self.prep.scene().background, (f64::INFINITY, DVec3::ZERO)),
+        }
+    }
+
+    /// Distance and normal of the first hit, without shading.
+    pub fn geometry(&mut self, ray: &Ray, mask: u64) -> (f64, DVec3) {
+        match self.nearest(ray, 0.0, f64::INFINITY, mask) {
+            Some((t, target)) => (t, self.surface_point(ray, t, &target).normal),
+            None => (f64::INFINITY, DVec3::ZERO),
+        }
+    }
+
+    /// The nearest surface or plane along `ray` in `(t_min, t_max]`; only
+    /// the surfaces whose bit is set in `mask` are searched (surfaces from
+    /// the 65th on always are).
+    pub fn nearest(&mut self, ray: &Ray, t_min: f64, t_max: f64, mask: u64) -> Option<(f64, Target)> {
+        let scene = self.prep.scene();
+        let method = scene.settings.intersection;
+        let mut best: Option<(f64, Target)> = None;
+        let mut t_best = t_max;
+        let mut trav = TraversalStats::default();
+        for (si, (field, to_index)) in self.surfaces.iter().enumerate() {
+            if si < 64 && (mask >> si) & 1 == 0 {
+                continue;
+            }
+            let r = ray.transformed(to_index);
+            if let Some(hit) = first_hit(field, &r, t_min, t_best, method, &mut trav) {
+                t_best = hit.t;
+                best = Some((hit.t, Target::Surface(si, hit)));
+            }
+        }
+        self.stats.add_traversal(trav);
+        for (pi, p) in scene.planes.iter().enumerate() {
+            if let Some(t) = p.hit(ray, t_min, t_best) {
+                t_best = t;
+                best = Some((t, Target::Plane(pi)));
+            }
+        }
+        best
+    }
+
+    /// The shading frame of the hit at `t` on `target` (see [`SurfacePoint`]).
+    pub fn surface_point(&self, ray: &Ray, t: f64, target: &Target) -> SurfacePoint {
+        let scene = self.prep.scene();
+        match *target {
+            Target::Surface(si, hit) => SurfacePoint::on_volume(scene, si, ray, t, &hit),
+            Target::Plane(pi) => SurfacePoint::on_plane(ray, t, &scene.planes[pi], self.prep.spawn_offset(None)),
+        }
+    }
+
+    /// Traces `ray` recursively; `None` if it hits nothing.
+    pub fn trace(&mut self, ray: &Ray, depth: u32, mask: u64) -> Option<Shaded> {
+        let (t, target) = self.nearest(ray, 0.0, f64::INFINITY, mask)?;
+        let scene = self.prep.scene();
+        let SurfacePoint { normal: n, material, color, spawn: origin, .. } = self.surface_point(ray, t, &target);
+        let to_eye = -ray.dir.normalize();
+        let mut local = shade::ambient(&material, color);
+        let own_surface = match target {
+            Target::Surface(si, _) => Some(si),
+            Target::Plane(_) => None,
+        };
+        for (li, light) in scene.lights.iter().enumerate() {
+            let (to_light, t_max) = light.shadow_direction(origin);
+            let l = to_light.normalize();
+            if n.dot(l) <= 0.0 {
+                continue;
+            }
+            if scene.settings.shadows != ShadowMode::Off
+                && self.occluded(&Ray::new(origin, to_light), t_max, own_surface, Some(li))
+            {
+                continue;
+            }
+            local += shade::phong_light(&material, color, n, l, to_eye, light.color());
+        }
+        let r = material.reflectivity;
+        let color = if r > 0.0 && depth < scene.settings.max_depth {
+            self.stats.reflection_rays += 1;
+            let d = ray.dir.normalize();
+            let refl = Ray::new(origin, d - 2.0 * d.dot(n) * n);
+            let reflected = self.trace(&refl, depth + 1, ALL_SURFACES).map_or(scene.background, |s| s.color);
+            local * (1.0 - r) + reflected * r
+        } else {
+            local
+        };
+        Some(Shaded { color, t, normal: n })
+    }
+
+    /// Whether anything blocks `ray` for `t` in `(0, t_max)`; `light`: the
+    /// light the ray goes to, whose depth bound may shorten the walk.
+    pub fn occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>, light: Option<usize>) -> bool {
+        self.stats.shadow_rays += 1;
+        let scene = self.prep.scene();
+        if scene.planes.iter().any(|p| p.hit(ray, 0.0, t_max).is_some_and(|t| t < t_max)) {
+            self.stats.shadow_occluded_plane += 1;
+            return true;
+        }
+        let mut trav = TraversalStats::default();
+        let result = match scene.settings.shadows {
+            ShadowMode::Naive | ShadowMode::Off => {
+                self.stats.shadow_exact_tests += 1;
+                self.naive_occluded(ray, t_max, &mut trav)
+            }
+            ShadowMode::Fast => self.fast_occluded(ray, t_max, own_surface, light, &mut trav),
+        };
+        self.stats.add_traversal(trav);
+        result
+    }
+
+    /// The naive test over every surface.
+    fn naive_occluded(&self, ray: &Ray, t_max: f64, trav: &mut TraversalStats) -> bool {
+        let method = self.prep.scene().settings.intersection;
+        self.surfaces
+            .iter()
+            .any(|(field, to_index)| shadow::naive_blocked(field, &ray.transformed(to_index), t_max, method, trav))
+    }
+
+    /// The paper's fast test over every surface (see [`shadow`]).
+    fn fast_occluded(
+        &mut self,
+        ray: &Ray,
+        t_max: f64,
+        own_surface: Option<usize>,
+        light: Option<usize>,
+        trav: &mut TraversalStats,
+    ) -> bool {
+        let method = self.prep.scene().settings.intersection;
+        // past this, the ray meets exterior cells and empty blocks only
+        let t_walk = match light.and_then(|li| self.light_depth.get(li)) {
+            Some(Some(bound)) => bound.walk_limit(ray, t_max),
+            _ => t_max,
+        };
+        if t_walk <= 0.0 {
+            self.stats.shadow_lit_empty += 1;
+            return false;
+        }
+        // each shadow ray is counted once: by what decided it
+        let mut needed_exact = false;
+        for si in 0..self.surfaces.len() {
+            let (field, to_index) = self.surfaces[si];
+            let r = ray.transformed(&to_index);
+            let mut pending = std::mem::take(&mut self.pending);
+            let verdict =
+                shadow::fast_scan(&field, &r, 0.0, t_walk, method, own_surface == Some(si), &mut pending, trav);
+            let blocked = match verdict {
+                FastShadow::Transverse { entry } => shadow::exact_test(&field, &r, &pending, entry, method, trav),
+                _ => false,
+            };
+            self.pending = pending;
+            match verdict {
+                FastShadow::Interior => {
+                    self.stats.shadow_occluded_interior += 1;
+                    return true;
+                }
+                FastShadow::ShellHit => {
+                    self.stats.shadow_occluded_shell += 1;
+                    return true;
+                }
+                FastShadow::Empty => {}
+                FastShadow::Transverse { .. } => {
+                    needed_exact = true;
+                    if blocked {
+                        self.stats.shadow_exact_tests += 1;
+                        return true;
+                    }
+                }
+            }
+        }
+        if needed_exact {
+            self.stats.shadow_exact_tests += 1;
+        } else {
+            self.stats.shadow_lit_empty += 1;
+        }
+        false
+    }
+}
