@@ -1,16 +1,22 @@
-"""Shared fixtures and helpers: generated volumes, a tiny PNG decoder, the CLI."""
+"""Shared fixtures and helpers: generated volumes, the PNG decoder, the CLI.
+
+The PNG decoder is the bench's (`bench/dsrbench/png.py`, standard library
+only): one decoder for the whole project, imported from the checkout.
+"""
 
 from __future__ import annotations
 
 import os
-import struct
-import zlib
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[3]
+
+sys.path.insert(0, str(REPO / "bench"))
+from dsrbench import png  # noqa: E402
 
 
 def sphere_field(n: int = 32, radius: float = 0.6) -> np.ndarray:
@@ -39,49 +45,9 @@ def srgb8(c: float) -> int:
 
 
 def decode_png(data: bytes) -> np.ndarray:
-    """Decodes an 8-bit RGB/RGBA, non-interlaced PNG to an (H, W, C) uint8 array."""
-    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
-    pos, idat, width = 8, b"", None
-    while pos < len(data):
-        (length,) = struct.unpack(">I", data[pos : pos + 4])
-        kind, body = data[pos + 4 : pos + 8], data[pos + 8 : pos + 8 + length]
-        pos += 12 + length
-        if kind == b"IHDR":
-            width, height, depth, color, _, _, interlace = struct.unpack(">IIBBBBB", body)
-            assert depth == 8 and color in (2, 6) and interlace == 0, (depth, color, interlace)
-            bpp = 3 if color == 2 else 4
-        elif kind == b"IDAT":
-            idat += body
-        elif kind == b"IEND":
-            break
-    assert width is not None
-    raw = zlib.decompress(idat)
-    stride = width * bpp
-    out = bytearray(height * stride)
-    prev = bytearray(stride)
-    for r in range(height):
-        f = raw[r * (stride + 1)]
-        line = bytearray(raw[r * (stride + 1) + 1 : (r + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0
-            b = prev[i]
-            c = prev[i - bpp] if i >= bpp else 0
-            if f == 1:
-                line[i] = (line[i] + a) & 0xFF
-            elif f == 2:
-                line[i] = (line[i] + b) & 0xFF
-            elif f == 3:
-                line[i] = (line[i] + (a + b) // 2) & 0xFF
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-                line[i] = (line[i] + pred) & 0xFF
-            else:
-                assert f == 0, f"bad filter {f}"
-        out[r * stride : (r + 1) * stride] = line
-        prev = line
-    return np.frombuffer(bytes(out), dtype=np.uint8).reshape(height, width, bpp)
+    """Decodes an 8-bit RGB/RGBA, non-interlaced PNG to an (H, W, C) uint8 array (the bench's decoder)."""
+    img = png.decode(data)
+    return np.frombuffer(img.pixels, dtype=np.uint8).reshape(img.height, img.width, img.channels)
 
 
 @pytest.fixture(scope="session")
