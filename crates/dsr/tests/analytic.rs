@@ -35,7 +35,7 @@ fn check_linear_field(
     scene.settings.normals = normals;
     let prep = Prepared::new(&scene).unwrap();
     let vol = &scene.volumes[0];
-    let m = *vol.world_from_index() * vol.grid().world_from_index().inverse(); // world from grid coords
+    let m = *vol.world_from_index() * vol.grid().physical_from_index().inverse(); // world from physical
     let m_inv = m.inverse();
     let box_world_lo = vol.world_bounds().0;
     let box_world_hi = vol.world_bounds().1;

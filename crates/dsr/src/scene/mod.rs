@@ -87,7 +87,7 @@ impl Volume {
             )));
         }
         let (lo, hi) = grid.world_bounds();
-        let world_from_index = transform.matrix(0.5 * (lo + hi))? * grid.world_from_index();
+        let world_from_index = transform.matrix(0.5 * (lo + hi))? * grid.physical_from_index();
         let index_from_world = world_from_index.inverse();
         let lin = world_from_index.matrix3;
         let normal_from_index = lin.inverse().transpose();

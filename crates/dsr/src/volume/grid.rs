@@ -143,13 +143,17 @@ impl Grid {
         self.data.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
     }
 
-    /// The affine map from index space to the grid's world space
-    /// (`origin + spacing * index`), before any scene transform.
-    pub fn world_from_index(&self) -> DAffine3 {
+    /// The affine map from index space to the grid's *physical* space:
+    /// `origin + spacing * index`, the frame the file (or the caller) gave the
+    /// samples in, **before** any scene placement. World space is one step
+    /// further: [`crate::scene::Volume::world_from_index`] is the placement
+    /// transform composed with this map.
+    pub fn physical_from_index(&self) -> DAffine3 {
         DAffine3::from_scale(self.spacing).with_translation(self.origin)
     }
 
-    /// World-space extent of the grid: `origin` to `origin + spacing * (dims - 1)`.
+    /// Extent of the grid in its physical space (see [`Grid::physical_from_index`]):
+    /// `origin` to `origin + spacing * (dims - 1)`, before any scene placement.
     pub fn world_bounds(&self) -> (DVec3, DVec3) {
         let d = DVec3::new((self.dims[0] - 1) as f64, (self.dims[1] - 1) as f64, (self.dims[2] - 1) as f64);
         (self.origin, self.origin + self.spacing * d)
@@ -195,9 +199,9 @@ mod tests {
     }
 
     #[test]
-    fn world_from_index_uses_spacing_and_origin() {
+    fn physical_from_index_uses_spacing_and_origin() {
         let g = Grid::new([2, 2, 2], vec![0.0; 8], [1.0, 2.0, 3.0], [10.0, 0.0, -1.0]).unwrap();
-        let p = g.world_from_index().transform_point3(DVec3::new(1.0, 1.0, 1.0));
+        let p = g.physical_from_index().transform_point3(DVec3::new(1.0, 1.0, 1.0));
         assert_eq!(p, DVec3::new(11.0, 2.0, 2.0));
     }
 }

@@ -8,8 +8,10 @@
 //! * **x varies fastest in memory**: the sample `(i, j, k)` is at
 //!   `data[i + nx * (j + ny * k)]`. A C-order numpy array of shape
 //!   `(nz, ny, nx)` therefore maps onto a grid with no copy.
-//! * World position of sample `(i, j, k)` is `origin + (i*sx, j*sy, k*sz)`
-//!   before any scene transform; see [`Grid::world_from_index`].
+//! * The *physical* position of sample `(i, j, k)` is
+//!   `origin + (i*sx, j*sy, k*sz)`: the file's own frame, before any scene
+//!   placement; see [`Grid::physical_from_index`]. The world position adds the
+//!   placement transform ([`crate::scene::Volume::world_from_index`]).
 //! * Values are stored as `f32` whatever the file's type; integer types up to
 //!   24 bits convert exactly.
 
