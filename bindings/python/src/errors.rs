@@ -6,7 +6,7 @@
 //! | `Io`            | `OSError` with `errno` and `filename` (so `FileNotFoundError`, `PermissionError`, ...) |
 //! | `Format`        | `dsr.FormatError` (a `ValueError`)                         |
 //! | `Scene`         | `dsr.SceneError` (a `ValueError`)                          |
-//! | `TooLarge`      | `MemoryError`                                              |
+//! | `TooLarge`      | `MemoryError`, with a hint to `dsr.set_max_memory`          |
 //! | `Cancelled`     | `KeyboardInterrupt`                                        |
 //!
 //! Never a bare `Exception`; a future variant becomes `RuntimeError`.
@@ -29,6 +29,10 @@ create_exception!(
     PyValueError,
     "A scene file that does not parse or does not validate. The message names the file, the line and column, and the key."
 );
+
+/// What Python adds to the core's out-of-memory message (which names no
+/// front end's way of raising the limit).
+const TOO_LARGE_HINT: &str = " (raise it with dsr.set_max_memory(nbytes))";
 
 /// The Python exception for a core error.
 pub fn to_py(e: dsr::Error) -> PyErr {
@@ -55,7 +59,7 @@ pub fn to_py(e: dsr::Error) -> PyErr {
         }
         dsr::Error::Format { .. } => FormatError::new_err(msg),
         dsr::Error::Scene { .. } => SceneError::new_err(msg),
-        dsr::Error::TooLarge { .. } => PyMemoryError::new_err(msg),
+        dsr::Error::TooLarge { .. } => PyMemoryError::new_err(format!("{msg}{TOO_LARGE_HINT}")),
         dsr::Error::Cancelled => PyKeyboardInterrupt::new_err("render cancelled"),
         _ => PyRuntimeError::new_err(msg),
     }

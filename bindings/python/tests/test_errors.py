@@ -152,3 +152,14 @@ def test_too_large_is_a_memory_error(tmp_path):
     assert dsr.max_memory() > 1000 and old > 1000
     with pytest.raises(ValueError):
         dsr.set_max_memory(0)
+
+
+def test_too_large_hints_at_set_max_memory_not_the_cli_flag(tmp_path):
+    np.save(tmp_path / "v.npy", sphere_field(16))
+    dsr.set_max_memory(1000)
+    try:
+        with pytest.raises(MemoryError, match=r"limit is .*\(raise it with dsr\.set_max_memory\(nbytes\)\)$") as e:
+            dsr.load_volume(tmp_path / "v.npy")
+    finally:
+        dsr.set_max_memory(None)
+    assert "--max-memory" not in str(e.value)

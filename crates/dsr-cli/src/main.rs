@@ -30,9 +30,20 @@ fn main() -> ExitCode {
                 eprintln!("dsr: cancelled; nothing was written");
                 return ExitCode::from(130);
             }
-            eprintln!("dsr: error: {e:#}");
+            eprintln!("dsr: error: {e:#}{}", hint(&e));
             ExitCode::from(2)
         }
+    }
+}
+
+/// What the CLI adds to a core error: how to act on it with this front
+/// end's flags (the core's messages name no flags).
+fn hint(e: &anyhow::Error) -> &'static str {
+    let too_large = e.chain().any(|c| matches!(c.downcast_ref::<dsr::Error>(), Some(dsr::Error::TooLarge { .. })));
+    if too_large {
+        " (raise it with --max-memory)"
+    } else {
+        ""
     }
 }
 

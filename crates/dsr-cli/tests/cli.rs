@@ -173,6 +173,20 @@ fn info_prints_dims_range_and_a_suggested_iso() {
     assert!(text.contains("0 .. 250"), "{text}");
 }
 
+#[test]
+fn too_large_error_carries_the_cli_hint() {
+    let p = repo().join("examples/data/hydrogen_atom_128x128x128_uint8.raw");
+    let o = dsr()
+        .args(["--max-memory", "1", "info", p.to_str().unwrap(), "--dims", "128,128,128", "--dtype", "u8"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("hydrogen_atom_128x128x128_uint8.raw"), "{err}");
+    assert!(err.trim_end().ends_with("but the limit is 1.0 MiB (raise it with --max-memory)"), "{err}");
+    assert_eq!(err.matches("--max-memory").count(), 1, "{err}");
+}
+
 /// One bad input: how to make it, and words the error must contain.
 struct Bad {
     name: &'static str,
@@ -424,7 +438,7 @@ fn cases() -> Vec<Bad> {
                 .unwrap()
             },
             extra_args: &[],
-            expect: &["huge.nrrd", "limit"],
+            expect: &["huge.nrrd", "limit", "(raise it with --max-memory)"],
         },
         Bad {
             name: "NRRD with an unknown type",

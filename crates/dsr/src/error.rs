@@ -40,7 +40,9 @@ pub enum Error {
     #[error("{0}")]
     InvalidInput(String),
     /// An allocation that would exceed the memory limit (see [`crate::limits`]).
-    #[error("{what} needs {} but the limit is {} (raise it with --max-memory)", crate::limits::human_bytes(*bytes), crate::limits::human_bytes(*limit))]
+    /// The message says how to raise the limit in no front end's terms; the
+    /// CLI and the Python package each add their own hint.
+    #[error("{what} needs {} but the limit is {}", crate::limits::human_bytes(*bytes), crate::limits::human_bytes(*limit))]
     TooLarge {
         /// What was about to be allocated.
         what: String,

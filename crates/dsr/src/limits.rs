@@ -5,6 +5,10 @@
 //! at once instead of exhausting memory. The limit defaults to the machine's
 //! available memory (`MemAvailable` on Linux, 8 GiB elsewhere) and can be
 //! changed process-wide with [`set_max_memory`].
+//!
+//! The [`Error::TooLarge`] message names what was refused, its size and the
+//! limit, but no way to raise it: that is each front end's business (the CLI
+//! adds its `--max-memory` flag, the Python package `dsr.set_max_memory`).
 
 use crate::{Error, Result};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -86,6 +90,14 @@ mod tests {
     fn huge_allocation_is_refused() {
         let b = checked_bytes(&[100_000, 100_000, 100_000], 4, "volume").unwrap();
         assert!(matches!(check_allocation(b, "volume"), Err(Error::TooLarge { .. })));
+    }
+
+    #[test]
+    fn too_large_message_names_sizes_but_no_front_end() {
+        let e = Error::TooLarge { what: "volume".into(), bytes: 3 << 30, limit: 1 << 30 };
+        let msg = e.to_string();
+        assert_eq!(msg, "volume needs 3.0 GiB but the limit is 1.0 GiB");
+        assert!(!msg.contains("--") && !msg.contains("max_memory") && !msg.contains("max-memory"), "{msg}");
     }
 
     #[test]
