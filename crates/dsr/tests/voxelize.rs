@@ -2,9 +2,9 @@
 //! in `testdata/meshes/`, bad files written at test time, and robustness of
 //! every loader against truncated and corrupted input (no panics).
 //!
-//! `queen_chalice_256_timing` is ignored: it reads `/work/shared` and reports
-//! a wall time (timings never go in ordinary tests). Run it with
-//! `cargo test --release -p dsr --test voxelize -- --ignored --nocapture`.
+//! Everything here runs offline on committed or generated files; nothing is
+//! ignored. Voxelisation timings are not tests: they are measured by
+//! `bench/voxelise.sh` on the shared meshes.
 
 #![allow(clippy::unwrap_used)]
 
