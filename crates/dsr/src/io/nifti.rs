@@ -150,21 +150,7 @@ pub fn validate_header(h: &NiftiHeader, path: &Path) -> Result<NiftiInfo> {
             )));
         }
     };
-    let mut spacing = [1.0f64; 3];
-    for (a, s) in spacing.iter_mut().enumerate() {
-        let p = h.pixdim[a + 1] as f64;
-        if !(p.is_finite() && p != 0.0) {
-            return Err(bad(format!("pixdim[{}] = {p} is not a usable voxel size", a + 1)));
-        }
-        *s = p.abs();
-    }
-    let origin = if h.qform_code > 0 {
-        [h.quatern_x, h.quatern_y, h.quatern_z].map(f64::from)
-    } else if h.sform_code > 0 {
-        [h.srow_x[3], h.srow_y[3], h.srow_z[3]].map(f64::from)
-    } else {
-        [0.0; 3]
-    };
+    let (spacing, origin) = placement(h, path)?;
     let (slope, inter) = (h.scl_slope as f64, h.scl_inter as f64);
     let scaling = if slope == 0.0 || !slope.is_finite() || (slope == 1.0 && inter == 0.0) {
         None
@@ -182,6 +168,32 @@ pub fn validate_header(h: &NiftiHeader, path: &Path) -> Result<NiftiInfo> {
         nifti::Endianness::Big => Endian::Big,
     };
     Ok(NiftiInfo { dims, endian, spacing, origin, scaling, vox_offset: vox as u64, scalar })
+}
+
+/// Where the header places the samples: spacing `|pixdim[1..4]|`, and the
+/// origin `qoffset` (qform), else the sform's translation column, else 0.
+/// The grid is axis-aligned: any rotation in the qform or sform is dropped
+/// here, and this is the one place it would be applied.
+///
+/// # Errors
+/// [`Error::Format`] if a `pixdim` is zero or not finite.
+fn placement(h: &NiftiHeader, path: &Path) -> Result<([f64; 3], [f64; 3])> {
+    let mut spacing = [1.0f64; 3];
+    for (a, s) in spacing.iter_mut().enumerate() {
+        let p = h.pixdim[a + 1] as f64;
+        if !(p.is_finite() && p != 0.0) {
+            return Err(Error::format(path, format!("pixdim[{}] = {p} is not a usable voxel size", a + 1)));
+        }
+        *s = p.abs();
+    }
+    let origin = if h.qform_code > 0 {
+        [h.quatern_x, h.quatern_y, h.quatern_z].map(f64::from)
+    } else if h.sform_code > 0 {
+        [h.srow_x[3], h.srow_y[3], h.srow_z[3]].map(f64::from)
+    } else {
+        [0.0; 3]
+    };
+    Ok((spacing, origin))
 }
 
 /// Writes `grid` as a `float32` NIfTI-1 file, gzip-compressed if `gzip`; atomically.

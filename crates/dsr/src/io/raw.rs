@@ -3,7 +3,7 @@
 //!
 //! # Conventions
 //! * The file holds `header_bytes` bytes to skip, then exactly
-//!   `nx * ny * nz` samples of one [`DType`](super::DType), x fastest, in the
+//!   `nx * ny * nz` samples of one [`DType`], x fastest, in the
 //!   given byte order. Nothing else: a file (or, for gzip, a decompressed
 //!   stream) that is shorter *or longer* is refused with
 //!   "expected N bytes, found M", since a wrong size almost always means
@@ -20,8 +20,36 @@ use std::path::Path;
 
 use flate2::read::MultiGzDecoder;
 
-use super::{check_volume_size, expect_end, make_grid, read_samples, skip_bytes, RawDesc, Scalar};
+use super::{check_volume_size, expect_end, make_grid, read_samples, skip_bytes, DType, Endian, Scalar};
 use crate::{limits, Error, Grid, Result};
+
+/// What a headerless raw file cannot say about itself.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RawDesc {
+    /// Samples per axis `[nx, ny, nz]`, x fastest in the file.
+    pub dims: [usize; 3],
+    /// Sample type.
+    pub dtype: DType,
+    /// Byte order of multi-byte samples.
+    pub endian: Endian,
+    /// Bytes to skip at the start of the (decompressed) file before the samples.
+    pub header_bytes: u64,
+}
+
+impl RawDesc {
+    /// A little-endian description with no header bytes.
+    pub fn new(dims: [usize; 3], dtype: DType) -> Self {
+        Self { dims, dtype, endian: Endian::Little, header_bytes: 0 }
+    }
+}
+
+/// The format table's reader: [`read_file`], refusing a missing description.
+pub(super) fn load(path: &Path, desc: Option<&RawDesc>, gzip: bool) -> Result<Grid> {
+    let desc = desc.ok_or_else(|| {
+        Error::format(path, "raw volumes need dims and dtype (they have no header to read them from)")
+    })?;
+    read_file(path, desc, gzip)
+}
 
 /// Reads a headerless raw file, gzip-compressed if `gzip`.
 ///
@@ -111,7 +139,7 @@ fn size_message(desc: &RawDesc, expected: u128, found: u64) -> String {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
-    use super::super::{load_volume, DType, Endian};
+    use super::super::load_volume;
     use super::*;
     use std::io::Write;
 
