@@ -6,6 +6,7 @@
 
 use super::Method;
 use crate::math::{DVec3, Ray};
+use crate::traverse::CellSpan;
 use crate::volume::sample::trilinear;
 
 /// Relative tolerance (of a cell) to which exact roots are refined.
@@ -74,41 +75,109 @@ pub enum CellResult {
     Miss(f64),
 }
 
-/// The first `t` in `[t_enter, t_exit]` where the interpolant of `corners`
-/// crosses `iso` along `ray` (index space), by `method`, given what is known
-/// of the entry value.
-#[allow(clippy::too_many_arguments)]
+/// The first `t` in `[span.t_enter, span.t_exit]` where the interpolant of
+/// `corners` crosses `iso` along `ray` (index space), by `method`, given
+/// what is known of the entry value.
 pub fn intersect_cell(
     corners: &[f64; 8],
-    cell: [usize; 3],
+    span: &CellSpan,
     ray: &Ray,
-    t_enter: f64,
-    t_exit: f64,
     iso: f64,
     method: Method,
     entry: Entry,
 ) -> CellResult {
+    let (t_enter, t_exit) = (span.t_enter, span.t_exit);
+    match along_ray(corners, span, ray, iso, method, entry) {
+        Along::Linear { fa, fb } => match linear_crossing(fa, fb) {
+            Some(s) => CellResult::Hit(t_enter + s * (t_exit - t_enter)),
+            None => CellResult::Miss(fb),
+        },
+        Along::Exact { cubic, f0, fb, tol } => match cubic.first_root(0.0, t_exit - t_enter, f0, fb, tol) {
+            Some(s) => CellResult::Hit(t_enter + s),
+            None => CellResult::Miss(fb),
+        },
+    }
+}
+
+/// Every crossing of `iso` in one cell, in order, as [`cell_crossings`] finds them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellCrossings {
+    /// Ray parameters of the crossings (the first `len` are set), ascending.
+    pub t: [f64; 3],
+    /// Whether the ray goes inside at each crossing.
+    pub entering: [bool; 3],
+    /// How many crossings there are (at most three: the interpolant along
+    /// a ray is a cubic; at most one with the linear method).
+    pub len: usize,
+    /// The value (minus iso) where the ray leaves the cell.
+    pub exit: f64,
+}
+
+/// Every crossing of `iso` in `[span.t_enter, span.t_exit]` along `ray`, by
+/// `method`, given what is known of the entry value: with the exact method
+/// every sign change of the interpolant (the first one identical to
+/// [`intersect_cell`]'s hit), with the linear method the one the paper's
+/// equation (2) finds when the ends straddle iso.
+#[inline]
+pub fn cell_crossings(
+    corners: &[f64; 8],
+    span: &CellSpan,
+    ray: &Ray,
+    iso: f64,
+    method: Method,
+    entry: Entry,
+) -> CellCrossings {
+    let (t_enter, t_exit) = (span.t_enter, span.t_exit);
+    let mut out = CellCrossings { t: [0.0; 3], entering: [false; 3], len: 0, exit: 0.0 };
+    match along_ray(corners, span, ray, iso, method, entry) {
+        Along::Linear { fa, fb } => {
+            if let Some(s) = linear_crossing(fa, fb) {
+                out.t[0] = t_enter + s * (t_exit - t_enter);
+                out.entering[0] = !inside(fa);
+                out.len = 1;
+            }
+            out.exit = fb;
+        }
+        Along::Exact { cubic, f0, fb, tol } => {
+            cubic.for_each_root(0.0, t_exit - t_enter, f0, fb, tol, |s, entering| {
+                out.t[out.len] = t_enter + s;
+                out.entering[out.len] = entering;
+                out.len += 1;
+            });
+            out.exit = fb;
+        }
+    }
+    out
+}
+
+/// The interpolant along a ray's span in one cell, as each method sees it.
+enum Along {
+    /// The values (minus iso) at the entry, resolved with what was carried
+    /// over, and at the exit.
+    Linear { fa: f64, fb: f64 },
+    /// The cubic in `s = t - t_enter`, the resolved entry value `f0`, the
+    /// exit value `fb`, and the tolerance in `s` to refine roots to.
+    Exact { cubic: Cubic, f0: f64, fb: f64, tol: f64 },
+}
+
+#[inline(always)]
+fn along_ray(corners: &[f64; 8], span: &CellSpan, ray: &Ray, iso: f64, method: Method, entry: Entry) -> Along {
+    let cell = span.cell;
     let c = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
-    let u0 = ray.origin + ray.dir * t_enter - c;
-    let u1 = ray.origin + ray.dir * t_exit - c;
+    let u0 = ray.origin + ray.dir * span.t_enter - c;
+    let u1 = ray.origin + ray.dir * span.t_exit - c;
     let fb = trilinear(corners, u1.clamp(DVec3::ZERO, DVec3::ONE)) - iso;
     match method {
         Method::Linear => {
             let fa = entry.resolve(trilinear(corners, u0.clamp(DVec3::ZERO, DVec3::ONE)) - iso);
-            match linear_crossing(fa, fb) {
-                Some(s) => CellResult::Hit(t_enter + s * (t_exit - t_enter)),
-                None => CellResult::Miss(fb),
-            }
+            Along::Linear { fa, fb }
         }
         Method::Exact => {
             let cubic = Cubic::along_ray(corners, u0, ray.dir, iso);
             let f0 = entry.resolve(cubic.eval(0.0));
             let len_cells = ray.dir.length();
             let tol = if len_cells > 0.0 { EXACT_TOLERANCE_CELLS / len_cells } else { 0.0 };
-            match cubic.first_root(0.0, t_exit - t_enter, f0, fb, tol) {
-                Some(s) => CellResult::Hit(t_enter + s),
-                None => CellResult::Miss(fb),
-            }
+            Along::Exact { cubic, f0, fb, tol }
         }
     }
 }
@@ -236,6 +305,24 @@ impl Cubic {
         None
     }
 
+    /// Every sign change in `[s0, s1]` in order, as [`Cubic::first_root`]
+    /// finds the first: `found(s, entering)` for each, refined to `tol`,
+    /// with whether the value goes from outside to inside there.
+    #[allow(clippy::needless_range_loop)]
+    pub fn for_each_root(&self, s0: f64, s1: f64, f0: f64, f1: f64, tol: f64, mut found: impl FnMut(f64, bool)) {
+        let (ext, n) = self.extrema(s0, s1);
+        let mut lo = s0;
+        let mut f_lo = f0;
+        for k in 0..=n {
+            let (hi, f_hi) = if k < n { (ext[k], self.eval(ext[k])) } else { (s1, f1) };
+            if inside(f_hi) != inside(f_lo) {
+                found(self.refine(lo, hi, f_lo, f_hi, tol), !inside(f_lo));
+            }
+            lo = hi;
+            f_lo = f_hi;
+        }
+    }
+
     /// Illinois-modified regula falsi on a bracket `f(lo) f(hi) <= 0`.
     fn refine(&self, mut lo: f64, mut hi: f64, mut f_lo: f64, mut f_hi: f64, tol: f64) -> f64 {
         let mut side = 0i8;
@@ -280,6 +367,9 @@ impl Cubic {
 mod tests {
     use super::*;
 
+    /// The span `[0, 1]` of cell (0, 0, 0).
+    const SPAN: CellSpan = CellSpan { cell: [0, 0, 0], t_enter: 0.0, t_exit: 1.0 };
+
     fn ray(o: [f64; 3], d: [f64; 3]) -> Ray {
         Ray::new(DVec3::from(o), DVec3::from(d))
     }
@@ -313,8 +403,8 @@ mod tests {
         let f = |s: f64| trilinear(&v, DVec3::new(s, s, 0.2));
         let iso = 0.5 * (f(0.0).max(f(1.0)) + f(0.5));
         assert!(f(0.0) < iso && f(1.0) < iso && f(0.5) > iso, "{} {} {}", f(0.0), f(0.5), f(1.0));
-        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, iso, Method::Linear, Entry::Unknown).hit(), None);
-        let t = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, iso, Method::Exact, Entry::Unknown).hit().unwrap();
+        assert_eq!(intersect_cell(&v, &SPAN, &r, iso, Method::Linear, Entry::Unknown).hit(), None);
+        let t = intersect_cell(&v, &SPAN, &r, iso, Method::Exact, Entry::Unknown).hit().unwrap();
         assert!(t > 0.0 && t < 0.5);
         assert!((f(t) - iso).abs() < 1e-6);
     }
@@ -323,9 +413,9 @@ mod tests {
     fn linear_is_the_papers_equation_2() {
         let v = [0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0]; // f = x
         let r = ray([0.0, 0.5, 0.5], [1.0, 0.0, 0.0]);
-        let t = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 0.3, Method::Linear, Entry::Unknown).hit().unwrap();
+        let t = intersect_cell(&v, &SPAN, &r, 0.3, Method::Linear, Entry::Unknown).hit().unwrap();
         assert!((t - 0.3).abs() < 1e-12);
-        let te = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 0.3, Method::Exact, Entry::Unknown).hit().unwrap();
+        let te = intersect_cell(&v, &SPAN, &r, 0.3, Method::Exact, Entry::Unknown).hit().unwrap();
         assert!((te - 0.3).abs() < 1e-7);
     }
 
@@ -338,16 +428,43 @@ mod tests {
     }
 
     #[test]
+    fn every_root_of_a_cubic_in_order_alternating() {
+        // (s-0.2)(s-0.5)(s-0.8): below iso at 0, so entering first
+        let c = Cubic { coef: [1.0, -1.5, 0.66, -0.08] };
+        let mut roots = vec![];
+        c.for_each_root(0.0, 1.0, c.eval(0.0), c.eval(1.0), 1e-12, |s, entering| roots.push((s, entering)));
+        assert_eq!(roots.len(), 3, "{roots:?}");
+        for ((s, entering), (want, want_entering)) in roots.iter().zip([(0.2, true), (0.5, false), (0.8, true)]) {
+            assert!((s - want).abs() < 1e-9 && *entering == want_entering, "{roots:?}");
+        }
+        assert_eq!(roots[0].0, c.first_root(0.0, 1.0, c.eval(0.0), c.eval(1.0), 1e-12).unwrap());
+    }
+
+    #[test]
+    fn cell_crossings_start_at_the_cell_tests_hit() {
+        let v = double_crossing_cell();
+        let r = ray([0.0, 0.0, 0.2], [1.0, 1.0, 0.0]);
+        let f = |s: f64| trilinear(&v, DVec3::new(s, s, 0.2));
+        let iso = 0.5 * (f(0.0).max(f(1.0)) + f(0.5));
+        let all = cell_crossings(&v, &SPAN, &r, iso, Method::Exact, Entry::Unknown);
+        assert_eq!((all.len, all.entering[..2].to_vec()), (2, vec![true, false]));
+        assert_eq!(Some(all.t[0]), intersect_cell(&v, &SPAN, &r, iso, Method::Exact, Entry::Unknown).hit());
+        assert!(all.t[1] > 0.5 && (f(all.t[1]) - iso).abs() < 1e-6);
+        assert_eq!(all.exit, f(1.0) - iso);
+        assert_eq!(cell_crossings(&v, &SPAN, &r, iso, Method::Linear, Entry::Unknown).len, 0);
+    }
+
+    #[test]
     fn entry_at_iso_after_an_exterior_cell_is_a_hit() {
         // f = 20 + x: the entry facet is exactly at iso 20; rounding must not
         // hide the crossing when the previous cell was exterior
         let v = [20.0, 21.0, 20.0, 21.0, 20.0, 21.0, 20.0, 21.0];
         let r = ray([0.0, 0.5, 0.5], [1.0, 0.0, 0.0]);
         for m in [Method::Linear, Method::Exact] {
-            let e = intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 20.0, m, Entry::Outside);
+            let e = intersect_cell(&v, &SPAN, &r, 20.0, m, Entry::Outside);
             assert_eq!(e.hit(), Some(0.0), "{m:?}");
             // known inside on entry, inside at exit: no crossing
-            assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 20.0, m, Entry::Inside).hit(), None);
+            assert_eq!(intersect_cell(&v, &SPAN, &r, 20.0, m, Entry::Inside).hit(), None);
         }
     }
 
@@ -355,7 +472,7 @@ mod tests {
     fn no_root_no_hit() {
         let v = [1.0; 8];
         let r = ray([0.0, 0.5, 0.5], [1.0, 0.0, 0.0]);
-        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 2.0, Method::Exact, Entry::Unknown).hit(), None);
-        assert_eq!(intersect_cell(&v, [0, 0, 0], &r, 0.0, 1.0, 2.0, Method::Linear, Entry::Unknown).hit(), None);
+        assert_eq!(intersect_cell(&v, &SPAN, &r, 2.0, Method::Exact, Entry::Unknown).hit(), None);
+        assert_eq!(intersect_cell(&v, &SPAN, &r, 2.0, Method::Linear, Entry::Unknown).hit(), None);
     }
 }

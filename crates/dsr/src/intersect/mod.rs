@@ -1,21 +1,36 @@
 //! Ray–isosurface intersection in the cells of one grid.
 //!
-//! [`first_hit`] walks the ray with the [`Dda`](crate::traverse::Dda),
-//! skips non-transverse cells with the paper's bit test, and asks
+//! [`first_hit`] walks the ray through the block hierarchy
+//! ([`HierWalk`]: empty and full blocks in one step, the Amanatides–Woo
+//! DDA in the blocks that straddle iso), skips non-transverse cells with the
+//! paper's bit test (Jones 1997, section 3), and asks
 //! [`cell::intersect_cell`] for the first crossing of `iso` inside each
-//! transverse cell, by the chosen [`Method`].
+//! transverse cell, by the chosen [`Method`]. [`crossings()`] walks the same
+//! way and yields every crossing, entering and leaving; the shadow tests in
+//! [`occlusion`] walk the same way too. The one walk they share is
+//! [`Search::walk`] ([`walk`]).
 //!
 //! Everything here is in the grid's **index space**; `t` is the ray
 //! parameter, which is the same in world space (see [`crate::math`]).
 
 pub mod cell;
+pub mod crossings;
+pub mod occlusion;
+pub mod walk;
+
+#[cfg(test)]
+mod tests;
+
+use std::ops::ControlFlow;
 
 use crate::classify::CellClasses;
 use crate::classify::MinMaxBlocks;
 use crate::math::{clip_to_box, DVec3, Ray};
-use crate::traverse::{CellSpan, HierWalk, Step};
-use crate::volume::{sample::cell_corners, Grid};
-use cell::{CellResult, Entry};
+use crate::traverse::HierWalk;
+use crate::volume::Grid;
+use cell::Entry;
+pub use crossings::{crossings, Crossing, Crossings};
+pub use walk::{FirstCrossing, Search, Visitor};
 
 /// How the surface point is found inside a transverse cell.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -53,7 +68,7 @@ impl std::str::FromStr for Method {
     }
 }
 
-/// A ray's first crossing of the isosurface in one grid.
+/// A crossing of the isosurface by a ray in one grid (the first, from [`first_hit`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     /// Ray parameter of the hit.
@@ -153,123 +168,10 @@ pub fn first_hit(
     method: Method,
     stats: &mut TraversalStats,
 ) -> Option<Hit> {
+    let mut search = Search::new(field, ray, method, stats);
     let (t0, t1, entry) = field.walk_span(ray, t_min, t_max)?;
-    walk_with_end(field, ray, field.walk_over(ray, t0, t1), entry, method, stats).0
-}
-
-/// Continues a walk to the first crossing, knowing `entry` of its current
-/// step; also returns what is known at the end when there is no crossing
-/// (whether the ray ends inside the solid).
-#[inline(always)]
-pub fn walk_with_end(
-    field: &Field,
-    ray: &Ray,
-    mut w: HierWalk,
-    mut entry: Entry,
-    method: Method,
-    stats: &mut TraversalStats,
-) -> (Option<Hit>, Entry) {
-    let classes = field.classes;
-    while let Some(step) = w.current() {
-        if let Step::Cell(span) = step {
-            let idx = classes.cell_index(span.cell);
-            if !classes.is_transverse(idx) {
-                let interior = classes.is_interior(idx);
-                if let Some(t) = plain_cell(&mut entry, interior, span.t_enter) {
-                    stats.cells_visited += 1;
-                    return (Some(hit_at(ray, span.cell, t)), entry);
-                }
-                // the cells after it of its class change nothing
-                stats.cells_visited += w.advance_while(|c| classes.is_plain(c, interior));
-                continue;
-            }
-        }
-        w.advance();
-        if let Some(hit) = test_step(field, ray, &step, &mut entry, method, stats) {
-            return (Some(hit), entry);
-        }
+    match search.walk(&mut field.walk_over(ray, t0, t1), &mut FirstCrossing { entry }) {
+        ControlFlow::Break(hit) => Some(hit),
+        ControlFlow::Continue(()) => None,
     }
-    (None, entry)
-}
-
-/// A cell that is not transverse, entered with `entry` at `t_enter`: where
-/// the surface was crossed on its entry facet, if it was; updates `entry`.
-///
-/// Every point of an interior cell, its facets included, is above iso (and
-/// of an exterior one at most iso): a ray that reaches it from the other
-/// side crossed the surface on the shared facet, even when rounding put the
-/// last transverse cell's exit value on the wrong side (a surface lying
-/// exactly on a plane of samples).
-#[inline(always)]
-fn plain_cell(entry: &mut Entry, interior: bool, t_enter: f64) -> Option<f64> {
-    let crossed = match *entry {
-        Entry::Value(v) => (v > 0.0) != interior,
-        Entry::Outside => interior,
-        Entry::Inside => !interior,
-        Entry::Unknown => false,
-    };
-    *entry = if interior { Entry::Inside } else { Entry::Outside };
-    crossed.then_some(t_enter)
-}
-
-/// One step of a walk: whole empty or full blocks, the paper's bit test for
-/// cells, then the cell test in a transverse cell; updates `entry`.
-#[inline]
-pub fn test_step(
-    field: &Field,
-    ray: &Ray,
-    step: &Step,
-    entry: &mut Entry,
-    method: Method,
-    stats: &mut TraversalStats,
-) -> Option<Hit> {
-    match step {
-        Step::Empty => {
-            stats.blocks_skipped += 1;
-            *entry = Entry::Outside;
-            None
-        }
-        Step::Full => {
-            stats.blocks_skipped += 1;
-            *entry = Entry::Inside;
-            None
-        }
-        Step::Cell(span) => test_span(field, ray, span, entry, method, stats).map(|t| hit_at(ray, span.cell, t)),
-    }
-}
-
-/// One cell: the paper's bit test, then the cell test in a transverse cell;
-/// updates `entry` for the next cell.
-#[inline]
-pub fn test_span(
-    field: &Field,
-    ray: &Ray,
-    span: &CellSpan,
-    entry: &mut Entry,
-    method: Method,
-    stats: &mut TraversalStats,
-) -> Option<f64> {
-    stats.cells_visited += 1;
-    let classes = field.classes;
-    let idx = classes.cell_index(span.cell);
-    if !classes.is_transverse(idx) {
-        return plain_cell(entry, classes.is_interior(idx), span.t_enter);
-    }
-    stats.cell_tests += 1;
-    let corners = cell_corners(field.grid, span.cell);
-    match cell::intersect_cell(&corners, span.cell, ray, span.t_enter, span.t_exit, classes.iso(), method, *entry) {
-        CellResult::Hit(t) => Some(t),
-        CellResult::Miss(exit) => {
-            *entry = Entry::Value(exit);
-            None
-        }
-    }
-}
-
-/// The [`Hit`] at parameter `t` in `cell`.
-#[inline]
-pub fn hit_at(ray: &Ray, cell: [usize; 3], t: f64) -> Hit {
-    let c = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
-    let local = (ray.at(t) - c).clamp(DVec3::ZERO, DVec3::ONE);
-    Hit { t, cell, local }
 }

@@ -22,7 +22,7 @@ pub mod shadow;
 
 use crate::classify::{CellClasses, MinMaxBlocks};
 use crate::image::Image;
-use crate::intersect::{first_hit, Field, Hit, TraversalStats};
+use crate::intersect::{first_hit, Field, Hit, Search, TraversalStats};
 use crate::math::{box_corners, DAffine3, DVec3, Ray};
 use crate::scene::{NormalMethod, Plane, Scene, ShadowBound, ShadowMode};
 use crate::shade::{self, Material};
@@ -633,7 +633,8 @@ impl<'p, 's> Tracer<'p, 's> {
     fn naive_occluded(&self, ray: &Ray, t_max: f64, trav: &mut TraversalStats) -> bool {
         let scene = self.prep.scene;
         self.surfaces.iter().any(|(field, to_index)| {
-            shadow::naive_blocked(field, &ray.transformed(to_index), t_max, scene.settings.intersection, trav)
+            let r = ray.transformed(to_index);
+            shadow::naive_blocked(Search::new(field, &r, scene.settings.intersection, trav), t_max)
         })
     }
 
@@ -662,14 +663,12 @@ impl<'p, 's> Tracer<'p, 's> {
         for si in 0..self.surfaces.len() {
             let (field, to_index) = self.surfaces[si];
             let r = ray.transformed(&to_index);
-            let mut pending = std::mem::take(&mut self.pending);
-            let verdict =
-                shadow::fast_scan(&field, &r, 0.0, t_walk, method, own_surface == Some(si), &mut pending, trav);
-            let blocked = match verdict {
-                FastShadow::Transverse { entry } => shadow::exact_test(&field, &r, &pending, entry, method, trav),
-                _ => false,
-            };
-            self.pending = pending;
+            let verdict = shadow::fast_test(
+                Search::new(&field, &r, method, trav),
+                t_walk,
+                own_surface == Some(si),
+                &mut self.pending,
+            );
             match verdict {
                 FastShadow::Interior => {
                     self.stats.shadow_occluded_interior += 1;
@@ -680,7 +679,7 @@ impl<'p, 's> Tracer<'p, 's> {
                     return true;
                 }
                 FastShadow::Empty => {}
-                FastShadow::Transverse { .. } => {
+                FastShadow::Exact { blocked } => {
                     needed_exact = true;
                     if blocked {
                         self.stats.shadow_exact_tests += 1;
