@@ -12,7 +12,7 @@ use super::light_depth::LightDepth;
 use super::prepared::Prepared;
 use super::shadow::{self, FastShadow};
 use super::stats::RenderStats;
-use crate::intersect::{first_hit, Field, Hit, TraversalStats};
+use crate::intersect::{first_hit, Field, Hit, Search, TraversalStats};
 use crate::math::{DAffine3, DVec3, Ray};
 use crate::scene::ShadowMode;
 use crate::shade::{self, SurfacePoint};
@@ -187,9 +187,10 @@ impl<'p, 's> Tracer<'p, 's> {
     /// The naive test over every surface.
     fn naive_occluded(&self, ray: &Ray, t_max: f64, trav: &mut TraversalStats) -> bool {
         let method = self.prep.scene().settings.intersection;
-        self.surfaces
-            .iter()
-            .any(|(field, to_index)| shadow::naive_blocked(field, &ray.transformed(to_index), t_max, method, trav))
+        self.surfaces.iter().any(|(field, to_index)| {
+            let r = ray.transformed(to_index);
+            shadow::naive_blocked(Search::new(field, &r, method, trav), t_max)
+        })
     }
 
     /// The paper's fast test over every surface (see [`shadow`]).
@@ -216,14 +217,8 @@ impl<'p, 's> Tracer<'p, 's> {
         for si in 0..self.surfaces.len() {
             let (field, to_index) = self.surfaces[si];
             let r = ray.transformed(&to_index);
-            let mut pending = std::mem::take(&mut self.pending);
-            let verdict =
-                shadow::fast_scan(&field, &r, 0.0, t_walk, method, own_surface == Some(si), &mut pending, trav);
-            let blocked = match verdict {
-                FastShadow::Transverse { entry } => shadow::exact_test(&field, &r, &pending, entry, method, trav),
-                _ => false,
-            };
-            self.pending = pending;
+            let search = Search::new(&field, &r, method, trav);
+            let verdict = shadow::fast_test(search, t_walk, own_surface == Some(si), &mut self.pending);
             match verdict {
                 FastShadow::Interior => {
                     self.stats.shadow_occluded_interior += 1;
@@ -234,7 +229,7 @@ impl<'p, 's> Tracer<'p, 's> {
                     return true;
                 }
                 FastShadow::Empty => {}
-                FastShadow::Transverse { .. } => {
+                FastShadow::Exact { blocked } => {
                     needed_exact = true;
                     if blocked {
                         self.stats.shadow_exact_tests += 1;
