@@ -12,7 +12,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{mesh_from_parts, TriMesh};
+use super::trimesh::{mesh_from_parts, TriMesh};
 use crate::{Error, Result};
 
 /// Parses OBJ text; `path` is used in error messages only.

@@ -17,7 +17,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{mesh_from_parts, push_fan, TriMesh};
+use super::trimesh::{mesh_from_parts, push_fan, TriMesh};
 use crate::{Error, Result};
 
 /// Parses an OFF file's bytes; `path` is used in error messages only.

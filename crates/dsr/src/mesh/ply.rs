@@ -14,7 +14,7 @@ use glam::DVec3;
 use ply_rs_bw::parser::Parser;
 use ply_rs_bw::ply::{DefaultElement, Property};
 
-use super::{mesh_from_parts, push_fan, TriMesh};
+use super::trimesh::{mesh_from_parts, push_fan, TriMesh};
 use crate::{Error, Result};
 
 /// Parses a PLY file's bytes; `path` is used in error messages only.

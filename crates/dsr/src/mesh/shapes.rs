@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 
-use super::{push_fan, TriMesh};
+use super::trimesh::{push_fan, TriMesh};
 
 /// An axis-aligned box from `lo` to `hi`: 8 vertices, 12 triangles.
 pub fn cuboid(lo: DVec3, hi: DVec3) -> TriMesh {

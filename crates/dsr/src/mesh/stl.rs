@@ -12,7 +12,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{mesh_from_parts, TriMesh};
+use super::trimesh::{mesh_from_parts, TriMesh};
 use crate::{Error, Result};
 
 /// Bytes before the first triangle of a binary STL: header and count.

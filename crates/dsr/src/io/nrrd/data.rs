@@ -6,8 +6,7 @@ use std::path::Path;
 
 use flate2::read::MultiGzDecoder;
 
-use super::header::MAX_LINE_BYTES;
-use super::{ByteSkip, Encoding, NrrdHeader};
+use super::header::{ByteSkip, Encoding, NrrdHeader, MAX_LINE_BYTES};
 use crate::io::{read_error, read_samples, skip_bytes, Scalar};
 use crate::{Error, Result};
 

@@ -4,10 +4,53 @@
 use std::io::{BufRead, Read};
 use std::path::{Path, PathBuf};
 
+use super::space;
 use super::value::{is_key_value_pair, parse_float, parse_type, parse_vector, preview, split_axes, tokens};
-use super::{space, ByteSkip, Encoding, NrrdHeader};
 use crate::io::{read_error, DType, Endian};
 use crate::{Error, Result};
+
+/// How the samples are stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    /// Uncompressed bytes.
+    Raw,
+    /// Gzip-compressed bytes.
+    Gzip,
+}
+
+/// Where the samples start, after any `line skip`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ByteSkip {
+    /// Skip this many bytes (of decompressed data for gzip).
+    Bytes(u64),
+    /// `byte skip: -1`: the samples are the last bytes of the file (raw encoding only).
+    AtEnd,
+}
+
+/// A parsed and validated NRRD header.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NrrdHeader {
+    /// Samples per axis `[nx, ny, nz]` (a leading 4-D axis of size 1 removed).
+    pub dims: [usize; 3],
+    /// Sample type.
+    pub dtype: DType,
+    /// Byte order (irrelevant for 8-bit types).
+    pub endian: Endian,
+    /// Data encoding.
+    pub encoding: Encoding,
+    /// World units per voxel along x, y, z.
+    pub spacing: [f64; 3],
+    /// World position of sample (0, 0, 0).
+    pub origin: [f64; 3],
+    /// True if `space directions` were not axis-aligned and only their lengths were kept.
+    pub rotation_dropped: bool,
+    /// Lines to skip in the data before `byte_skip`.
+    pub line_skip: u64,
+    /// Bytes to skip before the samples.
+    pub byte_skip: ByteSkip,
+    /// The detached data file, resolved against the header's folder.
+    pub data_file: Option<PathBuf>,
+}
 
 /// Longest header line accepted (bytes), so a binary file is not read as one line.
 pub(super) const MAX_LINE_BYTES: u64 = 64 << 10;
