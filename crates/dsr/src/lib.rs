@@ -57,6 +57,7 @@ pub mod mesh;
 pub mod output;
 pub mod render;
 pub mod scene;
+pub mod setting;
 pub mod shade;
 pub mod traverse;
 pub mod volume;

@@ -82,26 +82,27 @@
 //! reflectivity = 0.0
 //! ```
 //!
-//! [`SceneDesc`] is the file as parsed; [`load_scene`] parses, loads the
-//! volumes and validates, giving a [`Scene`].
+//! [`SceneDesc`] is the file as parsed: this module is the schema and
+//! nothing else. [`load_scene`] parses, loads the volumes
+//! ([`crate::scene::source`]) and builds and validates a
+//! [`Scene`](crate::Scene) ([`crate::scene::build`]).
+//!
+//! The surface and plane tables share their material keys (`color`,
+//! `ambient`, `diffuse`, `specular`, `shininess`, `reflectivity`): both are
+//! declared with `material_table!`, which lists those keys once, as
+//! [`MaterialDesc`]. (serde's `flatten` would be the obvious tool, but it
+//! does not work with `deny_unknown_fields`.)
 
-use super::{
-    auto_camera, Camera, Checker, Light, NormalMethod, Plane, Projection, RenderSettings, Scene, ShadowBound,
-    ShadowMode, Surface, Texture, Transform, Volume,
-};
-use crate::colormap::Colormap;
-use crate::intersect::Method;
-use crate::io::{self, DType, Endian, RawDesc};
-use crate::math::DVec3;
-use crate::shade::Material;
-use crate::voxelize::{csg, resample_onto, voxelize_implicit, Blob, CsgOp, Implicit, VoxelizeOptions};
-use crate::{Error, Result};
-use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
+
+use serde::Deserialize;
 use toml::Spanned;
+
+use crate::scene::RenderSettings;
+use crate::{Error, Result};
+
+pub use crate::scene::build::{build_scene, load_scene, load_scene_with_warnings};
 
 /// The scene file as parsed, before volumes are loaded.
 #[derive(Debug, Deserialize)]
@@ -114,7 +115,7 @@ pub struct SceneDesc {
     pub camera: Option<Spanned<CameraDesc>>,
     /// `[render]`.
     #[serde(default)]
-    pub render: RenderDesc,
+    pub render: RenderSettings,
     /// `[[lights]]`.
     #[serde(default)]
     pub lights: Vec<Spanned<LightDesc>>,
@@ -130,7 +131,7 @@ pub struct SceneDesc {
 }
 
 /// `[image]`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImageDesc {
     /// Pixels.
@@ -150,7 +151,7 @@ impl Default for ImageDesc {
 }
 
 /// Camera projection names.
-#[derive(Debug, Default, Deserialize, Clone, Copy)]
+#[derive(Debug, Default, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum ProjectionName {
     /// Pinhole.
@@ -161,7 +162,7 @@ pub enum ProjectionName {
 }
 
 /// `[camera]`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraDesc {
     /// Projection.
@@ -181,47 +182,18 @@ pub struct CameraDesc {
     pub ortho_height: Option<f64>,
 }
 
-fn default_up() -> [f64; 3] {
+/// The default `up` of a camera: +z.
+pub fn default_up() -> [f64; 3] {
     [0.0, 0.0, 1.0]
 }
-fn default_fov() -> f64 {
+
+/// The default vertical field of view of a camera, degrees.
+pub fn default_fov() -> f64 {
     40.0
 }
 
-/// `[render]`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RenderDesc {
-    /// Cell intersection method.
-    pub intersection: Method,
-    /// Normal estimate.
-    pub normals: NormalMethod,
-    /// Shadow algorithm.
-    pub shadows: ShadowMode,
-    /// Mirror bounces.
-    pub max_depth: u32,
-    /// Empty-space skipping.
-    pub skip_empty: bool,
-    /// Light-space depth bound for fast shadow rays.
-    pub shadow_bound: ShadowBound,
-}
-
-impl Default for RenderDesc {
-    fn default() -> Self {
-        let s = RenderSettings::default();
-        Self {
-            intersection: s.intersection,
-            normals: s.normals,
-            shadows: s.shadows,
-            max_depth: s.max_depth,
-            skip_empty: s.skip_empty,
-            shadow_bound: s.shadow_bound,
-        }
-    }
-}
-
-/// Light kinds.
-#[derive(Debug, Deserialize, Clone, Copy)]
+/// Light kinds: one arm per [`crate::scene::Light`] variant.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum LightKind {
     /// Point light.
@@ -231,7 +203,7 @@ pub enum LightKind {
 }
 
 /// `[[lights]]`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightDesc {
     /// `type = "point" | "directional"`.
@@ -268,7 +240,9 @@ pub struct TransformDesc {
     pub scale: Option<f64>,
 }
 
-/// `[volumes.NAME]`.
+/// `[volumes.NAME]`: exactly one of `file`, `mesh`, `blobs`, `implicit` and
+/// `csg` says where the samples come from; the other keys qualify it (see
+/// [`crate::scene::source::VolumeSource`], which checks which apply).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VolumeDesc {
@@ -375,7 +349,7 @@ pub struct CsgDesc {
 }
 
 /// `texture = { ... }` of a surface.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TextureDesc {
     /// Name of the volume sampled at the hit.
@@ -391,32 +365,79 @@ fn default_colormap() -> String {
     "viridis".into()
 }
 
-/// Material keys shared by surfaces and planes.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SurfaceDesc {
-    /// Volume name.
-    pub volume: String,
-    /// Isovalue.
-    pub iso: f64,
-    /// Linear RGB.
-    pub color: Option<[f64; 3]>,
-    /// Ambient coefficient.
-    pub ambient: Option<f64>,
-    /// Diffuse coefficient.
-    pub diffuse: Option<f64>,
-    /// Specular coefficient.
-    pub specular: Option<f64>,
-    /// Phong exponent.
-    pub shininess: Option<f64>,
-    /// Mirror reflectivity.
-    pub reflectivity: Option<f64>,
-    /// Second field mapped onto the surface.
-    pub texture: Option<TextureDesc>,
+/// Declares a table that carries the material keys between its own keys,
+/// and its `material()`, those keys as a [`MaterialDesc`]. The material
+/// keys are listed here and nowhere else.
+macro_rules! material_table {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $( $(#[$bm:meta])* pub $bf:ident: $bt:ty, )*
+        }
+        after the material keys {
+            $( $(#[$am:meta])* pub $af:ident: $at:ty, )*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Clone, Debug, Default, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct $name {
+            $( $(#[$bm])* pub $bf: $bt, )*
+            /// Linear RGB.
+            pub color: Option<[f64; 3]>,
+            /// Ambient coefficient.
+            pub ambient: Option<f64>,
+            /// Diffuse coefficient.
+            pub diffuse: Option<f64>,
+            /// Specular coefficient.
+            pub specular: Option<f64>,
+            /// Phong exponent.
+            pub shininess: Option<f64>,
+            /// Mirror reflectivity, in [0, 1].
+            pub reflectivity: Option<f64>,
+            $( $(#[$am])* pub $af: $at, )*
+        }
+
+        impl $name {
+            /// The material keys of this table; absent keys take the
+            /// defaults of the kind of object (see [`crate::scene::build`]).
+            pub fn material(&self) -> MaterialDesc {
+                MaterialDesc {
+                    color: self.color,
+                    ambient: self.ambient,
+                    diffuse: self.diffuse,
+                    specular: self.specular,
+                    shininess: self.shininess,
+                    reflectivity: self.reflectivity,
+                }
+            }
+        }
+    };
+}
+
+material_table! {
+    /// The material keys shared by `[[surfaces]]` and `[[planes]]`, each
+    /// optional.
+    pub struct MaterialDesc {}
+    after the material keys {}
+}
+
+material_table! {
+    /// `[[surfaces]]`.
+    pub struct SurfaceDesc {
+        /// Volume name.
+        pub volume: String,
+        /// Isovalue.
+        pub iso: f64,
+    }
+    after the material keys {
+        /// Second field mapped onto the surface.
+        pub texture: Option<TextureDesc>,
+    }
 }
 
 /// `checker = { ... }` of a plane.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CheckerDesc {
     /// Second colour.
@@ -425,30 +446,20 @@ pub struct CheckerDesc {
     pub tile: f64,
 }
 
-/// `[[planes]]`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlaneDesc {
-    /// A point on the plane.
-    pub point: [f64; 3],
-    /// Normal.
-    pub normal: [f64; 3],
-    /// Optional finite size `[w, h]`.
-    pub size: Option<[f64; 2]>,
-    /// Linear RGB.
-    pub color: Option<[f64; 3]>,
-    /// Ambient coefficient.
-    pub ambient: Option<f64>,
-    /// Diffuse coefficient.
-    pub diffuse: Option<f64>,
-    /// Specular coefficient.
-    pub specular: Option<f64>,
-    /// Phong exponent.
-    pub shininess: Option<f64>,
-    /// Mirror reflectivity.
-    pub reflectivity: Option<f64>,
-    /// Optional checker pattern.
-    pub checker: Option<CheckerDesc>,
+material_table! {
+    /// `[[planes]]`.
+    pub struct PlaneDesc {
+        /// A point on the plane.
+        pub point: [f64; 3],
+        /// Normal.
+        pub normal: [f64; 3],
+        /// Optional finite size `[w, h]`.
+        pub size: Option<[f64; 2]>,
+    }
+    after the material keys {
+        /// Optional checker pattern.
+        pub checker: Option<CheckerDesc>,
+    }
 }
 
 impl SceneDesc {
@@ -470,14 +481,16 @@ impl SceneDesc {
     }
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+/// Line and column (from 1) of byte `offset` in `text`.
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text.as_bytes()[..offset.min(text.len())];
     let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
     let col = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
     (line, col)
 }
 
-fn scene_error(path: &Path, loc: Option<(usize, usize)>, msg: impl std::fmt::Display) -> Error {
+/// An [`Error::Scene`] for the file at `path`, at `loc` if known.
+pub(crate) fn scene_error(path: &Path, loc: Option<(usize, usize)>, msg: impl std::fmt::Display) -> Error {
     let msg = match loc {
         Some((l, c)) => format!("line {l}, column {c}: {msg}"),
         None => msg.to_string(),
@@ -485,336 +498,57 @@ fn scene_error(path: &Path, loc: Option<(usize, usize)>, msg: impl std::fmt::Dis
     Error::Scene { path: path.to_path_buf(), msg }
 }
 
-/// Reads, loads and validates the scene at `path`.
-///
-/// # Errors
-/// [`Error::Io`] if the file cannot be read, [`Error::Scene`] for a bad scene
-/// (with line and column), and the loaders' errors (naming the data file).
-pub fn load_scene(path: &Path) -> Result<Scene> {
-    load_scene_with_warnings(path, &AtomicBool::new(false)).map(|(s, _)| s)
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-/// As [`load_scene`], also returning the warnings of voxelisation (an open
-/// mesh, say) for the caller to show; `cancel` stops a long voxelisation.
-///
-/// # Errors
-/// As [`load_scene`], and [`Error::Cancelled`].
-pub fn load_scene_with_warnings(path: &Path, cancel: &AtomicBool) -> Result<(Scene, Vec<String>)> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let text = String::from_utf8(bytes)
-        .map_err(|e| scene_error(path, None, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
-    let desc = SceneDesc::parse(&text, path)?;
-    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let mut warnings = Vec::new();
-    let scene = build_scene_with(desc, &text, path, &base, cancel, &mut warnings)?;
-    Ok((scene, warnings))
-}
-
-/// Turns a parsed description into a scene, loading volumes relative to `base`.
-///
-/// # Errors
-/// As [`load_scene`].
-pub fn build_scene(desc: SceneDesc, text: &str, path: &Path, base: &Path) -> Result<Scene> {
-    build_scene_with(desc, text, path, base, &AtomicBool::new(false), &mut Vec::new())
-}
-
-fn build_scene_with(
-    desc: SceneDesc,
-    text: &str,
-    path: &Path,
-    base: &Path,
-    cancel: &AtomicBool,
-    warnings: &mut Vec<String>,
-) -> Result<Scene> {
-    let err = |span: std::ops::Range<usize>, msg: String| scene_error(path, Some(line_col(text, span.start)), msg);
-
-    let mut volumes = Vec::new();
-    let mut names = Vec::new();
-    let mut grids: BTreeMap<String, Arc<crate::Grid>> = BTreeMap::new();
-    // CSG volumes last, so that their operands are loaded
-    let order: Vec<(&String, &Spanned<VolumeDesc>)> = desc
-        .volumes
-        .iter()
-        .filter(|(_, v)| v.get_ref().csg.is_none())
-        .chain(desc.volumes.iter().filter(|(_, v)| v.get_ref().csg.is_some()))
-        .collect();
-    for (name, v) in order {
-        let span = v.span();
-        let grid = make_volume(name, v.get_ref(), base, &grids, cancel, warnings).map_err(|e| match e {
-            Error::InvalidInput(m) => err(span.clone(), format!("volumes.{name}: {m}")),
-            other => other,
-        })?;
-        let grid = Arc::new(grid);
-        grids.insert(name.clone(), grid.clone());
-        let transform = match &v.get_ref().transform {
-            Some(t) => Transform {
-                translate: DVec3::from(t.translate),
-                rotate_degrees: DVec3::from(t.rotate),
-                scale: t.scale.unwrap_or(1.0),
-            },
-            None => Transform::default(),
-        };
-        let vol = Volume::new(name.clone(), grid, &transform)
-            .map_err(|e| err(span.clone(), format!("volumes.{name}: {e}")))?;
-        volumes.push(vol);
-        names.push(name.clone());
-    }
-    let find = |n: &str| names.iter().position(|x| x == n);
-    let known = || if names.is_empty() { "none".to_string() } else { names.join(", ") };
-
-    let mut surfaces = Vec::new();
-    for (i, s) in desc.surfaces.iter().enumerate() {
-        let span = s.span();
-        let d = s.get_ref();
-        let volume = find(&d.volume).ok_or_else(|| {
-            err(span.clone(), format!("surfaces[{i}].volume: unknown volume {:?}; defined: {}", d.volume, known()))
-        })?;
-        let material = material(d.color, d.ambient, d.diffuse, d.specular, d.shininess, d.reflectivity);
-        super::validate_material(&material).map_err(|m| err(span.clone(), format!("surfaces[{i}]: {m}")))?;
-        if !d.iso.is_finite() {
-            return Err(err(span, format!("surfaces[{i}].iso must be finite")));
-        }
-        let texture = match &d.texture {
-            Some(t) => {
-                let tv = find(&t.volume).ok_or_else(|| {
-                    err(
-                        span.clone(),
-                        format!("surfaces[{i}].texture.volume: unknown volume {:?}; defined: {}", t.volume, known()),
-                    )
-                })?;
-                let colormap = Colormap::from_name(&t.colormap)
-                    .map_err(|e| err(span.clone(), format!("surfaces[{i}].texture.colormap: {e}")))?;
-                let range = match t.range {
-                    Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo != hi => (lo, hi),
-                    Some(r) => {
-                        return Err(err(
-                            span,
-                            format!("surfaces[{i}].texture.range {r:?} must be two different finite numbers"),
-                        ))
-                    }
-                    None => {
-                        let (lo, hi) = volumes[tv].grid().value_range();
-                        (lo as f64, hi as f64)
-                    }
-                };
-                Some(Texture { volume: tv, colormap, range })
-            }
-            None => None,
-        };
-        surfaces.push(Surface { volume, iso: d.iso, material, texture });
-    }
-
-    let mut planes = Vec::new();
-    for (i, p) in desc.planes.iter().enumerate() {
-        let span = p.span();
-        let d = p.get_ref();
-        let mut m = material(d.color, d.ambient, d.diffuse, d.specular, d.shininess, d.reflectivity);
-        if d.color.is_none() {
-            m.color = DVec3::splat(0.8);
-        }
-        if d.specular.is_none() {
-            m.specular = 0.0;
-        }
-        super::validate_material(&m).map_err(|msg| err(span.clone(), format!("planes[{i}]: {msg}")))?;
-        let checker = d.checker.as_ref().map(|c| Checker { color: DVec3::from(c.color), tile: c.tile });
-        let plane = Plane::new(DVec3::from(d.point), DVec3::from(d.normal), d.size.map(|[w, h]| (w, h)), m, checker)
-            .map_err(|e| err(span.clone(), format!("planes[{i}]: {e}")))?;
-        planes.push(plane);
-    }
-
-    let image = &desc.image;
-    let mut scene = Scene {
-        width: image.width,
-        height: image.height,
-        samples: image.samples,
-        background: DVec3::from(image.background),
-        camera: auto_camera(DVec3::ZERO, DVec3::ONE),
-        lights: Vec::new(),
-        settings: RenderSettings {
-            intersection: desc.render.intersection,
-            normals: desc.render.normals,
-            shadows: desc.render.shadows,
-            max_depth: desc.render.max_depth,
-            skip_empty: desc.render.skip_empty,
-            shadow_bound: desc.render.shadow_bound,
-        },
-        volumes,
-        surfaces,
-        planes,
-    };
-    if !scene.background.is_finite() {
-        return Err(scene_error(path, None, "image.background must be finite"));
-    }
-    scene.camera = match &desc.camera {
-        Some(c) => {
-            let span = c.span();
-            let d = c.get_ref();
-            let projection = match d.projection {
-                ProjectionName::Perspective => Projection::Perspective { fov_y_radians: d.fov.to_radians() },
-                ProjectionName::Orthographic => Projection::Orthographic {
-                    ortho_height: d.ortho_height.ok_or_else(|| {
-                        err(span.clone(), "camera.ortho_height is required for an orthographic camera".into())
-                    })?,
-                },
-            };
-            Camera::new(DVec3::from(d.eye), DVec3::from(d.look_at), DVec3::from(d.up), projection)
-                .map_err(|e| err(span, format!("{e}")))?
-        }
-        None => {
-            let (lo, hi) = scene.world_bounds();
-            auto_camera(lo, hi)
-        }
-    };
-    for (i, l) in desc.lights.iter().enumerate() {
-        let span = l.span();
-        let d = l.get_ref();
-        if !(d.intensity >= 0.0 && d.intensity.is_finite()) || d.color.iter().any(|c| !(*c >= 0.0 && c.is_finite())) {
-            return Err(err(span, format!("lights[{i}]: color and intensity must be finite and non-negative")));
-        }
-        let color = DVec3::from(d.color) * d.intensity;
-        let light = match d.kind {
-            LightKind::Point => {
-                let p = d.position.ok_or_else(|| {
-                    err(span.clone(), format!("lights[{i}]: a point light needs position = [x, y, z]"))
-                })?;
-                Light::Point { position: DVec3::from(p), color }
-            }
-            LightKind::Directional => {
-                let dir = DVec3::from(d.direction.ok_or_else(|| {
-                    err(span.clone(), format!("lights[{i}]: a directional light needs direction = [x, y, z]"))
-                })?);
-                if !(dir.is_finite() && dir.length() > 0.0) {
-                    return Err(err(span, format!("lights[{i}].direction must be a finite, non-zero vector")));
-                }
-                Light::Directional { direction: dir.normalize(), color }
-            }
-        };
-        scene.lights.push(light);
-    }
-    if desc.lights.is_empty() {
-        scene.lights.push(Light::Point { position: scene.camera.eye(), color: DVec3::ONE });
-    }
-    scene.validate().map_err(|e| scene_error(path, None, e))?;
-    Ok(scene)
-}
-
-fn material(
-    color: Option<[f64; 3]>,
-    ambient: Option<f64>,
-    diffuse: Option<f64>,
-    specular: Option<f64>,
-    shininess: Option<f64>,
-    reflectivity: Option<f64>,
-) -> Material {
-    let d = Material::default();
-    Material {
-        color: color.map(DVec3::from).unwrap_or(d.color),
-        ambient: ambient.unwrap_or(d.ambient),
-        diffuse: diffuse.unwrap_or(d.diffuse),
-        specular: specular.unwrap_or(d.specular),
-        shininess: shininess.unwrap_or(d.shininess),
-        reflectivity: reflectivity.unwrap_or(d.reflectivity),
-    }
-}
-
-/// Loads, voxelises or combines one volume.
-fn make_volume(
-    name: &str,
-    d: &VolumeDesc,
-    base: &Path,
-    done: &BTreeMap<String, Arc<crate::Grid>>,
-    cancel: &AtomicBool,
-    warnings: &mut Vec<String>,
-) -> Result<crate::Grid> {
-    let sources = [d.file.is_some(), d.mesh.is_some(), d.blobs.is_some(), d.implicit.is_some(), d.csg.is_some()]
-        .iter()
-        .filter(|x| **x)
-        .count();
-    if sources != 1 {
-        return Err(Error::invalid("needs exactly one of file, mesh, blobs, implicit or csg".to_string()));
-    }
-    let mut grid = if let Some(mesh) = &d.mesh {
-        let mesh_path = base.join(mesh);
-        let m = crate::mesh::load_mesh(&mesh_path)?;
-        let defaults = VoxelizeOptions::default();
-        let opts = VoxelizeOptions {
-            resolution: d.resolution.unwrap_or(defaults.resolution),
-            padding: d.padding.unwrap_or(defaults.padding),
-            band_voxels: d.band.unwrap_or(defaults.band_voxels),
-        };
-        let v = crate::voxelize::voxelize(&m, &opts, cancel, &|_, _| {})?;
-        warnings.extend(v.warnings.into_iter().map(|w| format!("{}: {w}", mesh_path.display())));
-        v.grid
-    } else if let Some(blobs) = &d.blobs {
-        let blobs = blobs
-            .iter()
-            .map(|b| Blob { center: DVec3::from(b.center), radius: b.radius, strength: b.strength })
+    /// The doc example at the top of this module is a valid scene file.
+    #[test]
+    fn the_module_doc_example_parses() {
+        let src = include_str!("desc.rs");
+        let start = src.find("//! ```toml\n").unwrap() + "//! ```toml\n".len();
+        let end = start + src[start..].find("//! ```\n").unwrap();
+        let text: String = src[start..end]
+            .lines()
+            .map(|l| l.strip_prefix("//!").unwrap().strip_prefix(' ').unwrap_or(""))
+            // the commented-out texture line and its placeholder bounds stay comments
+            .map(|l| format!("{l}\n"))
             .collect();
-        implicit_grid(&Implicit::Blobs { blobs, threshold: d.threshold.unwrap_or(0.5) }, d)?
-    } else if let Some(imp) = &d.implicit {
-        let model = match *imp {
-            ImplicitDesc::Sphere { center, radius } => Implicit::Sphere { center: DVec3::from(center), radius },
-            ImplicitDesc::Torus { center, major, minor } => {
-                Implicit::Torus { center: DVec3::from(center), major, minor }
-            }
-            ImplicitDesc::Gyroid { scale, thickness } => Implicit::Gyroid { scale, thickness },
-        };
-        implicit_grid(&model, d)?
-    } else if let Some(c) = &d.csg {
-        let get = |n: &str| {
-            done.get(n)
-                .cloned()
-                .ok_or_else(|| Error::invalid(format!("csg operand {n:?} is not a non-CSG volume of this scene")))
-        };
-        let (a, b) = (get(&c.a)?, get(&c.b)?);
-        let b_on_a = resample_onto(&b, &a);
-        let op = match c.op {
-            CsgOpName::Union => CsgOp::Union,
-            CsgOpName::Intersection => CsgOp::Intersection,
-            CsgOpName::Difference => CsgOp::Difference,
-        };
-        csg(op, &a, &b_on_a)?
-    } else {
-        load_volume(name, d, base)?
-    };
-    if d.file.is_none() && (d.dims.is_some() || d.dtype.is_some()) {
-        return Err(Error::invalid("dims and dtype only apply to raw files".to_string()));
+        let d = SceneDesc::parse(&text, Path::new("doc.toml")).unwrap();
+        assert_eq!((d.image.width, d.image.samples), (800, 1));
+        assert_eq!(d.volumes.len(), 5);
+        assert_eq!(d.render.max_depth, 10);
+        let plane = d.planes[0].get_ref();
+        assert_eq!(plane.material().color, Some([0.8, 0.8, 0.8]));
     }
-    if let Some(sp) = d.spacing.filter(|_| d.file.is_none()) {
-        grid.set_spacing(sp)?;
-    }
-    if let Some(o) = d.origin.filter(|_| d.file.is_none()) {
-        grid.set_origin(o)?;
-    }
-    Ok(grid)
-}
 
-fn implicit_grid(model: &Implicit, d: &VolumeDesc) -> Result<crate::Grid> {
-    let [lo, hi] = d.bounds.ok_or_else(|| {
-        Error::invalid("blob and implicit volumes need bounds = [[x0, y0, z0], [x1, y1, z1]]".to_string())
-    })?;
-    voxelize_implicit(model, (DVec3::from(lo), DVec3::from(hi)), d.resolution.unwrap_or(128))
-}
-
-fn load_volume(name: &str, d: &VolumeDesc, base: &Path) -> Result<crate::Grid> {
-    let file = d.file.as_ref().ok_or_else(|| Error::invalid(format!("volume {name:?} needs file = \"...\"")))?;
-    let path = base.join(file);
-    let raw = match (d.dims, &d.dtype) {
-        (Some(dims), Some(dt)) => Some(RawDesc {
-            dims,
-            dtype: dt.parse::<DType>()?,
-            endian: d.endian.as_deref().unwrap_or("little").parse::<Endian>()?,
-            header_bytes: d.header_bytes.unwrap_or(0),
-        }),
-        (None, None) => None,
-        _ => return Err(Error::invalid("raw volumes need both dims and dtype")),
-    };
-    let mut grid = io::load_volume(&path, raw.as_ref())?;
-    if let Some(s) = d.spacing {
-        grid.set_spacing(s)?;
+    #[test]
+    fn surfaces_and_planes_take_the_same_material_keys_in_the_old_key_order() {
+        let e = SceneDesc::parse("[[surfaces]]\nvolume = \"v\"\niso = 0\ncolour = [1, 1, 1]\n", Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(
+                "expected one of `volume`, `iso`, `color`, `ambient`, `diffuse`, `specular`, `shininess`, \
+                 `reflectivity`, `texture`"
+            ),
+            "{e}"
+        );
+        let e =
+            SceneDesc::parse("[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\ntexture = 3\n", Path::new("s.toml"))
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("line 4, column 1"), "{e}");
+        assert!(
+            e.contains(
+                "expected one of `point`, `normal`, `size`, `color`, `ambient`, `diffuse`, `specular`, \
+                 `shininess`, `reflectivity`, `checker`"
+            ),
+            "{e}"
+        );
+        let d = SceneDesc::parse("[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\nshininess = 3\n", Path::new("s"))
+            .unwrap();
+        let m = d.planes[0].get_ref().material();
+        assert_eq!((m.shininess, m.color), (Some(3.0), None));
     }
-    if let Some(o) = d.origin {
-        grid.set_origin(o)?;
-    }
-    Ok(grid)
 }

@@ -1,5 +1,15 @@
 //! Light sources: point lights (no distance falloff, as in the paper's
 //! renderer) and directional lights.
+//!
+//! Shading and shadows see a light only through [`Light::sample`]: from a
+//! surface point, the unit direction towards the light, how far away it is
+//! and the radiance it sends. A new kind of light is one variant here, its
+//! arm of `sample`, a validating constructor, and one arm in the scene
+//! file's `[[lights]]` schema ([`crate::scene::desc::LightKind`]).
+//!
+//! Lights are built with [`Light::point`] and [`Light::directional`], which
+//! refuse what would shade as NaN: non-finite or zero vectors, vectors too
+//! large to normalise, and non-finite or negative colours.
 
 use crate::math::DVec3;
 
@@ -22,7 +32,110 @@ pub enum Light {
     },
 }
 
+/// What a surface point sees of a light ([`Light::sample`]).
+///
+/// # The shadow ray
+/// `direction` and `distance` describe the light geometrically. The
+/// renderer's shadow ray is parameterised differently, and its walk (cell
+/// crossings, `t` comparisons) depends on that parameterisation bit for bit:
+/// it is `Ray::new(p, to_light)` over `t` in `(0, t_max)`, with `to_light`
+/// unnormalised (the light sits at `t = 1` for a point light). Use
+/// `to_light` and `t_max` to build it and `direction` to shade; then
+/// `direction == to_light.normalize()` exactly, as the tracer computes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightSample {
+    /// Unit vector from the point towards the light (`to_light.normalize()`).
+    pub direction: DVec3,
+    /// Distance to the light along `direction`, world units; infinity for a
+    /// directional light.
+    pub distance: f64,
+    /// Linear RGB radiance arriving at the point.
+    pub radiance: DVec3,
+    /// The shadow ray's direction: `position - p` for a point light,
+    /// `-direction` for a directional one.
+    pub to_light: DVec3,
+    /// The shadow ray's parameter bound along `to_light`: 1 for a point
+    /// light (the ray ends at the light), infinity for a directional one.
+    pub t_max: f64,
+}
+
+/// Why a light was refused ([`Light::point`], [`Light::directional`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LightError {
+    /// A negative or non-finite colour component or intensity, or a product
+    /// of the two too large to represent.
+    #[error("light color and intensity must be finite and non-negative")]
+    Radiance,
+    /// A point light at a non-finite position.
+    #[error("light position must be finite")]
+    Position,
+    /// A directional light whose direction is zero, not finite, or too
+    /// large to normalise.
+    #[error("light direction must be a finite, non-zero vector")]
+    Direction,
+}
+
+impl LightError {
+    /// The message for the light called `light` (say `lights[2]`), in the
+    /// scene file's wording.
+    pub fn at(self, light: &str) -> String {
+        match self {
+            LightError::Radiance => format!("{light}: color and intensity must be finite and non-negative"),
+            LightError::Position => format!("{light}.position must be finite"),
+            LightError::Direction => format!("{light}.direction must be a finite, non-zero vector"),
+        }
+    }
+}
+
+impl From<LightError> for crate::Error {
+    fn from(e: LightError) -> Self {
+        crate::Error::invalid(e.to_string())
+    }
+}
+
 impl Light {
+    /// A point light at `position` with radiance `color * intensity`.
+    ///
+    /// # Errors
+    /// [`LightError::Radiance`] for a negative or non-finite colour or
+    /// intensity (checked first), [`LightError::Position`] for a non-finite
+    /// position.
+    pub fn point(position: DVec3, color: DVec3, intensity: f64) -> Result<Self, LightError> {
+        let color = radiance(color, intensity)?;
+        if !position.is_finite() {
+            return Err(LightError::Position);
+        }
+        Ok(Light::Point { position, color })
+    }
+
+    /// A directional light travelling along `direction` (normalised here)
+    /// with radiance `color * intensity`.
+    ///
+    /// # Errors
+    /// [`LightError::Radiance`] as for [`Light::point`] (checked first),
+    /// [`LightError::Direction`] for a zero or non-finite direction, or one
+    /// whose length overflows (`[1e308; 3]`) or underflows to zero.
+    pub fn directional(direction: DVec3, color: DVec3, intensity: f64) -> Result<Self, LightError> {
+        let color = radiance(color, intensity)?;
+        // `try_normalize` is `direction * direction.length_recip()`, the
+        // same arithmetic as `normalize`, or `None` where that is not finite
+        let direction = direction.try_normalize().ok_or(LightError::Direction)?;
+        Ok(Light::Directional { direction, color })
+    }
+
+    /// What the point `p` sees of this light; see [`LightSample`] for how to
+    /// build the shadow ray from it.
+    #[inline]
+    pub fn sample(&self, p: DVec3) -> LightSample {
+        let (to_light, t_max) = self.shadow_direction(p);
+        let distance = match self {
+            Light::Point { .. } => to_light.length(),
+            Light::Directional { .. } => f64::INFINITY,
+        };
+        LightSample { direction: to_light.normalize(), distance, radiance: self.color(), to_light, t_max }
+    }
+
     /// The light's colour.
     pub fn color(&self) -> DVec3 {
         match self {
@@ -38,6 +151,115 @@ impl Light {
         match self {
             Light::Point { position, .. } => (*position - p, 1.0),
             Light::Directional { direction, .. } => (-*direction, f64::INFINITY),
+        }
+    }
+}
+
+/// `color * intensity`, refused unless both are finite and non-negative and
+/// the product is finite.
+fn radiance(color: DVec3, intensity: f64) -> Result<DVec3, LightError> {
+    let ok = |c: f64| c >= 0.0 && c.is_finite();
+    let product = color * intensity;
+    if !(ok(intensity) && color.to_array().into_iter().all(ok) && product.is_finite()) {
+        return Err(LightError::Radiance);
+    }
+    Ok(product)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BAD_VECTORS: [DVec3; 6] = [
+        DVec3::ZERO,
+        DVec3::new(f64::NAN, 0.0, 1.0),
+        DVec3::new(0.0, f64::INFINITY, 0.0),
+        DVec3::new(0.0, 0.0, f64::NEG_INFINITY),
+        // finite and non-zero, but its length overflows: normalises to 0 or NaN
+        DVec3::splat(1e308),
+        // non-zero, but its squared length underflows to zero
+        DVec3::new(1e-300, 0.0, 0.0),
+    ];
+
+    #[test]
+    fn directional_lights_refuse_zero_non_finite_and_non_normalisable_directions() {
+        for d in BAD_VECTORS {
+            assert_eq!(Light::directional(d, DVec3::ONE, 1.0), Err(LightError::Direction), "{d:?}");
+        }
+        let l = Light::directional(DVec3::new(0.0, 0.0, -2.0), DVec3::ONE, 0.5).unwrap();
+        assert_eq!(l, Light::Directional { direction: -DVec3::Z, color: DVec3::splat(0.5) });
+    }
+
+    #[test]
+    fn point_lights_refuse_non_finite_positions() {
+        for p in BAD_VECTORS.into_iter().filter(|p| !p.is_finite()) {
+            assert_eq!(Light::point(p, DVec3::ONE, 1.0), Err(LightError::Position), "{p:?}");
+        }
+        // a point light may sit at the origin or far away
+        assert!(Light::point(DVec3::ZERO, DVec3::ONE, 1.0).is_ok());
+        assert!(Light::point(DVec3::splat(1e308), DVec3::ONE, 1.0).is_ok());
+    }
+
+    #[test]
+    fn both_constructors_refuse_bad_colours_and_intensities() {
+        let bad: [(DVec3, f64); 6] = [
+            (DVec3::new(-0.1, 1.0, 1.0), 1.0),
+            (DVec3::new(f64::NAN, 1.0, 1.0), 1.0),
+            (DVec3::new(1.0, f64::INFINITY, 1.0), 1.0),
+            (DVec3::ONE, -1.0),
+            (DVec3::ONE, f64::NAN),
+            // each finite, the product not
+            (DVec3::splat(1e300), 1e300),
+        ];
+        for (c, i) in bad {
+            assert_eq!(Light::point(DVec3::ZERO, c, i), Err(LightError::Radiance), "{c:?} {i}");
+            assert_eq!(Light::directional(DVec3::Z, c, i), Err(LightError::Radiance), "{c:?} {i}");
+        }
+        assert_eq!(
+            Light::point(DVec3::ZERO, DVec3::new(1.0, 0.5, 0.0), 2.0).unwrap().color(),
+            DVec3::new(2.0, 1.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn errors_name_the_light_and_the_key() {
+        assert_eq!(LightError::Direction.at("lights[1]"), "lights[1].direction must be a finite, non-zero vector");
+        assert_eq!(
+            LightError::Radiance.at("lights[0]"),
+            "lights[0]: color and intensity must be finite and non-negative"
+        );
+        assert_eq!(crate::Error::from(LightError::Position).to_string(), "light position must be finite");
+    }
+
+    /// The tracer today shades with `shadow_direction(p).0.normalize()` and
+    /// casts its shadow ray along the unnormalised vector up to its bound:
+    /// `sample` must give exactly those numbers.
+    #[test]
+    fn sample_is_bit_identical_to_the_tracers_arithmetic() {
+        let lights = [
+            Light::point(DVec3::new(400.0, -300.0, 500.0), DVec3::ONE, 1.0).unwrap(),
+            Light::point(DVec3::new(0.1, 1e-3, -7.3), DVec3::new(0.2, 0.3, 0.4), 3.0).unwrap(),
+            Light::directional(DVec3::new(1.0, 2.0, -3.0), DVec3::ONE, 0.7).unwrap(),
+            Light::directional(DVec3::new(-0.3, 1e-9, 0.2), DVec3::ONE, 1.0).unwrap(),
+        ];
+        let points = [DVec3::ZERO, DVec3::new(63.5, 63.5, 63.5), DVec3::new(-1e-7, 3.25, 1e4), DVec3::splat(0.1)];
+        for l in &lights {
+            for p in points {
+                let (to_light, t_max) = l.shadow_direction(p);
+                let s = l.sample(p);
+                assert_eq!(s.to_light.to_array().map(f64::to_bits), to_light.to_array().map(f64::to_bits));
+                assert_eq!(s.t_max.to_bits(), t_max.to_bits());
+                let l_dir = to_light.normalize();
+                assert_eq!(s.direction.to_array().map(f64::to_bits), l_dir.to_array().map(f64::to_bits));
+                assert_eq!(s.radiance, l.color());
+                match l {
+                    Light::Point { position, .. } => {
+                        assert_eq!(s.distance, (*position - p).length());
+                        assert!((p + s.direction * s.distance - *position).length() <= 1e-9 * s.distance.max(1.0));
+                    }
+                    Light::Directional { .. } => assert_eq!(s.distance, f64::INFINITY),
+                }
+            }
         }
     }
 }

@@ -1,5 +1,6 @@
 //! The in-memory scene: placed volumes, isosurfaces on them, planes, lights,
-//! a camera and render settings. [`desc`] reads it from a TOML file.
+//! a camera and render settings. [`desc`] is the TOML scene file's schema,
+//! [`build`] turns it (or the Python bindings' arguments) into a [`Scene`].
 //!
 //! # Placement
 //! A volume's samples are mapped to world space by
@@ -9,15 +10,19 @@
 //! `translate`. Rays are mapped into each volume's index space, where cells
 //! are unit cubes, without changing the ray parameter `t`.
 
+pub mod build;
 pub mod camera;
 pub mod desc;
 pub mod light;
+mod settings;
+pub mod source;
 
+pub use build::{build_scene, load_scene, load_scene_with_warnings, SceneParts};
 pub use camera::{Camera, Projection};
-pub use light::Light;
+pub use light::{Light, LightError, LightSample};
+pub use settings::{RenderSettings, ShadowBound, ShadowMode};
 
 use crate::colormap::Colormap;
-use crate::intersect::Method;
 use crate::math::{DAffine3, DMat3, DVec3};
 use crate::shade::Material;
 use crate::{Error, Grid, Result};
@@ -230,61 +235,6 @@ impl Plane {
     }
 }
 
-/// How shadow rays are resolved.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ShadowMode {
-    /// The paper's fast test (Jones 1997, section 4): an interior cell on the
-    /// way means occluded at once; no interior and no transverse cell means
-    /// lit; otherwise the exact surface test.
-    #[default]
-    Fast,
-    /// A full first-hit search along every shadow ray (for comparison).
-    Naive,
-    /// No shadows.
-    Off,
-}
-
-impl std::str::FromStr for ShadowMode {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "fast" => Ok(ShadowMode::Fast),
-            "naive" => Ok(ShadowMode::Naive),
-            "off" => Ok(ShadowMode::Off),
-            _ => Err(Error::invalid(format!("unknown shadow mode {s:?}; expected one of: fast, naive, off"))),
-        }
-    }
-}
-
-/// Whether the fast shadow test shortens shadow rays with a light-space
-/// depth bound ([`crate::render::light_depth`]). The images are the same
-/// either way; only the time differs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ShadowBound {
-    /// Build the bound when the image is large enough, against the number of
-    /// transverse cells, for it to pay (see [`crate::render::light_depth::worth_building`]).
-    #[default]
-    Auto,
-    /// Always build it (where the light allows one).
-    On,
-    /// Never: shadow rays walk in full.
-    Off,
-}
-
-impl std::str::FromStr for ShadowBound {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "auto" => Ok(ShadowBound::Auto),
-            "on" => Ok(ShadowBound::On),
-            "off" => Ok(ShadowBound::Off),
-            _ => Err(Error::invalid(format!("unknown shadow bound {s:?}; expected one of: auto, on, off"))),
-        }
-    }
-}
-
 /// How surface normals are estimated at a hit.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -298,34 +248,10 @@ pub enum NormalMethod {
     Trilinear,
 }
 
-/// Render settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RenderSettings {
-    /// Surface test in transverse cells.
-    pub intersection: Method,
-    /// Normal estimate.
-    pub normals: NormalMethod,
-    /// Shadow algorithm.
-    pub shadows: ShadowMode,
-    /// Maximum number of mirror bounces (0 turns reflections off).
-    pub max_depth: u32,
-    /// Cross blocks of cells that are wholly outside or inside in one step
-    /// (min/max blocks); off walks every cell, as the paper does.
-    pub skip_empty: bool,
-    /// Shorten fast shadow rays with a light-space depth bound.
-    pub shadow_bound: ShadowBound,
-}
-
-impl Default for RenderSettings {
-    fn default() -> Self {
-        Self {
-            intersection: Method::default(),
-            normals: NormalMethod::default(),
-            shadows: ShadowMode::default(),
-            max_depth: 10,
-            skip_empty: true,
-            shadow_bound: ShadowBound::default(),
-        }
+impl std::str::FromStr for NormalMethod {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        crate::setting::parse_setting(s, "normal method")
     }
 }
 

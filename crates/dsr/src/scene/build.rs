@@ -1,0 +1,400 @@
+//! From the scene file's schema ([`crate::scene::desc`]) to a validated
+//! [`Scene`]: volumes loaded and placed, surfaces and planes with their
+//! materials, the camera, the lights and the settings.
+//!
+//! The pieces that do not need a file are public and shared with the
+//! Python bindings, so that `dsr.render(...)` and a scene file build the
+//! same thing the same way: [`MaterialDesc::build`], [`LightDesc::build`],
+//! [`CameraDesc::build`] and [`SceneParts::into_scene`] (the automatic
+//! camera, the default light at the eye, validation).
+//!
+//! Errors found here name the file, the line and column of the table, and
+//! the key (`surfaces[0].iso must be finite`).
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use toml::Spanned;
+
+use crate::colormap::Colormap;
+use crate::math::DVec3;
+use crate::scene::desc::{
+    line_col, scene_error, CameraDesc, ImageDesc, LightDesc, LightKind, MaterialDesc, PlaneDesc, ProjectionName,
+    SceneDesc, SurfaceDesc, VolumeDesc,
+};
+use crate::scene::source::make_volume;
+use crate::scene::{
+    auto_camera, validate_material, Camera, Checker, Light, Plane, Projection, RenderSettings, Scene, Surface, Texture,
+    Transform, Volume,
+};
+use crate::shade::Material;
+use crate::{Error, Grid, Result};
+
+/// Reads, loads and validates the scene at `path`.
+///
+/// # Errors
+/// [`Error::Io`] if the file cannot be read, [`Error::Scene`] for a bad scene
+/// (with line and column), and the loaders' errors (naming the data file).
+pub fn load_scene(path: &Path) -> Result<Scene> {
+    load_scene_with_warnings(path, &AtomicBool::new(false)).map(|(s, _)| s)
+}
+
+/// As [`load_scene`], also returning the warnings of voxelisation (an open
+/// mesh, say) for the caller to show; `cancel` stops a long voxelisation.
+///
+/// # Errors
+/// As [`load_scene`], and [`Error::Cancelled`].
+pub fn load_scene_with_warnings(path: &Path, cancel: &AtomicBool) -> Result<(Scene, Vec<String>)> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| scene_error(path, None, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
+    let desc = SceneDesc::parse(&text, path)?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut warnings = Vec::new();
+    let scene = build(desc, &File { text: &text, path }, &base, cancel, &mut warnings)?;
+    Ok((scene, warnings))
+}
+
+/// Turns a parsed description into a scene, loading volumes relative to `base`.
+///
+/// # Errors
+/// As [`load_scene`].
+pub fn build_scene(desc: SceneDesc, text: &str, path: &Path, base: &Path) -> Result<Scene> {
+    build(desc, &File { text, path }, base, &AtomicBool::new(false), &mut Vec::new())
+}
+
+/// The parts of a scene, before the defaults that depend on the rest are
+/// filled in; [`SceneParts::into_scene`] finishes it.
+#[derive(Clone, Debug)]
+pub struct SceneParts {
+    /// Image size, background and samples.
+    pub image: ImageDesc,
+    /// `None`: [`auto_camera`] framing every volume.
+    pub camera: Option<Camera>,
+    /// `None`: one white point light at the eye (`Some(vec![])` is ambient
+    /// light only).
+    pub lights: Option<Vec<Light>>,
+    /// Render settings.
+    pub settings: RenderSettings,
+    /// Placed volumes.
+    pub volumes: Vec<Volume>,
+    /// Isosurfaces of the volumes.
+    pub surfaces: Vec<Surface>,
+    /// Planes.
+    pub planes: Vec<Plane>,
+}
+
+impl SceneParts {
+    /// The scene, with the automatic camera and the default light where
+    /// none is given, validated.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a non-finite background and as
+    /// [`Scene::validate`].
+    pub fn into_scene(self) -> Result<Scene> {
+        let background = DVec3::from(self.image.background);
+        if !background.is_finite() {
+            return Err(Error::invalid("image.background must be finite"));
+        }
+        let mut scene = Scene {
+            width: self.image.width,
+            height: self.image.height,
+            samples: self.image.samples,
+            background,
+            camera: auto_camera(DVec3::ZERO, DVec3::ONE),
+            lights: Vec::new(),
+            settings: self.settings,
+            volumes: self.volumes,
+            surfaces: self.surfaces,
+            planes: self.planes,
+        };
+        scene.camera = match self.camera {
+            Some(c) => c,
+            None => {
+                let (lo, hi) = scene.world_bounds();
+                auto_camera(lo, hi)
+            }
+        };
+        scene.lights = match self.lights {
+            Some(l) => l,
+            None => vec![Light::Point { position: scene.camera.eye(), color: DVec3::ONE }],
+        };
+        scene.validate()?;
+        Ok(scene)
+    }
+}
+
+impl MaterialDesc {
+    /// The material, with `defaults` for absent keys, validated.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the key out of range (see
+    /// [`validate_material`]).
+    pub fn build(&self, defaults: &Material) -> Result<Material> {
+        let m = Material {
+            color: self.color.map_or(defaults.color, DVec3::from),
+            ambient: self.ambient.unwrap_or(defaults.ambient),
+            diffuse: self.diffuse.unwrap_or(defaults.diffuse),
+            specular: self.specular.unwrap_or(defaults.specular),
+            shininess: self.shininess.unwrap_or(defaults.shininess),
+            reflectivity: self.reflectivity.unwrap_or(defaults.reflectivity),
+        };
+        validate_material(&m).map_err(Error::InvalidInput)?;
+        Ok(m)
+    }
+}
+
+/// The material defaults of a plane: a light grey without highlights.
+pub fn plane_material_defaults() -> Material {
+    Material { color: DVec3::splat(0.8), specular: 0.0, ..Material::default() }
+}
+
+impl LightDesc {
+    /// The light, through its validating constructor; `what` names it in
+    /// messages (`lights[0]`).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a missing position or direction, and the
+    /// constructors' refusals ([`crate::scene::LightError`]).
+    pub fn build(&self, what: &str) -> Result<Light> {
+        let (color, intensity) = (DVec3::from(self.color), self.intensity);
+        let light = match self.kind {
+            LightKind::Point => {
+                let p = self
+                    .position
+                    .ok_or_else(|| Error::invalid(format!("{what}: a point light needs position = [x, y, z]")))?;
+                Light::point(DVec3::from(p), color, intensity)
+            }
+            LightKind::Directional => {
+                let d = self.direction.ok_or_else(|| {
+                    Error::invalid(format!("{what}: a directional light needs direction = [x, y, z]"))
+                })?;
+                Light::directional(DVec3::from(d), color, intensity)
+            }
+        };
+        light.map_err(|e| Error::invalid(e.at(what)))
+    }
+}
+
+impl CameraDesc {
+    /// The camera.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for an orthographic camera without
+    /// `ortho_height`, and as [`Camera::new`].
+    pub fn build(&self) -> Result<Camera> {
+        let projection = match self.projection {
+            ProjectionName::Perspective => Projection::Perspective { fov_y_radians: self.fov.to_radians() },
+            ProjectionName::Orthographic => Projection::Orthographic {
+                ortho_height: self
+                    .ortho_height
+                    .ok_or_else(|| Error::invalid("camera.ortho_height is required for an orthographic camera"))?,
+            },
+        };
+        Camera::new(DVec3::from(self.eye), DVec3::from(self.look_at), DVec3::from(self.up), projection)
+    }
+}
+
+/// The scene file being built: where its errors point.
+struct File<'a> {
+    text: &'a str,
+    path: &'a Path,
+}
+
+impl File<'_> {
+    /// An error at the table spanning `span`.
+    fn at(&self, span: &Range<usize>, msg: impl std::fmt::Display) -> Error {
+        scene_error(self.path, Some(line_col(self.text, span.start)), msg)
+    }
+
+    /// `e` at the table spanning `span` if it is a bad-input error (its
+    /// message passed through `msg`); other errors (I/O, formats) name
+    /// their own file and are kept.
+    fn locate(&self, span: &Range<usize>, e: Error, msg: impl FnOnce(String) -> String) -> Error {
+        match e {
+            Error::InvalidInput(m) => self.at(span, msg(m)),
+            other => other,
+        }
+    }
+}
+
+fn build(
+    desc: SceneDesc,
+    file: &File<'_>,
+    base: &Path,
+    cancel: &AtomicBool,
+    warnings: &mut Vec<String>,
+) -> Result<Scene> {
+    let volumes = volumes(&desc.volumes, file, base, cancel, warnings)?;
+    let names: Vec<&str> = volumes.iter().map(|v| v.name.as_str()).collect();
+    let surfaces =
+        desc.surfaces.iter().enumerate().map(|(i, s)| surface(i, s, &names, &volumes, file)).collect::<Result<_>>()?;
+    let planes = desc.planes.iter().enumerate().map(|(i, p)| plane(i, p, file)).collect::<Result<_>>()?;
+    let camera = match &desc.camera {
+        Some(c) => Some(c.get_ref().build().map_err(|e| file.at(&c.span(), e))?),
+        None => None,
+    };
+    let mut lights = Vec::new();
+    for (i, l) in desc.lights.iter().enumerate() {
+        lights.push(l.get_ref().build(&format!("lights[{i}]")).map_err(|e| file.locate(&l.span(), e, |m| m))?);
+    }
+    let parts = SceneParts {
+        image: desc.image,
+        camera,
+        lights: if desc.lights.is_empty() { None } else { Some(lights) },
+        settings: desc.render,
+        volumes,
+        surfaces,
+        planes,
+    };
+    parts.into_scene().map_err(|e| scene_error(file.path, None, e))
+}
+
+/// Loads every volume, CSG volumes last (their operands first), in name
+/// order otherwise, and places it.
+fn volumes(
+    descs: &BTreeMap<String, Spanned<VolumeDesc>>,
+    file: &File<'_>,
+    base: &Path,
+    cancel: &AtomicBool,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Volume>> {
+    let mut volumes = Vec::new();
+    let mut grids: BTreeMap<String, Arc<Grid>> = BTreeMap::new();
+    let order = descs
+        .iter()
+        .filter(|(_, v)| v.get_ref().csg.is_none())
+        .chain(descs.iter().filter(|(_, v)| v.get_ref().csg.is_some()));
+    for (name, v) in order {
+        let (span, d) = (v.span(), v.get_ref());
+        let grid = make_volume(d, base, &grids, cancel, warnings)
+            .map_err(|e| file.locate(&span, e, |m| format!("volumes.{name}: {m}")))?;
+        let grid = Arc::new(grid);
+        grids.insert(name.clone(), grid.clone());
+        let transform = match &d.transform {
+            Some(t) => Transform {
+                translate: DVec3::from(t.translate),
+                rotate_degrees: DVec3::from(t.rotate),
+                scale: t.scale.unwrap_or(1.0),
+            },
+            None => Transform::default(),
+        };
+        let vol =
+            Volume::new(name.clone(), grid, &transform).map_err(|e| file.at(&span, format!("volumes.{name}: {e}")))?;
+        volumes.push(vol);
+    }
+    Ok(volumes)
+}
+
+/// `[[surfaces]]` number `i`; `names` are the volumes' names, in the order of `volumes`.
+fn surface(i: usize, s: &Spanned<SurfaceDesc>, names: &[&str], volumes: &[Volume], file: &File<'_>) -> Result<Surface> {
+    let (span, d) = (s.span(), s.get_ref());
+    let known = || if names.is_empty() { "none".to_string() } else { names.join(", ") };
+    let find = |key: &str, n: &str| {
+        names
+            .iter()
+            .position(|x| *x == n)
+            .ok_or_else(|| file.at(&span, format!("surfaces[{i}].{key}: unknown volume {n:?}; defined: {}", known())))
+    };
+    let volume = find("volume", &d.volume)?;
+    let material = d
+        .material()
+        .build(&Material::default())
+        .map_err(|e| file.locate(&span, e, |m| format!("surfaces[{i}]: {m}")))?;
+    if !d.iso.is_finite() {
+        return Err(file.at(&span, format!("surfaces[{i}].iso must be finite")));
+    }
+    let texture = match &d.texture {
+        Some(t) => {
+            let tv = find("texture.volume", &t.volume)?;
+            let colormap = Colormap::from_name(&t.colormap)
+                .map_err(|e| file.at(&span, format!("surfaces[{i}].texture.colormap: {e}")))?;
+            let range = match t.range {
+                Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo != hi => (lo, hi),
+                Some(r) => {
+                    return Err(file
+                        .at(&span, format!("surfaces[{i}].texture.range {r:?} must be two different finite numbers")))
+                }
+                None => {
+                    let (lo, hi) = volumes[tv].grid().value_range();
+                    (lo as f64, hi as f64)
+                }
+            };
+            Some(Texture { volume: tv, colormap, range })
+        }
+        None => None,
+    };
+    Ok(Surface { volume, iso: d.iso, material, texture })
+}
+
+/// `[[planes]]` number `i`.
+fn plane(i: usize, p: &Spanned<PlaneDesc>, file: &File<'_>) -> Result<Plane> {
+    let (span, d) = (p.span(), p.get_ref());
+    let m = d
+        .material()
+        .build(&plane_material_defaults())
+        .map_err(|e| file.locate(&span, e, |m| format!("planes[{i}]: {m}")))?;
+    let checker = d.checker.as_ref().map(|c| Checker { color: DVec3::from(c.color), tile: c.tile });
+    Plane::new(DVec3::from(d.point), DVec3::from(d.normal), d.size.map(|[w, h]| (w, h)), m, checker)
+        .map_err(|e| file.at(&span, format!("planes[{i}]: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn build_text(text: &str) -> Result<Scene> {
+        let path = Path::new("s.toml");
+        build_scene(SceneDesc::parse(text, path)?, text, path, Path::new("."))
+    }
+
+    #[test]
+    fn a_light_direction_too_large_to_normalise_is_refused_with_key_and_line() {
+        let text = "[image]\nwidth = 8\n\n[[lights]]\ntype = \"directional\"\ndirection = [1e308, 1e308, 1e308]\n";
+        let e = build_text(text).unwrap_err().to_string();
+        assert_eq!(e, "s.toml: line 4, column 1: lights[0].direction must be a finite, non-zero vector");
+        let e = build_text(&text.replace("1e308, 1e308, 1e308", "0, 0, 0")).unwrap_err().to_string();
+        assert!(e.contains("line 4") && e.contains("lights[0].direction"), "{e}");
+        let e = build_text(&text.replace("direction = [1e308, 1e308, 1e308]", "direction = [0, 0, 1]\nintensity = -1"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "s.toml: line 4, column 1: lights[0]: color and intensity must be finite and non-negative");
+    }
+
+    #[test]
+    fn lights_are_built_by_their_constructors_and_default_to_one_at_the_eye() {
+        let s = build_text("[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -2]\nintensity = 0.5\n").unwrap();
+        assert_eq!(s.lights, [Light::directional(-DVec3::Z, DVec3::ONE, 0.5).unwrap()]);
+        let s = build_text("[image]\nwidth = 8\n").unwrap();
+        assert_eq!(s.lights, [Light::Point { position: s.camera.eye(), color: DVec3::ONE }]);
+    }
+
+    #[test]
+    fn surfaces_and_planes_share_the_material_keys_with_their_own_defaults() {
+        let keys = MaterialDesc { shininess: Some(4.0), ..MaterialDesc::default() };
+        let surface = keys.build(&Material::default()).unwrap();
+        assert_eq!(surface, Material { shininess: 4.0, ..Material::default() });
+        let plane = keys.build(&plane_material_defaults()).unwrap();
+        assert_eq!((plane.color, plane.specular, plane.shininess), (DVec3::splat(0.8), 0.0, 4.0));
+        let bad = MaterialDesc { reflectivity: Some(1.5), ..MaterialDesc::default() };
+        assert_eq!(bad.build(&Material::default()).unwrap_err().to_string(), "reflectivity 1.5 must be in [0, 1]");
+        let s = build_text("[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\nspecular = 0.5\n").unwrap();
+        assert_eq!(s.planes[0].material, Material { specular: 0.5, ..plane_material_defaults() });
+        let e = build_text("[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\ndiffuse = -1\n").unwrap_err();
+        assert_eq!(e.to_string(), "s.toml: line 1, column 1: planes[0]: diffuse -1 must be finite and non-negative");
+    }
+
+    #[test]
+    fn the_render_table_is_the_settings() {
+        let s = build_text("[render]\nshadows = \"naive\"\nmax_depth = 0\n").unwrap();
+        assert_eq!(
+            s.settings,
+            RenderSettings { shadows: crate::scene::ShadowMode::Naive, max_depth: 0, ..Default::default() }
+        );
+        let e = build_text("[render]\nnormals = \"sobel\"\n").unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("sobel") && e.contains("central"), "{e}");
+    }
+}

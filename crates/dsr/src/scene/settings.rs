@@ -1,0 +1,123 @@
+//! Render settings: the `[render]` table of a scene file, deserialised
+//! directly (every key optional, unknown keys refused), and the shadow
+//! settings. Their names come from serde alone ([`crate::setting`]).
+
+use serde::Deserialize;
+
+use crate::intersect::Method;
+use crate::scene::NormalMethod;
+use crate::setting::parse_setting;
+use crate::{Error, Result};
+
+/// How shadow rays are resolved.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShadowMode {
+    /// The paper's fast test (Jones 1997, section 4): an interior cell on the
+    /// way means occluded at once; no interior and no transverse cell means
+    /// lit; otherwise the exact surface test.
+    #[default]
+    Fast,
+    /// A full first-hit search along every shadow ray (for comparison).
+    Naive,
+    /// No shadows.
+    Off,
+}
+
+impl std::str::FromStr for ShadowMode {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        parse_setting(s, "shadow mode")
+    }
+}
+
+/// Whether the fast shadow test shortens shadow rays with a light-space
+/// depth bound ([`crate::render::light_depth`]). The images are the same
+/// either way; only the time differs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShadowBound {
+    /// Build the bound when the image is large enough, against the number of
+    /// transverse cells, for it to pay (see [`crate::render::light_depth::worth_building`]).
+    #[default]
+    Auto,
+    /// Always build it (where the light allows one).
+    On,
+    /// Never: shadow rays walk in full.
+    Off,
+}
+
+impl std::str::FromStr for ShadowBound {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        parse_setting(s, "shadow bound")
+    }
+}
+
+/// Render settings; as `[render]` in a scene file, every key is optional.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderSettings {
+    /// Surface test in transverse cells.
+    pub intersection: Method,
+    /// Normal estimate.
+    pub normals: NormalMethod,
+    /// Shadow algorithm.
+    pub shadows: ShadowMode,
+    /// Maximum number of mirror bounces (0 turns reflections off).
+    pub max_depth: u32,
+    /// Cross blocks of cells that are wholly outside or inside in one step
+    /// (min/max blocks); off walks every cell, as the paper does.
+    pub skip_empty: bool,
+    /// Shorten fast shadow rays with a light-space depth bound.
+    pub shadow_bound: ShadowBound,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            intersection: Method::default(),
+            normals: NormalMethod::default(),
+            shadows: ShadowMode::default(),
+            max_depth: 10,
+            skip_empty: true,
+            shadow_bound: ShadowBound::default(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shadow_settings_parse_from_their_serde_names_with_the_old_wording() {
+        assert_eq!("naive".parse::<ShadowMode>().unwrap(), ShadowMode::Naive);
+        assert_eq!("on".parse::<ShadowBound>().unwrap(), ShadowBound::On);
+        let e = "soft".parse::<ShadowMode>().unwrap_err().to_string();
+        assert_eq!(e, "unknown shadow mode \"soft\"; expected one of: fast, naive, off");
+        let e = "maybe".parse::<ShadowBound>().unwrap_err().to_string();
+        assert_eq!(e, "unknown shadow bound \"maybe\"; expected one of: auto, on, off");
+    }
+
+    #[test]
+    fn an_empty_render_table_is_the_defaults_and_every_key_is_read() {
+        let s: RenderSettings = toml::from_str("").unwrap();
+        assert_eq!(s, RenderSettings::default());
+        let s: RenderSettings = toml::from_str(
+            "intersection = \"linear\"\nnormals = \"trilinear\"\nshadows = \"off\"\nmax_depth = 2\n\
+             skip_empty = false\nshadow_bound = \"on\"\n",
+        )
+        .unwrap();
+        let want = RenderSettings {
+            intersection: Method::Linear,
+            normals: NormalMethod::Trilinear,
+            shadows: ShadowMode::Off,
+            max_depth: 2,
+            skip_empty: false,
+            shadow_bound: ShadowBound::On,
+        };
+        assert_eq!(s, want);
+        assert!(toml::from_str::<RenderSettings>("shadow = \"fast\"\n").is_err());
+    }
+}

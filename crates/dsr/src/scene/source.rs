@@ -1,0 +1,261 @@
+//! Where a volume's samples come from: a data file, a voxelised mesh
+//! (Jones 1996), soft-object blobs (Wyvill, McPheeters & Wyvill 1986), an
+//! analytic implicit, or CSG of two other volumes.
+//!
+//! A `[volumes.NAME]` table ([`VolumeDesc`]) names exactly one source among
+//! optional keys; [`VolumeDesc::source`] checks that and the keys that
+//! qualify it, and gives a [`VolumeSource`], which [`VolumeSource::make`]
+//! turns into a grid. [`make_volume`] does both and then applies the one
+//! placement rule for every source: `spacing` and `origin`, when given,
+//! override the grid's own (a file's header, a voxeliser's layout).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use crate::io::{self, DType, Endian, RawDesc};
+use crate::math::DVec3;
+use crate::scene::desc::{CsgOpName, ImplicitDesc, VolumeDesc};
+use crate::voxelize::{csg, resample_onto, voxelize_implicit, Blob, CsgOp, Implicit, VoxelizeOptions};
+use crate::{Error, Grid, Result};
+
+/// Samples along the longest axis of a blob or implicit volume, by default.
+const DEFAULT_IMPLICIT_RESOLUTION: usize = 128;
+
+/// Level of the summed blob field that is the surface, by default.
+const DEFAULT_BLOB_THRESHOLD: f64 = 0.5;
+
+/// The source of one volume's samples. Paths are as written in the scene
+/// file, relative to its folder.
+#[derive(Debug)]
+pub enum VolumeSource<'a> {
+    /// A volume file (`.raw` needs `raw`; other formats carry their header).
+    File {
+        /// The data file.
+        path: &'a Path,
+        /// The layout of a headerless raw file.
+        raw: Option<RawDesc>,
+    },
+    /// A triangle mesh, voxelised into a signed distance (positive inside).
+    Mesh {
+        /// The mesh file.
+        path: &'a Path,
+        /// Resolution, padding and band.
+        options: VoxelizeOptions,
+    },
+    /// An implicit model sampled over a box: `blobs = [...]` (as
+    /// [`Implicit::Blobs`]) or `implicit = { ... }`.
+    Implicit {
+        /// The model.
+        model: Implicit,
+        /// World box `(lo, hi)`.
+        bounds: (DVec3, DVec3),
+        /// Samples along the box's longest axis.
+        resolution: usize,
+    },
+    /// CSG of two other (non-CSG) volumes of the scene, `b` resampled onto
+    /// `a`'s grid.
+    Csg {
+        /// The operation.
+        op: CsgOp,
+        /// First operand: its grid is the result's.
+        a: &'a str,
+        /// Second operand.
+        b: &'a str,
+    },
+}
+
+impl VolumeDesc {
+    /// The source this table names, with its qualifying keys checked.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] unless exactly one of `file`, `mesh`, `blobs`,
+    /// `implicit` and `csg` is given; for a raw file with only one of `dims`
+    /// and `dtype`, or an unknown `dtype` or `endian`; for a blob or
+    /// implicit volume without `bounds`; for `dims` or `dtype` on anything
+    /// but a file.
+    pub fn source(&self) -> Result<VolumeSource<'_>> {
+        let given = [self.file.is_some(), self.mesh.is_some(), self.blobs.is_some(), self.implicit.is_some()];
+        if given.into_iter().chain([self.csg.is_some()]).filter(|&x| x).count() != 1 {
+            return Err(Error::invalid("needs exactly one of file, mesh, blobs, implicit or csg"));
+        }
+        if let Some(path) = &self.file {
+            return Ok(VolumeSource::File { path, raw: self.raw_layout()? });
+        }
+        let source = if let Some(path) = &self.mesh {
+            let d = VoxelizeOptions::default();
+            let options = VoxelizeOptions {
+                resolution: self.resolution.unwrap_or(d.resolution),
+                padding: self.padding.unwrap_or(d.padding),
+                band_voxels: self.band.unwrap_or(d.band_voxels),
+            };
+            VolumeSource::Mesh { path, options }
+        } else if let Some(blobs) = &self.blobs {
+            let blobs = blobs
+                .iter()
+                .map(|b| Blob { center: DVec3::from(b.center), radius: b.radius, strength: b.strength })
+                .collect();
+            self.implicit_source(Implicit::Blobs {
+                blobs,
+                threshold: self.threshold.unwrap_or(DEFAULT_BLOB_THRESHOLD),
+            })?
+        } else if let Some(imp) = &self.implicit {
+            self.implicit_source(match *imp {
+                ImplicitDesc::Sphere { center, radius } => Implicit::Sphere { center: DVec3::from(center), radius },
+                ImplicitDesc::Torus { center, major, minor } => {
+                    Implicit::Torus { center: DVec3::from(center), major, minor }
+                }
+                ImplicitDesc::Gyroid { scale, thickness } => Implicit::Gyroid { scale, thickness },
+            })?
+        } else if let Some(c) = &self.csg {
+            let op = match c.op {
+                CsgOpName::Union => CsgOp::Union,
+                CsgOpName::Intersection => CsgOp::Intersection,
+                CsgOpName::Difference => CsgOp::Difference,
+            };
+            VolumeSource::Csg { op, a: &c.a, b: &c.b }
+        } else {
+            unreachable!("exactly one source is given, checked above")
+        };
+        if self.dims.is_some() || self.dtype.is_some() {
+            return Err(Error::invalid("dims and dtype only apply to raw files"));
+        }
+        Ok(source)
+    }
+
+    fn raw_layout(&self) -> Result<Option<RawDesc>> {
+        match (self.dims, &self.dtype) {
+            (Some(dims), Some(dt)) => Ok(Some(RawDesc {
+                dims,
+                dtype: dt.parse::<DType>()?,
+                endian: self.endian.as_deref().unwrap_or("little").parse::<Endian>()?,
+                header_bytes: self.header_bytes.unwrap_or(0),
+            })),
+            (None, None) => Ok(None),
+            _ => Err(Error::invalid("raw volumes need both dims and dtype")),
+        }
+    }
+
+    fn implicit_source(&self, model: Implicit) -> Result<VolumeSource<'_>> {
+        let [lo, hi] = self.bounds.ok_or_else(|| {
+            Error::invalid("blob and implicit volumes need bounds = [[x0, y0, z0], [x1, y1, z1]]".to_string())
+        })?;
+        let resolution = self.resolution.unwrap_or(DEFAULT_IMPLICIT_RESOLUTION);
+        Ok(VolumeSource::Implicit { model, bounds: (DVec3::from(lo), DVec3::from(hi)), resolution })
+    }
+}
+
+impl VolumeSource<'_> {
+    /// Loads, voxelises or combines the samples; files relative to `base`.
+    /// `done` holds the volumes made so far (the operands of a CSG volume);
+    /// voxelisation warnings are appended to `warnings`; `cancel` stops a
+    /// long voxelisation.
+    ///
+    /// # Errors
+    /// The loaders' and voxelisers' errors, and [`Error::InvalidInput`] for
+    /// a CSG operand that is not a volume made before.
+    pub fn make(
+        &self,
+        base: &Path,
+        done: &BTreeMap<String, Arc<Grid>>,
+        cancel: &AtomicBool,
+        warnings: &mut Vec<String>,
+    ) -> Result<Grid> {
+        match self {
+            VolumeSource::File { path, raw } => io::load_volume(&base.join(path), raw.as_ref()),
+            VolumeSource::Mesh { path, options } => {
+                let mesh_path = base.join(path);
+                let m = crate::mesh::load_mesh(&mesh_path)?;
+                let v = crate::voxelize::voxelize(&m, options, cancel, &|_, _| {})?;
+                warnings.extend(v.warnings.into_iter().map(|w| format!("{}: {w}", mesh_path.display())));
+                Ok(v.grid)
+            }
+            VolumeSource::Implicit { model, bounds, resolution } => voxelize_implicit(model, *bounds, *resolution),
+            VolumeSource::Csg { op, a, b } => {
+                let get = |n: &str| {
+                    done.get(n).cloned().ok_or_else(|| {
+                        Error::invalid(format!("csg operand {n:?} is not a non-CSG volume of this scene"))
+                    })
+                };
+                let (a, b) = (get(a)?, get(b)?);
+                csg(*op, &a, &resample_onto(&b, &a))
+            }
+        }
+    }
+}
+
+/// Makes the volume `d` describes (see [`VolumeSource::make`]) and places it:
+/// `spacing` and `origin`, where given, replace the grid's own.
+///
+/// # Errors
+/// As [`VolumeDesc::source`] and [`VolumeSource::make`], and
+/// [`Error::InvalidInput`] for a bad spacing or origin.
+pub fn make_volume(
+    d: &VolumeDesc,
+    base: &Path,
+    done: &BTreeMap<String, Arc<Grid>>,
+    cancel: &AtomicBool,
+    warnings: &mut Vec<String>,
+) -> Result<Grid> {
+    let mut grid = d.source()?.make(base, done, cancel, warnings)?;
+    if let Some(s) = d.spacing {
+        grid.set_spacing(s)?;
+    }
+    if let Some(o) = d.origin {
+        grid.set_origin(o)?;
+    }
+    Ok(grid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn desc(text: &str) -> VolumeDesc {
+        toml::from_str(text).unwrap()
+    }
+
+    fn source_error(text: &str) -> String {
+        desc(text).source().unwrap_err().to_string()
+    }
+
+    #[test]
+    fn each_source_key_gives_its_source() {
+        let d = desc("file = \"v.raw\"\ndims = [2, 3, 4]\ndtype = \"u16\"\nendian = \"big\"\n");
+        let VolumeSource::File { path, raw: Some(raw) } = d.source().unwrap() else { panic!("not a raw file") };
+        assert_eq!((path, raw.dims, raw.dtype, raw.endian), (Path::new("v.raw"), [2, 3, 4], DType::U16, Endian::Big));
+        assert!(matches!(desc("file = \"v.nrrd\"\n").source().unwrap(), VolumeSource::File { raw: None, .. }));
+        let d = desc("mesh = \"m.obj\"\nresolution = 64\n");
+        let VolumeSource::Mesh { options, .. } = d.source().unwrap() else { panic!("not a mesh") };
+        assert_eq!((options.resolution, options.padding), (64, VoxelizeOptions::default().padding));
+        let d = desc("blobs = [{ center = [0, 0, 0], radius = 1.0 }]\nbounds = [[-1, -1, -1], [1, 1, 1]]\n");
+        let VolumeSource::Implicit { model: Implicit::Blobs { threshold, .. }, resolution, .. } = d.source().unwrap()
+        else {
+            panic!("not blobs")
+        };
+        assert_eq!((threshold, resolution), (0.5, 128));
+        let d = desc("csg = { op = \"union\", a = \"x\", b = \"y\" }\n");
+        assert!(matches!(d.source().unwrap(), VolumeSource::Csg { op: CsgOp::Union, a: "x", b: "y" }));
+    }
+
+    #[test]
+    fn sources_and_their_keys_are_checked_with_the_scene_file_wording() {
+        let exactly_one = "needs exactly one of file, mesh, blobs, implicit or csg";
+        assert_eq!(source_error("spacing = [1, 1, 1]\n"), exactly_one);
+        assert_eq!(source_error("file = \"v.raw\"\nmesh = \"m.obj\"\n"), exactly_one);
+        assert_eq!(source_error("file = \"v.raw\"\ndims = [2, 2, 2]\n"), "raw volumes need both dims and dtype");
+        assert_eq!(source_error("mesh = \"m.obj\"\ndtype = \"u8\"\n"), "dims and dtype only apply to raw files");
+        assert!(source_error("implicit = { type = \"gyroid\", scale = 1.0, thickness = 0.1 }\n").contains("bounds"));
+    }
+
+    #[test]
+    fn spacing_and_origin_override_every_source() {
+        let d = desc(
+            "implicit = { type = \"sphere\", center = [0, 0, 0], radius = 1.0 }\nbounds = [[-1.5, -1.5, -1.5], \
+             [1.5, 1.5, 1.5]]\nresolution = 8\nspacing = [0.5, 0.25, 2.0]\norigin = [1, 2, 3]\n",
+        );
+        let g = make_volume(&d, Path::new("."), &BTreeMap::new(), &AtomicBool::new(false), &mut Vec::new()).unwrap();
+        assert_eq!((g.spacing(), g.origin()), (DVec3::new(0.5, 0.25, 2.0), DVec3::new(1.0, 2.0, 3.0)));
+    }
+}
