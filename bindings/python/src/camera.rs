@@ -1,7 +1,9 @@
 //! `dsr.Camera`, and cameras and lights given as dicts.
 
 use dsr::math::DVec3;
+use dsr::scene::desc::{default_fov, default_up, CameraDesc, LightDesc, LightKind, ProjectionName};
 use dsr::scene::{auto_camera, Light, Projection};
+use dsr::setting::parse_setting;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -40,7 +42,7 @@ impl Camera {
         projection: &str,
         ortho_height: Option<f64>,
     ) -> PyResult<Self> {
-        let up = up.map(|u| vec3(u, "camera up")).transpose()?.unwrap_or([0.0, 0.0, 1.0]);
+        let up = up.map(|u| vec3(u, "camera up")).transpose()?.unwrap_or_else(default_up);
         Self::build(vec3(eye, "camera eye")?, vec3(look_at, "camera look_at")?, up, fov, projection, ortho_height)
     }
 
@@ -124,21 +126,8 @@ impl Camera {
         projection: &str,
         ortho_height: Option<f64>,
     ) -> PyResult<Self> {
-        let projection = match projection {
-            "perspective" => Projection::Perspective { fov_y_radians: fov.to_radians() },
-            "orthographic" => Projection::Orthographic {
-                ortho_height: ortho_height.ok_or_else(|| {
-                    PyValueError::new_err("an orthographic camera needs ortho_height (the view height in world units)")
-                })?,
-            },
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "unknown camera projection {other:?}; expected one of: perspective, orthographic"
-                )))
-            }
-        };
-        let inner =
-            dsr::scene::Camera::new(DVec3::from(eye), DVec3::from(look_at), DVec3::from(up), projection).py()?;
+        let projection = parse_setting::<ProjectionName>(projection, "camera projection").py()?;
+        let inner = CameraDesc { projection, eye, look_at, up, fov, ortho_height }.build().py()?;
         Ok(Self { inner, eye, look_at, up })
     }
 
@@ -168,9 +157,9 @@ impl Camera {
         };
         let up = match d.get_item("up")? {
             Some(u) => vec3(&u, "camera up")?,
-            None => [0.0, 0.0, 1.0],
+            None => default_up(),
         };
-        let fov = d.get_item("fov")?.map(|f| number(&f)).transpose()?.unwrap_or(40.0);
+        let fov = d.get_item("fov")?.map(|f| number(&f)).transpose()?.unwrap_or_else(default_fov);
         let projection: String =
             d.get_item("projection")?.map(|p| p.extract()).transpose()?.unwrap_or_else(|| "perspective".into());
         let ortho_height = d.get_item("ortho_height")?.map(|h| number(&h)).transpose()?;
@@ -182,7 +171,8 @@ const LIGHT_KEYS: [&str; 5] = ["type", "position", "direction", "color", "intens
 
 /// Lights from a list (or tuple) of dicts
 /// `{"type": "point", "position": ..., "color": ..., "intensity": ...}` or
-/// `{"type": "directional", "direction": ..., ...}`.
+/// `{"type": "directional", "direction": ..., ...}`, built as the scene
+/// file's `[[lights]]` are.
 pub fn lights_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Light>> {
     let items: Vec<Bound<'_, PyAny>> = if let Ok(l) = obj.cast::<PyList>() {
         l.iter().collect()
@@ -196,6 +186,8 @@ pub fn lights_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Light>> {
     items.iter().enumerate().map(|(i, l)| light_from_py(l, i)).collect()
 }
 
+/// One light dict as the scene file's [`LightDesc`]; without `"type"`, a
+/// dict with a `"direction"` is a directional light, any other a point light.
 fn light_from_py(obj: &Bound<'_, PyAny>, i: usize) -> PyResult<Light> {
     let d = obj.cast::<PyDict>().map_err(|_| {
         PyTypeError::new_err(format!(
@@ -206,39 +198,23 @@ fn light_from_py(obj: &Bound<'_, PyAny>, i: usize) -> PyResult<Light> {
     })?;
     let what = format!("lights[{i}]");
     check_keys(d, &LIGHT_KEYS, &what)?;
-    let kind: String = match d.get_item("type")? {
-        Some(t) => t.extract()?,
-        None if d.contains("direction")? => "directional".into(),
-        None => "point".into(),
+    let kind = match d.get_item("type")? {
+        Some(t) => parse_setting::<LightKind>(&t.extract::<String>()?, "light type")
+            .map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?,
+        None if d.contains("direction")? => LightKind::Directional,
+        None => LightKind::Point,
     };
-    let color = match d.get_item("color")? {
-        Some(c) => vec3(&c, &format!("{what}.color"))?,
-        None => [1.0; 3],
+    let point = |k: &str| -> PyResult<Option<[f64; 3]>> {
+        d.get_item(k)?.map(|v| vec3(&v, &format!("{what}.{k}"))).transpose()
     };
-    let intensity = d.get_item("intensity")?.map(|v| number(&v)).transpose()?.unwrap_or(1.0);
-    if !(intensity >= 0.0 && intensity.is_finite()) || color.iter().any(|c| *c < 0.0) {
-        return Err(PyValueError::new_err(format!("{what}: color and intensity must be finite and non-negative")));
-    }
-    let color = DVec3::from(color) * intensity;
-    let get = |k: &str| -> PyResult<DVec3> {
-        let v = d
-            .get_item(k)?
-            .ok_or_else(|| PyValueError::new_err(format!("{what}: a {kind} light needs {k} = (x, y, z)")))?;
-        Ok(DVec3::from(vec3(&v, &format!("{what}.{k}"))?))
+    let desc = LightDesc {
+        kind,
+        position: point("position")?,
+        direction: point("direction")?,
+        color: point("color")?.unwrap_or([1.0; 3]),
+        intensity: d.get_item("intensity")?.map(|v| number(&v)).transpose()?.unwrap_or(1.0),
     };
-    match kind.as_str() {
-        "point" => Ok(Light::Point { position: get("position")?, color }),
-        "directional" => {
-            let dir = get("direction")?;
-            if dir.length() == 0.0 {
-                return Err(PyValueError::new_err(format!("{what}.direction must be a non-zero vector")));
-            }
-            Ok(Light::Directional { direction: dir.normalize(), color })
-        }
-        other => Err(PyValueError::new_err(format!(
-            "{what}: unknown light type {other:?}; expected one of: point, directional"
-        ))),
-    }
+    desc.build(&what).py()
 }
 
 fn check_keys(d: &Bound<'_, PyDict>, allowed: &[&str], what: &str) -> PyResult<()> {

@@ -13,9 +13,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
-use dsr::intersect::Method;
-use dsr::math::DVec3;
-use dsr::scene::{NormalMethod, RenderSettings, Scene, ShadowMode, Surface, Transform};
+use dsr::scene::desc::{ImageDesc, MaterialDesc};
+use dsr::scene::{RenderSettings, Scene, SceneParts, Surface, Transform};
+use dsr::setting::parse_setting;
 use dsr::shade::Material;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -199,31 +199,6 @@ pub fn encode_png(img: &dsr::Image) -> PyResult<Vec<u8>> {
     Ok(buf)
 }
 
-pub fn parse_shadows(s: &str) -> PyResult<ShadowMode> {
-    match s {
-        "fast" => Ok(ShadowMode::Fast),
-        "naive" => Ok(ShadowMode::Naive),
-        "off" => Ok(ShadowMode::Off),
-        other => {
-            Err(PyValueError::new_err(format!("unknown shadows mode {other:?}; expected one of: fast, naive, off")))
-        }
-    }
-}
-
-pub fn parse_intersection(s: &str) -> PyResult<Method> {
-    s.parse::<Method>().py()
-}
-
-fn parse_normals(s: &str) -> PyResult<NormalMethod> {
-    match s {
-        "central" => Ok(NormalMethod::Central),
-        "trilinear" => Ok(NormalMethod::Trilinear),
-        other => {
-            Err(PyValueError::new_err(format!("unknown normals method {other:?}; expected one of: central, trilinear")))
-        }
-    }
-}
-
 /// An image size or count from a Python int, as `u32` in `min..=max`.
 pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
     if v < min || v > max {
@@ -242,7 +217,10 @@ pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
 /// ``fov`` in degrees, ``projection``, ``ortho_height``), or ``None`` to
 /// frame the volume (``Camera.framing``). ``lights`` is a list of dicts
 /// ``{"type": "point", "position": (x, y, z), "color": (r, g, b), "intensity": 1.0}``
-/// or ``{"type": "directional", "direction": ...}``; ``None`` puts one white
+/// or ``{"type": "directional", "direction": ...}`` (without ``"type"``, a dict
+/// with a ``"direction"`` is directional), checked as a scene file's
+/// ``[[lights]]`` are (finite, non-negative colours; finite positions;
+/// non-zero directions); ``None`` puts one white
 /// point light at the eye (as scene files without lights do), ``[]`` gives
 /// ambient light only. ``shadows`` is ``"fast"`` (the paper's test),
 /// ``"naive"`` or ``"off"``; ``intersection`` ``"exact"`` (the default) or
@@ -288,49 +266,46 @@ pub fn render<'py>(
     if !iso.is_finite() {
         return Err(PyValueError::new_err(format!("iso = {iso} must be finite")));
     }
-    let d = Material::default();
-    let material = Material {
-        color: color.map(|c| vec3(c, "color")).transpose()?.map_or(d.color, DVec3::from),
-        ambient: ambient.unwrap_or(d.ambient),
-        diffuse: diffuse.unwrap_or(d.diffuse),
-        specular: specular.unwrap_or(d.specular),
-        shininess: shininess.unwrap_or(d.shininess),
-        reflectivity: reflectivity.unwrap_or(d.reflectivity),
+    let material = MaterialDesc {
+        color: color.map(|c| vec3(c, "color")).transpose()?,
+        ambient,
+        diffuse,
+        specular,
+        shininess,
+        reflectivity,
+    }
+    .build(&Material::default())
+    .py()?;
+    let mut image = ImageDesc {
+        width: count(width, "width", 1, u32::MAX as i64)?,
+        height: count(height, "height", 1, u32::MAX as i64)?,
+        samples: count(samples, "samples", 1, 64)?,
+        ..ImageDesc::default()
     };
-    let background =
-        background.map(|c| vec3(c, "background")).transpose()?.map_or(DVec3::new(0.1, 0.1, 0.14), DVec3::from);
+    if let Some(c) = background {
+        image.background = vec3(c, "background")?;
+    }
     let settings = RenderSettings {
-        intersection: parse_intersection(intersection)?,
-        normals: parse_normals(normals)?,
-        shadows: parse_shadows(shadows)?,
+        intersection: parse_setting(intersection, "intersection method").py()?,
+        normals: parse_setting(normals, "normal method").py()?,
+        shadows: parse_setting(shadows, "shadow mode").py()?,
         max_depth: count(max_depth, "max_depth", 0, u32::MAX as i64)?,
         ..RenderSettings::default()
     };
     let placed = dsr::scene::Volume::new("volume", grid, &Transform::default()).py()?;
-    let camera = match camera {
-        Some(c) => Camera::from_py(c)?,
-        None => {
-            let (lo, hi) = placed.world_bounds();
-            Camera::auto(lo, hi)
-        }
-    }
-    .inner;
-    let lights = match lights {
-        Some(l) => lights_from_py(l)?,
-        None => vec![dsr::scene::Light::Point { position: camera.eye(), color: DVec3::ONE }],
-    };
-    let scene = Scene {
-        width: count(width, "width", 1, u32::MAX as i64)?,
-        height: count(height, "height", 1, u32::MAX as i64)?,
-        samples: count(samples, "samples", 1, 64)?,
-        background,
+    let camera = camera.map(|c| Camera::from_py(c).map(|c| c.inner)).transpose()?;
+    let lights = lights.map(lights_from_py).transpose()?;
+    let scene = SceneParts {
+        image,
         camera,
         lights,
         settings,
         volumes: vec![placed],
         surfaces: vec![Surface { volume: 0, iso, material, texture: None }],
         planes: Vec::new(),
-    };
+    }
+    .into_scene()
+    .py()?;
     let result = RenderResult::new(py, render_cancellable(py, &scene)?)?;
     if return_result {
         Ok(Py::new(py, result)?.into_any())

@@ -2,11 +2,12 @@
 
 use std::path::PathBuf;
 
+use dsr::setting::parse_setting;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
 use crate::errors::IntoPyResult as _;
-use crate::render::{count, encode_png, parse_intersection, parse_shadows, render_cancellable, RenderResult};
+use crate::render::{count, encode_png, render_cancellable, RenderResult};
 
 /// Largest side of the preview that ``_repr_png_`` renders.
 const PREVIEW_SIDE: u32 = 256;
@@ -97,10 +98,10 @@ impl Scene {
             scene.samples = count(s, "samples", 1, 64)?;
         }
         if let Some(s) = shadows {
-            scene.settings.shadows = parse_shadows(s)?;
+            scene.settings.shadows = parse_setting(s, "shadow mode").py()?;
         }
         if let Some(m) = intersection {
-            scene.settings.intersection = parse_intersection(m)?;
+            scene.settings.intersection = parse_setting(m, "intersection method").py()?;
         }
         RenderResult::new(py, render_cancellable(py, &scene)?)
     }

@@ -108,6 +108,31 @@ def test_bad_render_arguments_are_value_errors(kwargs, match):
         dsr.render(sphere_field(8), **kwargs)
 
 
+@pytest.mark.parametrize(
+    "light, match",
+    [
+        ({"position": (float("nan"), 0, 0)}, r"lights\[0\]\.position must be finite"),
+        ({"position": (0, 0, 0), "intensity": float("nan")}, r"lights\[0\]: color and intensity must be finite"),
+        ({"direction": (0, 0, -1), "color": (1, float("inf"), 1)}, r"lights\[0\]\.color must be finite"),
+        # finite, but too long to normalise: the core's constructor refuses it
+        ({"direction": (1e308, 1e308, 1e308)}, r"lights\[0\]\.direction must be a finite, non-zero vector"),
+        ({"type": "directional", "direction": (float("nan"), 0, 1)}, r"lights\[0\]\.direction must be finite"),
+    ],
+)
+def test_non_finite_lights_are_refused_naming_the_key(light, match):
+    with pytest.raises(ValueError, match=match):
+        dsr.render(sphere_field(8), iso=0.0, lights=[light])
+
+
+def test_settings_are_parsed_by_the_scene_files_names():
+    with pytest.raises(ValueError, match=r'unknown shadow mode "soft"; expected one of: fast, naive, off'):
+        dsr.render(sphere_field(8), iso=0.0, shadows="soft")
+    with pytest.raises(ValueError, match=r'unknown normal method "sobel"; expected one of: central, trilinear'):
+        dsr.render(sphere_field(8), iso=0.0, normals="sobel")
+    with pytest.raises(ValueError, match=r"lights\[1\]: unknown light type \"spot\"; expected one of: point, directional"):
+        dsr.render(sphere_field(8), iso=0.0, lights=[{"position": (0, 0, 0)}, {"type": "spot"}])
+
+
 def test_wrong_types_are_type_errors():
     v = sphere_field(8)
     with pytest.raises(TypeError):
