@@ -52,8 +52,8 @@ fn past_the_walk_limit_a_shadow_ray_meets_only_exterior_cells() {
         for _ in 0..4000 {
             // origins in and around the grid's world box [3, 17.7] x [-2, 16.7] x [1, 18.1]
             let p = DVec3::new(rng.next() * 20.0 + 0.5, rng.next() * 24.0 - 5.0, rng.next() * 22.0 - 1.0);
-            let (to_light, t_max) = light.shadow_direction(p);
-            let ray = Ray::new(p, to_light);
+            let sample = light.sample(p);
+            let (ray, t_max) = (Ray::new(p, sample.to_light), sample.t_max);
             let t_walk = bound.walk_limit(&ray, t_max);
             assert!((0.0..=t_max).contains(&t_walk), "{t_walk}");
             if t_walk < t_max {

@@ -4,7 +4,7 @@
 //! Local coordinates of a point `p` (index space) in cell `c` are `p - c`, in
 //! [0, 1]³; corner values are ordered by bits `x | y<<1 | z<<2`.
 
-use super::Method;
+use super::method::Method;
 use crate::math::{DVec3, Ray};
 use crate::traverse::CellSpan;
 use crate::volume::sample::trilinear;

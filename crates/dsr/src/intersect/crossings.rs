@@ -30,8 +30,10 @@
 use std::ops::ControlFlow;
 
 use super::cell::{self, Entry};
+use super::field::Field;
+use super::hit::{Hit, TraversalStats};
+use super::method::Method;
 use super::walk::{plain_crossing, Search, Visitor};
-use super::{Field, Hit, Method, TraversalStats};
 use crate::math::Ray;
 use crate::traverse::{CellSpan, HierWalk};
 use crate::volume::sample::cell_corners;

@@ -4,7 +4,10 @@
 use proptest::prelude::*;
 
 use super::*;
+use crate::classify::{CellClasses, MinMaxBlocks};
+use crate::math::DVec3;
 use crate::volume::sample::value_at;
+use crate::Grid;
 
 /// A field over `grid` for `iso`, with or without min/max blocks.
 struct Owned {

@@ -17,7 +17,9 @@
 use std::ops::ControlFlow;
 
 use super::cell::{self, CellResult, Entry};
-use super::{Field, Hit, Method, TraversalStats};
+use super::field::Field;
+use super::hit::{Hit, TraversalStats};
+use super::method::Method;
 use crate::math::{DVec3, Ray};
 use crate::traverse::{CellSpan, HierWalk, Step};
 use crate::volume::sample::cell_corners;

@@ -138,17 +138,17 @@ impl<'p, 's> Tracer<'p, 's> {
             Target::Plane(_) => None,
         };
         for (li, light) in scene.lights.iter().enumerate() {
-            let (to_light, t_max) = light.shadow_direction(origin);
-            let l = to_light.normalize();
-            if n.dot(l) <= 0.0 {
+            let s = light.sample(origin);
+            if n.dot(s.direction) <= 0.0 {
                 continue;
             }
+            // the ray along the unnormalised `to_light` (see `LightSample`)
             if scene.settings.shadows != ShadowMode::Off
-                && self.occluded(&Ray::new(origin, to_light), t_max, own_surface, Some(li))
+                && self.occluded(&Ray::new(origin, s.to_light), s.t_max, own_surface, Some(li))
             {
                 continue;
             }
-            local += shade::phong_light(&material, color, n, l, to_eye, light.color());
+            local += shade::phong_light(&material, color, n, s.direction, to_eye, s.radiance);
         }
         let r = material.reflectivity;
         let color = if r > 0.0 && depth < scene.settings.max_depth {

@@ -43,6 +43,13 @@ pub enum NormalMethod {
     Trilinear,
 }
 
+impl std::str::FromStr for NormalMethod {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> crate::Result<Self> {
+        crate::setting::parse_setting(s, "normal method")
+    }
+}
+
 /// What shading needs of a hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfacePoint {

@@ -50,7 +50,7 @@ mod view;
 use super::prepared::Prepared;
 use crate::classify::CellClasses;
 use crate::math::{box_corners, DVec3, Ray};
-use crate::scene::Light;
+use crate::scene::{Light, LightFocus};
 use view::{LightView, Projection, DEPTH_MARGIN};
 
 /// Texels per axis at most.
@@ -88,11 +88,9 @@ impl LightDepth {
             return None;
         }
         let centre = corners.iter().fold(DVec3::ZERO, |s, c| s + *c) / corners.len() as f64;
-        let (projection, axis) = match *light {
-            Light::Point { position, .. } => {
-                (Projection::Perspective { eye: position }, (centre - position).normalize())
-            }
-            Light::Directional { direction, .. } => (Projection::Orthographic, direction.normalize()),
+        let (projection, axis) = match light.focus()? {
+            LightFocus::Point(position) => (Projection::Perspective { eye: position }, (centre - position).normalize()),
+            LightFocus::Direction(direction) => (Projection::Orthographic, direction.normalize()),
         };
         if !axis.is_finite() {
             return None;
@@ -140,7 +138,7 @@ impl LightDepth {
     }
 
     /// For a shadow ray `origin + t·dir` towards this light (`dir` the
-    /// unnormalised direction of [`Light::shadow_direction`], `t` in
+    /// unnormalised `to_light` of [`Light::sample`], `t` in
     /// `(0, t_max)`): the `t` past which the ray meets only exterior cells
     /// and empty blocks, so its walk may stop there (at most `t_max`; 0: no
     /// cell on the way can stop it).

@@ -1,0 +1,70 @@
+//! One surface's view of a grid ([`Field`]): the samples, the cell classes
+//! for its isovalue and the min/max blocks, and where a walk along a ray
+//! starts and ends in it.
+
+use super::cell::Entry;
+use crate::classify::{CellClasses, MinMaxBlocks};
+use crate::math::{clip_to_box, DVec3, Ray};
+use crate::traverse::HierWalk;
+use crate::volume::Grid;
+
+/// One surface's view of a grid: the samples, the cell classes for its
+/// isovalue and, for empty-space skipping, the grid's min/max blocks.
+#[derive(Clone, Copy, Debug)]
+pub struct Field<'a> {
+    /// The samples.
+    pub grid: &'a Grid,
+    /// Transverse and interior cells for the isovalue.
+    pub classes: &'a CellClasses,
+    /// Min/max blocks (`None`: walk every cell).
+    pub blocks: Option<&'a MinMaxBlocks>,
+    /// With blocks: the index-space box around the blocks that are not empty
+    /// for the isovalue ([`MinMaxBlocks::active_bounds`]); `None`: all empty.
+    pub active: Option<[DVec3; 2]>,
+}
+
+impl<'a> Field<'a> {
+    /// The part `[t0, t1]` of `[t_min, t_max]` a walk along `ray` covers, and
+    /// what is known of the ray's entry into it. With blocks, the walk starts
+    /// where the ray enters the active box: if it crossed part of the grid
+    /// before, that part was empty, so it enters from outside. Without
+    /// blocks, the part inside the grid's box. `None`: nothing to walk.
+    #[inline(always)]
+    pub fn walk_span(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, f64, Entry)> {
+        let cd = self.classes.cell_dims();
+        let grid_hi = DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64);
+        if cd.contains(&0) {
+            return None;
+        }
+        match self.blocks {
+            None => {
+                let (t0, t1) = clip_to_box(ray, DVec3::ZERO, grid_hi, t_min, t_max)?;
+                Some((t0, t1, Entry::Unknown))
+            }
+            Some(_) => {
+                // the active box lies inside the grid's box
+                let [lo, hi] = self.active?;
+                let (t0, t1) = clip_to_box(ray, lo, hi, t_min, t_max)?;
+                // entering the active box after crossing part of the grid
+                // means having crossed empty blocks only
+                let entry = if t0 > t_min {
+                    match clip_to_box(ray, DVec3::ZERO, grid_hi, t_min, t_max) {
+                        Some((t_grid, _)) if t0 > t_grid => Entry::Outside,
+                        _ => Entry::Unknown,
+                    }
+                } else {
+                    Entry::Unknown
+                };
+                Some((t0, t1, entry))
+            }
+        }
+    }
+
+    /// The hierarchical walk over `[t0, t1]` from [`Field::walk_span`],
+    /// built where the caller binds it (a walk is a few hundred bytes, and
+    /// moving it out of an `Option` cost a copy per ray).
+    #[inline(always)]
+    pub fn walk_over(&self, ray: &Ray, t0: f64, t1: f64) -> HierWalk<'a> {
+        HierWalk::from_clipped(ray, self.classes.cell_dims(), self.blocks, self.classes.iso(), t0, t1)
+    }
+}
