@@ -19,7 +19,7 @@
 //! scene's size along the plane normal. So they do not re-hit the surface at
 //! their origin.
 
-use super::Material;
+use super::phong::Material;
 use crate::intersect::Hit;
 use crate::math::{DVec3, Ray};
 use crate::scene::{Plane, Scene};

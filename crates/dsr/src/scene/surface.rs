@@ -1,0 +1,51 @@
+//! Isosurfaces: a [`Surface`] is the isovalue tau of one volume (Jones
+//! 1997, section 3: values above tau are inside) with its material and an
+//! optional [`Texture`], a second field mapped onto it (section 5).
+
+use crate::colormap::Colormap;
+use crate::shade::Material;
+
+/// A second field mapped through a colour map as the diffuse colour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    /// Index into [`Scene::volumes`] of the field sampled at the hit.
+    pub volume: usize,
+    /// The colour map.
+    pub colormap: Colormap,
+    /// Field values mapped to the ends of the colour map.
+    pub range: (f64, f64),
+}
+
+/// An isosurface of one volume.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    /// Index into [`Scene::volumes`].
+    pub volume: usize,
+    /// The isovalue tau: values above it are inside.
+    pub iso: f64,
+    /// Appearance.
+    pub material: Material,
+    /// Optional second field mapped onto the surface.
+    pub texture: Option<Texture>,
+}
+
+/// Checks a material's ranges.
+///
+/// # Errors
+/// A message naming the offending field.
+pub fn validate_material(m: &Material) -> std::result::Result<(), String> {
+    if !(0.0..=1.0).contains(&m.reflectivity) {
+        return Err(format!("reflectivity {} must be in [0, 1]", m.reflectivity));
+    }
+    for (name, v) in
+        [("ambient", m.ambient), ("diffuse", m.diffuse), ("specular", m.specular), ("shininess", m.shininess)]
+    {
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err(format!("{name} {v} must be finite and non-negative"));
+        }
+    }
+    if !m.color.is_finite() || m.color.min_element() < 0.0 {
+        return Err(format!("color {:?} must be finite and non-negative", m.color.to_array()));
+    }
+    Ok(())
+}
