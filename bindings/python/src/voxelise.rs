@@ -6,7 +6,7 @@ use crate::errors::IntoPyResult;
 use crate::volume::Volume;
 use dsr::math::DVec3;
 use dsr::mesh::TriMesh;
-use dsr::voxelize::{voxelize, VoxelizeOptions};
+use dsr::voxelise::VoxeliseOptions;
 use numpy::{AllowTypeChange, PyArrayLike2};
 use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
@@ -50,9 +50,9 @@ pub fn voxelise(
         triangles.push(t);
     }
     let mesh = TriMesh::new(positions, triangles).py()?;
-    let opts = VoxelizeOptions { resolution, padding, band_voxels: band };
+    let opts = VoxeliseOptions { resolution, padding, band_voxels: band };
     let cancel = AtomicBool::new(false);
-    let out = py.detach(|| voxelize(&mesh, &opts, &cancel, &|_, _| {})).py()?;
+    let out = py.detach(|| dsr::voxelise::voxelise(&mesh, &opts, &cancel, &|_, _| {})).py()?;
     let category = py.get_type::<PyUserWarning>();
     for w in &out.warnings {
         let msg = std::ffi::CString::new(w.replace('\0', " ")).map_err(|e| PyValueError::new_err(e.to_string()))?;

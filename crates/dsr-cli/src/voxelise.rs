@@ -1,7 +1,7 @@
 //! `dsr voxelise`: turn a triangle mesh into a signed distance volume.
 //!
 //! Loads the mesh (`.obj`, `.stl`, `.ply`, `.off`), prints its size, bounds
-//! and closedness to stderr, voxelises it with [`dsr::voxelize::voxelize`]
+//! and closedness to stderr, voxelises it with [`dsr::voxelise::voxelise`]
 //! (positive inside, world units, surface at iso 0) under a progress bar, prints
 //! the library's warnings as `warning: ...`, and writes the grid.
 
@@ -13,7 +13,7 @@ use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use dsr::mesh::load_mesh;
-use dsr::voxelize::{voxelize, VoxelizeOptions};
+use dsr::voxelise::{voxelise, VoxeliseOptions};
 
 /// Voxelise a triangle mesh into a signed distance volume (positive inside,
 /// world units, surface at iso 0).
@@ -63,8 +63,8 @@ pub fn run(args: &VoxeliseArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         );
     }
 
-    let defaults = VoxelizeOptions::default();
-    let opts = VoxelizeOptions {
+    let defaults = VoxeliseOptions::default();
+    let opts = VoxeliseOptions {
         resolution: args.resolution,
         padding: args.padding,
         band_voxels: args.band.unwrap_or(defaults.band_voxels),
@@ -82,14 +82,14 @@ pub fn run(args: &VoxeliseArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         bar.set_length(total);
         bar.set_position(done.max(bar.position()));
     };
-    let result = voxelize(&mesh, &opts, cancel, &progress);
+    let result = voxelise(&mesh, &opts, cancel, &progress);
     bar.finish_and_clear();
-    let voxelized = result.with_context(|| format!("voxelising {}", args.mesh.display()))?;
-    for w in &voxelized.warnings {
+    let voxelised = result.with_context(|| format!("voxelising {}", args.mesh.display()))?;
+    for w in &voxelised.warnings {
         eprintln!("warning: {w}");
     }
 
-    let grid = &voxelized.grid;
+    let grid = &voxelised.grid;
     if !args.quiet {
         let [nx, ny, nz] = grid.dims();
         eprintln!("grid {nx}x{ny}x{nz}, spacing {:.6}, origin {:.4}", grid.spacing().x, grid.origin());

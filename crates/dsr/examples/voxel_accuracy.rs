@@ -12,7 +12,7 @@ use dsr::math::{DVec3, Ray};
 use dsr::mesh::{load_mesh, shapes, TriMesh};
 use dsr::scene::{Camera, Light, Projection, RenderSettings, Scene, Surface, Transform, Volume};
 use dsr::shade::Material;
-use dsr::voxelize::{point_triangle_dist2, voxelize, VoxelizeOptions};
+use dsr::voxelise::{point_triangle_dist2, voxelise, VoxeliseOptions};
 use dsr::Prepared;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -33,8 +33,8 @@ fn main() {
         let centre = 0.5 * (lo + hi);
         let extent = (hi - lo).length();
         for res in [32, 64, 128] {
-            let opts = VoxelizeOptions { resolution: res, ..VoxelizeOptions::default() };
-            let v = voxelize(mesh, &opts, &AtomicBool::new(false), &|_, _| {}).expect("voxelise");
+            let opts = VoxeliseOptions { resolution: res, ..VoxeliseOptions::default() };
+            let v = voxelise(mesh, &opts, &AtomicBool::new(false), &|_, _| {}).expect("voxelise");
             let voxel = v.grid.spacing().x;
             let cam = Camera::new(
                 centre + DVec3::new(3.0, -2.0, 1.5) * extent,

@@ -61,7 +61,7 @@ pub mod setting;
 pub mod shade;
 pub mod traverse;
 pub mod volume;
-pub mod voxelize;
+pub mod voxelise;
 
 pub use error::{Error, Result};
 pub use image::Image;

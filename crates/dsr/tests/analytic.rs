@@ -382,8 +382,8 @@ fn r1_surface_lying_on_a_plane_of_samples_has_no_holes() {
     // rounding once put a transverse cell's exit value on the outside and the
     // next, interior, cell was skipped, so 0.8% of rays went straight through
     let mesh = dsr::mesh::shapes::cuboid(DVec3::splat(-1.0), DVec3::splat(1.0));
-    let opts = dsr::voxelize::VoxelizeOptions { resolution: 128, ..Default::default() };
-    let v = dsr::voxelize::voxelize(&mesh, &opts, &std::sync::atomic::AtomicBool::new(false), &|_, _| {}).unwrap();
+    let opts = dsr::voxelise::VoxeliseOptions { resolution: 128, ..Default::default() };
+    let v = dsr::voxelise::voxelise(&mesh, &opts, &std::sync::atomic::AtomicBool::new(false), &|_, _| {}).unwrap();
     for method in METHODS {
         for skip in [true, false] {
             let mut s = one_surface_scene(

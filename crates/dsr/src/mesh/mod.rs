@@ -1,7 +1,7 @@
 //! Triangle meshes and their loaders.
 //!
 //! A [`TriMesh`] is an indexed triangle list in `f64` world coordinates: the
-//! input of the voxeliser ([`crate::voxelize`], which turns it into a signed
+//! input of the voxeliser ([`crate::voxelise`], which turns it into a signed
 //! distance volume as in Jones 1996, *The production of volume data from
 //! triangular meshes using voxelisation*).
 //!
@@ -13,7 +13,7 @@
 //! * [`TriMesh::new`] is the validating constructor (at least one triangle,
 //!   indices in range, finite coordinates). The fields are public for cheap
 //!   access; code that builds a `TriMesh` by hand should still go through
-//!   `new`, and [`crate::voxelize::voxelize`] re-validates its input.
+//!   `new`, and [`crate::voxelise::voxelise`] re-validates its input.
 //! * "Closed" means watertight after welding: every edge is shared by exactly
 //!   two triangles once vertices with bit-identical positions are merged
 //!   (so STL files, which repeat vertices per facet, can be closed too).

@@ -97,7 +97,7 @@ pub fn torus(center: DVec3, major: f64, minor: f64, rings: usize, segments: usiz
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::voxelize::winding_number;
+    use crate::voxelise::winding_number;
 
     #[test]
     fn shapes_are_closed_and_outward() {

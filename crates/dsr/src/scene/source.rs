@@ -17,7 +17,7 @@ use std::sync::Arc;
 use crate::io::{self, DType, Endian, RawDesc};
 use crate::math::DVec3;
 use crate::scene::desc::{CsgOpName, ImplicitDesc, VolumeDesc};
-use crate::voxelize::{csg, resample_onto, voxelize_implicit, Blob, CsgOp, Implicit, VoxelizeOptions};
+use crate::voxelise::{csg, resample_onto, voxelise_implicit, Blob, CsgOp, Implicit, VoxeliseOptions};
 use crate::{Error, Grid, Result};
 
 /// Samples along the longest axis of a blob or implicit volume, by default.
@@ -42,7 +42,7 @@ pub enum VolumeSource<'a> {
         /// The mesh file.
         path: &'a Path,
         /// Resolution, padding and band.
-        options: VoxelizeOptions,
+        options: VoxeliseOptions,
     },
     /// An implicit model sampled over a box: `blobs = [...]` (as
     /// [`Implicit::Blobs`]) or `implicit = { ... }`.
@@ -84,8 +84,8 @@ impl VolumeDesc {
             return Ok(VolumeSource::File { path, raw: self.raw_layout()? });
         }
         let source = if let Some(path) = &self.mesh {
-            let d = VoxelizeOptions::default();
-            let options = VoxelizeOptions {
+            let d = VoxeliseOptions::default();
+            let options = VoxeliseOptions {
                 resolution: self.resolution.unwrap_or(d.resolution),
                 padding: self.padding.unwrap_or(d.padding),
                 band_voxels: self.band.unwrap_or(d.band_voxels),
@@ -167,11 +167,11 @@ impl VolumeSource<'_> {
             VolumeSource::Mesh { path, options } => {
                 let mesh_path = base.join(path);
                 let m = crate::mesh::load_mesh(&mesh_path)?;
-                let v = crate::voxelize::voxelize(&m, options, cancel, &|_, _| {})?;
+                let v = crate::voxelise::voxelise(&m, options, cancel, &|_, _| {})?;
                 warnings.extend(v.warnings.into_iter().map(|w| format!("{}: {w}", mesh_path.display())));
                 Ok(v.grid)
             }
-            VolumeSource::Implicit { model, bounds, resolution } => voxelize_implicit(model, *bounds, *resolution),
+            VolumeSource::Implicit { model, bounds, resolution } => voxelise_implicit(model, *bounds, *resolution),
             VolumeSource::Csg { op, a, b } => {
                 let get = |n: &str| {
                     done.get(n).cloned().ok_or_else(|| {
@@ -228,7 +228,7 @@ mod tests {
         assert!(matches!(desc("file = \"v.nrrd\"\n").source().unwrap(), VolumeSource::File { raw: None, .. }));
         let d = desc("mesh = \"m.obj\"\nresolution = 64\n");
         let VolumeSource::Mesh { options, .. } = d.source().unwrap() else { panic!("not a mesh") };
-        assert_eq!((options.resolution, options.padding), (64, VoxelizeOptions::default().padding));
+        assert_eq!((options.resolution, options.padding), (64, VoxeliseOptions::default().padding));
         let d = desc("blobs = [{ center = [0, 0, 0], radius = 1.0 }]\nbounds = [[-1, -1, -1], [1, 1, 1]]\n");
         let VolumeSource::Implicit { model: Implicit::Blobs { threshold, .. }, resolution, .. } = d.source().unwrap()
         else {

@@ -1,12 +1,12 @@
-//! What [`voxelize`](super::voxelize) is asked for ([`VoxelizeOptions`]:
-//! resolution, padding, band width) and what it returns ([`Voxelized`]: the
+//! What [`voxelise`](super::voxelise) is asked for ([`VoxeliseOptions`]:
+//! resolution, padding, band width) and what it returns ([`Voxelised`]: the
 //! field and its warnings).
 
 use crate::Grid;
 
-/// Options of [`voxelize`].
+/// Options of [`voxelise`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct VoxelizeOptions {
+pub struct VoxeliseOptions {
     /// Samples along the longest axis of the mesh bounds, padding included
     /// (at least `2 * padding + 2`).
     pub resolution: usize,
@@ -17,15 +17,15 @@ pub struct VoxelizeOptions {
     pub band_voxels: f64,
 }
 
-impl Default for VoxelizeOptions {
+impl Default for VoxeliseOptions {
     fn default() -> Self {
         Self { resolution: 128, padding: 2, band_voxels: 3.0 }
     }
 }
 
-/// The result of [`voxelize`]: the field and what the caller should know.
+/// The result of [`voxelise`]: the field and what the caller should know.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Voxelized {
+pub struct Voxelised {
     /// The signed distance field.
     pub grid: Grid,
     /// Recoverable oddities (an open mesh, ...), one sentence each, for the

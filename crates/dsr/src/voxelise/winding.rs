@@ -243,7 +243,7 @@ mod tests {
     use super::*;
     use crate::mesh::shapes::uv_sphere;
     use crate::mesh::unit_cube;
-    use crate::voxelize::testutil::Lcg;
+    use crate::voxelise::testutil::Lcg;
 
     #[test]
     fn cube_winding_is_one_inside_zero_outside() {

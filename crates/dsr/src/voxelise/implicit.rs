@@ -179,7 +179,7 @@ impl Implicit {
 /// [`Error::InvalidInput`] for invalid model parameters, bounds that are not
 /// a finite box with extent, or `resolution < 2`; [`Error::TooLarge`] if the
 /// grid would not fit in memory.
-pub fn voxelize_implicit(model: &Implicit, bounds: (DVec3, DVec3), resolution: usize) -> Result<Grid> {
+pub fn voxelise_implicit(model: &Implicit, bounds: (DVec3, DVec3), resolution: usize) -> Result<Grid> {
     model.validate()?;
     let layout = Layout::new(bounds, resolution, 0)?;
     let [nx, ny, nz] = layout.dims;
@@ -213,7 +213,7 @@ mod tests {
         assert!(s.eval(c + DVec3::new(0.6, 0.8, 0.0)).abs() < 1e-12);
         assert!(s.eval(c + DVec3::splat(2.0)) < 0.0);
 
-        let g = voxelize_implicit(&s, cube(2.0), 41).unwrap();
+        let g = voxelise_implicit(&s, cube(2.0), 41).unwrap();
         assert_eq!(g.dims(), [41, 41, 41]);
         assert!((g.spacing().x - 0.1).abs() < 1e-12);
         // Sample (25, 20, 20) is at x = 0.5 = the centre.
@@ -241,7 +241,7 @@ mod tests {
         assert!((gy.eval(p) - gy.eval(p + DVec3::new(2.0, -4.0, 6.0))).abs() < 1e-9);
         // At p = scale/8 (1, 1, 1), g = 1.5 is its maximum and ∇g = 0: outside.
         assert!(gy.eval(DVec3::splat(0.25)) < 0.0);
-        let g = voxelize_implicit(&gy, cube(1.0), 33).unwrap();
+        let g = voxelise_implicit(&gy, cube(1.0), 33).unwrap();
         let (lo, hi) = g.value_range();
         assert!(lo < 0.0 && hi > 0.0 && hi <= 0.1 + 1e-6);
     }
@@ -269,10 +269,10 @@ mod tests {
     #[test]
     fn invalid_models_and_bounds_are_refused() {
         let s = Implicit::Sphere { center: DVec3::ZERO, radius: 1.0 };
-        assert!(voxelize_implicit(&s, cube(1.0), 1).is_err());
-        assert!(voxelize_implicit(&s, (DVec3::ONE, DVec3::ZERO), 8).is_err());
-        assert!(voxelize_implicit(&s, (DVec3::ZERO, DVec3::ZERO), 8).is_err());
-        assert!(voxelize_implicit(&s, cube(1.0), 1 << 22).is_err());
+        assert!(voxelise_implicit(&s, cube(1.0), 1).is_err());
+        assert!(voxelise_implicit(&s, (DVec3::ONE, DVec3::ZERO), 8).is_err());
+        assert!(voxelise_implicit(&s, (DVec3::ZERO, DVec3::ZERO), 8).is_err());
+        assert!(voxelise_implicit(&s, cube(1.0), 1 << 22).is_err());
         for bad in [
             Implicit::Sphere { center: DVec3::ZERO, radius: -1.0 },
             Implicit::Torus { center: DVec3::NAN, major: 1.0, minor: 0.1 },
@@ -283,7 +283,7 @@ mod tests {
                 threshold: 0.5,
             },
         ] {
-            assert!(matches!(voxelize_implicit(&bad, cube(1.0), 8), Err(Error::InvalidInput(_))), "{bad:?}");
+            assert!(matches!(voxelise_implicit(&bad, cube(1.0), 8), Err(Error::InvalidInput(_))), "{bad:?}");
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Voxelisation: triangle meshes and implicit models to scalar grids.
 //!
-//! [`voxelize`] turns a [`TriMesh`] into a signed distance field whose
+//! [`voxelise`] turns a [`TriMesh`] into a signed distance field whose
 //! isosurface at 0 is the mesh, following Jones 1996 (*The production of
 //! volume data from triangular meshes using voxelisation*): distances to the
 //! triangles are computed exactly near the surface and the field is then
@@ -55,11 +55,11 @@ use winding::FastWinding;
 
 pub use csg::{csg, resample_onto, CsgOp};
 pub use distance::point_triangle_dist2;
-pub use implicit::{voxelize_implicit, Blob, Implicit};
+pub use implicit::{voxelise_implicit, Blob, Implicit};
 pub use winding::winding_number;
 
 pub(crate) use layout::Layout;
-pub use options::{VoxelizeOptions, Voxelized};
+pub use options::{VoxeliseOptions, Voxelised};
 use warnings::mesh_warnings;
 
 /// Longest triangle edge, in voxels, in the winding number's tree (see
@@ -89,7 +89,7 @@ const WINDING_PIECE_VOXELS: f64 = 4.0;
 ///   self-intersecting closed parts (`w = 2`) are inside too. Small holes are
 ///   bridged, and flipped triangles affect only samples within about a
 ///   triangle's size of them. A mesh whose triangles all face inward has
-///   `w = −1` inside, so it has no inside at all; [`Voxelized::warnings`]
+///   `w = −1` inside, so it has no inside at all; [`Voxelised::warnings`]
 ///   says so (negative signed volume), as it does for open meshes and
 ///   inconsistent orientation.
 /// * **Method** (all in index space, voxel units). Exact distances come from
@@ -134,12 +134,12 @@ const WINDING_PIECE_VOXELS: f64 = 4.0;
 /// 2 * padding + 2)`, or a band that is not finite and positive;
 /// [`Error::TooLarge`] if the grid and its work arrays would not fit in memory;
 /// [`Error::Cancelled`] if `cancel` was set.
-pub fn voxelize(
+pub fn voxelise(
     mesh: &TriMesh,
-    opts: &VoxelizeOptions,
+    opts: &VoxeliseOptions,
     cancel: &AtomicBool,
     progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<Voxelized> {
+) -> Result<Voxelised> {
     mesh.validate()?;
     if !(opts.band_voxels.is_finite() && opts.band_voxels > 0.0) {
         return Err(Error::invalid(format!("band_voxels must be finite and positive, not {}", opts.band_voxels)));
@@ -272,5 +272,5 @@ pub fn voxelize(
     drop(labels);
     drop(near_winding);
     let grid = Grid::new(layout.dims, values, [h; 3], layout.origin.to_array())?;
-    Ok(Voxelized { grid, warnings })
+    Ok(Voxelised { grid, warnings })
 }

@@ -258,7 +258,7 @@ pub(crate) fn scan_slice(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::voxelize::testutil::Lcg;
+    use crate::voxelise::testutil::Lcg;
 
     /// Brute force: the minimum over a fine sampling of the triangle.
     fn sampled_dist2(p: DVec3, tri: &[DVec3; 3]) -> f64 {

@@ -1,7 +1,7 @@
 //! Constructive solid geometry on positive-inside fields.
 //!
 //! For fields that are positive inside and negative outside (as
-//! [`super::voxelize`] and [`super::implicit`] produce), the set operations
+//! [`super::voxelise`] and [`super::implicit`] produce), the set operations
 //! are sample-wise min/max (Ricci 1973; Wyvill et al. 1999 for the field
 //! view): union `max(a, b)`, intersection `min(a, b)`, difference
 //! `min(a, −b)`. For signed distance fields the result is exact outside the
@@ -115,14 +115,14 @@ fn trilinear(g: &Grid, p: DVec3) -> Option<f32> {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::voxelize::implicit::{voxelize_implicit, Implicit};
+    use crate::voxelise::implicit::{voxelise_implicit, Implicit};
 
     fn bounds() -> (DVec3, DVec3) {
         (DVec3::new(-2.0, -1.5, -1.5), DVec3::new(2.0, 1.5, 1.5))
     }
 
     fn sphere(x: f64) -> Grid {
-        voxelize_implicit(&Implicit::Sphere { center: DVec3::new(x, 0.0, 0.0), radius: 1.0 }, bounds(), 41).unwrap()
+        voxelise_implicit(&Implicit::Sphere { center: DVec3::new(x, 0.0, 0.0), radius: 1.0 }, bounds(), 41).unwrap()
     }
 
     /// The grid value at world point `p` (a sample).
@@ -154,7 +154,7 @@ mod tests {
     #[test]
     fn mismatched_grids_are_refused_naming_both_dims() {
         let a = sphere(0.0);
-        let b = voxelize_implicit(&Implicit::Sphere { center: DVec3::ZERO, radius: 1.0 }, bounds(), 21).unwrap();
+        let b = voxelise_implicit(&Implicit::Sphere { center: DVec3::ZERO, radius: 1.0 }, bounds(), 21).unwrap();
         let e = csg(CsgOp::Union, &a, &b).unwrap_err();
         let msg = e.to_string();
         assert!(msg.contains("[41, 31, 31]") && msg.contains("[21, 16, 16]"), "{msg}");
@@ -163,7 +163,7 @@ mod tests {
     #[test]
     fn resampling_makes_grids_combinable() {
         let a = sphere(-0.5);
-        let coarse = voxelize_implicit(
+        let coarse = voxelise_implicit(
             &Implicit::Sphere { center: DVec3::new(0.5, 0.0, 0.0), radius: 1.0 },
             (DVec3::new(-1.0, -1.2, -1.2), DVec3::new(2.0, 1.2, 1.2)),
             25,

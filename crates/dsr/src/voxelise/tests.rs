@@ -6,9 +6,9 @@ use super::*;
 use crate::mesh::shapes::{cuboid, torus, uv_sphere};
 use crate::mesh::unit_cube;
 
-fn run(mesh: &TriMesh, resolution: usize) -> Voxelized {
-    let opts = VoxelizeOptions { resolution, ..Default::default() };
-    voxelize(mesh, &opts, &AtomicBool::new(false), &|_, _| {}).unwrap()
+fn run(mesh: &TriMesh, resolution: usize) -> Voxelised {
+    let opts = VoxeliseOptions { resolution, ..Default::default() };
+    voxelise(mesh, &opts, &AtomicBool::new(false), &|_, _| {}).unwrap()
 }
 
 /// Trilinear sample of the grid at world point `p` (inside the grid).
@@ -53,30 +53,30 @@ fn bad_options_are_refused() {
     let cube = unit_cube();
     let cancel = AtomicBool::new(false);
     for opts in [
-        VoxelizeOptions { resolution: 0, ..Default::default() },
-        VoxelizeOptions { resolution: 1, ..Default::default() },
-        VoxelizeOptions { band_voxels: f64::NAN, ..Default::default() },
-        VoxelizeOptions { band_voxels: 0.0, ..Default::default() },
+        VoxeliseOptions { resolution: 0, ..Default::default() },
+        VoxeliseOptions { resolution: 1, ..Default::default() },
+        VoxeliseOptions { band_voxels: f64::NAN, ..Default::default() },
+        VoxeliseOptions { band_voxels: 0.0, ..Default::default() },
     ] {
-        assert!(matches!(voxelize(&cube, &opts, &cancel, &|_, _| {}), Err(Error::InvalidInput(_))));
+        assert!(matches!(voxelise(&cube, &opts, &cancel, &|_, _| {}), Err(Error::InvalidInput(_))));
     }
     for resolution in [1 << 20, usize::MAX / 2, usize::MAX] {
-        let huge = VoxelizeOptions { resolution, ..Default::default() };
-        assert!(voxelize(&cube, &huge, &cancel, &|_, _| {}).is_err());
+        let huge = VoxeliseOptions { resolution, ..Default::default() };
+        assert!(voxelise(&cube, &huge, &cancel, &|_, _| {}).is_err());
     }
     let bad = TriMesh { positions: vec![DVec3::ZERO], triangles: vec![[0, 0, 5]] };
-    assert!(voxelize(&bad, &VoxelizeOptions::default(), &cancel, &|_, _| {}).is_err());
+    assert!(voxelise(&bad, &VoxeliseOptions::default(), &cancel, &|_, _| {}).is_err());
 }
 
 #[test]
 fn cancel_and_progress() {
     let cube = unit_cube();
-    let opts = VoxelizeOptions { resolution: 16, ..Default::default() };
-    let r = voxelize(&cube, &opts, &AtomicBool::new(true), &|_, _| {});
+    let opts = VoxeliseOptions { resolution: 16, ..Default::default() };
+    let r = voxelise(&cube, &opts, &AtomicBool::new(true), &|_, _| {});
     assert!(matches!(r, Err(Error::Cancelled)));
     let calls = AtomicU64::new(0);
     let last_total = AtomicU64::new(0);
-    let v = voxelize(&cube, &opts, &AtomicBool::new(false), &|_, total| {
+    let v = voxelise(&cube, &opts, &AtomicBool::new(false), &|_, total| {
         calls.fetch_add(1, Ordering::Relaxed);
         last_total.store(total, Ordering::Relaxed);
     })
@@ -249,8 +249,8 @@ fn open_mesh_signs_match_exact_winding_everywhere() {
 fn small_band_still_signs_every_sample() {
     let c = DVec3::new(0.3, 0.1, 0.0);
     let sphere = uv_sphere(c, 1.0, 24, 48);
-    let opts = VoxelizeOptions { resolution: 24, padding: 2, band_voxels: 0.3 };
-    let v = voxelize(&sphere, &opts, &AtomicBool::new(false), &|_, _| {}).unwrap();
+    let opts = VoxeliseOptions { resolution: 24, padding: 2, band_voxels: 0.3 };
+    let v = voxelise(&sphere, &opts, &AtomicBool::new(false), &|_, _| {}).unwrap();
     let g = &v.grid;
     let h = g.spacing().x as f32;
     let [nx, ny, nz] = g.dims();

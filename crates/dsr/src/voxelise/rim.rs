@@ -144,8 +144,8 @@ fn box_distance2(a_lo: DVec3, a_hi: DVec3, b_lo: DVec3, b_hi: DVec3) -> f64 {
 mod tests {
     use super::*;
     use crate::mesh::shapes::{cuboid, uv_sphere};
-    use crate::voxelize::testutil::Lcg;
-    use crate::voxelize::winding_number;
+    use crate::voxelise::testutil::Lcg;
+    use crate::voxelise::winding_number;
 
     #[test]
     fn closed_meshes_have_no_rims_and_open_ones_do() {

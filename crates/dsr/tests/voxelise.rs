@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use dsr::mesh::{load_mesh, TriMesh};
-use dsr::voxelize::{voxelize, winding_number, VoxelizeOptions};
+use dsr::voxelise::{voxelise, winding_number, VoxeliseOptions};
 use dsr::Error;
 use glam::DVec3;
 
@@ -20,9 +20,9 @@ fn testdata(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/meshes").join(name)
 }
 
-fn voxelize_default(mesh: &TriMesh, resolution: usize) -> dsr::voxelize::Voxelized {
-    let opts = VoxelizeOptions { resolution, ..Default::default() };
-    voxelize(mesh, &opts, &AtomicBool::new(false), &|_, _| {}).expect("voxelize")
+fn voxelise_default(mesh: &TriMesh, resolution: usize) -> dsr::voxelise::Voxelised {
+    let opts = VoxeliseOptions { resolution, ..Default::default() };
+    voxelise(mesh, &opts, &AtomicBool::new(false), &|_, _| {}).expect("voxelise")
 }
 
 #[test]
@@ -43,9 +43,9 @@ fn committed_meshes_load_with_the_expected_topology() {
 
 #[test]
 fn all_cube_formats_voxelise_to_the_same_field() {
-    let reference = voxelize_default(&load_mesh(&testdata("cube.obj")).unwrap(), 20).grid;
+    let reference = voxelise_default(&load_mesh(&testdata("cube.obj")).unwrap(), 20).grid;
     for name in ["cube.stl", "cube.ply"] {
-        let grid = voxelize_default(&load_mesh(&testdata(name)).unwrap(), 20).grid;
+        let grid = voxelise_default(&load_mesh(&testdata(name)).unwrap(), 20).grid;
         assert_eq!(grid, reference, "{name}");
     }
     // The field is positive at the centre and the surface sits on the cube.
@@ -58,7 +58,7 @@ fn all_cube_formats_voxelise_to_the_same_field() {
 #[test]
 fn tetrahedron_signs_match_the_analytic_inside_test() {
     let mesh = load_mesh(&testdata("tetra.off")).unwrap();
-    let v = voxelize_default(&mesh, 24);
+    let v = voxelise_default(&mesh, 24);
     let g = &v.grid;
     let [nx, ny, nz] = g.dims();
     for k in 0..nz {
@@ -79,7 +79,7 @@ fn tetrahedron_signs_match_the_analytic_inside_test() {
 #[test]
 fn open_mesh_warns() {
     let mesh = load_mesh(&testdata("cube_open.obj")).unwrap();
-    let v = voxelize_default(&mesh, 16);
+    let v = voxelise_default(&mesh, 16);
     assert!(v.warnings.iter().any(|w| w.starts_with("mesh is not closed: 4 boundary edges")), "{:?}", v.warnings);
 }
 
