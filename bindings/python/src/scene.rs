@@ -14,7 +14,7 @@ const PREVIEW_SIDE: u32 = 256;
 
 /// A scene file (TOML: image, camera, render settings, lights, volumes,
 /// surfaces, planes), loaded with its volumes and validated. See the scene
-/// file documentation of the ``dsr`` crate (``scene/desc.rs``) for the keys.
+/// file documentation of the ``dsr`` crate (``scene/desc/mod.rs``) for the keys.
 #[pyclass(frozen, module = "dsr", name = "Scene")]
 pub struct Scene {
     inner: dsr::Scene,

@@ -255,9 +255,9 @@ mod tests {
         assert_eq!(crate::Error::from(LightError::Position).to_string(), "light position must be finite");
     }
 
-    /// The tracer today shades with `shadow_direction(p).0.normalize()` and
-    /// casts its shadow ray along the unnormalised vector up to its bound:
-    /// `sample` must give exactly those numbers.
+    /// Before `sample`, the tracer shaded with `shadow_direction(p).0.normalize()`
+    /// and cast its shadow ray along the unnormalised vector up to its bound:
+    /// `sample` must give exactly those numbers, so images stay byte-identical.
     #[test]
     fn sample_is_bit_identical_to_the_tracers_arithmetic() {
         let lights = [
