@@ -23,7 +23,8 @@ pub enum Encoding {
 pub enum ByteSkip {
     /// Skip this many bytes (of decompressed data for gzip).
     Bytes(u64),
-    /// `byte skip: -1`: the samples are the last bytes of the file (raw encoding only).
+    /// `byte skip: -1`: the samples are the last bytes of the file (for gzip:
+    /// of the decompressed stream).
     AtEnd,
 }
 
@@ -289,9 +290,6 @@ fn validate(f: Fields, path: &Path, ended_by_blank: bool) -> Result<NrrdHeader> 
     let (spacing, rotation_dropped) = space::spacing(directions.as_deref(), spacings.as_deref(), path)?;
 
     let byte_skip = f.byte_skip.unwrap_or(ByteSkip::Bytes(0));
-    if byte_skip == ByteSkip::AtEnd && encoding != Encoding::Raw {
-        return Err(Error::format(path, "byte skip -1 is only allowed with raw encoding"));
-    }
     let data_file = f.data_file.map(|name| resolve_data_file(path, &name));
     if data_file.is_none() && !ended_by_blank {
         return Err(Error::format(path, "header has no \"data file\" field and no blank line before attached data"));

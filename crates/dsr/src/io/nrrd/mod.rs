@@ -12,8 +12,8 @@
 //! * Fields used: `type`, `dimension` (3, or 4 with a leading axis of size 1,
 //!   which is dropped), `sizes`, `endian`, `encoding` (`raw`, `gzip`/`gz`; other
 //!   encodings are refused), `spacings`, `space`, `space dimension`,
-//!   `space directions`, `space origin`, `byte skip` (`-1`, "data at the end",
-//!   only for raw encoding), `line skip`, `data file` (relative to the header's
+//!   `space directions`, `space origin`, `byte skip` (`-1`: the samples are the
+//!   last bytes, of the decompressed data for gzip), `line skip`, `data file` (relative to the header's
 //!   folder; multi-file forms are refused). Other fields are ignored.
 //! * Spacing per axis is the *length* of its `space directions` vector, else
 //!   the absolute `spacings` value, else 1. A non-diagonal direction matrix
@@ -21,9 +21,10 @@
 //!   dropped and [`NrrdHeader::rotation_dropped`] says so. Coordinates are
 //!   taken as they are in the file's `space` (no RAS/LPS conversion).
 //! * The origin is `space origin`, else 0.
-//! * Data after the samples is ignored (a detached header may describe part of
-//!   a larger file); missing data is an error ("expected N bytes, found M").
-//!   Gzip data is read through a limit of exactly the bytes needed.
+//! * Without a line or byte skip the data must be exactly the samples (more is
+//!   refused with the count of extra bytes); with one, data after the samples
+//!   is ignored (a detached header may describe part of a larger file).
+//!   Missing data is an error ("expected N bytes, found M"). See `data.rs`.
 //! * [`write()`] stores `float`, little endian, gzip encoding, with
 //!   `space directions` (the diagonal spacing) and `space origin`.
 

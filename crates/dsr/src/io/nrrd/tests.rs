@@ -154,7 +154,6 @@ fn missing_fields_are_named() {
         ("NRRD0004\ntype: float\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n\n", "\"endian\""),
         ("NRRD0004\ntype: float\ndimension: 3\nsizes: 1 1 1\nendian: big\n\n", "\"encoding\""),
         ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n", "blank line"),
-        ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: gzip\nbyte skip: -1\n\n", "-1"),
         ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\nspacings: 1 0 1\n\n", "along y"),
         ("", "empty file"),
     ];
@@ -220,4 +219,85 @@ fn write_then_load_round_trips() {
     let h = parse_header(&mut BufReader::new(std::fs::File::open(&p).unwrap()), &p).unwrap();
     assert_eq!(h.encoding, Encoding::Gzip);
     assert!(!h.rotation_dropped);
+}
+
+/// A minimal NIfTI-1 single-file header (348 bytes) and its 4-byte extension
+/// flag, for `dims` u8 samples: what a `.nii` holds before its samples.
+fn nifti1_header(dims: [u16; 3]) -> Vec<u8> {
+    let mut h = vec![0u8; 352];
+    h[0..4].copy_from_slice(&348i32.to_le_bytes());
+    for (i, d) in [3u16, dims[0], dims[1], dims[2], 1, 1, 1, 1].iter().enumerate() {
+        h[40 + 2 * i..42 + 2 * i].copy_from_slice(&d.to_le_bytes());
+    }
+    h[70..72].copy_from_slice(&2i16.to_le_bytes()); // datatype: uint8
+    h[72..74].copy_from_slice(&8i16.to_le_bytes()); // bitpix
+    h[108..112].copy_from_slice(&352f32.to_le_bytes()); // vox_offset
+    h[344..348].copy_from_slice(b"n+1\0");
+    h
+}
+
+#[test]
+fn r14_detached_gzip_nifti_reads_with_byte_skip_minus_one() {
+    // pynrrd's BallBinary30x30x30_nifti.nhdr: the data file is a gzipped NIfTI.
+    let dir = tempfile::tempdir().unwrap();
+    let samples: Vec<u8> = (0..2 * 3 * 4).map(|v| (v * 7) as u8).collect();
+    let mut nii = nifti1_header([2, 3, 4]);
+    nii.extend(&samples);
+    std::fs::write(dir.path().join("ball.nii.gz"), gzip(&nii)).unwrap();
+    let fields = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 3 4\nencoding: gzip\ndata file: ball.nii.gz\n";
+    let p = write_file(dir.path(), "ball.nhdr", &format!("{fields}byte skip: -1\n"), b"");
+    let g = load_volume(&p, None).unwrap();
+    assert_eq!(g.data(), &samples.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]);
+
+    // Without the skip, the NIfTI header is not read as samples.
+    let p = write_file(dir.path(), "noskip.nhdr", fields, b"");
+    let e = load_volume(&p, None).unwrap_err().to_string();
+    assert!(e.contains("ball.nii.gz") && e.contains("376 bytes, 352 more than the 24 bytes"), "{e}");
+    assert!(e.contains("byte skip: -1"), "{e}");
+
+    // Too little decompressed data for the samples.
+    std::fs::write(dir.path().join("ball.nii.gz"), gzip(&samples[..20])).unwrap();
+    let p = write_file(dir.path(), "short.nhdr", &format!("{fields}byte skip: -1\n"), b"");
+    let e = load_volume(&p, None).unwrap_err().to_string();
+    assert!(e.contains("expected 24 bytes") && e.contains("found 20"), "{e}");
+}
+
+#[test]
+fn r14_extra_data_is_refused_with_its_count_unless_a_skip_locates_the_samples() {
+    let dir = tempfile::tempdir().unwrap();
+    let values: Vec<u16> = (0..12).collect();
+    let mut data = u16_be(&values);
+    data.extend(b"tail");
+    // attached raw and gzip: 4 bytes too many
+    let p = write_file(dir.path(), "r.nrrd", &format!("{BASE}encoding: raw\n\n"), &data);
+    let e = load_volume(&p, None).unwrap_err().to_string();
+    assert!(e.contains("r.nrrd") && e.contains("4 more than the 24 bytes of samples"), "{e}");
+    let p = write_file(dir.path(), "g.nrrd", &format!("{BASE}encoding: gzip\n\n"), &gzip(&data));
+    let e = load_volume(&p, None).unwrap_err().to_string();
+    assert!(e.contains("g.nrrd") && e.contains("4 more than the 24 bytes of samples"), "{e}");
+    // an explicit skip says where the samples are: the tail is ignored
+    let p = write_file(dir.path(), "s.nrrd", &format!("{BASE}encoding: raw\nbyte skip: 2\n\n"), &data[..]);
+    assert_eq!(load_volume(&p, None).unwrap().get(0, 0, 0), 1.0);
+    let mut front = b"HEAD".to_vec();
+    front.extend(u16_be(&values));
+    for enc in ["raw", "gzip"] {
+        let body = if enc == "raw" { front.clone() } else { gzip(&front) };
+        let p = write_file(dir.path(), "e.nrrd", &format!("{BASE}encoding: {enc}\nbyte skip: -1\n\n"), &body);
+        let g = load_volume(&p, None).unwrap();
+        assert_eq!(g.data(), &values.iter().map(|&v| v as f32).collect::<Vec<_>>()[..], "{enc}");
+    }
+}
+
+#[test]
+fn gzip_bomb_with_byte_skip_minus_one_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    let zeros = vec![0u8; 1 << 20];
+    for _ in 0..(super::data::MAX_EXTRA_BYTES >> 20) + 1 {
+        enc.write_all(&zeros).unwrap();
+    }
+    let body = enc.finish().unwrap();
+    let p = write_file(dir.path(), "b.nrrd", &format!("{BASE}encoding: gzip\nbyte skip: -1\n\n"), &body);
+    let e = load_volume(&p, None).unwrap_err().to_string();
+    assert!(e.contains("b.nrrd") && e.contains("more than"), "{e}");
 }
