@@ -11,6 +11,9 @@
 //! * Gzip data is read through a limit of the expected size plus one byte, so
 //!   a small file that expands without bound is refused without exhausting
 //!   memory. Multi-member gzip (as `pigz` writes) is accepted.
+//! * A file (or decompressed stream) with no `header_bytes` that starts like
+//!   a format with a header (NRRD, NIfTI-1/2, NumPy) is refused saying so, so
+//!   that a renamed `.nii` is not rendered with its header read as samples.
 //! * The file has no spacing or origin: the grid gets spacing 1 and origin 0,
 //!   which the caller overrides.
 //! * [`write()`] stores little-endian `f32` with no header.
@@ -59,6 +62,9 @@ pub(super) fn load(path: &Path, desc: Option<&RawDesc>, gzip: bool) -> Result<Gr
 /// [`Error::Io`] if it cannot be read; [`Error::TooLarge`] past the memory limit.
 pub fn read_file(path: &Path, desc: &RawDesc, gzip: bool) -> Result<Grid> {
     let data_bytes = data_bytes(path, desc)?;
+    if desc.header_bytes == 0 {
+        refuse_other_format(path, gzip)?;
+    }
     let file = super::open(path)?;
     if gzip {
         // Limit: the expected size plus one byte, to detect (not read) excess.
@@ -107,6 +113,53 @@ pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
             super::write_f32_le(w, grid.data(), path)
         }
     })
+}
+
+/// Longest header [`sniff`] looks at: NIfTI-1's 348 bytes.
+const SNIFF_BYTES: usize = 348;
+
+/// Refuses a file whose first bytes (decompressed if `gzip`) are another
+/// format's magic, naming that format and the extension that reads it.
+fn refuse_other_format(path: &Path, gzip: bool) -> Result<()> {
+    let mut head = vec![0u8; SNIFF_BYTES];
+    let file = super::open(path)?;
+    let n = if gzip {
+        super::stream::read_full(&mut MultiGzDecoder::new(BufReader::new(file)), &mut head, path)?
+    } else {
+        super::stream::read_full(&mut BufReader::new(file), &mut head, path)?
+    };
+    match sniff(&head[..n]) {
+        Some((what, ext)) => Err(Error::format(
+            path,
+            format!(
+                "this is {what}, not headerless raw data; name it {ext}{} so that its header is read \
+                 (and give no dims or dtype)",
+                if gzip { ".gz" } else { "" }
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The format whose magic bytes start `head`, and its extension.
+fn sniff(head: &[u8]) -> Option<(&'static str, &'static str)> {
+    let i32_at = |at: usize| -> Option<[i32; 2]> {
+        let b: [u8; 4] = head.get(at..at + 4)?.try_into().ok()?;
+        Some([i32::from_le_bytes(b), i32::from_be_bytes(b)])
+    };
+    if head.starts_with(b"NRRD000") {
+        return Some(("an NRRD file (it starts with \"NRRD000\")", ".nrrd"));
+    }
+    if head.starts_with(b"\x93NUMPY") {
+        return Some(("a NumPy array file (it starts with \"\\x93NUMPY\")", ".npy"));
+    }
+    if i32_at(0)?.contains(&348) && matches!(head.get(344..348), Some(b"n+1\0") | Some(b"ni1\0")) {
+        return Some(("a NIfTI-1 file (its header size is 348 and its magic \"n+1\" or \"ni1\")", ".nii"));
+    }
+    if i32_at(0)?.contains(&540) && matches!(head.get(4..8), Some(b"n+2\0") | Some(b"ni2\0")) {
+        return Some(("a NIfTI-2 file (its header size is 540 and its magic \"n+2\")", ".nii"));
+    }
+    None
 }
 
 /// Bytes of sample data `desc` implies (overflow-safe).
@@ -319,6 +372,43 @@ mod tests {
         let e = load_volume(&p, Some(&RawDesc::new([2, 1, 1], DType::F32))).unwrap_err();
         assert!(matches!(e, Error::Format { .. }), "{e:?}");
         assert!(e.to_string().contains("n.raw") && e.to_string().contains("(1, 0, 0)"), "{e}");
+    }
+
+    #[test]
+    fn r14_raw_that_is_really_nifti_nrrd_or_npy_says_so() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut nifti = vec![0u8; 352];
+        nifti[0..4].copy_from_slice(&348i32.to_le_bytes());
+        nifti[344..348].copy_from_slice(b"n+1\0");
+        nifti.extend([0u8; 8]);
+        let mut nifti2 = 540i32.to_be_bytes().to_vec();
+        nifti2.extend(b"n+2\0");
+        nifti2.extend([0u8; 600]);
+        let nrrd = b"NRRD0004\ntype: uchar\n\n12345678".to_vec();
+        let npy = b"\x93NUMPY\x01\x00rest of it".to_vec();
+        let desc = RawDesc::new([2, 2, 2], DType::U8);
+        for (name, bytes, what, ext) in [
+            ("n1.raw", &nifti, "NIfTI-1", ".nii"),
+            ("n2.dat", &nifti2, "NIfTI-2", ".nii"),
+            ("h.raw", &nrrd, "NRRD", ".nrrd"),
+            ("a.bin", &npy, "NumPy", ".npy"),
+        ] {
+            let p = dir.path().join(name);
+            std::fs::write(&p, bytes).unwrap();
+            let e = load_volume(&p, Some(&desc)).unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains(what) && e.contains(&format!("name it {ext} ")), "{e}");
+            let pz = dir.path().join(format!("{name}.gz"));
+            std::fs::write(&pz, gzip(bytes)).unwrap();
+            let e = load_volume(&pz, Some(&desc)).unwrap_err().to_string();
+            assert!(e.contains(what) && e.contains(&format!("name it {ext}.gz ")), "{e}");
+        }
+        // a header skip says the caller knows: the samples after it are read
+        let p = dir.path().join("n1.raw");
+        let skip = RawDesc { header_bytes: 352, ..desc };
+        assert_eq!(load_volume(&p, Some(&skip)).unwrap().data(), &[0.0; 8]);
+        // 348 at the start without the magic is just data
+        std::fs::write(&p, &nifti[..8]).unwrap();
+        assert!(load_volume(&p, Some(&desc)).is_ok());
     }
 
     #[test]
