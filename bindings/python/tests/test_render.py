@@ -118,6 +118,17 @@ def test_render_result_save(tmp_path, sphere):
     np.testing.assert_array_equal(decode_png((tmp_path / "a.png").read_bytes()), r.image)
 
 
+
+def test_save_refuses_bad_output_paths_naming_them(tmp_path, sphere):
+    r = dsr.render(sphere, iso=0.0, width=8, height=8, return_result=True)
+    with pytest.raises(FileNotFoundError, match="gone.*does not exist"):
+        r.save(tmp_path / "gone" / "a.png")
+    with pytest.raises(dsr.FormatError, match=r"a\.jpg.*supported: \.png"):
+        r.save(tmp_path / "a.jpg")
+    with pytest.raises(FileNotFoundError, match="gone.*does not exist"):
+        dsr.Volume(sphere_field(4)).save(tmp_path / "gone" / "v.nrrd")
+    assert list(tmp_path.iterdir()) == []
+
 def write_scene(tmp_path, body: str, field=None, name="s.toml"):
     np.save(tmp_path / "v.npy", sphere_field() if field is None else field)
     p = tmp_path / name

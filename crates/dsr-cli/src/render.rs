@@ -3,11 +3,14 @@
 use crate::args::RenderArgs;
 use crate::progress;
 use anyhow::{bail, Context};
+use dsr::output::check_output;
 use dsr::scene::desc::load_scene_with_warnings;
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
+    check_outputs(a)?;
     if let Some(n) = a.threads {
         if n == 0 {
             bail!("--threads must be at least 1");
@@ -76,6 +79,28 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         }
         let text = serde_json::to_string_pretty(&v)?;
         dsr::output::write_atomic(p, |f| f.write_all(text.as_bytes()).map_err(|e| dsr::Error::io(p, e)))?;
+    }
+    Ok(())
+}
+
+/// Refuses, before loading anything, an output whose folder is missing,
+/// that is the scene file, whose extension its writer does not produce, or
+/// that two outputs share.
+fn check_outputs(a: &RenderArgs) -> anyhow::Result<()> {
+    let outputs: Vec<(&Path, &str)> = [
+        (Some(&a.output), ".png"),
+        (a.depth.as_ref(), ".npy"),
+        (a.normals.as_ref(), ".npy"),
+        (a.stats.as_ref(), ".json"),
+    ]
+    .into_iter()
+    .filter_map(|(p, ext)| p.map(|p| (p.as_path(), ext)))
+    .collect();
+    for (i, &(path, ext)) in outputs.iter().enumerate() {
+        check_output(path, &[ext], &[&a.scene])?;
+        if let Some((other, _)) = outputs[..i].iter().find(|(o, _)| o == &path) {
+            bail!("{}: given as two outputs; each output needs its own file", other.display());
+        }
     }
     Ok(())
 }

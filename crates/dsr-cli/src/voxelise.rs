@@ -21,7 +21,7 @@ use dsr::voxelise::{voxelise, VoxeliseOptions};
 pub struct VoxeliseArgs {
     /// The mesh to voxelise (.obj, .stl, .ply or .off).
     pub mesh: PathBuf,
-    /// Output volume (.nrrd, .npy or .raw.gz).
+    /// Output volume (.nrrd, .nii, .nii.gz, .npy, .raw or .raw.gz).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Samples along the longest axis of the mesh bounds, padding included.
@@ -43,6 +43,9 @@ pub struct VoxeliseArgs {
 /// # Errors
 /// Loading, voxelising or writing failed, or `cancel` was set (Ctrl-C).
 pub fn run(args: &VoxeliseArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
+    // Before any work: a volume extension, an existing folder, not the mesh itself.
+    dsr::io::check_volume_output(&args.output)?;
+    dsr::output::check_output(&args.output, &[], &[&args.mesh])?;
     // Library errors name the file already.
     let mesh = load_mesh(&args.mesh).context("loading mesh")?;
     if !args.quiet {

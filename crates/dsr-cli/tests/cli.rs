@@ -648,6 +648,40 @@ fn cases() -> Vec<Bad> {
             expect: &["s.toml", "line 18", "length 3"],
         },
         Bad {
+            name: "raw volume that is really a NIfTI",
+            scene: |s| s.to_string(),
+            setup: |d| {
+                let mut nii = vec![0u8; 352];
+                nii[0..4].copy_from_slice(&348i32.to_le_bytes());
+                nii[344..348].copy_from_slice(b"n+1\0");
+                nii.resize(352 + 16 * 16 * 16, 0);
+                std::fs::write(d.join("ball.raw"), nii).unwrap();
+            },
+            extra_args: &[],
+            expect: &["ball.raw", "NIfTI-1", "name it .nii"],
+        },
+        Bad {
+            name: "NRRD data longer than its samples",
+            scene: nrrd_scene,
+            setup: |d| nrrd(d, "type: uchar\ndimension: 3\nsizes: 2 1 1\nencoding: raw\n"),
+            extra_args: &[],
+            expect: &["v.nrrd", "1 more than the 2 bytes of samples", "byte skip: -1"],
+        },
+        Bad {
+            name: "malformed OBJ mesh",
+            scene: |s| s.replace("file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"", "mesh = \"m.obj\""),
+            setup: |d| std::fs::write(d.join("m.obj"), "usemtl\nv 0 0 0\nv 1 0 0\nv 0 1 \\\n 0\nf 1 2 7\n").unwrap(),
+            extra_args: &[],
+            expect: &["m.obj", "line 6", "vertex 7"],
+        },
+        Bad {
+            name: "depth output in a missing folder",
+            scene: |s| s.to_string(),
+            setup: no_setup,
+            extra_args: &["--depth", "/nonexistent-dsr-dir/d.png"],
+            expect: &["/nonexistent-dsr-dir/d.png", "does not exist"],
+        },
+        Bad {
             name: "1x1x1 volume",
             scene: |s| s.replace("ball.raw", "one.raw").replace("dims = [16, 16, 16]", "dims = [1, 1, 1]"),
             setup: |d| std::fs::write(d.join("one.raw"), [7u8]).unwrap(),
@@ -844,4 +878,64 @@ fn scene_with_an_open_mesh_warns() {
     let o = dsr().args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("warning: "), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn r14_bad_output_paths_are_refused_up_front_naming_the_given_path() {
+    let dir = tempfile::tempdir().unwrap();
+    // No ball.raw: a refusal that names the output came before any loading.
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, GOOD_SCENE).unwrap();
+    let mesh = dir.path().join("m.nrrd"); // a "mesh" whose name is a volume extension
+    std::fs::write(&mesh, "v 0 0 0\n").unwrap();
+    let d = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let s = d("s.toml");
+    let cases: Vec<(Vec<String>, String, &str)> = vec![
+        (vec!["render".into(), s.clone(), "-o".into(), d("out.jpg")], d("out.jpg"), "supported: .png"),
+        (vec!["render".into(), s.clone(), "-o".into(), d("gone/out.png")], d("gone/out.png"), "folder"),
+        (
+            vec!["render".into(), s.clone(), "-o".into(), d("out.png"), "--stats".into(), d("s.toml")],
+            d("s.toml"),
+            "supported: .json",
+        ),
+        (vec!["render".into(), s.clone(), "-o".into(), d("s.toml")], d("s.toml"), "supported: .png"),
+        (vec!["render".into(), s.clone(), "-o".into(), d(".")], d("."), "is a folder"),
+        (
+            vec![
+                "render".into(),
+                s.clone(),
+                "-o".into(),
+                d("o.png"),
+                "--depth".into(),
+                d("x.npy"),
+                "--normals".into(),
+                d("x.npy"),
+            ],
+            d("x.npy"),
+            "two outputs",
+        ),
+        (vec!["voxelise".into(), d("m.nrrd"), "-o".into(), d("m.nrrd")], d("m.nrrd"), "is the input file"),
+        (vec!["voxelise".into(), d("m.nrrd"), "-o".into(), d("v.jpg")], d("v.jpg"), "supported: .npy"),
+        (vec!["voxelise".into(), d("m.nrrd"), "-o".into(), d("no/v.nrrd")], d("no/v.nrrd"), "does not exist"),
+    ];
+    for (args, path, want) in cases {
+        let o = dsr().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(&path) && err.contains(want), "{args:?}: {err}");
+        assert!(!err.contains(".dsr-") && !err.contains("ball.raw"), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        let mut names: Vec<String> =
+            std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
+        names.sort();
+        assert_eq!(names, ["m.nrrd", "s.toml"], "{args:?}: something was written");
+    }
+    // output == input with a matching extension (the scene itself named .png)
+    let png_scene = dir.path().join("scene.png");
+    std::fs::write(&png_scene, GOOD_SCENE).unwrap();
+    let o = dsr().arg("render").arg(&png_scene).arg("-o").arg(dir.path().join("./scene.png")).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("is the input file"), "{err}");
+    assert_eq!(std::fs::read_to_string(&png_scene).unwrap(), GOOD_SCENE);
 }

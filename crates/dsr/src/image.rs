@@ -50,8 +50,10 @@ impl Image {
     /// examples.
     ///
     /// # Errors
-    /// [`Error::Io`] naming `path`.
+    /// [`Error::Io`] naming `path`; [`Error::Format`] if its name does not
+    /// end in `.png` (the only format written).
     pub fn write_png(&self, path: &Path) -> Result<()> {
+        output::check_output(path, &[".png"], &[])?;
         let bytes = self.to_srgb8();
         output::write_atomic(path, |w| {
             let mut enc = png::Encoder::new(w, self.width, self.height);

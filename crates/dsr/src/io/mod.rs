@@ -231,9 +231,25 @@ pub fn load_volume(path: &Path, raw: Option<&RawDesc>) -> Result<Grid> {
 /// [`Error::Format`] for an unsupported extension, [`Error::Io`] if the file
 /// cannot be written (an existing file is then left untouched).
 pub fn write_volume(path: &Path, grid: &Grid) -> Result<()> {
+    let (write, gz) = writer(path)?;
+    write(path, grid, gz)
+}
+
+/// Checks before any work that [`write_volume`] can write `path`: a writable
+/// extension and an existing folder (see [`crate::output::check_output`]).
+///
+/// # Errors
+/// As [`write_volume`] for these two cases.
+pub fn check_volume_output(path: &Path) -> Result<()> {
+    writer(path)?;
+    crate::output::check_output(path, &[], &[])
+}
+
+/// The writer for `path`'s extension and whether it asks for gzip.
+fn writer(path: &Path) -> Result<(WriteFn, bool)> {
     match lookup(path) {
         Some((row, kind, gz)) if gz || kind == row.extensions[0].1 => match row.write {
-            Some(w) => (w.write)(path, grid, gz),
+            Some(w) => Ok((w.write, gz)),
             None => Err(cannot_write(path)),
         },
         _ => Err(cannot_write(path)),
