@@ -9,7 +9,10 @@
 //!   bytes are refused with their count ("352 bytes more than ..."), since
 //!   they almost always mean a header the samples follow (a gzipped NIfTI
 //!   behind a detached header) or wrong sizes. With a skip, data after the
-//!   samples is ignored (a header may describe part of a larger file).
+//!   samples is ignored (a header may describe part of a larger file). An
+//!   explicit `byte skip: 0` reads as no skip (the header keeps no difference).
+//! * Gzip data is decompressed to its end unless a skip is given, so a
+//!   corrupt checksum or junk after the gzip stream is refused.
 //! * Gzip data is never read past [`MAX_EXTRA_BYTES`] beyond the samples, so
 //!   a small file that expands without bound is refused without exhausting
 //!   memory or time.
