@@ -3,7 +3,7 @@
 
 use crate::math::DVec3;
 
-/// A crossing of the isosurface by a ray in one grid (the first, from [`first_hit`]).
+/// A crossing of the isosurface by a ray in one grid (the first, from [`first_hit`](super::first_hit)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     /// Ray parameter of the hit.

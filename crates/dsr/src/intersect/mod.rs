@@ -1,7 +1,7 @@
 //! Ray–isosurface intersection in the cells of one grid.
 //!
 //! [`first_hit`] walks the ray through the block hierarchy
-//! ([`HierWalk`]: empty and full blocks in one step, the Amanatides–Woo
+//! ([`HierWalk`](crate::traverse::HierWalk): empty and full blocks in one step, the Amanatides–Woo
 //! DDA in the blocks that straddle iso), skips non-transverse cells with the
 //! paper's bit test (Jones 1997, section 3), and asks
 //! [`cell::intersect_cell`] for the first crossing of `iso` inside each

@@ -1,7 +1,7 @@
 //! The tracer: follows one ray through the prepared scene. The nearest hit
 //! over every surface (the DDA search of Jones 1997, section 3) and plane,
 //! Phong shading of that hit with a shadow ray per light (section 4, the fast
-//! test of [`shadow`](super::shadow)), and mirror reflections up to the
+//! test of [`shadow`] module), and mirror reflections up to the
 //! scene's `max_depth` (section 5).
 //!
 //! One [`Tracer`] serves one thread: it keeps each surface's field and

@@ -8,7 +8,7 @@ use crate::shade::Material;
 /// A second field mapped through a colour map as the diffuse colour.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
-    /// Index into [`Scene::volumes`] of the field sampled at the hit.
+    /// Index into [`Scene::volumes`](crate::scene::Scene::volumes) of the field sampled at the hit.
     pub volume: usize,
     /// The colour map.
     pub colormap: Colormap,
@@ -19,7 +19,7 @@ pub struct Texture {
 /// An isosurface of one volume.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Surface {
-    /// Index into [`Scene::volumes`].
+    /// Index into [`Scene::volumes`](crate::scene::Scene::volumes).
     pub volume: usize,
     /// The isovalue tau: values above it are inside.
     pub iso: f64,

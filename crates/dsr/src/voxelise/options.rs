@@ -4,7 +4,7 @@
 
 use crate::Grid;
 
-/// Options of [`voxelise`].
+/// Options of [`voxelise`](super::voxelise()).
 #[derive(Clone, Debug, PartialEq)]
 pub struct VoxeliseOptions {
     /// Samples along the longest axis of the mesh bounds, padding included
@@ -23,7 +23,7 @@ impl Default for VoxeliseOptions {
     }
 }
 
-/// The result of [`voxelise`]: the field and what the caller should know.
+/// The result of [`voxelise`](super::voxelise()): the field and what the caller should know.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Voxelised {
     /// The signed distance field.
