@@ -12,16 +12,24 @@
 //!   `float64`. Complex and RGB types are refused.
 //! * `scl_slope` / `scl_inter` are applied (`value * slope + inter`, in `f64`)
 //!   unless the slope is 0 or not finite, which means "no scaling".
-//! * Spacing is `|pixdim[1..4]|`; the origin is `qoffset_{x,y,z}` when
-//!   `qform_code > 0`, else the translation column of the sform when
-//!   `sform_code > 0`, else 0. Any rotation in the qform or sform is dropped
-//!   (the grid is axis-aligned). Units (`xyzt_units`) are not converted.
+//! * Placement, in the NIfTI world frame (RAS+, millimetres as stored), in
+//!   nibabel's order (`get_best_affine`): the sform (`srow_x/y/z`, any affine,
+//!   shear included) when `sform_code > 0`; else the qform when
+//!   `qform_code > 0`: rotation from the quaternion `quatern_{b,c,d}` (`a`
+//!   filled in as `sqrt(1 - b² - c² - d²)`), times `diag(|pixdim[1..4]|)`
+//!   with the z column negated when `qfac = pixdim[0] < 0`, translation
+//!   `qoffset_{x,y,z}`; else the standard's method 1, `diag(|pixdim[1..4]|)` at
+//!   origin 0 (nibabel instead flips x and centres the box there, the Analyze
+//!   convention; dsr keeps the spacing-only map). A singular or non-finite
+//!   affine is refused. Units (`xyzt_units`) are not converted.
 //! * Header/image pairs (`.hdr`/`.img`, magic `ni1`) and NIfTI-2 are refused.
 //! * Gzip input is detected by its magic bytes and read through a limit of
 //!   exactly the bytes the header implies; bytes after the samples are ignored.
 //! * [`write()`] stores `float32`, little endian, `vox_offset` 352, with the
-//!   spacing in `pixdim` and the origin in `qoffset` (qform and sform codes 1,
-//!   identity rotation). NIfTI stores spacing and origin as `f32`.
+//!   grid's whole affine in the sform (code 1) and, when the affine is a
+//!   rotation times a diagonal (no shear), the same in the qform (code 1;
+//!   else qform code 0), with the column lengths in `pixdim`. NIfTI stores
+//!   the affine as `f32`.
 
 use std::io::{BufReader, Read};
 use std::path::Path;
@@ -30,7 +38,9 @@ use flate2::read::MultiGzDecoder;
 use nifti::NiftiHeader;
 
 use super::{check_volume_size, make_grid, read_error, read_samples, skip_bytes, Endian, Scalar};
+use crate::math::{DAffine3, DMat3, DVec3};
 use crate::{Error, Grid, Result};
+use glam::DQuat;
 
 /// Size of a NIfTI-1 header in bytes.
 const HEADER_BYTES: u64 = 348;
@@ -42,10 +52,8 @@ pub struct NiftiInfo {
     pub dims: [usize; 3],
     /// Byte order of the samples.
     pub endian: Endian,
-    /// World units per voxel (`|pixdim[1..4]|`).
-    pub spacing: [f64; 3],
-    /// World position of sample (0, 0, 0).
-    pub origin: [f64; 3],
+    /// Index space to the NIfTI world (RAS+): sform, else qform, else spacing.
+    pub world_from_index: DAffine3,
     /// `(slope, intercept)` to apply, if any.
     pub scaling: Option<(f64, f64)>,
     /// Byte offset of the first sample in the (decompressed) file.
@@ -88,7 +96,9 @@ pub fn read(mut r: impl Read, path: &Path) -> Result<Grid> {
             *v = (*v as f64 * slope + inter) as f32;
         }
     }
-    make_grid(path, info.dims, data, info.spacing, info.origin)
+    let mut grid = make_grid(path, info.dims, data, [1.0; 3], [0.0; 3])?;
+    grid.set_physical_from_index(info.world_from_index).map_err(|e| Error::format(path, e.to_string()))?;
+    Ok(grid)
 }
 
 fn header_error(path: &Path, e: nifti::NiftiError) -> Error {
@@ -150,7 +160,7 @@ pub fn validate_header(h: &NiftiHeader, path: &Path) -> Result<NiftiInfo> {
             )));
         }
     };
-    let (spacing, origin) = placement(h, path)?;
+    let world_from_index = placement(h, path)?;
     let (slope, inter) = (h.scl_slope as f64, h.scl_inter as f64);
     let scaling = if slope == 0.0 || !slope.is_finite() || (slope == 1.0 && inter == 0.0) {
         None
@@ -167,33 +177,51 @@ pub fn validate_header(h: &NiftiHeader, path: &Path) -> Result<NiftiInfo> {
         nifti::Endianness::Little => Endian::Little,
         nifti::Endianness::Big => Endian::Big,
     };
-    Ok(NiftiInfo { dims, endian, spacing, origin, scaling, vox_offset: vox as u64, scalar })
+    Ok(NiftiInfo { dims, endian, world_from_index, scaling, vox_offset: vox as u64, scalar })
 }
 
-/// Where the header places the samples: spacing `|pixdim[1..4]|`, and the
-/// origin `qoffset` (qform), else the sform's translation column, else 0.
-/// The grid is axis-aligned: any rotation in the qform or sform is dropped
-/// here, and this is the one place it would be applied.
+/// Where the header places the samples: the sform when `sform_code > 0`,
+/// else the qform when `qform_code > 0`, else `diag(|pixdim[1..4]|)` (see the
+/// [module docs](self)).
 ///
 /// # Errors
-/// [`Error::Format`] if a `pixdim` is zero or not finite.
-fn placement(h: &NiftiHeader, path: &Path) -> Result<([f64; 3], [f64; 3])> {
-    let mut spacing = [1.0f64; 3];
-    for (a, s) in spacing.iter_mut().enumerate() {
-        let p = h.pixdim[a + 1] as f64;
-        if !(p.is_finite() && p != 0.0) {
-            return Err(Error::format(path, format!("pixdim[{}] = {p} is not a usable voxel size", a + 1)));
-        }
-        *s = p.abs();
-    }
-    let origin = if h.qform_code > 0 {
-        [h.quatern_x, h.quatern_y, h.quatern_z].map(f64::from)
-    } else if h.sform_code > 0 {
-        [h.srow_x[3], h.srow_y[3], h.srow_z[3]].map(f64::from)
+/// [`Error::Format`] if a `pixdim` that is used is zero or not finite, the
+/// quaternion is not a unit one, or the affine is singular or not finite.
+fn placement(h: &NiftiHeader, path: &Path) -> Result<DAffine3> {
+    let bad = |msg: String| Error::format(path, msg);
+    let affine = if h.sform_code > 0 {
+        let rows = [h.srow_x, h.srow_y, h.srow_z].map(|r| r.map(f64::from));
+        let col = |c: usize| DVec3::new(rows[0][c], rows[1][c], rows[2][c]);
+        DAffine3::from_mat3_translation(DMat3::from_cols(col(0), col(1), col(2)), col(3))
     } else {
-        [0.0; 3]
+        let mut spacing = [1.0f64; 3];
+        for (a, s) in spacing.iter_mut().enumerate() {
+            let p = h.pixdim[a + 1] as f64;
+            if !(p.is_finite() && p != 0.0) {
+                return Err(bad(format!("pixdim[{}] = {p} is not a usable voxel size", a + 1)));
+            }
+            *s = p.abs();
+        }
+        if h.qform_code > 0 {
+            let [b, c, d] = [h.quatern_b, h.quatern_c, h.quatern_d].map(f64::from);
+            let w2 = 1.0 - (b * b + c * c + d * d);
+            if !(w2 >= -1e-6) {
+                return Err(bad(format!(
+                    "quatern_b, quatern_c, quatern_d = {b}, {c}, {d} are not part of a unit quaternion"
+                )));
+            }
+            let rotation = DMat3::from_quat(DQuat::from_xyzw(b, c, d, w2.max(0.0).sqrt()));
+            let qfac = if h.pixdim[0] < 0.0 { -1.0 } else { 1.0 };
+            let scale = DMat3::from_diagonal(DVec3::new(spacing[0], spacing[1], spacing[2] * qfac));
+            let offset = DVec3::from([h.quatern_x, h.quatern_y, h.quatern_z].map(f64::from));
+            DAffine3::from_mat3_translation(rotation * scale, offset)
+        } else {
+            DAffine3::from_scale(DVec3::from(spacing))
+        }
     };
-    Ok((spacing, origin))
+    let form = if h.sform_code > 0 { "sform" } else { "qform" };
+    crate::volume::validate_affine(&affine).map_err(|e| bad(format!("{form}: {e}")))?;
+    Ok(affine)
 }
 
 /// Writes `grid` as a `float32` NIfTI-1 file, gzip-compressed if `gzip`; atomically.
@@ -208,20 +236,28 @@ pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
         dim[a + 1] = i16::try_from(d)
             .map_err(|_| Error::format(path, format!("dimension {d} exceeds NIfTI-1's limit of 32767")))?;
     }
+    let affine = grid.physical_from_index();
     let s = grid.spacing().to_array().map(|v| v as f32);
     let o = grid.origin().to_array().map(|v| v as f32);
+    let m = affine.matrix3;
+    let srow = [0, 1, 2].map(|r| [m.x_axis[r] as f32, m.y_axis[r] as f32, m.z_axis[r] as f32, o[r]]);
+    let (qform_code, qfac, quatern) = match qform_of(&m) {
+        Some((qfac, q)) => (1, qfac, q),
+        None => (0, 1.0, [0.0; 3]),
+    };
     let header = Header {
         dim,
         datatype: 16,
         bitpix: 32,
-        pixdim: [1.0, s[0], s[1], s[2], 0.0, 0.0, 0.0, 0.0],
+        pixdim: [qfac, s[0], s[1], s[2], 0.0, 0.0, 0.0, 0.0],
         vox_offset: 352.0,
         scl_slope: 1.0,
         scl_inter: 0.0,
-        qform_code: 1,
+        qform_code,
         sform_code: 1,
+        quatern,
         qoffset: o,
-        srow: [[s[0], 0.0, 0.0, o[0]], [0.0, s[1], 0.0, o[1]], [0.0, 0.0, s[2], o[2]]],
+        srow,
     };
     let bytes = header.encode(Endian::Little);
     crate::output::write_atomic(path, |w| {
@@ -241,6 +277,27 @@ pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
     })
 }
 
+/// The qform of `m` if it is a rotation, possibly with one flip, times a
+/// diagonal (orthogonal columns): `(qfac, [quatern_b, quatern_c, quatern_d])`.
+/// `None` for a sheared matrix, which only the sform can hold.
+fn qform_of(m: &DMat3) -> Option<(f32, [f32; 3])> {
+    let cols = [m.x_axis, m.y_axis, m.z_axis].map(|c| c / c.length());
+    let mut r = DMat3::from_cols(cols[0], cols[1], cols[2]);
+    let off_identity = (r.transpose() * r - DMat3::IDENTITY).to_cols_array().iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    if off_identity > 1e-6 {
+        return None;
+    }
+    let qfac = if r.determinant() < 0.0 {
+        r.z_axis = -r.z_axis;
+        -1.0
+    } else {
+        1.0
+    };
+    let q = DQuat::from_mat3(&r);
+    let q = if q.w < 0.0 { -q } else { q }; // NIfTI's a = sqrt(1 - b² - c² - d²) is non-negative
+    Some((qfac, [q.x as f32, q.y as f32, q.z as f32]))
+}
+
 /// The NIfTI-1 header fields this crate writes (the rest are zero).
 #[derive(Clone, Debug)]
 struct Header {
@@ -253,6 +310,7 @@ struct Header {
     scl_inter: f32,
     qform_code: i16,
     sform_code: i16,
+    quatern: [f32; 3],
     qoffset: [f32; 3],
     srow: [[f32; 4]; 3],
 }
@@ -290,8 +348,8 @@ impl Header {
         put(148, b"written by dsr");
         put(252, &i16b(self.qform_code));
         put(254, &i16b(self.sform_code));
-        for (i, &q) in self.qoffset.iter().enumerate() {
-            put(268 + 4 * i, &f32b(q));
+        for (i, &q) in self.quatern.iter().chain(&self.qoffset).enumerate() {
+            put(256 + 4 * i, &f32b(q));
         }
         for (r, row) in self.srow.iter().enumerate() {
             for (c, &v) in row.iter().enumerate() {
@@ -321,6 +379,7 @@ mod tests {
             scl_inter: 0.0,
             qform_code: 1,
             sform_code: 0,
+            quatern: [0.0; 3],
             qoffset: [10.0, -20.0, 30.5],
             srow: [[0.0; 4]; 3],
         }

@@ -1,10 +1,14 @@
-//! [`Grid`]: the sample array with its spacing and origin.
+//! [`Grid`]: the sample array with its placement in physical space, a
+//! general affine map from index space (spacing, origin, and the file's
+//! rotation, flips and shear).
 
 use crate::{limits, Error, Result};
 use glam::{DAffine3, DVec3};
 use rayon::prelude::*;
 
-/// A regular 3D grid of `f32` samples with voxel spacing and origin.
+/// A regular 3D grid of `f32` samples placed in physical space by an
+/// affine map ([`Grid::physical_from_index`]); [`Grid::new`] gives the
+/// axis-aligned one of a spacing and an origin.
 ///
 /// See the [module docs](crate::volume) for the memory layout and the
 /// cell-corner convention.
@@ -12,8 +16,7 @@ use rayon::prelude::*;
 pub struct Grid {
     dims: [usize; 3],
     data: Vec<f32>,
-    spacing: DVec3,
-    origin: DVec3,
+    physical_from_index: DAffine3,
 }
 
 impl Grid {
@@ -47,7 +50,8 @@ impl Grid {
                 data[pos]
             )));
         }
-        Ok(Self { dims, data, spacing: DVec3::from(spacing), origin: DVec3::from(origin) })
+        let physical_from_index = DAffine3::from_scale(DVec3::from(spacing)).with_translation(DVec3::from(origin));
+        Ok(Self { dims, data, physical_from_index })
     }
 
     /// Builds a grid by evaluating `f(i, j, k)` at every sample.
@@ -93,27 +97,33 @@ impl Grid {
         self.data
     }
 
-    /// World units per voxel along x, y, z.
+    /// Physical units per voxel along the index axes i, j, k: the lengths of
+    /// the columns of [`Grid::physical_from_index`].
     pub fn spacing(&self) -> DVec3 {
-        self.spacing
+        let m = self.physical_from_index.matrix3;
+        DVec3::new(m.x_axis.length(), m.y_axis.length(), m.z_axis.length())
     }
 
-    /// World position of sample (0, 0, 0).
+    /// Physical position of sample (0, 0, 0).
     pub fn origin(&self) -> DVec3 {
-        self.origin
+        self.physical_from_index.translation
     }
 
-    /// Replaces the spacing.
+    /// Replaces the spacing, keeping the orientation: each column of
+    /// [`Grid::physical_from_index`] gets the new length and keeps its direction.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] if a component is not finite and positive.
     pub fn set_spacing(&mut self, spacing: [f64; 3]) -> Result<()> {
         validate_spacing(spacing)?;
-        self.spacing = DVec3::from(spacing);
+        let m = &mut self.physical_from_index.matrix3;
+        for (col, s) in [&mut m.x_axis, &mut m.y_axis, &mut m.z_axis].into_iter().zip(spacing) {
+            *col = direction(*col) * s;
+        }
         Ok(())
     }
 
-    /// Replaces the origin.
+    /// Replaces the origin (the affine's translation).
     ///
     /// # Errors
     /// [`Error::InvalidInput`] if a component is not finite.
@@ -121,8 +131,55 @@ impl Grid {
         if origin.iter().any(|o| !o.is_finite()) {
             return Err(Error::invalid(format!("origin {origin:?} is not finite")));
         }
-        self.origin = DVec3::from(origin);
+        self.physical_from_index.translation = DVec3::from(origin);
         Ok(())
+    }
+
+    /// Replaces the whole map from index to physical space (rotation, flips,
+    /// spacing, shear and translation).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] if an entry is not finite or the matrix is
+    /// singular (a zero-length or degenerate axis: it has no inverse).
+    pub fn set_physical_from_index(&mut self, physical_from_index: DAffine3) -> Result<()> {
+        validate_affine(&physical_from_index)?;
+        self.physical_from_index = physical_from_index;
+        Ok(())
+    }
+
+    /// Drops the orientation: the axis-aligned map with the same spacing
+    /// (column lengths) and origin (translation). Index axis i then runs
+    /// along physical +x, j along +y, k along +z.
+    pub fn axis_aligned(&mut self) {
+        let (spacing, origin) = (self.spacing(), self.origin());
+        self.physical_from_index = DAffine3::from_scale(spacing).with_translation(origin);
+    }
+
+    /// The orientation code of [`Grid::physical_from_index`] in RAS+ terms, as
+    /// nibabel's `aff2axcodes` writes it: for each index axis i, j, k the
+    /// direction it points to, `R`/`L` (+x/-x), `A`/`P` (+y/-y), `S`/`I`
+    /// (+z/-z); e.g. `"RAS"` (axis-aligned, positive spacing), `"LAS"`
+    /// (x flipped), `"LPS"`. `"oblique"` if an axis is not along a world axis.
+    pub fn orientation(&self) -> String {
+        let m = self.physical_from_index.matrix3;
+        let mut code = String::new();
+        for col in [m.x_axis, m.y_axis, m.z_axis] {
+            let a = col.abs();
+            let world = if a.x >= a.y && a.x >= a.z {
+                0
+            } else if a.y >= a.z {
+                1
+            } else {
+                2
+            };
+            let off_axis = (0..3).filter(|&c| c != world).map(|c| a[c]).fold(0.0, f64::max);
+            if off_axis > ORIENTATION_TOLERANCE * a[world] {
+                return "oblique".to_string();
+            }
+            let letters = [['R', 'L'], ['A', 'P'], ['S', 'I']][world];
+            code.push(letters[usize::from(col[world] < 0.0)]);
+        }
+        code
     }
 
     /// Linear index of sample `(i, j, k)`.
@@ -143,20 +200,29 @@ impl Grid {
         self.data.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
     }
 
-    /// The affine map from index space to the grid's *physical* space:
-    /// `origin + spacing * index`, the frame the file (or the caller) gave the
-    /// samples in, **before** any scene placement. World space is one step
-    /// further: [`crate::scene::Volume::world_from_index`] is the placement
-    /// transform composed with this map.
+    /// The affine map from index space to the grid's *physical* space, the
+    /// frame the file (or the caller) gave the samples in, **before** any
+    /// scene placement: for files with orientation, RAS+ millimetres (see
+    /// [`crate::io`]); for [`Grid::new`], `origin + spacing * index`. World
+    /// space is one step further: [`crate::scene::Volume::world_from_index`]
+    /// is the placement transform composed with this map.
     pub fn physical_from_index(&self) -> DAffine3 {
-        DAffine3::from_scale(self.spacing).with_translation(self.origin)
+        self.physical_from_index
     }
 
-    /// Extent of the grid in its physical space (see [`Grid::physical_from_index`]):
-    /// `origin` to `origin + spacing * (dims - 1)`, before any scene placement.
+    /// Axis-aligned extent of the grid's box in its physical space (see
+    /// [`Grid::physical_from_index`]), before any scene placement: for an
+    /// axis-aligned grid, `origin` to `origin + spacing * (dims - 1)`.
     pub fn world_bounds(&self) -> (DVec3, DVec3) {
         let d = DVec3::new((self.dims[0] - 1) as f64, (self.dims[1] - 1) as f64, (self.dims[2] - 1) as f64);
-        (self.origin, self.origin + self.spacing * d)
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for p in crate::math::box_corners(DVec3::ZERO, d) {
+            let w = self.physical_from_index.transform_point3(p);
+            lo = lo.min(w);
+            hi = hi.max(w);
+        }
+        (lo, hi)
     }
 }
 
@@ -169,6 +235,59 @@ impl WithTranslation for DAffine3 {
         self.translation = t;
         self
     }
+}
+
+/// Largest off-axis part of a column, relative to its main component, that
+/// still counts as along a world axis in [`Grid::orientation`] (float noise
+/// of a quaternion stored as `f32`).
+const ORIENTATION_TOLERANCE: f64 = 1e-5;
+
+/// The unit vector along `col`, exact for a column along a world axis (so an
+/// axis-aligned grid keeps bit-exact spacing when it is replaced).
+fn direction(col: DVec3) -> DVec3 {
+    let nonzero = col.to_array().iter().filter(|c| **c != 0.0).count();
+    if nonzero == 1 {
+        DVec3::from(col.to_array().map(|c| {
+            if c > 0.0 {
+                1.0
+            } else if c < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        }))
+    } else {
+        col / col.length()
+    }
+}
+
+/// Checks that `a` can place a grid: finite entries and an invertible matrix.
+///
+/// # Errors
+/// [`Error::InvalidInput`] naming the affine otherwise.
+pub(crate) fn validate_affine(a: &DAffine3) -> Result<()> {
+    let m = a.matrix3;
+    let finite = m.to_cols_array().iter().chain(a.translation.to_array().iter()).all(|v| v.is_finite());
+    if !finite {
+        return Err(Error::invalid(format!("affine {} is not finite", describe_affine(a))));
+    }
+    let scale = m.x_axis.length() * m.y_axis.length() * m.z_axis.length();
+    if !(scale > 0.0 && m.determinant().abs() > 1e-9 * scale) {
+        return Err(Error::invalid(format!(
+            "affine {} is singular (determinant {}): its axes do not span 3-D space",
+            describe_affine(a),
+            m.determinant()
+        )));
+    }
+    Ok(())
+}
+
+/// The 3×4 matrix `[[r00 r01 r02 t0] [...] [...]]`, rows as written in files.
+fn describe_affine(a: &DAffine3) -> String {
+    let m = a.matrix3;
+    let t = a.translation;
+    let row = |r: usize| format!("[{} {} {} {}]", m.col(0)[r], m.col(1)[r], m.col(2)[r], t[r]);
+    format!("[{} {} {}]", row(0), row(1), row(2))
 }
 
 fn validate_spacing(spacing: [f64; 3]) -> Result<()> {

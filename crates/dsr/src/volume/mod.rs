@@ -8,9 +8,10 @@
 //! * **x varies fastest in memory**: the sample `(i, j, k)` is at
 //!   `data[i + nx * (j + ny * k)]`. A C-order numpy array of shape
 //!   `(nz, ny, nx)` therefore maps onto a grid with no copy.
-//! * The *physical* position of sample `(i, j, k)` is
-//!   `origin + (i*sx, j*sy, k*sz)`: the file's own frame, before any scene
-//!   placement; see [`Grid::physical_from_index`]. The world position adds the
+//! * The *physical* position of sample `(i, j, k)` is the grid's affine map
+//!   applied to `(i, j, k)` (for an axis-aligned grid `origin + (i*sx, j*sy,
+//!   k*sz)`): the file's own frame, RAS+ millimetres for files with an
+//!   orientation, before any scene placement; see [`Grid::physical_from_index`]. The world position adds the
 //!   placement transform ([`crate::scene::Volume::world_from_index`]).
 //! * Values are stored as `f32` whatever the file's type; integer types up to
 //!   24 bits convert exactly.
@@ -19,4 +20,5 @@ mod grid;
 pub mod sample;
 pub mod stats;
 
+pub(crate) use grid::validate_affine;
 pub use grid::Grid;

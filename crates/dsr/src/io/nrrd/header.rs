@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use super::space;
 use super::value::{is_key_value_pair, parse_float, parse_type, parse_vector, preview, split_axes, tokens};
 use crate::io::{read_error, DType, Endian};
+use crate::math::DAffine3;
 use crate::{Error, Result};
 
 /// How the samples are stored.
@@ -30,7 +31,7 @@ pub enum ByteSkip {
 /// A parsed and validated NRRD header.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NrrdHeader {
-    /// Samples per axis `[nx, ny, nz]` (a leading 4-D axis of size 1 removed).
+    /// Samples per axis `[nx, ny, nz]` (a 4-D file's non-space axis of size 1 removed).
     pub dims: [usize; 3],
     /// Sample type.
     pub dtype: DType,
@@ -38,12 +39,9 @@ pub struct NrrdHeader {
     pub endian: Endian,
     /// Data encoding.
     pub encoding: Encoding,
-    /// World units per voxel along x, y, z.
-    pub spacing: [f64; 3],
-    /// World position of sample (0, 0, 0).
-    pub origin: [f64; 3],
-    /// True if `space directions` were not axis-aligned and only their lengths were kept.
-    pub rotation_dropped: bool,
+    /// Index space to RAS+ (see the [module docs](super)): `space directions`
+    /// (else `spacings`), `space origin`, with `space`'s flips applied.
+    pub world_from_index: DAffine3,
     /// Lines to skip in the data before `byte_skip`.
     pub line_skip: u64,
     /// Bytes to skip before the samples.
@@ -67,6 +65,8 @@ struct Fields {
     encoding: Option<Encoding>,
     spacings: Option<Vec<f64>>,
     directions: Option<Vec<Option<[f64; 3]>>>,
+    kinds: Option<Vec<String>>,
+    space: Option<String>,
     origin: Option<[f64; 3]>,
     line_skip: Option<u64>,
     byte_skip: Option<ByteSkip>,
@@ -156,7 +156,7 @@ fn parse_field(f: &mut Fields, key: &str, value: &str) -> std::result::Result<()
             let d: usize = value.parse().map_err(|_| format!("{value:?} is not a positive integer"))?;
             match d {
                 3 | 4 => f.dimension = Some(d),
-                _ => return Err(format!("{d}: only 3-D volumes are supported (or 4-D with a leading axis of size 1)")),
+                _ => return Err(format!("{d}: only 3-D volumes are supported (or 4-D with one axis of size 1)")),
             }
         }
         "sizes" => {
@@ -207,6 +207,11 @@ fn parse_field(f: &mut Fields, key: &str, value: &str) -> std::result::Result<()
                      scanner-xyz, 3D-right-handed, 3D-left-handed)"
                 ));
             }
+            f.space = Some(v);
+        }
+        "kinds" => {
+            let n = per_axis(f.dimension)?;
+            f.kinds = Some(split_axes(value, n, |t| Ok::<_, String>(t.to_ascii_lowercase()))?);
         }
         "space dimension" if value != "3" => return Err(format!("{value}: only 3-D spaces are supported")),
         "space directions" => {
@@ -270,23 +275,29 @@ fn validate(f: Fields, path: &Path, ended_by_blank: bool) -> Result<NrrdHeader> 
     let mut spacings = f.spacings;
     let mut directions = f.directions;
     if dimension == 4 {
-        if sizes[0] != 1 {
+        let axis = non_space_axis(directions.as_deref(), f.kinds.as_deref());
+        if sizes[axis] != 1 {
             return Err(Error::format(
                 path,
-                format!("4-D sizes {sizes:?}: only a leading axis of size 1 is supported (a 3-D volume)"),
+                format!(
+                    "4-D sizes {sizes:?}: the non-space axis ({}) has {} samples; only one volume \
+                     (that axis of size 1) is supported",
+                    axis + 1,
+                    sizes[axis]
+                ),
             ));
         }
-        sizes.remove(0);
+        sizes.remove(axis);
         if let Some(s) = spacings.as_mut() {
-            s.remove(0);
+            s.remove(axis);
         }
         if let Some(d) = directions.as_mut() {
-            d.remove(0);
+            d.remove(axis);
         }
     }
     let dims = [sizes[0], sizes[1], sizes[2]];
-
-    let (spacing, rotation_dropped) = space::spacing(directions.as_deref(), spacings.as_deref(), path)?;
+    let signs = f.space.as_deref().map_or([1.0; 3], space::ras_signs);
+    let world_from_index = space::world_from_index(directions.as_deref(), spacings.as_deref(), f.origin, signs, path)?;
 
     let byte_skip = f.byte_skip.unwrap_or(ByteSkip::Bytes(0));
     if byte_skip == ByteSkip::AtEnd && encoding != Encoding::Raw {
@@ -301,13 +312,21 @@ fn validate(f: Fields, path: &Path, ended_by_blank: bool) -> Result<NrrdHeader> 
         dtype,
         endian,
         encoding,
-        spacing,
-        origin: space::origin(f.origin),
-        rotation_dropped,
+        world_from_index,
         line_skip: f.line_skip.unwrap_or(0),
         byte_skip,
         data_file,
     })
+}
+
+/// Which axis of a 4-D file is not a space axis (0-based): the one whose
+/// `space directions` entry is `none`, else the one whose `kinds` entry is
+/// not `domain` or `space`, else (neither says) the first. (Shape is
+/// checked by the caller: the axis must have size 1.)
+fn non_space_axis(directions: Option<&[Option<[f64; 3]>]>, kinds: Option<&[String]>) -> usize {
+    let by_direction = directions.and_then(|d| d.iter().position(Option::is_none));
+    let by_kind = || kinds.and_then(|k| k.iter().position(|k| k != "domain" && k != "space"));
+    by_direction.or_else(by_kind).unwrap_or(0)
 }
 
 /// `name` relative to the folder holding `header_path` (absolute names are kept).

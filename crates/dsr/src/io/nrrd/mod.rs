@@ -9,23 +9,29 @@
 //! * Line 1 is `NRRD0001` .. `NRRD0005`; then `field: value` lines, `#`
 //!   comments and `key:=value` pairs (ignored); a blank line ends the header of
 //!   an attached file (a detached header may also just end).
-//! * Fields used: `type`, `dimension` (3, or 4 with a leading axis of size 1,
-//!   which is dropped), `sizes`, `endian`, `encoding` (`raw`, `gzip`/`gz`; other
+//! * Fields used: `type`, `dimension` (3, or 4 with one non-space axis of
+//!   size 1, which is dropped: the axis whose `space directions` entry is
+//!   `none`, else the one whose `kinds` entry is not `domain`/`space`, else
+//!   the first), `sizes`, `kinds`, `endian`, `encoding` (`raw`, `gzip`/`gz`; other
 //!   encodings are refused), `spacings`, `space`, `space dimension`,
 //!   `space directions`, `space origin`, `byte skip` (`-1`, "data at the end",
 //!   only for raw encoding), `line skip`, `data file` (relative to the header's
 //!   folder; multi-file forms are refused). Other fields are ignored.
-//! * Spacing per axis is the *length* of its `space directions` vector, else
-//!   the absolute `spacings` value, else 1. A non-diagonal direction matrix
-//!   (a rotated or flipped grid) keeps only those lengths: the rotation is
-//!   dropped and [`NrrdHeader::rotation_dropped`] says so. Coordinates are
-//!   taken as they are in the file's `space` (no RAS/LPS conversion).
-//! * The origin is `space origin`, else 0.
+//! * Placement: the grid's affine map from index space to **RAS+** (dsr's
+//!   world frame) has column `a` = axis `a`'s `space directions` vector
+//!   (rotation, flips and shear kept), else `|spacings[a]|` along world axis
+//!   `a`, else 1 along it; translation `space origin`, else 0. With `space:
+//!   left-posterior-superior` (`LPS`) x and y of every direction and of the
+//!   origin are negated, with `left-anterior-superior` (`LAS`) x;
+//!   `right-anterior-superior` (`RAS`), `scanner-xyz`, `3D-*` and no `space`
+//!   are taken as they are. A zero-length or degenerate set of directions
+//!   is refused.
 //! * Data after the samples is ignored (a detached header may describe part of
 //!   a larger file); missing data is an error ("expected N bytes, found M").
 //!   Gzip data is read through a limit of exactly the bytes needed.
 //! * [`write()`] stores `float`, little endian, gzip encoding, with
-//!   `space directions` (the diagonal spacing) and `space origin`.
+//!   `space: right-anterior-superior` and the grid's whole affine in `space
+//!   directions` and `space origin`, so a written file loads back in place.
 
 mod data;
 mod header;
@@ -69,5 +75,7 @@ pub fn read(mut r: impl BufRead + Seek, path: &Path) -> Result<Grid> {
         }
         None => data::read_data(&header, &mut r, path)?,
     };
-    make_grid(path, header.dims, data, header.spacing, header.origin)
+    let mut grid = make_grid(path, header.dims, data, [1.0; 3], [0.0; 3])?;
+    grid.set_physical_from_index(header.world_from_index)?; // validated by parse_header
+    Ok(grid)
 }

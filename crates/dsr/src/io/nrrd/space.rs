@@ -1,54 +1,61 @@
-//! Where the NRRD header places the samples: per-axis spacing from
-//! `space directions` or `spacings`, and the origin from `space origin`.
+//! Where the NRRD header places the samples: the affine map from index
+//! space to RAS+ built from `space directions` (or `spacings`), `space
+//! origin` and `space`.
 //!
-//! This is the one place the header's geometry becomes the grid's; the grid
-//! is axis-aligned, so a rotated or flipped direction matrix keeps only its
-//! column lengths (see the [module docs](super)).
+//! This is the one place the header's geometry becomes the grid's (see the
+//! [module docs](super)).
 
 use std::path::Path;
 
+use crate::math::{DAffine3, DMat3, DVec3};
 use crate::{Error, Result};
 
-/// Spacing per axis: the length of the axis's `space directions` vector,
-/// else the absolute `spacings` value (NaN meaning unknown: 1), else 1; and
-/// whether a direction was off-axis or negative (the rotation was dropped).
-/// Both lists are per axis, with a 4-D file's leading axis already removed.
+/// The sign per world axis that turns coordinates in the NRRD `space`
+/// (lower-case, as validated by the header parser) into RAS+: `LPS` negates
+/// x and y, `LAS` x; `RAS` and the spaces with no anatomical meaning
+/// (`scanner-xyz`, `3D-*`) are taken as they are.
+pub(super) fn ras_signs(space: &str) -> [f64; 3] {
+    match space.trim_end_matches("-time") {
+        "left-posterior-superior" | "lps" => [-1.0, -1.0, 1.0],
+        "left-anterior-superior" | "las" => [-1.0, 1.0, 1.0],
+        _ => [1.0; 3],
+    }
+}
+
+/// Index space to RAS+: column `a` is axis `a`'s `space directions` vector,
+/// else `|spacings[a]|` along world axis `a` (NaN meaning unknown: 1), else
+/// 1 along it; the translation is `space origin` (else 0); then every row is
+/// multiplied by `signs` (see [`ras_signs`]). Both lists are per axis, with
+/// a 4-D file's non-space axis already removed.
 ///
 /// # Errors
-/// [`Error::Format`] if a spacing is zero or not finite.
-pub(super) fn spacing(
+/// [`Error::Format`] if an axis has zero or non-finite length, or the axes
+/// do not span 3-D space.
+pub(super) fn world_from_index(
     directions: Option<&[Option<[f64; 3]>]>,
     spacings: Option<&[f64]>,
+    origin: Option<[f64; 3]>,
+    signs: [f64; 3],
     path: &Path,
-) -> Result<([f64; 3], bool)> {
-    let mut spacing = [1.0f64; 3];
-    let mut rotation_dropped = false;
-    for axis in 0..3 {
+) -> Result<DAffine3> {
+    let mut cols = [DVec3::ZERO; 3];
+    for (axis, col) in cols.iter_mut().enumerate() {
         let from_direction = directions.and_then(|d| d[axis]);
-        let s = match (from_direction, spacings.map(|s| s[axis])) {
-            (Some(v), _) => {
-                let off_axis = (0..3).any(|c| c != axis && v[c] != 0.0);
-                rotation_dropped |= off_axis || v[axis] < 0.0;
-                if off_axis {
-                    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-                } else {
-                    v[axis].abs()
-                }
-            }
-            (None, Some(s)) if s.is_nan() => 1.0,
-            (None, Some(s)) => s.abs(),
-            (None, None) => 1.0,
+        *col = match (from_direction, spacings.map(|s| s[axis])) {
+            (Some(v), _) => DVec3::from(v),
+            (None, Some(s)) if s.is_nan() => DVec3::AXES[axis],
+            (None, Some(s)) => DVec3::AXES[axis] * s.abs(),
+            (None, None) => DVec3::AXES[axis],
         };
+        let s = col.length();
         if !(s.is_finite() && s > 0.0) {
             let name = ["x", "y", "z"][axis];
             return Err(Error::format(path, format!("spacing along {name} is {s} (must be finite and positive)")));
         }
-        spacing[axis] = s;
     }
-    Ok((spacing, rotation_dropped))
-}
-
-/// The world position of sample (0, 0, 0): `space origin`, else 0.
-pub(super) fn origin(space_origin: Option<[f64; 3]>) -> [f64; 3] {
-    space_origin.unwrap_or([0.0; 3])
+    let signs = DVec3::from(signs);
+    let matrix = DMat3::from_cols(cols[0] * signs, cols[1] * signs, cols[2] * signs);
+    let affine = DAffine3::from_mat3_translation(matrix, DVec3::from(origin.unwrap_or([0.0; 3])) * signs);
+    crate::volume::validate_affine(&affine).map_err(|e| Error::format(path, format!("space directions: {e}")))?;
+    Ok(affine)
 }

@@ -54,19 +54,48 @@ fn attached_gzip_reads_with_space_directions_and_origin() {
     let p = write_file(dir.path(), "g.nrrd", header, &gzip(&data));
     let g = load_volume(&p, None).unwrap();
     assert_eq!(g.data(), &data.iter().map(|&v| v as f32).collect::<Vec<_>>()[..]);
+    // LPS to RAS: x and y of the directions and the origin are negated
     assert_eq!(g.spacing().to_array(), [0.5, 0.25, 3.0]);
-    assert_eq!(g.origin().to_array(), [1.0, -2.0, 3.5]);
+    assert_eq!(g.origin().to_array(), [-1.0, 2.0, 3.5]);
+    let m = g.physical_from_index().matrix3;
+    assert_eq!((m.x_axis.x, m.y_axis.y, m.z_axis.z), (-0.5, -0.25, -3.0));
+    assert_eq!(g.orientation(), "LPI");
 }
 
 #[test]
-fn non_diagonal_directions_keep_their_lengths() {
+fn non_diagonal_directions_are_kept_whole() {
     let h = parse(
         "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nendian: little\nencoding: raw\n\
-         space dimension: 3\nspace directions: (0,3,4) (1,0,0) (0,0,2)\n\n",
+         space dimension: 3\nspace directions: (0,3,4) (1,0,0) (0,0,2)\nspace origin: (1,2,3)\n\n",
     )
     .unwrap();
-    assert_eq!(h.spacing, [5.0, 1.0, 2.0]);
-    assert!(h.rotation_dropped);
+    let m = h.world_from_index.matrix3;
+    assert_eq!(
+        [m.x_axis, m.y_axis, m.z_axis].map(|c| c.to_array()),
+        [[0.0, 3.0, 4.0], [1.0, 0.0, 0.0], [0.0, 0.0, 2.0]]
+    );
+    assert_eq!(h.world_from_index.translation.to_array(), [1.0, 2.0, 3.0]);
+    // a space without anatomical meaning is taken as given; RAS too; LAS flips x
+    for (space, x) in [("scanner-xyz", 1.0), ("RAS", 1.0), ("left-anterior-superior", -1.0)] {
+        let text = format!(
+            "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nendian: little\nencoding: raw\n\
+             space: {space}\nspace directions: (2,0,0) (0,2,0) (0,0,2)\nspace origin: (1,2,3)\n\n"
+        );
+        let h = parse(&text).unwrap();
+        assert_eq!(h.world_from_index.matrix3.x_axis.x, 2.0 * x, "{space}");
+        assert_eq!(h.world_from_index.translation.to_array(), [x, 2.0, 3.0], "{space}");
+    }
+}
+
+#[test]
+fn degenerate_directions_are_refused() {
+    let e = parse(
+        "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nendian: little\nencoding: raw\n\
+         space dimension: 3\nspace directions: (1,1,0) (2,2,0) (0,0,2)\n\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("space directions") && e.contains("singular"), "{e}");
 }
 
 #[test]
@@ -111,9 +140,37 @@ fn four_d_with_leading_unit_axis_is_accepted() {
     )
     .unwrap();
     assert_eq!(h.dims, [4, 5, 6]);
-    assert_eq!(h.spacing, [2.0; 3]);
+    assert_eq!(h.world_from_index.matrix3, crate::math::DMat3::from_diagonal(crate::math::DVec3::splat(2.0)));
     let e = parse("NRRD0004\ntype: double\ndimension: 4\nsizes: 3 4 5 6\nendian: little\nencoding: raw\n\n");
-    assert!(e.unwrap_err().to_string().contains("leading axis of size 1"));
+    let e = e.unwrap_err().to_string();
+    assert!(e.contains("non-space axis (1) has 3 samples"), "{e}");
+}
+
+#[test]
+fn four_d_drops_the_axis_whose_direction_is_none_not_the_leading_one() {
+    let h = parse(
+        "NRRD0004\ntype: double\ndimension: 4\nsizes: 4 5 6 1\nendian: little\nencoding: raw\n\
+         space directions: (2,0,0) (0,3,0) (0,0,4) none\nkinds: space space space list\n\n",
+    )
+    .unwrap();
+    assert_eq!(h.dims, [4, 5, 6]);
+    let m = h.world_from_index.matrix3;
+    assert_eq!((m.x_axis.x, m.y_axis.y, m.z_axis.z), (2.0, 3.0, 4.0));
+    // no directions: the kinds say which axis is not a space axis
+    let h = parse(
+        "NRRD0004\ntype: double\ndimension: 4\nsizes: 4 1 5 6\nendian: little\nencoding: raw\n\
+         spacings: 2 nan 3 4\nkinds: domain time domain domain\n\n",
+    )
+    .unwrap();
+    assert_eq!(h.dims, [4, 5, 6]);
+    assert_eq!(h.world_from_index.matrix3.y_axis.y, 3.0);
+    // that axis must have size 1
+    let e = parse(
+        "NRRD0004\ntype: double\ndimension: 4\nsizes: 1 5 6 2\nendian: little\nencoding: raw\n\
+         space directions: (2,0,0) (0,3,0) (0,0,4) none\n\n",
+    );
+    let e = e.unwrap_err().to_string();
+    assert!(e.contains("non-space axis (4) has 2 samples"), "{e}");
 }
 
 #[test]
@@ -219,5 +276,19 @@ fn write_then_load_round_trips() {
     assert_eq!(back, g);
     let h = parse_header(&mut BufReader::new(std::fs::File::open(&p).unwrap()), &p).unwrap();
     assert_eq!(h.encoding, Encoding::Gzip);
-    assert!(!h.rotation_dropped);
+}
+
+#[test]
+fn write_then_load_round_trips_an_oblique_affine() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut g = Grid::from_fn([3, 4, 2], [1.0; 3], [0.0; 3], |i, j, k| (i + 2 * j + 3 * k) as f32).unwrap();
+    let m = crate::math::DMat3::from_cols_array(&[0.0, -0.5, 0.1, 1.2, 0.0, 0.3, 0.2, 0.0, -2.0]);
+    g.set_physical_from_index(crate::math::DAffine3::from_mat3_translation(
+        m,
+        crate::math::DVec3::new(-7.0, 1e-3, 5.5),
+    ))
+    .unwrap();
+    let p = dir.path().join("oblique.nrrd");
+    write_volume(&p, &g).unwrap();
+    assert_eq!(load_volume(&p, None).unwrap(), g);
 }

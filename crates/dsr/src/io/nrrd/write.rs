@@ -1,19 +1,22 @@
 //! The NRRD writer: attached, gzip-encoded `float` data with the grid's
-//! spacing and origin.
+//! affine (RAS+) as `space directions` and `space origin`.
 
 use std::path::Path;
 
+use crate::math::DVec3;
 use crate::{Error, Grid, Result};
 
-/// Writes `grid` as an attached, gzip-encoded `float` NRRD with its spacing
-/// and origin; atomically.
+/// Writes `grid` as an attached, gzip-encoded `float` NRRD with its affine
+/// (`space: right-anterior-superior`, `space directions`, `space origin`);
+/// atomically.
 ///
 /// # Errors
 /// [`Error::Io`] if the file cannot be written.
 pub fn write(path: &Path, grid: &Grid) -> Result<()> {
     let [nx, ny, nz] = grid.dims();
-    let s = grid.spacing();
-    let o = grid.origin();
+    let a = grid.physical_from_index();
+    let v = |c: DVec3| format!("({:?},{:?},{:?})", c.x, c.y, c.z);
+    let m = a.matrix3;
     let header = format!(
         "NRRD0004\n\
          # Complete NRRD file format specification at:\n\
@@ -21,14 +24,17 @@ pub fn write(path: &Path, grid: &Grid) -> Result<()> {
          # written by dsr\n\
          type: float\n\
          dimension: 3\n\
-         space dimension: 3\n\
+         space: right-anterior-superior\n\
          sizes: {nx} {ny} {nz}\n\
-         space directions: ({:?},0,0) (0,{:?},0) (0,0,{:?})\n\
+         space directions: {} {} {}\n\
          kinds: domain domain domain\n\
          endian: little\n\
          encoding: gzip\n\
-         space origin: ({:?},{:?},{:?})\n\n",
-        s.x, s.y, s.z, o.x, o.y, o.z
+         space origin: {}\n\n",
+        v(m.x_axis),
+        v(m.y_axis),
+        v(m.z_axis),
+        v(a.translation)
     );
     crate::output::write_atomic(path, |w| {
         w.write_all(header.as_bytes()).map_err(|e| Error::io(path, e))?;
