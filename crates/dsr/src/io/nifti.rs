@@ -529,4 +529,94 @@ mod tests {
             assert_eq!(load_volume(&p, None).unwrap(), g, "{name}");
         }
     }
+
+    fn columns(g: &Grid) -> [[f64; 4]; 3] {
+        let a = g.physical_from_index();
+        let m = a.matrix3;
+        [0, 1, 2].map(|r| [m.x_axis[r], m.y_axis[r], m.z_axis[r], a.translation[r]])
+    }
+
+    #[test]
+    fn sform_places_the_grid_when_its_code_is_positive_even_with_a_qform() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut h = header([2, 2, 2], 2, 8);
+        h.sform_code = 2;
+        h.srow = [[-2.0, 0.0, 0.0, 10.0], [0.0, 3.0, 0.5, -1.0], [0.0, 0.0, 1.0, 4.0]]; // LAS, with shear
+        let p = write_tmp(dir.path(), "s.nii", &file(&h, Endian::Little, &[0; 8]));
+        let g = load_volume(&p, None).unwrap();
+        assert_eq!(columns(&g), h.srow.map(|r| r.map(f64::from)));
+        assert_eq!(g.orientation(), "oblique");
+        h.srow[1][2] = 0.0;
+        h.qform_code = 0; // sform only
+        let p = write_tmp(dir.path(), "s.nii", &file(&h, Endian::Little, &[0; 8]));
+        assert_eq!(load_volume(&p, None).unwrap().orientation(), "LAS");
+        h.srow[1] = [0.0, 0.0, 0.0, 0.0]; // singular
+        let p = write_tmp(dir.path(), "bad.nii", &file(&h, Endian::Little, &[0; 8]));
+        let e = load_volume(&p, None).unwrap_err().to_string();
+        assert!(e.contains("bad.nii") && e.contains("sform") && e.contains("singular"), "{e}");
+    }
+
+    #[test]
+    fn qform_rotates_by_the_quaternion_and_flips_z_by_qfac() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut h = header([2, 2, 2], 2, 8);
+        h.pixdim[0] = -1.0; // qfac
+        h.pixdim[1..4].copy_from_slice(&[2.0, 3.0, 4.0]);
+        h.quatern = [0.0, 0.0, std::f32::consts::FRAC_1_SQRT_2]; // 90° about z
+        let p = write_tmp(dir.path(), "q.nii", &file(&h, Endian::Little, &[0; 8]));
+        let g = load_volume(&p, None).unwrap();
+        let want = [[0.0, -3.0, 0.0, 10.0], [2.0, 0.0, 0.0, -20.0], [0.0, 0.0, -4.0, 30.5]];
+        for (row, want) in columns(&g).iter().zip(want) {
+            for (v, w) in row.iter().zip(want) {
+                assert!((v - w).abs() < 1e-6, "{:?}", columns(&g));
+            }
+        }
+        assert_eq!(g.orientation(), "ALI");
+        h.quatern = [1.0, 1.0, 0.0];
+        let p = write_tmp(dir.path(), "bad.nii", &file(&h, Endian::Little, &[0; 8]));
+        let e = load_volume(&p, None).unwrap_err().to_string();
+        assert!(e.contains("bad.nii") && e.contains("unit quaternion"), "{e}");
+    }
+
+    #[test]
+    fn no_form_gives_the_spacing_only_map() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut h = header([2, 2, 2], 2, 8);
+        h.qform_code = 0;
+        h.pixdim[1] = -0.5;
+        let p = write_tmp(dir.path(), "n.nii", &file(&h, Endian::Little, &[0; 8]));
+        let g = load_volume(&p, None).unwrap();
+        assert_eq!(columns(&g), [[0.5, 0.0, 0.0, 0.0], [0.0, 0.75, 0.0, 0.0], [0.0, 0.0, 2.0, 0.0]]);
+    }
+
+    #[test]
+    fn write_then_load_keeps_rotations_flips_and_shear() {
+        let dir = tempfile::tempdir().unwrap();
+        let rotation = DMat3::from_rotation_z(0.5) * DMat3::from_rotation_x(-0.25);
+        let flipped = rotation * DMat3::from_diagonal(DVec3::new(-1.5, 2.0, 0.5));
+        let mut sheared = flipped;
+        sheared.z_axis += 0.3 * flipped.x_axis;
+        for (m, qform_code) in [(flipped, 1), (sheared, 0)] {
+            let mut g = Grid::from_fn([3, 2, 2], [1.0; 3], [0.0; 3], |i, j, k| (i + j + k) as f32).unwrap();
+            g.set_physical_from_index(DAffine3::from_mat3_translation(m, DVec3::new(1.0, -2.0, 3.0))).unwrap();
+            let p = dir.path().join("o.nii");
+            write(&p, &g, false).unwrap();
+            let back = load_volume(&p, None).unwrap();
+            for (a, b) in columns(&back).iter().flatten().zip(columns(&g).iter().flatten()) {
+                assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+            }
+            let bytes = std::fs::read(&p).unwrap();
+            assert_eq!(i16::from_le_bytes([bytes[252], bytes[253]]), qform_code);
+            if qform_code == 1 {
+                // the qform alone gives the same placement
+                let mut only_q = bytes.clone();
+                only_q[254..256].copy_from_slice(&0i16.to_le_bytes());
+                let p = write_tmp(dir.path(), "q.nii", &only_q);
+                let q = load_volume(&p, None).unwrap();
+                for (a, b) in columns(&q).iter().flatten().zip(columns(&g).iter().flatten()) {
+                    assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+                }
+            }
+        }
+    }
 }

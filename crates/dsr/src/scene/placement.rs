@@ -1,7 +1,9 @@
-//! Placement: a grid put into the world ([`Volume`]) by its spacing and
-//! origin and an optional [`Transform`] (scale, then rotation about the
-//! box's centre, then translation), with the maps between index and world
-//! space that rays and normals are carried through.
+//! Placement: a grid put into the world ([`Volume`]) by its own affine
+//! ([`Grid::physical_from_index`]: spacing, origin and the file's rotation,
+//! flips and shear, RAS+ for oriented files) and, composed on top, an
+//! optional [`Transform`] (scale, then rotation about the box's centre, then
+//! translation), with the maps between index and world space that rays
+//! (the inverse) and normals (the inverse transpose) are carried through.
 
 use crate::math::{DAffine3, DMat3, DVec3};
 use crate::{Error, Grid, Result};
@@ -57,7 +59,8 @@ pub struct Volume {
 }
 
 impl Volume {
-    /// Places `grid` in the world with `transform` on top of its spacing and origin.
+    /// Places `grid` in the world with `transform` on top of its affine
+    /// (`transform` pivots about the centre of the grid's physical box).
     ///
     /// # Errors
     /// [`Error::InvalidInput`] for an invalid transform or a grid with fewer
@@ -104,7 +107,8 @@ impl Volume {
         &self.normal_from_index
     }
 
-    /// The smallest voxel edge in world units.
+    /// The smallest voxel edge in world units (the shortest column of the
+    /// affine, times the transform's scale).
     pub fn min_spacing_world(&self) -> f64 {
         self.min_spacing_world
     }

@@ -6,8 +6,12 @@
 //! optional keys; [`VolumeDesc::source`] checks that and the keys that
 //! qualify it, and gives a [`VolumeSource`], which [`VolumeSource::make`]
 //! turns into a grid. [`make_volume`] does both and then applies the one
-//! placement rule for every source: `spacing` and `origin`, when given,
-//! override the grid's own (a file's header, a voxeliser's layout).
+//! placement rule for every source: `orientation = "ignore"` makes the
+//! grid's affine axis-aligned (same spacing and origin); then `spacing`,
+//! when given, replaces the lengths of the affine's axes (their directions
+//! are kept) and `origin` its translation (the world position of sample
+//! (0, 0, 0)); the grid's own affine comes from the file's header or the
+//! voxeliser's layout.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -16,7 +20,7 @@ use std::sync::Arc;
 
 use crate::io::{self, DType, Endian, RawDesc};
 use crate::math::DVec3;
-use crate::scene::desc::{CsgOpName, ImplicitDesc, VolumeDesc};
+use crate::scene::desc::{CsgOpName, ImplicitDesc, Orientation, VolumeDesc};
 use crate::voxelise::{csg, resample_onto, voxelise_implicit, Blob, CsgOp, Implicit, VoxeliseOptions};
 use crate::{Error, Grid, Result};
 
@@ -186,7 +190,9 @@ impl VolumeSource<'_> {
 }
 
 /// Makes the volume `d` describes (see [`VolumeSource::make`]) and places it:
-/// `spacing` and `origin`, where given, replace the grid's own.
+/// `orientation = "ignore"` drops the affine's rotation, flips and shear;
+/// `spacing` and `origin`, where given, replace its axis lengths and its
+/// translation.
 ///
 /// # Errors
 /// As [`VolumeDesc::source`] and [`VolumeSource::make`], and
@@ -199,6 +205,9 @@ pub fn make_volume(
     warnings: &mut Vec<String>,
 ) -> Result<Grid> {
     let mut grid = d.source()?.make(base, done, cancel, warnings)?;
+    if d.orientation == Orientation::Ignore {
+        grid.axis_aligned();
+    }
     if let Some(s) = d.spacing {
         grid.set_spacing(s)?;
     }
@@ -257,5 +266,42 @@ mod tests {
         );
         let g = make_volume(&d, Path::new("."), &BTreeMap::new(), &AtomicBool::new(false), &mut Vec::new()).unwrap();
         assert_eq!((g.spacing(), g.origin()), (DVec3::new(0.5, 0.25, 2.0), DVec3::new(1.0, 2.0, 3.0)));
+    }
+
+    /// An LPS-like file (x and y flipped, rotated 90° about z): the override
+    /// keeps the orientation, `orientation = "ignore"` drops it.
+    #[test]
+    fn spacing_and_origin_keep_the_orientation_unless_it_is_ignored() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut g = Grid::from_fn([2, 3, 4], [1.0; 3], [0.0; 3], |i, _, _| i as f32).unwrap();
+        let m = crate::math::DMat3::from_cols_array(&[0.0, -2.0, 0.0, -3.0, 0.0, 0.0, 0.0, 0.0, 4.0]);
+        g.set_physical_from_index(crate::math::DAffine3::from_mat3_translation(m, DVec3::new(5.0, 6.0, 7.0))).unwrap();
+        io::write_volume(&dir.path().join("v.nrrd"), &g).unwrap();
+        let make = |extra: &str| {
+            let d = desc(&format!("file = \"v.nrrd\"\n{extra}"));
+            make_volume(&d, dir.path(), &BTreeMap::new(), &AtomicBool::new(false), &mut Vec::new()).unwrap()
+        };
+        let g = make("");
+        assert_eq!(
+            (g.orientation().as_str(), g.spacing(), g.origin()),
+            ("PLS", DVec3::new(2.0, 3.0, 4.0), DVec3::new(5.0, 6.0, 7.0))
+        );
+        let g = make("spacing = [1, 1, 0.5]\norigin = [0, 0, 1]\n");
+        let m = g.physical_from_index().matrix3;
+        assert_eq!(
+            [m.x_axis, m.y_axis, m.z_axis],
+            [DVec3::new(0.0, -1.0, 0.0), DVec3::new(-1.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 0.5)]
+        );
+        assert_eq!(g.origin(), DVec3::new(0.0, 0.0, 1.0));
+        let g = make("orientation = \"ignore\"\n");
+        assert_eq!(
+            g.physical_from_index(),
+            crate::math::DAffine3::from_mat3_translation(
+                crate::math::DMat3::from_diagonal(DVec3::new(2.0, 3.0, 4.0)),
+                DVec3::new(5.0, 6.0, 7.0)
+            )
+        );
+        let e = toml::from_str::<VolumeDesc>("file = \"v.nrrd\"\norientation = \"flip\"\n").unwrap_err().to_string();
+        assert!(e.contains("file") && e.contains("ignore"), "{e}");
     }
 }

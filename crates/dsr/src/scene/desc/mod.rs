@@ -38,8 +38,9 @@
 //! dtype = "u8"                # raw only: u8 i8 u16 i16 u32 i32 f32 f64
 //! endian = "little"           # raw only (default little)
 //! header_bytes = 0            # raw only: bytes to skip
-//! spacing = [1.0, 1.0, 1.0]   # overrides the file's spacing
-//! origin = [0.0, 0.0, 0.0]    # overrides the file's origin
+//! spacing = [1.0, 1.0, 1.0]   # overrides the file's spacing (axis lengths; orientation kept)
+//! origin = [0.0, 0.0, 0.0]    # overrides the file's origin (world position of sample 0)
+//! orientation = "file"        # or "ignore": axis-aligned, dropping the file's rotation and flips
 //! transform = { translate = [0, 0, 0], rotate = [0, 0, 0], scale = 1.0 }
 //!
 //! # instead of `file`, a volume can be made by voxelisation (Jones 1996):
@@ -104,7 +105,7 @@ use crate::{Error, Result};
 
 mod volume;
 
-pub use volume::{BlobDesc, CsgDesc, CsgOpName, ImplicitDesc, TransformDesc, VolumeDesc};
+pub use volume::{BlobDesc, CsgDesc, CsgOpName, ImplicitDesc, Orientation, TransformDesc, VolumeDesc};
 
 pub use crate::scene::build::{build_scene, load_scene, load_scene_with_warnings};
 

@@ -34,10 +34,14 @@ pub struct VolumeDesc {
     pub endian: Option<String>,
     /// Raw files: bytes to skip.
     pub header_bytes: Option<u64>,
-    /// Voxel spacing (overrides the file's).
+    /// Voxel spacing (overrides the file's axis lengths; the orientation is kept).
     pub spacing: Option<[f64; 3]>,
-    /// Position of sample (0, 0, 0) (overrides the file's).
+    /// World position of sample (0, 0, 0) (overrides the file's translation).
     pub origin: Option<[f64; 3]>,
+    /// Whether the file's orientation (rotation, flips, shear) places the
+    /// volume (`"file"`, the default) or is dropped (`"ignore"`).
+    #[serde(default)]
+    pub orientation: Orientation,
     /// Placement on top of spacing and origin.
     pub transform: Option<TransformDesc>,
     /// A triangle mesh to voxelise.
@@ -58,6 +62,19 @@ pub struct VolumeDesc {
     pub bounds: Option<[[f64; 3]; 2]>,
     /// CSG of two other volumes.
     pub csg: Option<CsgDesc>,
+}
+
+/// `orientation = "file" | "ignore"` of a volume.
+#[derive(Debug, Deserialize, Clone, Copy, Default, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Orientation {
+    /// Place the samples by the file's whole affine (RAS+ world).
+    #[default]
+    File,
+    /// Drop the rotation, flips and shear: index axes along world +x, +y,
+    /// +z with the file's spacing (axis lengths) and origin (the world
+    /// position of sample (0, 0, 0)), as dsr placed every file before.
+    Ignore,
 }
 
 /// One blob of a soft-object volume.
