@@ -4,7 +4,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use dsr::io::{DType, Endian, RawDesc};
-use numpy::PyArray3;
+use dsr::scene::desc::Orientation;
+use dsr::setting::parse_setting;
+use numpy::{PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -24,6 +26,11 @@ use crate::errors::IntoPyResult as _;
 /// sample ``(0, 0, 0)``) are given in **(x, y, z)** order, like ``dims`` and
 /// every world-space position; ``spacing`` may also be one number.
 /// Samples sit at grid points (the cell-corner convention).
+///
+/// A volume loaded from a file with an orientation (NIfTI sform/qform, NRRD
+/// ``space directions``) is placed by the file's whole affine in the RAS+
+/// world (see ``world_from_index`` and ``orientation``); ``spacing`` is then
+/// the length of each index axis and ``origin`` the affine's translation.
 #[pyclass(frozen, eq, module = "dsr", name = "Volume")]
 #[derive(PartialEq)]
 pub struct Volume {
@@ -70,6 +77,27 @@ impl Volume {
         self.grid.origin().into()
     }
 
+    /// The 4×4 float64 affine (last row ``0 0 0 1``) from index ``(i, j, k, 1)``
+    /// to the world ``(x, y, z, 1)``, RAS+: rotation, flips, spacing, shear
+    /// and translation.
+    #[getter]
+    fn world_from_index<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let a = self.grid.physical_from_index();
+        let m = a.matrix3;
+        let mut rows: Vec<Vec<f64>> =
+            (0..3).map(|r| vec![m.x_axis[r], m.y_axis[r], m.z_axis[r], a.translation[r]]).collect();
+        rows.push(vec![0.0, 0.0, 0.0, 1.0]);
+        Ok(PyArray2::from_vec2(py, &rows)?)
+    }
+
+    /// The orientation code in RAS+ terms, as nibabel's ``aff2axcodes``: the
+    /// direction each index axis points to, e.g. ``"RAS"``, ``"LAS"``,
+    /// ``"LPS"``; ``"oblique"`` if an axis is not along a world axis.
+    #[getter]
+    fn orientation(&self) -> String {
+        self.grid.orientation()
+    }
+
     /// Smallest and largest sample.
     #[getter]
     fn value_range(&self) -> (f64, f64) {
@@ -77,8 +105,9 @@ impl Volume {
         (lo as f64, hi as f64)
     }
 
-    /// World-space box ``((x0, y0, z0), (x1, y1, z1))`` from ``origin`` to
-    /// ``origin + spacing * (dims - 1)``.
+    /// World-space axis-aligned box ``((x0, y0, z0), (x1, y1, z1))`` of the
+    /// placed samples (for an axis-aligned volume from ``origin`` to
+    /// ``origin + spacing * (dims - 1)``).
     #[getter]
     fn world_bounds(&self) -> ((f64, f64, f64), (f64, f64, f64)) {
         let (lo, hi) = self.grid.world_bounds();
@@ -136,14 +165,17 @@ impl Volume {
 /// need ``dims=(nx, ny, nz)`` (x fastest in the file) and ``dtype`` (``"u8"``,
 /// ``"uint16"``, ``numpy.int16``, ...: u8 i8 u16 i16 u32 i32 f32 f64), and may
 /// give ``endian`` (``"little"`` or ``"big"``) and ``header_bytes`` to skip;
-/// these are ignored for self-describing formats. ``spacing`` and ``origin``
-/// override the file's.
+/// these are ignored for self-describing formats. ``orientation="ignore"``
+/// drops the file's rotation, flips and shear (axis-aligned, same spacing
+/// and origin; the default ``"file"`` keeps them). ``spacing`` and ``origin``
+/// override the file's: the lengths of the index axes (their directions are
+/// kept) and the world position of sample ``(0, 0, 0)``.
 ///
 /// Raises ``FileNotFoundError`` / ``OSError`` if the file cannot be read,
 /// ``dsr.FormatError`` if it is malformed, ``ValueError`` for bad arguments
 /// and ``MemoryError`` if it exceeds the memory limit.
 #[pyfunction]
-#[pyo3(signature = (path, *, dims = None, dtype = None, endian = "little", header_bytes = 0, spacing = None, origin = None))]
+#[pyo3(signature = (path, *, dims = None, dtype = None, endian = "little", header_bytes = 0, spacing = None, origin = None, orientation = "file"))]
 #[allow(clippy::too_many_arguments)]
 pub fn load_volume(
     py: Python<'_>,
@@ -154,8 +186,10 @@ pub fn load_volume(
     header_bytes: i64,
     spacing: Option<&Bound<'_, PyAny>>,
     origin: Option<&Bound<'_, PyAny>>,
+    orientation: &str,
 ) -> PyResult<Volume> {
     let endian: Endian = endian.parse().py()?;
+    let orientation: Orientation = parse_setting(orientation, "orientation").py()?;
     if header_bytes < 0 {
         return Err(PyValueError::new_err(format!("header_bytes = {header_bytes} must not be negative")));
     }
@@ -172,6 +206,9 @@ pub fn load_volume(
     let spacing = spacing.map(convert::spacing).transpose()?;
     let origin = origin.map(|o| convert::vec3(o, "origin")).transpose()?;
     let mut grid = py.detach(|| dsr::io::load_volume(&path, raw.as_ref())).py()?;
+    if orientation == Orientation::Ignore {
+        grid.axis_aligned();
+    }
     if let Some(s) = spacing {
         grid.set_spacing(s).py()?;
     }

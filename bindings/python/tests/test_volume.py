@@ -211,3 +211,32 @@ def test_load_volume_argument_errors(tmp_path):
         dsr.load_volume(p, dims=(2, 2, 2), dtype="u8", header_bytes=-1)
     with pytest.raises(dsr.FormatError):
         dsr.load_volume(p, dims=(4, 4, 4), dtype="u8")  # too short
+
+
+def test_an_lps_file_is_placed_by_its_affine_in_ras(tmp_path):
+    header = (
+        "NRRD0004\ntype: float\ndimension: 3\nspace: left-posterior-superior\nsizes: 4 3 2\n"
+        "space directions: (0,2,0) (0.5,0,0) (0,0,3)\nspace origin: (10,20,30)\n"
+        "endian: little\nencoding: raw\n\n"
+    )
+    p = tmp_path / "lps.nrrd"
+    p.write_bytes(header.encode() + np.arange(24, dtype="<f4").tobytes())
+    v = dsr.load_volume(p)
+    want = np.array([[0, -0.5, 0, -10], [-2, 0, 0, -20], [0, 0, 3, 30], [0, 0, 0, 1]], np.float64)
+    assert v.world_from_index.dtype == np.float64
+    np.testing.assert_array_equal(v.world_from_index, want)
+    assert v.orientation == "PLS"
+    assert v.spacing == (2.0, 0.5, 3.0)
+    assert v.origin == (-10.0, -20.0, 30.0)
+    assert v.world_bounds == ((-11.0, -26.0, 30.0), (-10.0, -20.0, 33.0))
+    plain = dsr.load_volume(p, orientation="ignore")
+    assert plain.orientation == "RAS"
+    np.testing.assert_array_equal(plain.world_from_index[:3, :3], np.diag([2.0, 0.5, 3.0]))
+    # spacing overrides keep the orientation
+    assert dsr.load_volume(p, spacing=1.0).orientation == "PLS"
+    # written and read back, the placement is the same
+    v.save(tmp_path / "back.nii")
+    np.testing.assert_allclose(dsr.load_volume(tmp_path / "back.nii").world_from_index, want, atol=1e-6)
+    with pytest.raises(ValueError, match="orientation"):
+        dsr.load_volume(p, orientation="flip")
+    assert dsr.Volume(np.zeros((2, 2, 2), np.float32)).orientation == "RAS"

@@ -25,12 +25,25 @@ pub fn run(a: &InfoArgs) -> anyhow::Result<()> {
     let [nx, ny, nz] = grid.dims();
     let s = grid.spacing();
     let o = grid.origin();
+    let affine = grid.physical_from_index();
+    let (wlo, whi) = grid.world_bounds();
     let (lo, hi) = grid.value_range();
     let mut out = String::new();
     writeln!(out, "file:     {}", a.volume.display())?;
     writeln!(out, "dims:     {nx} x {ny} x {nz} ({} samples)", nx * ny * nz)?;
     writeln!(out, "spacing:  {} x {} x {}", s.x, s.y, s.z)?;
     writeln!(out, "origin:   {} {} {}", o.x, o.y, o.z)?;
+    writeln!(out, "orientation: {} (RAS+ world)", grid.orientation())?;
+    writeln!(out, "affine (world from index, RAS+):")?;
+    for r in 0..3 {
+        let m = affine.matrix3;
+        writeln!(
+            out,
+            "  [{:>12.6} {:>12.6} {:>12.6} {:>12.6}]",
+            m.x_axis[r], m.y_axis[r], m.z_axis[r], affine.translation[r]
+        )?;
+    }
+    writeln!(out, "world bounds: ({} {} {}) .. ({} {} {})", wlo.x, wlo.y, wlo.z, whi.x, whi.y, whi.z)?;
     writeln!(out, "range:    {lo} .. {hi}")?;
     let st = dsr::volume::stats::stats(&grid, a.bins);
     writeln!(out, "mean:     {:.4}", st.mean)?;

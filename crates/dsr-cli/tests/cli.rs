@@ -174,6 +174,23 @@ fn info_prints_dims_range_and_a_suggested_iso() {
 }
 
 #[test]
+fn info_prints_the_affine_orientation_and_world_bounds() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("lps.nrrd");
+    let header = "NRRD0004\ntype: uchar\ndimension: 3\nspace: left-posterior-superior\nsizes: 2 3 4\n\
+                  space directions: (0.5,0,0) (0,2,0) (0,0,3)\nspace origin: (10,20,30)\nencoding: raw\n\n";
+    let mut bytes = header.as_bytes().to_vec();
+    bytes.extend([0u8; 24]);
+    std::fs::write(&p, bytes).unwrap();
+    let o = dsr().args(["info", p.to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("orientation: LPS"), "{text}");
+    assert!(text.contains("[   -0.500000     0.000000     0.000000   -10.000000]"), "{text}");
+    assert!(text.contains("world bounds: (-10.5 -24 30) .. (-10 -20 39)"), "{text}");
+}
+
+#[test]
 fn too_large_error_carries_the_cli_hint() {
     let p = repo().join("examples/data/hydrogen_atom_128x128x128_uint8.raw");
     let o = dsr()

@@ -61,6 +61,12 @@ class Volume:
     @property
     def origin(self) -> tuple[float, float, float]: ...
     @property
+    def world_from_index(self) -> npt.NDArray[np.float64]:
+        """4×4 affine from index ``(i, j, k, 1)`` to the RAS+ world."""
+    @property
+    def orientation(self) -> str:
+        """``"RAS"``, ``"LAS"``, ``"LPS"``, ... or ``"oblique"``."""
+    @property
     def value_range(self) -> tuple[float, float]: ...
     @property
     def world_bounds(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
@@ -233,6 +239,7 @@ def load_volume(
     header_bytes: int = 0,
     spacing: _Vec3 | float | None = None,
     origin: _Vec3 | None = None,
+    orientation: Literal["file", "ignore"] = "file",
 ) -> Volume: ...
 def set_max_memory(nbytes: int | None) -> None: ...
 def max_memory() -> int: ...

@@ -53,9 +53,10 @@ pub(super) fn world_from_index(
             return Err(Error::format(path, format!("spacing along {name} is {s} (must be finite and positive)")));
         }
     }
-    let signs = DVec3::from(signs);
-    let matrix = DMat3::from_cols(cols[0] * signs, cols[1] * signs, cols[2] * signs);
-    let affine = DAffine3::from_mat3_translation(matrix, DVec3::from(origin.unwrap_or([0.0; 3])) * signs);
+    // `+ 0.0` turns the -0.0 of a negated zero into 0.0
+    let to_ras = |v: DVec3| v * DVec3::from(signs) + DVec3::ZERO;
+    let matrix = DMat3::from_cols(to_ras(cols[0]), to_ras(cols[1]), to_ras(cols[2]));
+    let affine = DAffine3::from_mat3_translation(matrix, to_ras(DVec3::from(origin.unwrap_or([0.0; 3]))));
     crate::volume::validate_affine(&affine).map_err(|e| Error::format(path, format!("space directions: {e}")))?;
     Ok(affine)
 }
