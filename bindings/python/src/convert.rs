@@ -86,7 +86,7 @@ pub fn grid_from_array(obj: &Bound<'_, PyAny>, spacing: [f64; 3], origin: [f64; 
         let wide = np.call_method("ascontiguousarray", (&c,), Some(&kwargs))?;
         samples_f64(&wide)?.ok_or_else(|| PyValueError::new_err("could not convert the array to float32"))?
     };
-    check_finite(&data, dims)?;
+    refuse_infinity(&data, dims)?;
     dsr::Grid::new(dims, data, spacing, origin).py()
 }
 
@@ -152,11 +152,12 @@ fn numpy_index(pos: usize, dims: [usize; 3]) -> String {
     format!("array[{k}, {j}, {i}]")
 }
 
-/// Refuses NaN and infinite samples, naming the first in numpy's index order.
-fn check_finite(data: &[f32], dims: [usize; 3]) -> PyResult<()> {
-    match data.iter().position(|v| !v.is_finite()) {
+/// Refuses infinite samples, naming the first in numpy's index order (NaN
+/// means "no data" and is kept).
+fn refuse_infinity(data: &[f32], dims: [usize; 3]) -> PyResult<()> {
+    match data.iter().position(|v| v.is_infinite()) {
         Some(pos) => Err(PyValueError::new_err(format!(
-            "{} is {}; NaN and infinite samples are not allowed (replace them, e.g. with numpy.nan_to_num)",
+            "{} is {}; infinite samples are not allowed (NaN means no data; replace them, e.g. with numpy.nan_to_num)",
             numpy_index(pos, dims),
             data[pos]
         ))),

@@ -38,8 +38,27 @@ pub struct Rendered {
     interior_cells: u64,
 }
 
-/// Classifies and renders `scene` with the GIL released, stopping on Ctrl-C.
+/// Classifies and renders `scene` with the GIL released, stopping on Ctrl-C;
+/// the render's warnings (an isovalue outside the volume's finite range, no
+/// camera ray hitting anything) are issued as ``UserWarning``.
 pub fn render_cancellable(py: Python<'_>, scene: &Scene) -> PyResult<Rendered> {
+    let rendered = render_quietly(py, scene)?;
+    warn_all(py, &rendered.out.warnings)?;
+    Ok(rendered)
+}
+
+/// Issues each of `warnings` as a ``UserWarning`` (an error where the
+/// warning filters say so).
+pub fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    for w in warnings {
+        let msg = std::ffi::CString::new(w.replace('\0', " ")).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        PyErr::warn(py, category.as_any(), &msg, 1)?;
+    }
+    Ok(())
+}
+
+fn render_quietly(py: Python<'_>, scene: &Scene) -> PyResult<Rendered> {
     let cancel = AtomicBool::new(false);
     let outcome = py.detach(|| {
         std::thread::scope(|s| {

@@ -18,7 +18,9 @@ use crate::errors::IntoPyResult as _;
 /// renderer. Any integer or floating-point dtype is accepted and converted to
 /// float32; Fortran-order, sliced and other non-contiguous arrays are copied
 /// into C order first (never read wrongly). Bool, complex and object arrays,
-/// arrays that are not 3-D, and NaN or infinite samples raise ``ValueError``.
+/// arrays that are not 3-D, and infinite samples raise ``ValueError``. NaN
+/// means "no data": it is kept and counted (``nan_count``); cells with a NaN
+/// corner hold no surface, and rays pass through them.
 ///
 /// ``spacing`` (world units per voxel) and ``origin`` (world position of
 /// sample ``(0, 0, 0)``) are given in **(x, y, z)** order, like ``dims`` and
@@ -70,11 +72,17 @@ impl Volume {
         self.grid.origin().into()
     }
 
-    /// Smallest and largest sample.
+    /// Smallest and largest sample, NaN left out (``(nan, nan)`` if every sample is NaN).
     #[getter]
     fn value_range(&self) -> (f64, f64) {
         let (lo, hi) = self.grid.value_range();
         (lo as f64, hi as f64)
+    }
+
+    /// How many samples are NaN ("no data").
+    #[getter]
+    fn nan_count(&self) -> usize {
+        self.grid.nan_count()
     }
 
     /// World-space box ``((x0, y0, z0), (x1, y1, z1))`` from ``origin`` to

@@ -34,6 +34,7 @@ pub fn run(a: &InfoArgs) -> anyhow::Result<()> {
     writeln!(out, "range:    {lo} .. {hi}")?;
     let st = dsr::volume::stats::stats(&grid, a.bins);
     writeln!(out, "mean:     {:.4}", st.mean)?;
+    writeln!(out, "NaN:      {} samples (no data; range, mean and histogram leave them out)", st.nan)?;
     writeln!(out, "histogram:")?;
     let peak = st.histogram.iter().copied().max().unwrap_or(1).max(1);
     for (i, &c) in st.histogram.iter().enumerate() {

@@ -50,6 +50,10 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     let out = dsr::render(&prep, &dsr::Control { cancel: Some(cancel), progress: Some(&progress) })?;
     pb.finish_and_clear();
     let render_s = t2.elapsed().as_secs_f64();
+    // an empty image is written all the same (exit 0), with a word why
+    for w in &out.warnings {
+        eprintln!("warning: {w}");
+    }
 
     out.image.write_png(&a.output)?;
     let (w, h) = (scene.width as u64, scene.height as u64);

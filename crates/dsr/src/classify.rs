@@ -10,6 +10,15 @@
 //!   the cell is above `tau`; this is what makes the fast shadow test exact),
 //! * *exterior* otherwise.
 //!
+//! **NaN means no data.** A NaN corner's bit is clear (NaN is not above
+//! `tau`), and a cell with a NaN corner is *no-data*: it holds no surface and
+//! is not interior, so primary and shadow rays pass through it, and a ray
+//! leaving it knows nothing of the side it is on. The no-data cells are a
+//! third bit set, built only when the grid has NaN ([`Grid::nan_count`]);
+//! they are also marked in the transverse set, so that a walk's runs of
+//! plain cells stop at them at no cost, and [`CellClasses::is_transverse`]
+//! leaves them out.
+//!
 //! Only two bits per cell are kept, in two packed bit sets, so a 512³ volume
 //! costs 32 MiB of classification. Cells are indexed like samples, x fastest:
 //! `cell_index = i + cx * (j + cy * k)` with `[cx, cy, cz] = dims - 1`.
@@ -19,17 +28,25 @@ use crate::volume::{sample::cell_corners, Grid};
 use rayon::prelude::*;
 
 /// The paper's corner flag of cell `c`: bit `x | y<<1 | z<<2` is set where that
-/// corner's value is greater than `iso`.
+/// corner's value is greater than `iso` (never for a NaN corner).
 pub fn corner_flag(grid: &Grid, c: [usize; 3], iso: f64) -> u8 {
     cell_corners(grid, c).iter().enumerate().fold(0u8, |f, (bit, &v)| if v > iso { f | (1 << bit) } else { f })
+}
+
+/// Whether a corner of cell `c` is NaN (a no-data cell; see the [module docs](self)).
+pub fn has_nan_corner(grid: &Grid, c: [usize; 3]) -> bool {
+    cell_corners(grid, c).iter().any(|v| v.is_nan())
 }
 
 /// Transverse and interior bit sets of every cell, for one (grid, iso) pair.
 #[derive(Clone, Debug)]
 pub struct CellClasses {
     cell_dims: [usize; 3],
+    /// Transverse cells and no-data cells: every cell a run of plain cells stops at.
     transverse: Vec<u64>,
     interior: Vec<u64>,
+    /// Cells with a NaN corner; `None` when the grid has no NaN.
+    no_data: Option<Vec<u64>>,
     iso: f64,
 }
 
@@ -58,17 +75,34 @@ impl CellClasses {
                 *w = chunk.iter().enumerate().fold(0u64, |acc, (b, &v)| acc | (((v as f64 > iso) as u64) << b));
             }
         });
-        let row = |j: usize, k: usize| &bits[row_words * (j + ny * k)..][..row_words];
+        // "is NaN" bits of every sample row, only when there is NaN
+        let nan_bits = (grid.nan_count() > 0).then(|| {
+            let mut nan = vec![0u64; row_words * ny * nz];
+            nan.par_chunks_mut(row_words).zip(data.par_chunks(nx)).for_each(|(out, row)| {
+                for (w, chunk) in out.iter_mut().zip(row.chunks(64)) {
+                    *w = chunk.iter().enumerate().fold(0u64, |acc, (b, &v)| acc | ((v.is_nan() as u64) << b));
+                }
+            });
+            nan
+        });
+        fn row_of(bits: &[u64], row_words: usize, ny: usize, j: usize, k: usize) -> &[u64] {
+            &bits[row_words * (j + ny * k)..][..row_words]
+        }
+        let row = |bits, j, k| row_of(bits, row_words, ny, j, k);
         let slab_bits = cx * cy;
-        let slabs: Vec<(Vec<u64>, Vec<u64>)> = (0..cz)
+        let slab_words = slab_bits.div_ceil(64);
+        let slabs: Vec<(Vec<u64>, Vec<u64>, Option<Vec<u64>>)> = (0..cz)
             .into_par_iter()
             .map(|k| {
-                let mut t = vec![0u64; slab_bits.div_ceil(64)];
-                let mut i = vec![0u64; slab_bits.div_ceil(64)];
+                let mut t = vec![0u64; slab_words];
+                let mut i = vec![0u64; slab_words];
+                let mut n = nan_bits.as_ref().map(|_| vec![0u64; slab_words]);
                 let (mut all, mut any) = (vec![0u64; row_words], vec![0u64; row_words]);
                 let (mut row_t, mut row_i) = (vec![0u64; row_words], vec![0u64; row_words]);
+                let mut row_n = vec![0u64; if n.is_some() { row_words } else { 0 }];
                 for j in 0..cy {
-                    let (a, b, c, d) = (row(j, k), row(j + 1, k), row(j, k + 1), row(j + 1, k + 1));
+                    let (a, b, c, d) =
+                        (row(&bits, j, k), row(&bits, j + 1, k), row(&bits, j, k + 1), row(&bits, j + 1, k + 1));
                     for w in 0..row_words {
                         all[w] = a[w] & b[w] & c[w] & d[w];
                         any[w] = a[w] | b[w] | c[w] | d[w];
@@ -81,19 +115,38 @@ impl CellClasses {
                         row_i[w] = interior;
                         row_t[w] = touched & !interior;
                     }
+                    if let (Some(nan), Some(n)) = (&nan_bits, &mut n) {
+                        // a cell with a NaN corner: never interior (NaN is not
+                        // above iso), marked in the transverse set and in its own
+                        let (a, b, c, d) =
+                            (row(nan, j, k), row(nan, j + 1, k), row(nan, j, k + 1), row(nan, j + 1, k + 1));
+                        for w in 0..row_words {
+                            any[w] = a[w] | b[w] | c[w] | d[w];
+                        }
+                        for w in 0..row_words {
+                            let carry = if w + 1 < row_words { any[w + 1] << 63 } else { 0 };
+                            row_n[w] = any[w] | (any[w] >> 1) | carry;
+                            row_t[w] |= row_n[w];
+                        }
+                        or_bits(n, cx * j, &row_n, cx);
+                    }
                     or_bits(&mut t, cx * j, &row_t, cx);
                     or_bits(&mut i, cx * j, &row_i, cx);
                 }
-                (t, i)
+                (t, i, n)
             })
             .collect();
         let mut transverse = vec![0u64; n_words];
         let mut interior = vec![0u64; n_words];
-        for (k, (t, i)) in slabs.iter().enumerate() {
+        let mut no_data = nan_bits.as_ref().map(|_| vec![0u64; n_words]);
+        for (k, (t, i, n)) in slabs.iter().enumerate() {
             or_bits(&mut transverse, slab_bits * k, t, slab_bits);
             or_bits(&mut interior, slab_bits * k, i, slab_bits);
+            if let (Some(all), Some(n)) = (&mut no_data, n) {
+                or_bits(all, slab_bits * k, n, slab_bits);
+            }
         }
-        Self { cell_dims, transverse, interior, iso }
+        Self { cell_dims, transverse, interior, no_data, iso }
     }
 
     /// The isovalue these classes were computed for.
@@ -112,10 +165,35 @@ impl CellClasses {
         c[0] + self.cell_dims[0] * (c[1] + self.cell_dims[1] * c[2])
     }
 
-    /// Whether the cell with linear index `idx` is transverse (the paper's bit test).
+    /// Whether the cell with linear index `idx` is transverse (the paper's
+    /// bit test); a no-data cell is not.
     #[inline(always)]
     pub fn is_transverse(&self, idx: usize) -> bool {
+        self.is_transverse_or_no_data(idx) && !self.is_no_data(idx)
+    }
+
+    /// Whether the cell with linear index `idx` is transverse or no-data: one
+    /// bit test, the walk's; [`CellClasses::is_no_data`] then tells them apart.
+    #[inline(always)]
+    pub fn is_transverse_or_no_data(&self, idx: usize) -> bool {
         (self.transverse[idx >> 6] >> (idx & 63)) & 1 != 0
+    }
+
+    /// Whether the cell with linear index `idx` has a NaN corner (always
+    /// `false`, with no bit test, when the grid has no NaN).
+    #[inline(always)]
+    pub fn is_no_data(&self, idx: usize) -> bool {
+        match &self.no_data {
+            Some(n) => (n[idx >> 6] >> (idx & 63)) & 1 != 0,
+            None => false,
+        }
+    }
+
+    /// Whether the grid these classes were built from has NaN (so that some
+    /// cells may be no-data).
+    #[inline(always)]
+    pub fn has_no_data(&self) -> bool {
+        self.no_data.is_some()
     }
 
     /// Whether the cell with linear index `idx` is wholly interior (flag 255).
@@ -124,8 +202,8 @@ impl CellClasses {
         (self.interior[idx >> 6] >> (idx & 63)) & 1 != 0
     }
 
-    /// Whether cell `c` (in range) is not transverse, and is interior exactly
-    /// when `interior`: a cell a surface search crosses without a test when
+    /// Whether cell `c` (in range) is neither transverse nor no-data, and is
+    /// interior exactly when `interior`: a cell a surface search crosses without a test when
     /// the ray is already on that side of the surface.
     #[inline(always)]
     pub fn is_plain(&self, c: [i64; 3], interior: bool) -> bool {
@@ -136,15 +214,26 @@ impl CellClasses {
 
     /// The `x` of every transverse cell `(x, y, z)` in the row `(y, z)`, ascending.
     pub fn transverse_in_row(&self, y: usize, z: usize) -> impl Iterator<Item = usize> + '_ {
+        self.row_cells(y, z, true)
+    }
+
+    /// The `x` of every transverse or no-data cell `(x, y, z)` in the row
+    /// `(y, z)`, ascending.
+    pub fn transverse_or_no_data_in_row(&self, y: usize, z: usize) -> impl Iterator<Item = usize> + '_ {
+        self.row_cells(y, z, false)
+    }
+
+    fn row_cells(&self, y: usize, z: usize, transverse_only: bool) -> impl Iterator<Item = usize> + '_ {
         let start = self.cell_index([0, y, z]);
         let end = start + self.cell_dims[0];
+        let no_data = self.no_data.as_deref().filter(|_| transverse_only);
         (start / 64..end.div_ceil(64)).flat_map(move |w| {
             let base = w * 64;
             // the bits of this word inside [start, end)
             let lo = start.saturating_sub(base).min(64);
             let hi = (end - base).min(64);
             let mask = (u64::MAX >> (64 - (hi - lo))) << lo;
-            let mut bits = self.transverse[w] & mask;
+            let mut bits = self.transverse[w] & !no_data.map_or(0, |n| n[w]) & mask;
             std::iter::from_fn(move || {
                 (bits != 0).then(|| {
                     let b = bits.trailing_zeros() as usize;
@@ -155,16 +244,32 @@ impl CellClasses {
         })
     }
 
-    /// Numbers of transverse and interior cells.
+    /// Numbers of transverse and interior cells (no-data cells are neither).
     pub fn counts(&self) -> (u64, u64) {
-        let pop = |v: &[u64]| v.iter().map(|w| w.count_ones() as u64).sum();
-        (pop(&self.transverse), pop(&self.interior))
+        (pop(&self.transverse) - self.no_data_count(), pop(&self.interior))
     }
 
-    /// Bytes used by the two bit sets.
-    pub fn memory_bytes(&self) -> usize {
-        (self.transverse.len() + self.interior.len()) * 8
+    /// Whether any cell is transverse (stops at the first word with one).
+    pub fn has_transverse(&self) -> bool {
+        match &self.no_data {
+            None => self.transverse.iter().any(|&w| w != 0),
+            Some(n) => self.transverse.iter().zip(n).any(|(&t, &n)| t & !n != 0),
+        }
     }
+
+    /// Number of no-data cells (with a NaN corner).
+    pub fn no_data_count(&self) -> u64 {
+        self.no_data.as_deref().map_or(0, pop)
+    }
+
+    /// Bytes used by the bit sets.
+    pub fn memory_bytes(&self) -> usize {
+        (self.transverse.len() + self.interior.len() + self.no_data.as_ref().map_or(0, Vec::len)) * 8
+    }
+}
+
+fn pop(v: &[u64]) -> u64 {
+    v.iter().map(|w| w.count_ones() as u64).sum()
 }
 
 /// ORs the first `n` bits of the bit string `src` (least significant bit
@@ -199,6 +304,11 @@ pub const BLOCK_CELLS: usize = 8;
 /// above `iso` (every cell interior), so changing the isovalue, or rendering
 /// several isovalues of one volume, never rebuilds it. 8 bytes per block:
 /// 1/64 byte per cell.
+///
+/// With NaN: the max is the largest finite sample (`-inf` for a block of
+/// NaN only), so a block whose finite samples are at most `iso` is empty
+/// (its cells are exterior or no-data); the min of a block holding a NaN is
+/// NaN, so it is never full (no comparison with NaN is true).
 #[derive(Clone, Debug)]
 pub struct MinMaxBlocks {
     block_dims: [usize; 3],
@@ -223,11 +333,15 @@ impl MinMaxBlocks {
                     for j in lo[1]..=hi[1] {
                         let row = grid.index(lo[0], j, k);
                         for &v in &grid.data()[row..=row + (hi[0] - lo[0])] {
-                            // plain comparisons (the samples are finite): one instruction each
+                            // plain comparisons, one instruction each (a NaN
+                            // sample fails both and changes nothing)
                             mn = if v < mn { v } else { mn };
                             mx = if v > mx { v } else { mx };
                         }
                     }
+                }
+                if grid.nan_count() > 0 && block_has_nan(grid, lo, &hi) {
+                    mn = f32::NAN;
                 }
                 [mn, mx]
             })
@@ -240,7 +354,8 @@ impl MinMaxBlocks {
         self.block_dims
     }
 
-    /// Smallest and largest sample of block `b`.
+    /// Smallest and largest sample of block `b` (NaN and the largest finite
+    /// sample for a block holding NaN).
     #[inline(always)]
     pub fn range(&self, b: [usize; 3]) -> [f32; 2] {
         self.minmax[b[0] + self.block_dims[0] * (b[1] + self.block_dims[1] * b[2])]
@@ -279,6 +394,16 @@ impl MinMaxBlocks {
         };
         Some([to(lo), to(hi)])
     }
+}
+
+/// Whether a sample of the block from sample `lo` to `hi` (inclusive) is NaN.
+fn block_has_nan(grid: &Grid, lo: [usize; 3], hi: &[usize]) -> bool {
+    (lo[2]..=hi[2]).any(|k| {
+        (lo[1]..=hi[1]).any(|j| {
+            let row = grid.index(lo[0], j, k);
+            grid.data()[row..=row + (hi[0] - lo[0])].iter().any(|v| v.is_nan())
+        })
+    })
 }
 
 #[cfg(test)]
@@ -367,6 +492,82 @@ mod tests {
                 assert!(t + i <= n as u64);
             }
         }
+    }
+
+    /// With NaN: a cell with a NaN corner is no-data, neither transverse nor
+    /// interior, on sizes across word boundaries; the other cells are as the
+    /// corner flag says, and the no-NaN path gives the same bits.
+    #[test]
+    fn cells_with_a_nan_corner_are_no_data() {
+        let mut seed = 11u64;
+        for dims in [[65, 3, 2], [66, 4, 3], [130, 2, 5], [9, 70, 4]] {
+            let g = Grid::from_fn(dims, [1.0; 3], [0.0; 3], |_, _, _| {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                match (seed >> 33) % 9 {
+                    0 => f32::NAN,
+                    v => (v % 4) as f32,
+                }
+            })
+            .unwrap();
+            assert!(g.nan_count() > 0);
+            for iso in [0.5, 1.5, 2.5] {
+                let cls = CellClasses::new(&g, iso);
+                assert!(cls.has_no_data());
+                let [cx, cy, cz] = g.cell_dims();
+                let (mut t, mut i, mut n) = (0, 0, 0);
+                for k in 0..cz {
+                    for j in 0..cy {
+                        let mut row = vec![];
+                        for x in 0..cx {
+                            let f = corner_flag(&g, [x, j, k], iso);
+                            let nan = has_nan_corner(&g, [x, j, k]);
+                            let idx = cls.cell_index([x, j, k]);
+                            let at = format!("{dims:?} iso {iso} cell {x},{j},{k}");
+                            assert_eq!(cls.is_no_data(idx), nan, "{at}");
+                            assert_eq!(cls.is_transverse(idx), !nan && f != 0 && f != 255, "{at}");
+                            assert_eq!(cls.is_transverse_or_no_data(idx), nan || (f != 0 && f != 255), "{at}");
+                            assert_eq!(cls.is_interior(idx), f == 255, "{at}");
+                            assert!(!(nan && f == 255), "{at}");
+                            assert!(!cls.is_plain([x, j, k].map(|c| c as i64), false) || (!nan && f == 0), "{at}");
+                            if cls.is_transverse(idx) {
+                                row.push(x);
+                            }
+                            (t, i, n) = (t + cls.is_transverse(idx) as u64, i + (f == 255) as u64, n + nan as u64);
+                        }
+                        assert_eq!(cls.transverse_in_row(j, k).collect::<Vec<_>>(), row);
+                    }
+                }
+                assert_eq!((cls.counts(), cls.no_data_count()), ((t, i), n));
+                assert_eq!(cls.has_transverse(), t > 0);
+                assert!(n > 0 && t > 0);
+            }
+        }
+    }
+
+    #[test]
+    fn a_block_holding_nan_is_never_full_and_empty_by_its_finite_max() {
+        // 17 samples: blocks of cells 0..8 and 8..16 per axis
+        let g = Grid::from_fn([17, 17, 17], [1.0; 3], [0.0; 3], |i, j, k| match (i, j, k) {
+            (3, 3, 3) => f32::NAN,
+            _ if i > 8 && j > 8 && k > 8 => f32::NAN,
+            _ if i <= 8 => 5.0,
+            _ => 0.0,
+        })
+        .unwrap();
+        let b = MinMaxBlocks::new(&g);
+        let [mn, mx] = b.range([0, 0, 0]);
+        assert!(mn.is_nan() && mx == 5.0, "{mn} {mx}");
+        // a full block but for one NaN: not full for iso 1 (no comparison with NaN holds)
+        assert!(!(mn as f64 > 1.0));
+        // NaN but for the plane i = 8 (at 5) it shares with block (0, 1, 1)
+        let [mn, mx] = b.range([1, 1, 1]);
+        assert!(mn.is_nan() && mx == 5.0, "{mn} {mx}");
+        let [mn, mx] = b.range([1, 0, 0]);
+        assert_eq!([mn, mx], [0.0, 5.0]);
+        let none = Grid::new([2, 2, 2], vec![f32::NAN; 8], [1.0; 3], [0.0; 3]).unwrap();
+        let [mn, mx] = MinMaxBlocks::new(&none).range([0, 0, 0]);
+        assert!(mn.is_nan() && mx == f32::NEG_INFINITY);
+        assert_eq!(MinMaxBlocks::new(&none).active_bounds(0.0, [1, 1, 1]), None);
     }
 
     #[test]

@@ -86,6 +86,8 @@ pub fn intersect_cell(
     method: Method,
     entry: Entry,
 ) -> CellResult {
+    // a cell with a NaN corner is no-data, never transverse (crate::classify)
+    debug_assert!(!corners.iter().any(|v| v.is_nan()), "cell test on a cell with a NaN corner");
     let (t_enter, t_exit) = (span.t_enter, span.t_exit);
     match along_ray(corners, span, ray, iso, method, entry) {
         Along::Linear { fa, fb } => match linear_crossing(fa, fb) {
@@ -127,6 +129,7 @@ pub fn cell_crossings(
     method: Method,
     entry: Entry,
 ) -> CellCrossings {
+    debug_assert!(!corners.iter().any(|v| v.is_nan()), "cell test on a cell with a NaN corner");
     let (t_enter, t_exit) = (span.t_enter, span.t_exit);
     let mut out = CellCrossings { t: [0.0; 3], entering: [false; 3], len: 0, exit: 0.0 };
     match along_ray(corners, span, ray, iso, method, entry) {

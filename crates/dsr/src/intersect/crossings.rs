@@ -169,4 +169,10 @@ impl Visitor for AllCrossings {
         self.resume_past = true;
         ControlFlow::Break(crossing(0))
     }
+
+    fn no_data(&mut self, search: &mut Search, _span: &CellSpan) -> ControlFlow<Crossing> {
+        search.stats.cells_visited += 1;
+        self.entry = Entry::Unknown;
+        ControlFlow::Continue(())
+    }
 }

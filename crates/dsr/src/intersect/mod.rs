@@ -44,7 +44,7 @@ pub fn first_hit(
 ) -> Option<Hit> {
     let mut search = Search::new(field, ray, method, stats);
     let (t0, t1, entry) = field.walk_span(ray, t_min, t_max)?;
-    match search.walk(&mut field.walk_over(ray, t0, t1), &mut FirstCrossing { entry }) {
+    match search.walk(&mut field.walk_over(ray, t0, t1), &mut FirstCrossing::new(entry)) {
         ControlFlow::Break(hit) => Some(hit),
         ControlFlow::Continue(()) => None,
     }

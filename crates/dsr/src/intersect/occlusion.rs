@@ -21,8 +21,11 @@
 //! # Rays that end inside the solid
 //! A ray that reaches the end of its segment, or leaves the grid, while
 //! inside the solid counts as blocked, in every test here: the solid is taken
-//! to be closed by the grid's box. This is what the interior-cell rule
-//! implies, and it keeps the scan and the full search identical.
+//! to be closed by the grid's box. So does a ray that enters a no-data cell
+//! (a NaN corner) from inside the solid: for shadows, the solid is closed at
+//! the edge of the data too (camera rays see it open: no surface there).
+//! This is what the interior-cell rule implies, and it keeps the scan and
+//! the full search identical.
 
 use std::ops::ControlFlow;
 
@@ -52,15 +55,19 @@ pub struct ExactFrom(Entry);
 
 /// What the exact pass after a scan has to look at, in ray order: the
 /// transverse cells from the first one on, each exterior cell that follows
-/// one (where a ray leaving the solid would cross on the facet), and the
-/// runs of empty blocks (after which the ray is outside). The cells in
-/// between are exterior and change nothing, so the pass needs no second walk.
+/// one or a no-data cell (where a ray leaving the solid would cross on the
+/// facet), the no-data cells, and the runs of empty blocks (after which the
+/// ray is outside). The cells in between are exterior and change nothing, so
+/// the pass needs no second walk.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Pending {
     /// A cell to test (transverse) or to cross (exterior).
     Cell(CellSpan),
     /// Empty blocks: the ray is outside after them.
     EmptyBlocks,
+    /// A no-data cell: blocked if the ray is inside when it gets there;
+    /// nothing known of its side after it.
+    NoData,
 }
 
 impl Search<'_> {
@@ -71,8 +78,10 @@ impl Search<'_> {
         let Some((t0, t1, entry)) = field.walk_span(self.ray, t_min, t_max) else {
             return false;
         };
-        let mut first = FirstCrossing { entry };
-        self.walk(&mut field.walk_over(self.ray, t0, t1), &mut first).is_break() || first.entry.is_inside()
+        let mut first = FirstCrossing::new(entry);
+        self.walk(&mut field.walk_over(self.ray, t0, t1), &mut first).is_break()
+            || first.entry.is_inside()
+            || first.inside_at_no_data
     }
 
     /// The fast test's scan over `[t_min, t_max]` (see the module docs).
@@ -85,7 +94,7 @@ impl Search<'_> {
         let Some((t0, t1, start)) = field.walk_span(self.ray, t_min, t_max) else {
             return Scan::Empty;
         };
-        let mut scan = Scanner { pending, start, entry: start, in_shell: own_surface, first: None, first_step: true };
+        let mut scan = Scanner { pending, entry: start, in_shell: own_surface, first: None, before: start };
         if let ControlFlow::Break(verdict) = self.walk(&mut field.walk_over(self.ray, t0, t1), &mut scan) {
             return verdict;
         }
@@ -114,6 +123,12 @@ impl Search<'_> {
                     }
                 }
                 Pending::EmptyBlocks => entry = Entry::Outside,
+                Pending::NoData => {
+                    if entry.is_inside() {
+                        return true;
+                    }
+                    entry = Entry::Unknown;
+                }
             }
         }
         entry.is_inside()
@@ -123,21 +138,21 @@ impl Search<'_> {
 /// The scan's visitor.
 struct Scanner<'p> {
     pending: &'p mut Vec<Pending>,
-    /// What the walk knew of the entry into its first step.
-    start: Entry,
     /// The entry value carried through the shell.
     entry: Entry,
     in_shell: bool,
     /// The entry into the first transverse cell after the shell.
     first: Option<Entry>,
-    first_step: bool,
+    /// What is known of the entry into the next step, while nothing is kept:
+    /// what the walk knew at its first step, then what the last step left.
+    before: Entry,
 }
 
 impl Scanner<'_> {
     /// Whether the last thing kept is a cell (so that what follows matters).
     #[inline(always)]
     fn after_kept_cell(&self) -> bool {
-        matches!(self.pending.last(), Some(Pending::Cell(_)))
+        matches!(self.pending.last(), Some(Pending::Cell(_) | Pending::NoData))
     }
 }
 
@@ -157,7 +172,7 @@ impl Visitor for Scanner<'_> {
         if self.after_kept_cell() {
             self.pending.push(Pending::EmptyBlocks);
         }
-        self.first_step = false;
+        self.before = Entry::Outside;
         ControlFlow::Continue(())
     }
 
@@ -171,7 +186,7 @@ impl Visitor for Scanner<'_> {
         if self.after_kept_cell() {
             self.pending.push(Pending::Cell(*span));
         }
-        self.first_step = false;
+        self.before = Entry::Outside;
         // the engine crosses the exterior cells after it
         ControlFlow::Continue(())
     }
@@ -185,13 +200,31 @@ impl Visitor for Scanner<'_> {
             }
         } else {
             if self.first.is_none() {
-                // the step before was exterior; at the first step, what the walk knew
-                self.first = Some(if self.first_step { self.start } else { Entry::Outside });
+                // what the step before left (exterior or no-data), or, at
+                // the first step, what the walk knew
+                self.first = Some(self.before);
             }
             self.pending.push(Pending::Cell(*span));
             search.stats.cells_visited += 1;
         }
-        self.first_step = false;
+        self.before = Entry::Outside;
+        ControlFlow::Continue(())
+    }
+
+    #[inline(always)]
+    fn no_data(&mut self, search: &mut Search, _span: &CellSpan) -> ControlFlow<Scan> {
+        search.stats.cells_visited += 1;
+        if self.in_shell {
+            // the full search's rule: entering no data from inside is blocked
+            if self.entry.is_inside() {
+                return ControlFlow::Break(Scan::ShellHit);
+            }
+            self.in_shell = false;
+        }
+        if self.first.is_some() {
+            self.pending.push(Pending::NoData);
+        }
+        self.before = Entry::Unknown;
         ControlFlow::Continue(())
     }
 }

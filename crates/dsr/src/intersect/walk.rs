@@ -7,7 +7,8 @@
 //! ([`HierWalk`]) and hands each step to a
 //! [`Visitor`], classified the way the paper's bit test classifies cells
 //! (Jones 1997, section 3): an empty or a full block, a plain cell (exterior
-//! or interior, no surface in it) or a transverse cell. The visitor decides
+//! or interior, no surface in it), a transverse cell, or a no-data cell (a
+//! NaN corner, see [`crate::classify`]). The visitor decides
 //! what a step means (a hit, an occluded shadow ray, a cell kept for later)
 //! and whether the walk goes on; the engine does the stepping, including the
 //! tight loop over a run of plain cells of one class.
@@ -57,6 +58,9 @@ pub trait Visitor {
     fn plain(&mut self, search: &mut Search, span: &CellSpan, interior: bool) -> ControlFlow<Self::Break>;
     /// A transverse cell (the surface may cross it).
     fn transverse(&mut self, search: &mut Search, span: &CellSpan) -> ControlFlow<Self::Break>;
+    /// A no-data cell (a NaN corner): no surface in it, and nothing known of
+    /// the side of the surface the ray is on when it leaves it.
+    fn no_data(&mut self, search: &mut Search, span: &CellSpan) -> ControlFlow<Self::Break>;
 }
 
 impl<'a> Search<'a> {
@@ -83,8 +87,12 @@ impl<'a> Search<'a> {
             match step {
                 Step::Cell(span) => {
                     let idx = classes.cell_index(span.cell);
-                    if classes.is_transverse(idx) {
-                        visitor.transverse(self, &span)?;
+                    if classes.is_transverse_or_no_data(idx) {
+                        if classes.is_no_data(idx) {
+                            visitor.no_data(self, &span)?;
+                        } else {
+                            visitor.transverse(self, &span)?;
+                        }
                         w.advance();
                     } else {
                         let interior = classes.is_interior(idx);
@@ -108,14 +116,18 @@ impl<'a> Search<'a> {
 
     /// One cell of the walk: the paper's bit test, then the first crossing
     /// by the cell test in a transverse cell, given `entry`, which is
-    /// updated for the next cell.
+    /// updated for the next cell (to [`Entry::Unknown`] after a no-data cell).
     #[inline]
     pub fn test_cell(&mut self, span: &CellSpan, entry: &mut Entry) -> Option<f64> {
         self.stats.cells_visited += 1;
         let classes = self.field.classes;
         let idx = classes.cell_index(span.cell);
-        if !classes.is_transverse(idx) {
+        if !classes.is_transverse_or_no_data(idx) {
             return plain_crossing(entry, classes.is_interior(idx), span.t_enter);
+        }
+        if classes.is_no_data(idx) {
+            *entry = Entry::Unknown;
+            return None;
         }
         self.test_transverse(span, entry)
     }
@@ -165,12 +177,25 @@ pub fn plain_crossing(entry: &mut Entry, interior: bool, t_enter: f64) -> Option
 }
 
 /// The visitor of the first-hit search: carries the entry value from step to
-/// step and breaks at the first crossing.
+/// step and breaks at the first crossing. A no-data cell is crossed without
+/// a hit, whichever side the ray was on, and the ray leaves it with
+/// [`Entry::Unknown`].
 #[derive(Clone, Copy, Debug)]
 pub struct FirstCrossing {
     /// What is known of the entry into the current step; at the end of a
     /// walk without a crossing, whether the ray ends inside the solid.
     pub entry: Entry,
+    /// Whether the ray entered a no-data cell from inside the solid (which
+    /// a shadow ray counts as blocked, see [`crate::intersect::occlusion`]).
+    pub inside_at_no_data: bool,
+}
+
+impl FirstCrossing {
+    /// The visitor for a walk entered with `entry`.
+    #[inline(always)]
+    pub fn new(entry: Entry) -> Self {
+        Self { entry, inside_at_no_data: false }
+    }
 }
 
 impl Visitor for FirstCrossing {
@@ -208,5 +233,13 @@ impl Visitor for FirstCrossing {
             Some(t) => ControlFlow::Break(search.hit_at(span.cell, t)),
             None => ControlFlow::Continue(()),
         }
+    }
+
+    #[inline(always)]
+    fn no_data(&mut self, search: &mut Search, _span: &CellSpan) -> ControlFlow<Hit> {
+        search.stats.cells_visited += 1;
+        self.inside_at_no_data |= self.entry.is_inside();
+        self.entry = Entry::Unknown;
+        ControlFlow::Continue(())
     }
 }

@@ -312,10 +312,13 @@ mod tests {
     }
 
     #[test]
-    fn nan_sample_is_refused_naming_the_file() {
+    fn nan_sample_loads_and_infinite_sample_is_refused_naming_the_file() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("n.raw");
         std::fs::write(&p, encode(&[1.0, f64::NAN], DType::F32, Endian::Little)).unwrap();
+        let g = load_volume(&p, Some(&RawDesc::new([2, 1, 1], DType::F32))).unwrap();
+        assert_eq!((g.nan_count(), g.data()[0]), (1, 1.0));
+        std::fs::write(&p, encode(&[1.0, f64::NEG_INFINITY], DType::F32, Endian::Little)).unwrap();
         let e = load_volume(&p, Some(&RawDesc::new([2, 1, 1], DType::F32))).unwrap_err();
         assert!(matches!(e, Error::Format { .. }), "{e:?}");
         assert!(e.to_string().contains("n.raw") && e.to_string().contains("(1, 0, 0)"), "{e}");

@@ -50,7 +50,15 @@ pub struct RenderOutput {
     pub normals: Vec<[f32; 3]>,
     /// Work counters.
     pub stats: RenderStats,
+    /// Why the image may be empty, one sentence each, for the caller to show
+    /// (the CLI prints `warning: ...` lines, Python raises `UserWarning`s):
+    /// [`Prepared::warnings`], then [`NO_HITS_WARNING`] if no camera ray hit
+    /// anything. Empty for a render that saw something.
+    pub warnings: Vec<String>,
 }
+
+/// The warning of a render in which no camera ray hit a surface or plane.
+pub const NO_HITS_WARNING: &str = "no camera ray hit a surface or plane: the image is background only";
 
 /// Cancellation and progress hooks for a render.
 #[derive(Default, Clone, Copy)]
@@ -117,7 +125,11 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     for r in results {
         stats += r?;
     }
-    Ok(RenderOutput { image: Image { width: w, height: h, pixels }, depth, normals, stats })
+    let mut warnings = prep.warnings();
+    if stats.primary_hits == 0 {
+        warnings.push(NO_HITS_WARNING.to_string());
+    }
+    Ok(RenderOutput { image: Image { width: w, height: h, pixels }, depth, normals, stats, warnings })
 }
 
 /// The outputs of one band of `TILE` image rows starting at row `y0`.

@@ -118,6 +118,39 @@ impl<'s> Prepared<'s> {
         }
     }
 
+    /// Why surfaces will not be seen, one sentence each, for the caller to
+    /// show (the library never prints): a surface none of whose cells is
+    /// transverse, because its isovalue lies outside its volume's finite
+    /// range (at or above the largest finite sample, or below the smallest),
+    /// because the volume has no finite sample, or because no cell straddles
+    /// it (finite samples on both sides, only ever separated by NaN). Cheap:
+    /// a scan of the classes that stops at the first transverse cell.
+    pub fn warnings(&self) -> Vec<String> {
+        let scene = self.scene;
+        let mut out = Vec::new();
+        for (i, s) in scene.surfaces.iter().enumerate() {
+            if self.classes[i].has_transverse() {
+                continue;
+            }
+            let v = &scene.volumes[s.volume];
+            let iso = s.iso;
+            let why = match v.grid().finite_range() {
+                None => format!("volume {:?} has no finite sample (every sample is NaN)", v.name),
+                Some((_, hi)) if iso >= hi as f64 => format!(
+                    "isovalue {iso} is at or above the largest finite sample {hi} of volume {:?} (inside means above the isovalue)",
+                    v.name
+                ),
+                Some((lo, _)) if iso < lo as f64 => format!(
+                    "isovalue {iso} is below the smallest finite sample {lo} of volume {:?} (every sample is inside)",
+                    v.name
+                ),
+                Some(_) => format!("no cell of volume {:?} has finite corners on both sides of isovalue {iso}", v.name),
+            };
+            out.push(format!("surfaces[{i}]: {why}; the surface is empty"));
+        }
+        out
+    }
+
     /// The offset of secondary rays from a hit on surface `surface`, or on
     /// a plane for `None` (world units; see [`crate::shade::surface`]).
     pub fn spawn_offset(&self, surface: Option<usize>) -> f64 {

@@ -9,6 +9,12 @@
 //! estimated by [`NormalMethod`]: the paper's interpolated central
 //! differences (section 3), or the trilinear interpolant's own gradient.
 //!
+//! # Textures and NaN
+//! A texture value is the second field's trilinear interpolant at the hit;
+//! where it is NaN (a NaN sample among the eight around the hit: no data
+//! there), the surface keeps its material colour, so that "no data" never
+//! looks like a value of the colormap.
+//!
 //! # Secondary-ray offset
 //! Shadow and reflection rays start off the surface they leave, on the side
 //! the incoming ray came from: a hit on a volume surface is first moved onto
@@ -86,7 +92,11 @@ impl SurfacePoint {
                 let tv = &scene.volumes[tex.volume];
                 let v = value_at(tv.grid(), tv.index_from_world().transform_point3(p));
                 let (lo, hi) = tex.range;
-                tex.colormap.lookup(if hi != lo { (v - lo) / (hi - lo) } else { 0.5 })
+                if v.is_nan() {
+                    surface.material.color
+                } else {
+                    tex.colormap.lookup(if hi != lo { (v - lo) / (hi - lo) } else { 0.5 })
+                }
             }
             None => surface.material.color,
         };

@@ -6,14 +6,19 @@ use rayon::prelude::*;
 
 /// A regular 3D grid of `f32` samples with voxel spacing and origin.
 ///
-/// See the [module docs](crate::volume) for the memory layout and the
-/// cell-corner convention.
+/// See the [module docs](crate::volume) for the memory layout, the
+/// cell-corner convention and what a NaN sample means. (Equality compares
+/// samples as `f32`s, so a grid holding NaN is not equal to itself.)
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
     dims: [usize; 3],
     data: Vec<f32>,
     spacing: DVec3,
     origin: DVec3,
+    /// How many samples are NaN, counted once at construction (the samples
+    /// cannot change afterwards): the NaN-aware code paths run only when it
+    /// is not zero.
+    nan_count: usize,
 }
 
 impl Grid {
@@ -22,7 +27,9 @@ impl Grid {
     /// # Errors
     /// [`Error::InvalidInput`] if a dimension is zero, `data.len()` differs
     /// from the product of `dims`, a spacing is not finite and positive, the
-    /// origin is not finite, or a sample is NaN or infinite (its index is named).
+    /// origin is not finite, or a sample is infinite (its index is named).
+    /// NaN samples are allowed: they mean "no data" and are counted
+    /// ([`Grid::nan_count`]).
     pub fn new(dims: [usize; 3], data: Vec<f32>, spacing: [f64; 3], origin: [f64; 3]) -> Result<Self> {
         if dims.contains(&0) {
             return Err(Error::invalid(format!("grid dims {dims:?} contain a zero")));
@@ -35,19 +42,21 @@ impl Grid {
         if origin.iter().any(|o| !o.is_finite()) {
             return Err(Error::invalid(format!("origin {origin:?} is not finite")));
         }
-        // chunked so that the test vectorises, and in parallel for big grids
-        let all_finite = |c: &[f32]| c.iter().fold(true, |ok, v| ok & v.is_finite());
-        let bad_chunk = data.par_chunks(1 << 16).position_first(|c| !all_finite(c));
-        if let Some(pos) =
-            bad_chunk.and_then(|ci| data[ci << 16..].iter().position(|v| !v.is_finite()).map(|p| (ci << 16) + p))
-        {
+        // chunked so that the count vectorises, and in parallel for big grids
+        let scan = |c: &[f32]| {
+            c.iter().fold((0usize, false), |(nan, inf), v| (nan + v.is_nan() as usize, inf | v.is_infinite()))
+        };
+        let (nan_count, any_inf) =
+            data.par_chunks(1 << 16).map(scan).reduce(|| (0, false), |a, b| (a.0 + b.0, a.1 | b.1));
+        if any_inf {
+            let pos = data.iter().position(|v| v.is_infinite()).unwrap_or(0);
             let (i, j, k) = (pos % dims[0], (pos / dims[0]) % dims[1], pos / (dims[0] * dims[1]));
             return Err(Error::invalid(format!(
-                "sample ({i}, {j}, {k}) is {} (NaN and infinite samples are not allowed)",
+                "sample ({i}, {j}, {k}) is {} (infinite samples are not allowed; NaN means no data)",
                 data[pos]
             )));
         }
-        Ok(Self { dims, data, spacing: DVec3::from(spacing), origin: DVec3::from(origin) })
+        Ok(Self { dims, data, spacing: DVec3::from(spacing), origin: DVec3::from(origin), nan_count })
     }
 
     /// Builds a grid by evaluating `f(i, j, k)` at every sample.
@@ -138,9 +147,23 @@ impl Grid {
         self.data[self.index(i, j, k)]
     }
 
-    /// Smallest and largest sample.
+    /// How many samples are NaN ("no data").
+    #[inline(always)]
+    pub fn nan_count(&self) -> usize {
+        self.nan_count
+    }
+
+    /// Smallest and largest sample, NaN ignored; `(NaN, NaN)` when every
+    /// sample is NaN (see [`Grid::finite_range`]).
     pub fn value_range(&self) -> (f32, f32) {
-        self.data.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+        self.finite_range().unwrap_or((f32::NAN, f32::NAN))
+    }
+
+    /// Smallest and largest finite sample; `None` when every sample is NaN.
+    pub fn finite_range(&self) -> Option<(f32, f32)> {
+        // `f32::min` and `max` return the other operand for a NaN one
+        let (lo, hi) = self.data.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        (lo <= hi).then_some((lo, hi))
     }
 
     /// The affine map from index space to the grid's *physical* space:
@@ -194,8 +217,31 @@ mod tests {
         assert!(Grid::new([2, 2, 2], vec![0.0; 7], [1.0; 3], [0.0; 3]).is_err());
         assert!(Grid::new([0, 2, 2], vec![], [1.0; 3], [0.0; 3]).is_err());
         assert!(Grid::new([1, 1, 1], vec![0.0], [0.0, 1.0, 1.0], [0.0; 3]).is_err());
-        let e = Grid::new([2, 1, 1], vec![0.0, f32::NAN], [1.0; 3], [0.0; 3]).unwrap_err();
-        assert!(e.to_string().contains("(1, 0, 0)"), "{e}");
+        let e = Grid::new([2, 1, 1], vec![0.0, f32::INFINITY], [1.0; 3], [0.0; 3]).unwrap_err();
+        assert!(e.to_string().contains("(1, 0, 0)") && e.to_string().contains("inf"), "{e}");
+        let e = Grid::new([3, 1, 1], vec![f32::NAN, 0.0, f32::NEG_INFINITY], [1.0; 3], [0.0; 3]).unwrap_err();
+        assert!(e.to_string().contains("(2, 0, 0)"), "{e}");
+    }
+
+    #[test]
+    fn nan_samples_are_counted_not_refused() {
+        let g = Grid::new([2, 2, 1], vec![1.0, f32::NAN, -2.0, f32::NAN], [1.0; 3], [0.0; 3]).unwrap();
+        assert_eq!(g.nan_count(), 2);
+        assert_eq!(g.value_range(), (-2.0, 1.0));
+        assert_eq!(g.finite_range(), Some((-2.0, 1.0)));
+        let all = Grid::new([2, 1, 1], vec![f32::NAN; 2], [1.0; 3], [0.0; 3]).unwrap();
+        assert_eq!((all.nan_count(), all.finite_range()), (2, None));
+        assert!(all.value_range().0.is_nan());
+        let big = Grid::from_fn(
+            [70, 40, 30],
+            [1.0; 3],
+            [0.0; 3],
+            |i, j, k| if (i + j + k) % 7 == 0 { f32::NAN } else { 0.0 },
+        )
+        .unwrap();
+        let want = (0..70 * 40 * 30).filter(|&n| (n % 70 + (n / 70) % 40 + n / 2800) % 7 == 0).count();
+        assert_eq!(big.nan_count(), want);
+        assert_eq!(Grid::new([1, 1, 1], vec![3.0], [1.0; 3], [0.0; 3]).unwrap().nan_count(), 0);
     }
 
     #[test]

@@ -14,6 +14,13 @@
 //!   placement transform ([`crate::scene::Volume::world_from_index`]).
 //! * Values are stored as `f32` whatever the file's type; integer types up to
 //!   24 bits convert exactly.
+//! * **NaN means "no data"** (as resampled scans store outside the scanned
+//!   region); infinite samples are refused. A cell with a NaN corner holds
+//!   no surface and is never interior ([`crate::classify`]), gradients next
+//!   to NaN use one-sided differences from the finite neighbours
+//!   ([`sample::sample_gradient`]), and statistics skip NaN ([`stats`]). The
+//!   grid counts its NaN samples once ([`Grid::nan_count`]); with none, none
+//!   of this costs anything.
 
 mod grid;
 pub mod sample;

@@ -87,6 +87,11 @@ fn nearest(grid: &Grid, p: DVec3) -> f64 {
 
 /// Central-difference gradient at sample `(i, j, k)`, per index unit;
 /// one-sided differences on the border, zero along an axis of one sample.
+///
+/// Next to NaN ("no data"), a NaN neighbour is replaced by the sample
+/// itself, so the difference is one-sided from the finite neighbour (and
+/// zero along an axis with NaN on both sides). Without NaN neighbours this
+/// is exactly the central difference.
 #[inline]
 pub fn sample_gradient(grid: &Grid, i: usize, j: usize, k: usize) -> DVec3 {
     let dims = grid.dims();
@@ -97,23 +102,32 @@ pub fn sample_gradient(grid: &Grid, i: usize, j: usize, k: usize) -> DVec3 {
         if n < 2 {
             continue;
         }
-        let (lo, hi) = (at[a].saturating_sub(1), (at[a] + 1).min(n - 1));
+        let (mut lo, mut hi) = (at[a].saturating_sub(1), (at[a] + 1).min(n - 1));
         let mut pl = at;
         let mut ph = at;
         pl[a] = lo;
         ph[a] = hi;
-        let diff = grid.get(ph[0], ph[1], ph[2]) as f64 - grid.get(pl[0], pl[1], pl[2]) as f64;
-        g[a] = diff / (hi - lo) as f64;
+        let (mut vl, mut vh) = (grid.get(pl[0], pl[1], pl[2]), grid.get(ph[0], ph[1], ph[2]));
+        if vl.is_nan() {
+            (lo, vl) = (at[a], grid.get(i, j, k));
+        }
+        if vh.is_nan() {
+            (hi, vh) = (at[a], grid.get(i, j, k));
+        }
+        if hi > lo {
+            g[a] = (vh as f64 - vl as f64) / (hi - lo) as f64;
+        }
     }
     g
 }
 
 /// The paper's normal estimate: central-difference gradients at the eight
 /// corners of cell `c`, trilinearly interpolated at local `u` (per index unit).
+/// Next to NaN, the corner gradients are one-sided ([`sample_gradient`]).
 pub fn interpolated_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> DVec3 {
     let mut g = [DVec3::ZERO; 8];
     let dims = grid.dims();
-    if (0..3).all(|a| c[a] >= 1 && c[a] + 3 <= dims[a]) {
+    if grid.nan_count() == 0 && (0..3).all(|a| c[a] >= 1 && c[a] + 3 <= dims[a]) {
         // away from the border: central differences straight from the
         // samples' strides (the same numbers as `sample_gradient`)
         let d = grid.data();
@@ -171,6 +185,36 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Next to NaN the gradient is one-sided from the finite neighbours, so a
+    /// linear field stays exact wherever a sample has one finite neighbour per axis.
+    #[test]
+    fn gradients_next_to_nan_are_one_sided_and_finite() {
+        let lin = linear_grid();
+        let mut data = lin.data().to_vec();
+        // NaN in the whole slab i = 0 and at one sample inside; (3, 3, 3) is
+        // on the x border with NaN at its only x neighbour: zero along x
+        for k in 0..6 {
+            for j in 0..5 {
+                data[lin.index(0, j, k)] = f32::NAN;
+            }
+        }
+        data[lin.index(2, 3, 3)] = f32::NAN;
+        let g = Grid::new(lin.dims(), data, [1.0; 3], [0.0; 3]).unwrap();
+        let want = DVec3::new(2.0, 3.0, -1.0);
+        for (i, j, k) in [(1, 2, 2), (1, 0, 0), (2, 2, 3), (2, 3, 2), (2, 3, 4)] {
+            let s = sample_gradient(&g, i, j, k);
+            assert!((s - want).length() < 1e-12, "sample {i},{j},{k}: {s}");
+        }
+        assert_eq!(sample_gradient(&g, 3, 3, 3), DVec3::new(0.0, 3.0, -1.0));
+        // the fast path is off with NaN: cell (1, 1, 2), whose corner
+        // (2, 2, 3) is next to the NaN sample (2, 3, 3), gets the exact gradient too
+        let got = interpolated_gradient(&g, [1, 1, 2], DVec3::splat(0.5));
+        assert!((got - want).length() < 1e-12, "{got}");
+        // NaN on both sides along x: zero along x
+        let g = Grid::new([3, 1, 1], vec![f32::NAN, 1.0, f32::NAN], [1.0; 3], [0.0; 3]).unwrap();
+        assert_eq!(sample_gradient(&g, 1, 0, 0), DVec3::ZERO);
     }
 
     #[test]

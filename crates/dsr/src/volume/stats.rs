@@ -10,18 +10,23 @@
 //!   When several adjacent boundaries tie (two modes separated by empty
 //!   bins), the middle of that run is taken, so a two-valued volume gets the
 //!   midpoint of its two values. A constant volume gets its value.
+//! * NaN samples ("no data") are counted in `nan` and left out of everything
+//!   else; a volume with no finite sample has `min`, `max`, `mean` and
+//!   `suggested_iso` NaN and an all-zero histogram over `[-0.5, 0.5]`.
 
 use crate::Grid;
 
 /// Summary of a grid's samples; see the [module docs](self).
 #[derive(Clone, Debug, PartialEq)]
 pub struct VolumeStats {
-    /// Smallest sample.
+    /// Smallest finite sample.
     pub min: f32,
-    /// Largest sample.
+    /// Largest finite sample.
     pub max: f32,
-    /// Mean of all samples.
+    /// Mean of the finite samples.
     pub mean: f64,
+    /// Number of NaN samples ("no data").
+    pub nan: u64,
     /// Sample counts per bin (`bins` entries).
     pub histogram: Vec<u64>,
     /// Bin boundaries (`bins + 1` entries, increasing).
@@ -37,16 +42,18 @@ pub const OTSU_BINS: usize = 256;
 pub fn stats(grid: &Grid, bins: usize) -> VolumeStats {
     let (min, max) = grid.value_range();
     let data = grid.data();
-    let mean = data.iter().map(|&v| v as f64).sum::<f64>() / data.len() as f64;
-    let (lo, hi) = histogram_range(min, max);
+    let nan = grid.nan_count() as u64;
+    let finite = data.len() as u64 - nan;
+    let mean = data.iter().filter(|v| !v.is_nan()).map(|&v| v as f64).sum::<f64>() / finite as f64;
+    let (lo, hi) = if finite == 0 { (-0.5, 0.5) } else { histogram_range(min, max) };
     let (histogram, bin_edges) = bin_counts(data, bins.max(1), lo, hi);
-    let suggested_iso = if min == max {
+    let suggested_iso = if finite == 0 || min == max {
         min as f64
     } else {
         let (counts, edges) = bin_counts(data, OTSU_BINS, lo, hi);
         otsu(&counts, &edges).unwrap_or((lo + hi) / 2.0)
     };
-    VolumeStats { min, max, mean, histogram, bin_edges, suggested_iso }
+    VolumeStats { min, max, mean, nan, histogram, bin_edges, suggested_iso }
 }
 
 fn histogram_range(min: f32, max: f32) -> (f64, f64) {
@@ -58,14 +65,15 @@ fn histogram_range(min: f32, max: f32) -> (f64, f64) {
     }
 }
 
-/// Counts and edges of `bins` equal bins over `[lo, hi]` (`hi > lo`).
+/// Counts and edges of `bins` equal bins over `[lo, hi]` (`hi > lo`); NaN
+/// samples are not counted.
 fn bin_counts(data: &[f32], bins: usize, lo: f64, hi: f64) -> (Vec<u64>, Vec<f64>) {
     debug_assert!(hi > lo && bins > 0);
     let width = hi - lo;
     let edges: Vec<f64> = (0..=bins).map(|b| lo + width * (b as f64 / bins as f64)).collect();
     let scale = bins as f64 / width;
     let mut counts = vec![0u64; bins];
-    for &v in data {
+    for &v in data.iter().filter(|v| !v.is_nan()) {
         let b = (((v as f64 - lo) * scale) as usize).min(bins - 1);
         counts[b] += 1;
     }
@@ -121,6 +129,19 @@ mod tests {
         assert_eq!(s.bin_edges, vec![0.0, 1.0, 2.0, 3.0, 4.0]);
         assert_eq!(s.histogram, vec![1, 1, 1, 1]); // 4.0 falls in the last bin
         assert_eq!(s.histogram.iter().sum::<u64>(), 4);
+    }
+
+    #[test]
+    fn nan_samples_are_counted_and_left_out() {
+        let g = Grid::new([5, 1, 1], vec![0.0, f32::NAN, 1.0, 2.0, 4.0], [1.0; 3], [0.0; 3]).unwrap();
+        let s = stats(&g, 4);
+        assert_eq!((s.min, s.max, s.nan), (0.0, 4.0, 1));
+        assert_eq!(s.mean, 1.75);
+        assert_eq!(s.histogram, vec![1, 1, 1, 1]);
+        let all = Grid::new([2, 1, 1], vec![f32::NAN; 2], [1.0; 3], [0.0; 3]).unwrap();
+        let s = stats(&all, 3);
+        assert_eq!((s.nan, s.histogram.iter().sum::<u64>()), (2, 0));
+        assert!(s.min.is_nan() && s.mean.is_nan() && s.suggested_iso.is_nan());
     }
 
     #[test]

@@ -40,6 +40,11 @@
 //! by a relative 1e-7 against rounding. The tests check that fast and naive
 //! shadows stay pixel-identical.
 //!
+//! With NaN ("no data"), an interior cell may touch a no-data cell (a NaN
+//! corner) instead of a transverse one, so the no-data cells are rasterised
+//! with the transverse ones: the argument above then holds with "transverse
+//! or no-data" for "transverse".
+//!
 //! A point light needs every active box in front of it, within about 84° of
 //! the view axis; otherwise (a light among the surfaces) there is no bound
 //! and shadow rays walk in full.

@@ -1,6 +1,7 @@
 //! Conservative rasterisation of a grid's cells into a light's depth map:
-//! transverse cells in groups, interior cells on the grid's faces (see the
-//! parent module for why these bound every shadow ray's first stop).
+//! transverse (and no-data) cells in groups, interior cells on the grid's
+//! faces (see the parent module for why these bound every shadow ray's
+//! first stop).
 
 use super::view::{LightView, Projection};
 use crate::classify::CellClasses;
@@ -40,11 +41,12 @@ pub(super) fn rasterise(
             || (vec![f64::INFINITY; texels], 0u64, vec![f64::INFINITY; cd[0].div_ceil(GROUP)]),
             |(mut map, mut n, mut nearest), gz| {
                 for gy in g0[1]..g1[1] {
-                    // per group of the row, the least depth of its transverse cells
+                    // per group of the row, the least depth of its transverse
+                    // (and no-data) cells
                     let (mut lo, mut hi) = (usize::MAX, 0);
                     for z in gz * GROUP..((gz + 1) * GROUP).min(cd[2]) {
                         for y in gy * GROUP..((gy + 1) * GROUP).min(cd[1]) {
-                            for x in classes.transverse_in_row(y, z) {
+                            for x in classes.transverse_or_no_data_in_row(y, z) {
                                 let g = x / GROUP;
                                 nearest[g] = nearest[g].min(lin.z_min([x, y, z]));
                                 (lo, hi) = (lo.min(g), hi.max(g));
