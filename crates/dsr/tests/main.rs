@@ -5,5 +5,6 @@ mod analytic;
 mod common;
 mod golden;
 mod images;
+mod nan;
 mod properties;
 mod shadow_bound;
