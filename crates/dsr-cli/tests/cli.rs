@@ -281,18 +281,23 @@ fn cases() -> Vec<Bad> {
             expect: &["ball.raw", "bytes"],
         },
         Bad {
-            name: "NaN samples",
-            scene: |s| s.replace("ball.raw", "nan.raw").replace("\"u8\"", "\"f32\""),
+            // NaN means no data and loads; infinity is refused, naming the file
+            name: "infinite samples",
+            scene: |s| s.replace("ball.raw", "inf.raw").replace("\"u8\"", "\"f32\""),
             setup: |d| {
                 let mut v: Vec<u8> = Vec::new();
                 for i in 0..16 * 16 * 16 {
-                    let x: f32 = if i == 100 { f32::NAN } else { 1.0 };
+                    let x: f32 = match i {
+                        50 => f32::NAN,
+                        100 => f32::NEG_INFINITY,
+                        _ => 1.0,
+                    };
                     v.extend(x.to_le_bytes());
                 }
-                std::fs::write(d.join("nan.raw"), v).unwrap();
+                std::fs::write(d.join("inf.raw"), v).unwrap();
             },
             extra_args: &[],
-            expect: &["nan.raw", "NaN"],
+            expect: &["inf.raw", "sample (4, 6, 0) is -inf"],
         },
         Bad {
             name: "zero up vector",
@@ -844,4 +849,64 @@ fn scene_with_an_open_mesh_warns() {
     let o = dsr().args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("warning: "), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// `ball.raw` as f32 with every sample of x >= 8 NaN (no data), and the scene over it.
+fn write_nan_ball(dir: &Path) -> String {
+    let raw = std::fs::read(write_ball(dir)).unwrap();
+    let mut v: Vec<u8> = Vec::new();
+    for (n, &b) in raw.iter().enumerate() {
+        let x = if n % 16 >= 8 { f32::NAN } else { b as f32 };
+        v.extend(x.to_le_bytes());
+    }
+    std::fs::write(dir.join("nan.raw"), v).unwrap();
+    GOOD_SCENE.replace("ball.raw", "nan.raw").replace("\"u8\"", "\"f32\"")
+}
+
+fn render_in(dir: &Path, scene: &str) -> std::process::Output {
+    let p = dir.join("s.toml");
+    std::fs::write(&p, scene).unwrap();
+    let out = dir.join("o.png");
+    let _ = std::fs::remove_file(&out);
+    let o = dsr().args(["render", p.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"]).output().unwrap();
+    assert!(o.status.success() && out.exists(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+#[test]
+fn nan_samples_render_and_info_counts_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_nan_ball(dir.path());
+    let o = render_in(dir.path(), &scene);
+    assert_eq!(String::from_utf8_lossy(&o.stderr), "", "a render that sees the half ball says nothing");
+    let raw = dir.path().join("nan.raw");
+    let o = dsr().args(["info", raw.to_str().unwrap(), "--dims", "16,16,16", "--dtype", "f32"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("NaN:      2048 samples"), "{text}");
+    assert!(text.contains("range:    0 .. 200"), "{text}");
+}
+
+#[test]
+fn an_empty_render_warns_on_stderr_and_exits_0() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_nan_ball(dir.path());
+    // an isovalue above every finite sample: the surface and the image are empty
+    let o = render_in(dir.path(), &scene.replace("iso = 100.0", "iso = 250.0"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(
+        lines[0].starts_with(
+            "warning: surfaces[0]: isovalue 250 is at or above the largest finite sample 200 of volume \"ball\""
+        ),
+        "{err}"
+    );
+    assert_eq!(lines[1], "warning: no camera ray hit a surface or plane: the image is background only");
+    // a camera that looks away from a good surface
+    let o = render_in(dir.path(), &scene.replace("look_at = [7.5, 7.5, 7.5]", "look_at = [80.0, -100.0, 60.0]"));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr).trim_end(),
+        "warning: no camera ray hit a surface or plane: the image is background only"
+    );
 }
