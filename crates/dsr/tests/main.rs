@@ -5,6 +5,7 @@ mod analytic;
 mod common;
 mod golden;
 mod images;
+mod nan;
 mod orientation;
 mod properties;
 mod shadow_bound;
