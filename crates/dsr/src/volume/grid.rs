@@ -45,9 +45,14 @@ impl Grid {
         if origin.iter().any(|o| !o.is_finite()) {
             return Err(Error::invalid(format!("origin {origin:?} is not finite")));
         }
-        // chunked so that the count vectorises, and in parallel for big grids
+        // on the bits (NaN: all-ones exponent and a non-zero mantissa; inf:
+        // a zero one), in chunks small enough to stay in cache, so that each
+        // count vectorises; in parallel for big grids
         let scan = |c: &[f32]| {
-            c.iter().fold((0usize, false), |(nan, inf), v| (nan + v.is_nan() as usize, inf | v.is_infinite()))
+            let magnitude = |v: &f32| v.to_bits() & 0x7fff_ffff;
+            let nan = c.iter().map(|v| u32::from(magnitude(v) > 0x7f80_0000)).sum::<u32>();
+            let inf = c.iter().map(|v| u32::from(magnitude(v) == 0x7f80_0000)).sum::<u32>();
+            (nan as usize, inf > 0)
         };
         let (nan_count, any_inf) =
             data.par_chunks(1 << 16).map(scan).reduce(|| (0, false), |a, b| (a.0 + b.0, a.1 | b.1));
