@@ -27,6 +27,10 @@ use crate::math::DVec3;
 use crate::volume::{sample::cell_corners, Grid};
 use rayon::prelude::*;
 
+/// The bits of one z slab of cells, one per cell, x fastest: transverse,
+/// interior, and (only for a grid with NaN) no-data.
+type SlabBits = (Vec<u64>, Vec<u64>, Option<Vec<u64>>);
+
 /// The paper's corner flag of cell `c`: bit `x | y<<1 | z<<2` is set where that
 /// corner's value is greater than `iso` (never for a NaN corner).
 pub fn corner_flag(grid: &Grid, c: [usize; 3], iso: f64) -> u8 {
@@ -91,7 +95,7 @@ impl CellClasses {
         let row = |bits, j, k| row_of(bits, row_words, ny, j, k);
         let slab_bits = cx * cy;
         let slab_words = slab_bits.div_ceil(64);
-        let slabs: Vec<(Vec<u64>, Vec<u64>, Option<Vec<u64>>)> = (0..cz)
+        let slabs: Vec<SlabBits> = (0..cz)
             .into_par_iter()
             .map(|k| {
                 let mut t = vec![0u64; slab_words];
@@ -558,7 +562,7 @@ mod tests {
         let [mn, mx] = b.range([0, 0, 0]);
         assert!(mn.is_nan() && mx == 5.0, "{mn} {mx}");
         // a full block but for one NaN: not full for iso 1 (no comparison with NaN holds)
-        assert!(!(mn as f64 > 1.0));
+        assert_ne!((mn as f64).partial_cmp(&1.0), Some(std::cmp::Ordering::Greater));
         // NaN but for the plane i = 8 (at 5) it shares with block (0, 1, 1)
         let [mn, mx] = b.range([1, 1, 1]);
         assert!(mn.is_nan() && mx == 5.0, "{mn} {mx}");

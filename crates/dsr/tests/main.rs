@@ -9,3 +9,4 @@ mod nan;
 mod orientation;
 mod properties;
 mod shadow_bound;
+mod thirdparty;

@@ -202,7 +202,7 @@ fn a_nan_texture_value_keeps_the_material_colour() {
 fn an_isovalue_outside_the_finite_range_and_a_render_that_sees_nothing_are_reported() {
     let cam = perspective(DVec3::new(62.0, 30.0, 34.0), C, 30.0);
     for (iso, want) in [(11.0, "at or above the largest finite sample"), (-40.0, "below the smallest finite sample")] {
-        let s = one_surface_scene(half_sphere(), Transform::default(), iso, cam.clone(), vec![], 16, 16);
+        let s = one_surface_scene(half_sphere(), Transform::default(), iso, cam, vec![], 16, 16);
         let prep = Prepared::new(&s).unwrap();
         let w = prep.warnings();
         assert_eq!(w.len(), 1, "{w:?}");
@@ -212,7 +212,7 @@ fn an_isovalue_outside_the_finite_range_and_a_render_that_sees_nothing_are_repor
     }
     // every sample NaN
     let none = dsr::Grid::new([4, 4, 4], vec![f32::NAN; 64], [1.0; 3], [0.0; 3]).unwrap();
-    let s = one_surface_scene(none, Transform::default(), 0.0, cam.clone(), vec![], 8, 8);
+    let s = one_surface_scene(none, Transform::default(), 0.0, cam, vec![], 8, 8);
     let w = Prepared::new(&s).unwrap().warnings();
     assert!(w.len() == 1 && w[0].contains("no finite sample"), "{w:?}");
     // a good surface the camera looks away from

@@ -205,7 +205,7 @@ fn placement(h: &NiftiHeader, path: &Path) -> Result<DAffine3> {
         if h.qform_code > 0 {
             let [b, c, d] = [h.quatern_b, h.quatern_c, h.quatern_d].map(f64::from);
             let w2 = 1.0 - (b * b + c * c + d * d);
-            if !(w2 >= -1e-6) {
+            if w2.is_nan() || w2 < -1e-6 {
                 return Err(bad(format!(
                     "quatern_b, quatern_c, quatern_d = {b}, {c}, {d} are not part of a unit quaternion"
                 )));

@@ -71,8 +71,15 @@ pub fn read(mut r: impl BufRead + Seek, path: &Path) -> Result<Grid> {
     check_volume_size(path, header.dims, header.dtype.into(), 1)?;
     let data = match &header.data_file {
         Some(data_path) => {
+            // errors name the header the user gave, then its data file
+            let in_header = |e: crate::Error| match e {
+                crate::Error::Format { msg, .. } => {
+                    crate::Error::format(path, format!("data file {}: {msg}", data_path.display()))
+                }
+                e => e,
+            };
             let mut dr = BufReader::new(open(data_path)?);
-            data::read_data(&header, &mut dr, data_path)?
+            data::read_data(&header, &mut dr, data_path).map_err(in_header)?
         }
         None => data::read_data(&header, &mut r, path)?,
     };
