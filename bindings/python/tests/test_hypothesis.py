@@ -85,12 +85,16 @@ def test_non_numeric_dtypes_are_value_errors(a):
 
 @SETTINGS
 @given(a=hnp.arrays(np.float32, shapes3, elements=st.floats(-10, 10, width=32)), data=st.data())
-def test_a_single_nan_anywhere_is_refused_with_its_index(a, data):
+def test_a_single_nan_anywhere_is_kept_at_its_index_and_inf_is_refused_there(a, data):
     k = data.draw(st.integers(0, a.shape[0] - 1))
     j = data.draw(st.integers(0, a.shape[1] - 1))
     i = data.draw(st.integers(0, a.shape[2] - 1))
     a = a.copy()
     a[k, j, i] = np.nan
-    view = data.draw(layouts(a))
-    with pytest.raises(ValueError, match=rf"array\[{k}, {j}, {i}\]"):
-        dsr.Volume(view)
+    v = dsr.Volume(data.draw(layouts(a)))
+    assert v.nan_count == 1
+    back = v.to_numpy()
+    assert np.isnan(back[k, j, i]) and np.isnan(back).sum() == 1
+    a[k, j, i] = -np.inf
+    with pytest.raises(ValueError, match=rf"array\[{k}, {j}, {i}\] is -inf"):
+        dsr.Volume(data.draw(layouts(a)))

@@ -4,6 +4,7 @@ files, and pixel-identical output to the CLI."""
 from __future__ import annotations
 
 import subprocess
+import warnings
 
 import numpy as np
 import pytest
@@ -239,3 +240,29 @@ def test_identical_pixels_depth_and_normals_to_the_cli(tmp_path, cli):
     )
     r2 = dsr.Scene.load(scene).render(width=24, height=20, samples=2, shadows="naive")
     np.testing.assert_array_equal(decode_png(out2.read_bytes()), r2.image)
+
+
+def test_nan_half_sphere_renders_cleanly_and_empty_renders_warn():
+    full = sphere_field(32)
+    half = full.copy()
+    half[:, :, 16:] = np.nan  # x >= 0 is no data
+    kw = dict(iso=0.0, width=48, height=48)
+    cam = dsr.Camera((0.0, -4.0, 0.0), (0.0, 0.0, 0.0), fov=40.0)  # up +z: x to the right
+    a = dsr.render(dsr.Volume(half, spacing=2 / 31, origin=(-1, -1, -1)), camera=cam, **kw)
+    b = dsr.render(dsr.Volume(full, spacing=2 / 31, origin=(-1, -1, -1)), camera=cam, **kw)
+    assert np.isfinite(a.astype(np.float64)).all()
+    bg = np.array(BG8, np.uint8)
+    hit_a = (a != bg).any(axis=2)
+    hit_b = (b != bg).any(axis=2)
+    # the left half (x < 0, columns left of the centre) is the whole sphere's;
+    # the right half is gone: the surface ends at the edge of the data
+    assert hit_a[:, :20].sum() > 50 and (hit_a[:, :20] == hit_b[:, :20]).all()
+    assert not hit_a[:, 28:].any() and hit_b[:, 28:].any()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        empty = dsr.render(half, iso=5.0, width=16, height=16)
+    assert (empty == bg).all()
+    said = [str(w.message) for w in caught if w.category is UserWarning]
+    assert len(said) == 2, said
+    assert "isovalue 5 is at or above the largest finite sample" in said[0], said
+    assert said[1] == "no camera ray hit a surface or plane: the image is background only", said

@@ -79,11 +79,14 @@ def test_bad_arrays_are_refused(array, match):
         dsr.Volume(array)
 
 
-def test_nan_and_inf_are_refused_with_the_numpy_index():
+def test_nan_means_no_data_and_inf_is_refused_with_the_numpy_index():
     a = np.zeros((3, 4, 5), np.float32)
     a[2, 1, 3] = np.nan
-    with pytest.raises(ValueError, match=r"array\[2, 1, 3\] is NaN"):
-        dsr.Volume(a)
+    a[0, 0, 0] = 7.0
+    v = dsr.Volume(a)
+    assert v.nan_count == 1
+    assert v.value_range == (0.0, 7.0)
+    assert np.isnan(v.to_numpy()[2, 1, 3])
     a[2, 1, 3] = np.inf
     with pytest.raises(ValueError, match=r"array\[2, 1, 3\] is inf"):
         dsr.Volume(a)
