@@ -75,3 +75,25 @@ impl Error {
         Error::Io { path: path.into(), cause: source }
     }
 }
+
+/// The first line of a dependency's error message, trimmed of spaces and a
+/// trailing `.` or `:`, for one-line errors in the project's own words
+/// (some parsers append multi-line debug dumps after it).
+pub(crate) fn first_line(e: &impl std::fmt::Display) -> String {
+    let text = e.to_string();
+    let line = text.lines().map(str::trim).find(|l| !l.is_empty()).unwrap_or("");
+    line.trim_end_matches(['.', ':', ' ']).to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_line;
+
+    #[test]
+    fn first_line_drops_debug_dumps() {
+        let e = "Line 3: Couldn't parse line.\n\tString: 'x'\n\tError: ParseError { .. }";
+        assert_eq!(first_line(&e), "Line 3: Couldn't parse line");
+        assert_eq!(first_line(&"\n  syntax error:  --> 1:53\n  |\n"), "syntax error:  --> 1:53");
+        assert_eq!(first_line(&""), "");
+    }
+}

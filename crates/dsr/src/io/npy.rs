@@ -55,7 +55,7 @@ pub fn read_file(path: &Path) -> Result<Grid> {
 pub fn read(mut r: impl Read, path: &Path) -> Result<Grid> {
     let header = NpyHeader::from_reader(&mut r).map_err(|e| match e.kind() {
         std::io::ErrorKind::InvalidData | std::io::ErrorKind::UnexpectedEof => {
-            Error::format(path, format!("not a valid .npy file: {e}"))
+            Error::format(path, format!("not a valid .npy file: {}", crate::error::first_line(&e)))
         }
         _ => read_error(path, e),
     })?;
@@ -191,6 +191,23 @@ mod tests {
         let p = dir.join(name);
         std::fs::write(&p, bytes).unwrap();
         load_volume(&p, None)
+    }
+
+    #[test]
+    fn a_header_that_is_not_a_literal_is_one_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let dict = b"{'descr': '<f4', 'fortran_order': False, 'shape': (2*3, 4, 4), }";
+        let mut header = dict.to_vec();
+        header.resize(117, b' ');
+        header.push(b'\n');
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        bytes.extend((header.len() as u16).to_le_bytes());
+        bytes.extend(&header);
+        bytes.extend(vec![0u8; 6 * 16 * 4]);
+        let p = dir.path().join("expr.npy");
+        std::fs::write(&p, bytes).unwrap();
+        let e = load_volume(&p, None).unwrap_err().to_string();
+        assert!(e.contains("expr.npy: not a valid .npy file: ") && e.lines().count() == 1, "{e}");
     }
 
     #[test]

@@ -27,7 +27,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
     let parser = Parser::<DefaultElement>::new();
     let ply = parser
         .read_ply(&mut BufReader::new(bytes))
-        .map_err(|e| Error::format(path, format!("not a valid PLY file: {e}")))?;
+        .map_err(|e| Error::format(path, format!("not a valid PLY file: {}", ply_error(&e))))?;
 
     let Some(vertices) = ply.payload.get("vertex") else {
         return Err(Error::format(path, "no `vertex` element"));
@@ -57,6 +57,18 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
         push_fan(&indices, &mut triangles);
     }
     mesh_from_parts(path, positions, triangles)
+}
+
+/// A PLY parser error in one line: its first line, with the text of the
+/// line that did not parse where the parser quotes it (`String: '...'`).
+fn ply_error(e: &impl std::fmt::Display) -> String {
+    let text = e.to_string();
+    let head = crate::error::first_line(&text);
+    let quoted = text.lines().find_map(|l| l.trim().strip_prefix("String: '")).map(|q| q.trim_end_matches('\''));
+    match quoted {
+        Some(q) if !q.trim().is_empty() => format!("{head}: `{}`", q.trim()),
+        _ => head,
+    }
 }
 
 /// A scalar property as `f64` (lists give `None`).
@@ -116,6 +128,18 @@ mod tests {
             }
         }
         b
+    }
+
+    #[test]
+    fn parser_errors_are_one_line_quoting_the_bad_header_line() {
+        let bad = header("ascii", 8, 6).replace("element vertex 8", "element vertex -3");
+        let e = parse(Path::new("neg.ply"), bad.as_bytes()).unwrap_err().to_string();
+        assert_eq!(e, "neg.ply: not a valid PLY file: Line 4: Couldn't parse line: `element vertex -3`");
+        // a binary file claiming billions of vertices, with none in it
+        let big = header("binary_little_endian", 4_000_000_000, 1);
+        let e = parse(Path::new("big.ply"), big.as_bytes()).unwrap_err().to_string();
+        assert!(e.starts_with("big.ply: not a valid PLY file: ") && e.contains("4000000000"), "{e}");
+        assert_eq!(e.lines().count(), 1, "{e}");
     }
 
     #[test]
