@@ -16,7 +16,9 @@ use pyo3::prelude::*;
 
 /// Sets the process-wide allocation limit in bytes that volume loading and
 /// rendering check before large allocations (``MemoryError`` above it);
-/// ``None`` restores the default (the machine's available memory).
+/// ``None`` restores the default (80% of the memory available when first
+/// asked). The budget counts the loaded volumes and the cell classes of
+/// running renders together.
 #[pyfunction]
 #[pyo3(signature = (nbytes))]
 fn set_max_memory(nbytes: Option<u64>) -> PyResult<()> {

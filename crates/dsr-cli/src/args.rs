@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[derive(Parser, Debug)]
 #[command(name = "dsr", version, about, long_about = None)]
 pub struct Cli {
-    /// Refuse allocations above this many MiB (default: the available memory).
+    /// The memory budget in MiB, for volumes, cell classes and image together (default: 80% of the available memory).
     #[arg(long, global = true, value_name = "MIB")]
     pub max_memory: Option<u64>,
     #[command(subcommand)]

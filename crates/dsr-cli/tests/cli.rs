@@ -1021,3 +1021,37 @@ fn an_empty_render_warns_on_stderr_and_exits_0() {
         "warning: no camera ray hit a surface or plane: the image is background only"
     );
 }
+
+/// The memory budget counts what a render holds together: two 100³ volumes
+/// (3.8 MiB each as f32) fit one at a time in 6 MiB, not both.
+#[test]
+fn the_memory_budget_counts_every_volume_of_a_render_together() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("big.raw"), vec![7u8; 100 * 100 * 100]).unwrap();
+    let one =
+        GOOD_SCENE.replace("file = \"ball.raw\"\ndims = [16, 16, 16]", "file = \"big.raw\"\ndims = [100, 100, 100]");
+    let two = format!("{one}\n[volumes.second]\nfile = \"big.raw\"\ndims = [100, 100, 100]\ndtype = \"u8\"\n");
+    let render_in = |scene: &str, mib: &str| {
+        let p = dir.path().join("s.toml");
+        std::fs::write(&p, scene).unwrap();
+        let out = dir.path().join("o.png");
+        let _ = std::fs::remove_file(&out);
+        let o =
+            dsr().args(["--max-memory", mib, "render"]).arg(&p).arg("-o").arg(&out).arg("--quiet").output().unwrap();
+        (o, out.exists())
+    };
+    let render = |scene: &str| render_in(scene, "6");
+    // in 4 MiB the volume loads (3.8 MiB), but its cell classes do not fit beside it
+    let (o, written) = render_in(&one, "4");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(!written && err.contains("cell classes") && err.contains("already held"), "{err}");
+    let (o, written) = render(&one);
+    assert!(o.status.success() && written, "{}", String::from_utf8_lossy(&o.stderr));
+    let (o, written) = render(&two);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(!written);
+    assert!(err.contains("big.raw") && err.contains("already held") && err.contains("limit is 6.0 MiB"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}

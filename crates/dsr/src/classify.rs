@@ -52,6 +52,9 @@ pub struct CellClasses {
     /// Cells with a NaN corner; `None` when the grid has no NaN.
     no_data: Option<Vec<u64>>,
     iso: f64,
+    /// The bit sets' bytes, counted against the memory budget (only when
+    /// built by [`CellClasses::try_new`]).
+    _charge: Option<crate::limits::Charge>,
 }
 
 impl CellClasses {
@@ -65,6 +68,27 @@ impl CellClasses {
     /// operations. Slabs of cells (one per z) are done in parallel and
     /// stitched together.
     pub fn new(grid: &Grid, iso: f64) -> Self {
+        Self::build(grid, iso, None)
+    }
+
+    /// [`CellClasses::new`], checked first against the memory budget (see
+    /// [`crate::limits`]): the sample bits and both copies of the cell bits
+    /// at the peak, and the held bit sets counted while the classes live.
+    ///
+    /// # Errors
+    /// [`crate::Error::TooLarge`] if they do not fit in what is left.
+    pub fn try_new(grid: &Grid, iso: f64) -> crate::Result<Self> {
+        let sets = if grid.nan_count() > 0 { 3 } else { 2 };
+        let [nx, ny, nz] = grid.dims();
+        let cell_bytes = grid.cell_dims().iter().product::<usize>().div_ceil(64) * 8 * sets;
+        let sample_bytes = nx.div_ceil(64) * ny * nz * 8 * (sets - 1);
+        let [cx, cy, cz] = grid.cell_dims();
+        let what = format!("the cell classes of a {cx}x{cy}x{cz}-cell grid");
+        crate::limits::check_allocation((sample_bytes + 2 * cell_bytes) as u128, &what)?;
+        Ok(Self::build(grid, iso, Some(crate::limits::Charge::new(cell_bytes))))
+    }
+
+    fn build(grid: &Grid, iso: f64, charge: Option<crate::limits::Charge>) -> Self {
         let cell_dims = grid.cell_dims();
         let [cx, cy, cz] = cell_dims;
         let n_cells: usize = cell_dims.iter().product();
@@ -150,7 +174,7 @@ impl CellClasses {
                 or_bits(all, slab_bits * k, n, slab_bits);
             }
         }
-        Self { cell_dims, transverse, interior, no_data, iso }
+        Self { cell_dims, transverse, interior, no_data, iso, _charge: charge }
     }
 
     /// The isovalue these classes were computed for.

@@ -41,7 +41,11 @@ impl<'s> Prepared<'s> {
                 .iter()
                 .position(|o| o.volume == s.volume && o.iso == s.iso)
                 .map(|j| classes[j].clone());
-            classes.push(shared.unwrap_or_else(|| Arc::new(CellClasses::new(scene.volumes[s.volume].grid(), s.iso))));
+            let own = || CellClasses::try_new(scene.volumes[s.volume].grid(), s.iso).map(Arc::new);
+            classes.push(match shared {
+                Some(c) => c,
+                None => own()?,
+            });
         }
         let blocks: Vec<Option<MinMaxBlocks>> = scene
             .volumes

@@ -22,6 +22,8 @@ pub struct Grid {
     /// cannot change afterwards): the NaN-aware code paths run only when it
     /// is not zero.
     nan_count: usize,
+    /// The samples' bytes, counted against the memory budget while the grid lives.
+    charge: limits::Charge,
 }
 
 impl Grid {
@@ -65,7 +67,8 @@ impl Grid {
             )));
         }
         let physical_from_index = DAffine3::from_scale(DVec3::from(spacing)).with_translation(DVec3::from(origin));
-        Ok(Self { dims, data, physical_from_index, nan_count })
+        let charge = limits::Charge::new(data.capacity() * std::mem::size_of::<f32>());
+        Ok(Self { dims, data, physical_from_index, nan_count, charge })
     }
 
     /// Builds a grid by evaluating `f(i, j, k)` at every sample.
