@@ -49,6 +49,7 @@ pub mod classify;
 pub mod colormap;
 pub mod error;
 pub mod image;
+pub mod input;
 pub mod intersect;
 pub mod io;
 pub mod limits;

@@ -41,7 +41,7 @@ use std::path::Path;
 pub use dtype::{DType, Endian};
 pub use raw::RawDesc;
 pub(crate) use samples::{check_volume_size, make_grid, read_samples, Scalar};
-pub(crate) use stream::{expect_end, is_gzip, open, read_error, skip_bytes, write_f32_le};
+pub(crate) use stream::{check_gzip_holds, expect_end, is_gzip, open, read_error, skip_bytes, write_f32_le};
 
 use crate::{Error, Grid, Result};
 

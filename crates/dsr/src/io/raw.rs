@@ -67,6 +67,9 @@ pub fn read_file(path: &Path, desc: &RawDesc, gzip: bool) -> Result<Grid> {
     }
     let file = super::open(path)?;
     if gzip {
+        let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+        let needed = desc.header_bytes as u128 + data_bytes as u128;
+        super::check_gzip_holds(path, len, needed, "the header and samples")?;
         // Limit: the expected size plus one byte, to detect (not read) excess.
         let limit = desc.header_bytes.saturating_add(data_bytes).saturating_add(1);
         read(MultiGzDecoder::new(BufReader::new(file)).take(limit), desc, path)

@@ -7,9 +7,31 @@ use std::path::Path;
 
 use crate::{Error, Result};
 
-/// Opens `path` for reading, naming it in the error.
+/// Opens `path` for reading if it is a regular file ([`crate::input::open`]).
 pub(crate) fn open(path: &Path) -> Result<std::fs::File> {
-    std::fs::File::open(path).map_err(|e| Error::io(path, e))
+    crate::input::open(path)
+}
+
+/// More than deflate can expand one byte to (its limit is 1032:1), so a
+/// gzip file of `n` bytes decompresses to fewer than `n * MAX_GZIP_RATIO`.
+pub(crate) const MAX_GZIP_RATIO: u64 = 1100;
+
+/// Refuses, before decompressing anything, a gzip-compressed file of
+/// `file_len` bytes said to hold `needed` bytes (a skip and the samples):
+/// more than deflate can produce from it. Bounds every skip by the file's
+/// length, so a huge skip is refused at once instead of read.
+pub(crate) fn check_gzip_holds(path: &Path, file_len: u64, needed: u128, what: &str) -> Result<()> {
+    let most = file_len as u128 * MAX_GZIP_RATIO as u128;
+    if needed > most {
+        return Err(Error::format(
+            path,
+            format!(
+                "{what} needs {needed} bytes of decompressed data, more than the {file_len}-byte gzip data \
+                 can hold (at most {most})"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Whether the file starts with the gzip magic bytes.

@@ -69,7 +69,7 @@ pub fn load_mesh(path: &Path) -> Result<TriMesh> {
             ))
         }
     };
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::input::read_limited(path, crate::input::MAX_MESH_BYTES, "mesh file")?;
     if bytes.iter().all(u8::is_ascii_whitespace) {
         return Err(Error::format(path, "file is empty"));
     }

@@ -48,7 +48,7 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// # Errors
 /// As [`load_scene`], and [`Error::Cancelled`].
 pub fn load_scene_with_warnings(path: &Path, cancel: &AtomicBool) -> Result<(Scene, Vec<String>)> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::input::read_limited(path, crate::input::MAX_SCENE_BYTES, "scene file")?;
     let text = String::from_utf8(bytes)
         .map_err(|e| scene_error(path, None, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
     let desc = SceneDesc::parse(&text, path)?;

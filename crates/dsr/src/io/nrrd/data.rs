@@ -23,7 +23,7 @@ use std::path::Path;
 use flate2::read::MultiGzDecoder;
 
 use super::header::{ByteSkip, Encoding, NrrdHeader, MAX_LINE_BYTES};
-use crate::io::{read_error, read_samples, skip_bytes, Scalar};
+use crate::io::{check_gzip_holds, read_error, read_samples, skip_bytes, Scalar};
 use crate::{Error, Result};
 
 /// Most decompressed bytes read beyond the samples: to count the extra
@@ -59,6 +59,13 @@ pub(super) fn read_data(h: &NrrdHeader, r: &mut (impl BufRead + Seek), path: &Pa
             read_samples(r, count, scalar, h.endian, path)
         }
         Encoding::Gzip => {
+            // Bound the skip by the file's length before decompressing anything.
+            let end = r.seek(SeekFrom::End(0)).map_err(|e| Error::io(path, e))?;
+            r.seek(SeekFrom::Start(start)).map_err(|e| Error::io(path, e))?;
+            if let ByteSkip::Bytes(n) = h.byte_skip {
+                let what = if n > 0 { "the byte skip and the samples" } else { "the samples" };
+                check_gzip_holds(path, end.saturating_sub(start), n as u128 + data_bytes as u128, what)?;
+            }
             let skip = match h.byte_skip {
                 ByteSkip::Bytes(n) => n,
                 ByteSkip::AtEnd => {

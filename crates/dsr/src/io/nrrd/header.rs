@@ -55,6 +55,8 @@ pub struct NrrdHeader {
 pub(super) const MAX_LINE_BYTES: u64 = 64 << 10;
 /// Longest header accepted (lines).
 const MAX_HEADER_LINES: usize = 10_000;
+/// Longest header accepted (bytes): a text format read through a size limit.
+const MAX_HEADER_BYTES: u64 = 4 << 20;
 
 /// Per-axis fields as parsed, before the leading axis of a 4-D file is dropped.
 #[derive(Default)]
@@ -86,6 +88,7 @@ pub fn parse_header(r: &mut impl BufRead, path: &Path) -> Result<NrrdHeader> {
     let mut line_no = 0usize;
     let mut ended_by_blank = false;
     let mut buf = Vec::new();
+    let mut header_bytes = 0u64;
     loop {
         buf.clear();
         let n = r.by_ref().take(MAX_LINE_BYTES).read_until(b'\n', &mut buf).map_err(|e| read_error(path, e))?;
@@ -93,9 +96,13 @@ pub fn parse_header(r: &mut impl BufRead, path: &Path) -> Result<NrrdHeader> {
             break;
         }
         line_no += 1;
+        header_bytes += n as u64;
         let at = |msg: String| Error::format(path, format!("line {line_no}: {msg}"));
         if buf.last() != Some(&b'\n') && n as u64 == MAX_LINE_BYTES {
             return Err(at(format!("header line longer than {MAX_LINE_BYTES} bytes")));
+        }
+        if header_bytes > MAX_HEADER_BYTES {
+            return Err(at(format!("header longer than {MAX_HEADER_BYTES} bytes (missing blank line?)")));
         }
         if line_no > MAX_HEADER_LINES {
             return Err(at(format!("header longer than {MAX_HEADER_LINES} lines (missing blank line?)")));
