@@ -5,8 +5,9 @@ use anyhow::bail;
 use dsr::io::{DType, Endian, RawDesc};
 use std::fmt::Write as _;
 use std::io::Write as _;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-pub fn run(a: &InfoArgs) -> anyhow::Result<()> {
+pub fn run(a: &InfoArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     let raw = match (&a.dims, &a.dtype) {
         (Some(d), Some(_)) if d.len() != 3 => bail!("--dims needs three numbers NX,NY,NZ, got {}", d.len()),
         (Some(d), Some(t)) => Some(RawDesc {
@@ -22,6 +23,10 @@ pub fn run(a: &InfoArgs) -> anyhow::Result<()> {
         bail!("--bins must be at least 1");
     }
     let grid = dsr::io::load_volume(&a.volume, raw.as_ref())?;
+    // loading does not look at the flag: a signal during it stops here
+    if cancel.load(Ordering::Relaxed) {
+        return Err(dsr::Error::Cancelled.into());
+    }
     let [nx, ny, nz] = grid.dims();
     let s = grid.spacing();
     let o = grid.origin();

@@ -2,7 +2,12 @@
 //!
 //! Arguments, progress output and exit codes only; everything else lives in
 //! the `dsr` library. Exit status: 0 on success, 2 on any error, 130 when
-//! cancelled with Ctrl-C.
+//! cancelled with Ctrl-C (SIGINT), 143 with SIGTERM.
+//!
+//! Both signals only set the library's cancel flag: the render, the
+//! voxeliser and the writing of every output stop at their next check, the
+//! temporary files are removed, and nothing is renamed into place. Only
+//! SIGKILL (which no program can handle) can leave a `.dsr-*.tmp` file.
 
 mod args;
 mod info;
@@ -11,24 +16,33 @@ mod render;
 mod voxelise;
 
 use clap::Parser;
+use signal_hook::consts::{SIGINT, SIGTERM};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
     let cancel = Arc::new(AtomicBool::new(false));
-    {
-        let c = cancel.clone();
-        // if the handler cannot be installed, Ctrl-C simply kills the process
-        let _ = ctrlc::set_handler(move || c.store(true, Ordering::Relaxed));
+    let signal = Arc::new(AtomicUsize::new(0));
+    for sig in [SIGINT, SIGTERM] {
+        // if a handler cannot be installed, the signal simply kills the process
+        let _ = signal_hook::flag::register(sig, cancel.clone());
+        let _ = signal_hook::flag::register_usize(sig, signal.clone(), sig as usize);
     }
+    // so that no output replaces a file the command read
+    dsr::input::record_reads();
     match run(cli, &cancel) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            if e.downcast_ref::<dsr::Error>().is_some_and(|d| matches!(d, dsr::Error::Cancelled)) {
-                eprintln!("dsr: cancelled; nothing was written");
-                return ExitCode::from(130);
+            // An error after a signal is the cancellation's doing.
+            let sig = signal.load(Ordering::Relaxed) as i32;
+            let cancelled =
+                e.chain().any(|c| matches!(c.downcast_ref::<dsr::Error>(), Some(dsr::Error::Cancelled)));
+            if cancelled || sig != 0 {
+                let name = if sig == SIGTERM { "SIGTERM" } else { "Ctrl-C" };
+                eprintln!("dsr: cancelled ({name}); nothing was written");
+                return ExitCode::from(if sig == SIGTERM { 143 } else { 130 });
             }
             eprintln!("dsr: error: {e:#}{}", hint(&e));
             ExitCode::from(2)
@@ -53,7 +67,7 @@ fn run(cli: args::Cli, cancel: &AtomicBool) -> anyhow::Result<()> {
     }
     match cli.command {
         args::Command::Render(a) => render::run(&a, cancel),
-        args::Command::Info(a) => info::run(&a),
+        args::Command::Info(a) => info::run(&a, cancel),
         args::Command::Voxelise(a) => voxelise::run(&a, cancel),
     }
 }

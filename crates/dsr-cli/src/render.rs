@@ -3,14 +3,15 @@
 use crate::args::RenderArgs;
 use crate::progress;
 use anyhow::{bail, Context};
-use dsr::output::check_output;
+use dsr::output::{check_distinct, check_output, StagedOutputs};
 use dsr::scene::desc::load_scene_with_warnings;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
-    check_outputs(a)?;
+    let outputs = outputs(a);
+    check_outputs(&outputs, &[&a.scene])?;
     if let Some(n) = a.threads {
         if n == 0 {
             bail!("--threads must be at least 1");
@@ -19,6 +20,9 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     }
     let t0 = Instant::now();
     let (mut scene, warnings) = load_scene_with_warnings(&a.scene, cancel)?;
+    // Now that the scene's volumes and meshes are known: none is an output.
+    let read = dsr::input::files_read();
+    check_outputs(&outputs, &read.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     for w in warnings {
         eprintln!("warning: {w}");
     }
@@ -58,14 +62,16 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         eprintln!("warning: {w}");
     }
 
-    out.image.write_png(&a.output)?;
+    // Every output to its temporary file, then all renamed, or none.
+    let mut staged = StagedOutputs::new(Some(cancel));
+    out.image.stage_png(&mut staged, &a.output)?;
     let (w, h) = (scene.width as u64, scene.height as u64);
     if let Some(p) = &a.depth {
-        dsr::io::write_npy_f32(p, &[h, w], &out.depth)?;
+        dsr::io::stage_npy_f32(&mut staged, p, &[h, w], &out.depth)?;
     }
     if let Some(p) = &a.normals {
         let flat: Vec<f32> = out.normals.iter().flatten().copied().collect();
-        dsr::io::write_npy_f32(p, &[h, w, 3], &flat)?;
+        dsr::io::stage_npy_f32(&mut staged, p, &[h, w, 3], &flat)?;
     }
     if let Some(p) = &a.stats {
         let mut v = serde_json::to_value(out.stats)?;
@@ -82,29 +88,27 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
             m.insert("interior_cells".into(), i.into());
         }
         let text = serde_json::to_string_pretty(&v)?;
-        dsr::output::write_atomic(p, |f| f.write_all(text.as_bytes()).map_err(|e| dsr::Error::io(p, e)))?;
+        staged.stage(p, |f| f.write_all(text.as_bytes()).map_err(|e| dsr::Error::io(p, e)))?;
     }
+    staged.commit()?;
     Ok(())
 }
 
-/// Refuses, before loading anything, an output whose folder is missing,
-/// that is the scene file, whose extension its writer does not produce, or
-/// that two outputs share.
-fn check_outputs(a: &RenderArgs) -> anyhow::Result<()> {
-    let outputs: Vec<(&Path, &str)> = [
-        (Some(&a.output), ".png"),
-        (a.depth.as_ref(), ".npy"),
-        (a.normals.as_ref(), ".npy"),
-        (a.stats.as_ref(), ".json"),
-    ]
-    .into_iter()
-    .filter_map(|(p, ext)| p.map(|p| (p.as_path(), ext)))
-    .collect();
-    for (i, &(path, ext)) in outputs.iter().enumerate() {
-        check_output(path, &[ext], &[&a.scene])?;
-        if let Some((other, _)) = outputs[..i].iter().find(|(o, _)| o == &path) {
-            bail!("{}: given as two outputs; each output needs its own file", other.display());
-        }
+/// Every output path with the extension its writer produces.
+fn outputs(a: &RenderArgs) -> Vec<(&Path, &'static str)> {
+    [(Some(&a.output), ".png"), (a.depth.as_ref(), ".npy"), (a.normals.as_ref(), ".npy"), (a.stats.as_ref(), ".json")]
+        .into_iter()
+        .filter_map(|(p, ext)| p.map(|p| (p.as_path(), ext)))
+        .collect()
+}
+
+/// Refuses, before rendering, an output whose folder is missing, whose
+/// extension its writer does not produce, that is a folder, a device, a FIFO
+/// or read-only, that is one of `inputs`, or that two outputs share.
+fn check_outputs(outputs: &[(&Path, &str)], inputs: &[&Path]) -> anyhow::Result<()> {
+    for &(path, ext) in outputs {
+        check_output(path, &[ext], inputs)?;
     }
+    check_distinct(&outputs.iter().map(|&(p, _)| p).collect::<Vec<_>>())?;
     Ok(())
 }

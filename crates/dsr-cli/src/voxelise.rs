@@ -13,6 +13,7 @@ use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use dsr::mesh::load_mesh;
+use dsr::output::StagedOutputs;
 use dsr::voxelise::{voxelise, VoxeliseOptions};
 
 /// Voxelise a triangle mesh into a signed distance volume (positive inside,
@@ -43,9 +44,9 @@ pub struct VoxeliseArgs {
 /// # Errors
 /// Loading, voxelising or writing failed, or `cancel` was set (Ctrl-C).
 pub fn run(args: &VoxeliseArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
-    // Before any work: a volume extension, an existing folder, not the mesh itself.
-    dsr::io::check_volume_output(&args.output)?;
-    dsr::output::check_output(&args.output, &[], &[&args.mesh])?;
+    // Before any work: a volume extension, an existing folder, a regular
+    // writable file if any, not the mesh itself.
+    dsr::io::check_volume_output(&args.output, &[&args.mesh])?;
     // Library errors name the file already.
     let mesh = load_mesh(&args.mesh).context("loading mesh")?;
     if !args.quiet {
@@ -97,6 +98,8 @@ pub fn run(args: &VoxeliseArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         let [nx, ny, nz] = grid.dims();
         eprintln!("grid {nx}x{ny}x{nz}, spacing {:.6}, origin {:.4}", grid.spacing().x, grid.origin());
     }
-    dsr::io::write_volume(&args.output, grid).context("writing volume")?;
+    let mut staged = StagedOutputs::new(Some(cancel));
+    dsr::io::stage_volume(&mut staged, &args.output, grid).context("writing volume")?;
+    staged.commit().context("writing volume")?;
     Ok(())
 }

@@ -53,9 +53,20 @@ impl Image {
     /// [`Error::Io`] naming `path`; [`Error::Format`] if its name does not
     /// end in `.png` (the only format written).
     pub fn write_png(&self, path: &Path) -> Result<()> {
+        let mut out = output::StagedOutputs::new(None);
+        self.stage_png(&mut out, path)?;
+        out.commit()
+    }
+
+    /// As [`write_png`](Self::write_png), into a temporary file of `out` that
+    /// its [`commit`](output::StagedOutputs::commit) renames onto `path`.
+    ///
+    /// # Errors
+    /// As [`write_png`](Self::write_png), and [`Error::Cancelled`].
+    pub fn stage_png(&self, out: &mut output::StagedOutputs<'_>, path: &Path) -> Result<()> {
         output::check_output(path, &[".png"], &[])?;
         let bytes = self.to_srgb8();
-        output::write_atomic(path, |w| {
+        out.stage(path, |w| {
             let mut enc = png::Encoder::new(w, self.width, self.height);
             enc.set_color(png::ColorType::Rgb);
             enc.set_depth(png::BitDepth::Eight);

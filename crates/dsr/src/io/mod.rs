@@ -43,6 +43,7 @@ pub use raw::RawDesc;
 pub(crate) use samples::{check_volume_size, make_grid, read_samples, Scalar};
 pub(crate) use stream::{check_gzip_holds, expect_end, is_gzip, open, read_error, skip_bytes, write_f32_le};
 
+use crate::output::StagedOutputs;
 use crate::{Error, Grid, Result};
 
 /// Volume file formats, as told by the file name.
@@ -68,8 +69,9 @@ pub enum VolumeFormat {
 /// files, and the flag says whether the name had the `.gz` form.
 type ReadFn = fn(&Path, Option<&RawDesc>, bool) -> Result<Grid>;
 
-/// Writes a grid in a format; the flag asks for the gzip-compressed form.
-type WriteFn = fn(&Path, &Grid, bool) -> Result<()>;
+/// Writes a grid's file into a writer (a staged temporary file), `path`
+/// naming it in errors; the flag asks for the gzip-compressed form.
+type WriteFn = fn(&mut dyn std::io::Write, &Path, &Grid, bool) -> Result<()>;
 
 /// One row of the format table: how files of one format are named, read and
 /// written.
@@ -112,7 +114,7 @@ pub const FORMATS: &[Format] = &[
         gzip: Some(VolumeFormat::RawGz),
         note: Some("headerless, need dims and dtype"),
         read: raw::load,
-        write: Some(Writer { write: raw::write, listed: 3 }),
+        write: Some(Writer { write: raw::encode, listed: 3 }),
     },
     Format {
         name: "NRRD",
@@ -120,7 +122,7 @@ pub const FORMATS: &[Format] = &[
         gzip: None,
         note: None,
         read: |path, _, _| nrrd::read_file(path),
-        write: Some(Writer { write: |path, grid, _| nrrd::write(path, grid), listed: 1 }),
+        write: Some(Writer { write: |w, path, grid, _| nrrd::encode(w, path, grid), listed: 1 }),
     },
     Format {
         name: "NIfTI-1",
@@ -128,7 +130,7 @@ pub const FORMATS: &[Format] = &[
         gzip: Some(VolumeFormat::NiftiGz),
         note: None,
         read: |path, _, _| nifti::read_file(path),
-        write: Some(Writer { write: nifti::write, listed: 2 }),
+        write: Some(Writer { write: nifti::encode, listed: 2 }),
     },
     Format {
         name: "NumPy",
@@ -136,7 +138,7 @@ pub const FORMATS: &[Format] = &[
         gzip: None,
         note: None,
         read: |path, _, _| npy::read_file(path),
-        write: Some(Writer { write: |path, grid, _| npy::write(path, grid), listed: 0 }),
+        write: Some(Writer { write: |w, path, grid, _| npy::encode(w, path, grid), listed: 0 }),
     },
 ];
 
@@ -231,18 +233,32 @@ pub fn load_volume(path: &Path, raw: Option<&RawDesc>) -> Result<Grid> {
 /// [`Error::Format`] for an unsupported extension, [`Error::Io`] if the file
 /// cannot be written (an existing file is then left untouched).
 pub fn write_volume(path: &Path, grid: &Grid) -> Result<()> {
+    let mut out = StagedOutputs::new(None);
+    stage_volume(&mut out, path, grid)?;
+    out.commit()
+}
+
+/// As [`write_volume`], into a temporary file of `out` that its
+/// [`commit`](StagedOutputs::commit) renames onto `path` (with the other
+/// outputs staged there, all or nothing); `out`'s cancel flag stops the write.
+///
+/// # Errors
+/// As [`write_volume`], and [`Error::Cancelled`].
+pub fn stage_volume(out: &mut StagedOutputs<'_>, path: &Path, grid: &Grid) -> Result<()> {
     let (write, gz) = writer(path)?;
-    write(path, grid, gz)
+    out.stage(path, |w| write(w, path, grid, gz))
 }
 
 /// Checks before any work that [`write_volume`] can write `path`: a writable
-/// extension and an existing folder (see [`crate::output::check_output`]).
+/// extension, and the rules of [`crate::output::check_output`] (an existing
+/// folder, no folder, device, FIFO or read-only file in its place, none of
+/// `inputs`).
 ///
 /// # Errors
-/// As [`write_volume`] for these two cases.
-pub fn check_volume_output(path: &Path) -> Result<()> {
+/// As [`write_volume`] and [`crate::output::check_output`].
+pub fn check_volume_output(path: &Path, inputs: &[&Path]) -> Result<()> {
     writer(path)?;
-    crate::output::check_output(path, &[], &[])
+    crate::output::check_output(path, &[], inputs)
 }
 
 /// The writer for `path`'s extension and whether it asks for gzip.
@@ -268,6 +284,15 @@ fn cannot_write(path: &Path) -> Error {
 /// `data.len()`; [`Error::Io`] if the file cannot be written.
 pub fn write_npy_f32(path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
     npy::write_f32(path, shape, data)
+}
+
+/// As [`write_npy_f32`], staged in `out` (see [`stage_volume`]).
+///
+/// # Errors
+/// As [`write_npy_f32`], and [`Error::Cancelled`].
+pub fn stage_npy_f32(out: &mut StagedOutputs<'_>, path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
+    npy::check_shape(path, shape, data)?;
+    out.stage(path, |w| npy::encode_f32(w, path, shape, data))
 }
 
 #[cfg(test)]

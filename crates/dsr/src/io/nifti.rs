@@ -230,6 +230,11 @@ fn placement(h: &NiftiHeader, path: &Path) -> Result<DAffine3> {
 /// [`Error::Format`] if a dimension exceeds NIfTI-1's 32767; [`Error::Io`]
 /// if the file cannot be written.
 pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
+    crate::output::write_atomic(path, |w| encode(w, path, grid, gzip))
+}
+
+/// [`write`]'s bytes, into `w`; `path` names the file in errors.
+pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
     let mut dim = [1i16; 8];
     dim[0] = 3;
     for (a, &d) in grid.dims().iter().enumerate() {
@@ -260,21 +265,19 @@ pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
         srow,
     };
     let bytes = header.encode(Endian::Little);
-    crate::output::write_atomic(path, |w| {
-        let body = |w: &mut dyn std::io::Write| -> Result<()> {
-            w.write_all(&bytes).map_err(|e| Error::io(path, e))?;
-            w.write_all(&[0u8; 4]).map_err(|e| Error::io(path, e))?; // no extensions
-            super::write_f32_le(w, grid.data(), path)
-        };
-        if gzip {
-            let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-            body(&mut enc)?;
-            enc.finish().map_err(|e| Error::io(path, e))?;
-            Ok(())
-        } else {
-            body(w)
-        }
-    })
+    let body = |w: &mut dyn std::io::Write| -> Result<()> {
+        w.write_all(&bytes).map_err(|e| Error::io(path, e))?;
+        w.write_all(&[0u8; 4]).map_err(|e| Error::io(path, e))?; // no extensions
+        super::write_f32_le(w, grid.data(), path)
+    };
+    if gzip {
+        let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
+        body(&mut enc)?;
+        enc.finish().map_err(|e| Error::io(path, e))?;
+        Ok(())
+    } else {
+        body(w)
+    }
 }
 
 /// The qform of `m` if it is a rotation, possibly with one flip, times a

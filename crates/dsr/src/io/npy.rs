@@ -134,8 +134,13 @@ fn from_fortran(data: &[f32], [nx, ny, nz]: [usize; 3]) -> Vec<f32> {
 /// # Errors
 /// [`Error::Io`] if the file cannot be written.
 pub fn write(path: &Path, grid: &Grid) -> Result<()> {
+    crate::output::write_atomic(path, |w| encode(w, path, grid))
+}
+
+/// [`write`]'s bytes, into `w`; `path` names the file in errors.
+pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid) -> Result<()> {
     let [nx, ny, nz] = grid.dims();
-    write_f32(path, &[nz as u64, ny as u64, nx as u64], grid.data())
+    encode_f32(w, path, &[nz as u64, ny as u64, nx as u64], grid.data())
 }
 
 /// Writes a C-order little-endian `float32` array of any `shape`; atomically.
@@ -144,6 +149,12 @@ pub fn write(path: &Path, grid: &Grid) -> Result<()> {
 /// [`Error::InvalidInput`] if the product of `shape` differs from
 /// `data.len()`; [`Error::Io`] if the file cannot be written.
 pub fn write_f32(path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
+    check_shape(path, shape, data)?;
+    crate::output::write_atomic(path, |w| encode_f32(w, path, shape, data))
+}
+
+/// Refuses a `shape` whose product is not `data.len()`.
+pub(super) fn check_shape(path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
     let n = shape.iter().try_fold(1u64, |n, &s| n.checked_mul(s));
     if n != Some(data.len() as u64) {
         return Err(Error::invalid(format!(
@@ -152,18 +163,18 @@ pub fn write_f32(path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
             data.len()
         )));
     }
+    Ok(())
+}
+
+/// [`write_f32`]'s bytes, into `w`; `path` names the file in errors.
+pub(super) fn encode_f32(w: &mut dyn std::io::Write, path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
+    check_shape(path, shape, data)?;
     let io = |e| Error::io(path, e);
     let ts: npyz::TypeStr = "<f4".parse().map_err(|e| Error::invalid(format!("internal: bad npy type string: {e}")))?;
-    crate::output::write_atomic(path, |w| {
-        let mut writer = npyz::WriteOptions::<f32>::new()
-            .dtype(npyz::DType::Plain(ts))
-            .shape(shape)
-            .writer(w)
-            .begin_nd()
-            .map_err(io)?;
-        writer.extend(data.iter().copied()).map_err(io)?;
-        writer.finish().map_err(io)
-    })
+    let mut writer =
+        npyz::WriteOptions::<f32>::new().dtype(npyz::DType::Plain(ts)).shape(shape).writer(w).begin_nd().map_err(io)?;
+    writer.extend(data.iter().copied()).map_err(io)?;
+    writer.finish().map_err(io)
 }
 
 #[cfg(test)]

@@ -106,16 +106,19 @@ pub fn read(mut r: impl Read, desc: &RawDesc, path: &Path) -> Result<Grid> {
 /// # Errors
 /// [`Error::Io`] if the file cannot be written.
 pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
-    crate::output::write_atomic(path, |w| {
-        if gzip {
-            let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-            super::write_f32_le(&mut enc, grid.data(), path)?;
-            enc.finish().map_err(|e| Error::io(path, e))?;
-            Ok(())
-        } else {
-            super::write_f32_le(w, grid.data(), path)
-        }
-    })
+    crate::output::write_atomic(path, |w| encode(w, path, grid, gzip))
+}
+
+/// [`write`]'s bytes, into `w`; `path` names the file in errors.
+pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
+    if gzip {
+        let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
+        super::write_f32_le(&mut enc, grid.data(), path)?;
+        enc.finish().map_err(|e| Error::io(path, e))?;
+        Ok(())
+    } else {
+        super::write_f32_le(w, grid.data(), path)
+    }
 }
 
 /// Longest header [`sniff`] looks at: NIfTI-1's 348 bytes.

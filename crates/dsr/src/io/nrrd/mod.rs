@@ -47,6 +47,7 @@ use std::path::Path;
 
 pub use header::{parse_header, ByteSkip, Encoding, NrrdHeader};
 pub use write::write;
+pub(crate) use write::encode;
 
 use crate::io::{check_volume_size, make_grid, open};
 use crate::{Grid, Result};

@@ -13,6 +13,11 @@ use crate::{Error, Grid, Result};
 /// # Errors
 /// [`Error::Io`] if the file cannot be written.
 pub fn write(path: &Path, grid: &Grid) -> Result<()> {
+    crate::output::write_atomic(path, |w| encode(w, path, grid))
+}
+
+/// [`write`]'s bytes, into `w`; `path` names the file in errors.
+pub(crate) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid) -> Result<()> {
     let [nx, ny, nz] = grid.dims();
     let a = grid.physical_from_index();
     let v = |c: DVec3| format!("({:?},{:?},{:?})", c.x, c.y, c.z);
@@ -36,11 +41,9 @@ pub fn write(path: &Path, grid: &Grid) -> Result<()> {
         v(m.z_axis),
         v(a.translation)
     );
-    crate::output::write_atomic(path, |w| {
-        w.write_all(header.as_bytes()).map_err(|e| Error::io(path, e))?;
-        let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-        crate::io::write_f32_le(&mut enc, grid.data(), path)?;
-        enc.finish().map_err(|e| Error::io(path, e))?;
-        Ok(())
-    })
+    w.write_all(header.as_bytes()).map_err(|e| Error::io(path, e))?;
+    let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
+    crate::io::write_f32_le(&mut enc, grid.data(), path)?;
+    enc.finish().map_err(|e| Error::io(path, e))?;
+    Ok(())
 }
