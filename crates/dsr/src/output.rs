@@ -393,6 +393,110 @@ mod tests {
         assert!(e.contains("no/out.png") && e.contains("does not exist"), "{e}");
     }
 
+    fn write_bytes(bytes: &'static [u8]) -> impl FnOnce(&mut dyn Write) -> Result<()> {
+        move |w| w.write_all(bytes).map_err(|e| Error::io("x", e))
+    }
+
+    #[test]
+    fn staged_outputs_are_all_or_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.png"), dir.path().join("b.npy"));
+        std::fs::write(&b, b"old").unwrap();
+        let mut out = StagedOutputs::new(None);
+        out.stage(&a, write_bytes(b"image")).unwrap();
+        let e = out.stage(&b, |w| {
+            w.write_all(b"partial").unwrap();
+            Err(Error::invalid("later output failed"))
+        });
+        assert!(e.is_err());
+        drop(out);
+        assert!(!a.exists(), "the first output was not put in place");
+        assert_eq!(std::fs::read(&b).unwrap(), b"old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
+
+        let mut out = StagedOutputs::new(None);
+        out.stage(&a, write_bytes(b"image")).unwrap();
+        out.stage(&b, write_bytes(b"depth")).unwrap();
+        assert!(!a.exists() && std::fs::read(&b).unwrap() == b"old", "nothing in place before commit");
+        out.commit().unwrap();
+        assert_eq!((std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap()), (b"image".to_vec(), b"depth".to_vec()));
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    }
+
+    #[test]
+    fn cancelling_while_writing_or_before_commit_leaves_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("big.npy");
+        let cancel = AtomicBool::new(false);
+        let mut out = StagedOutputs::new(Some(&cancel));
+        let e = out.stage(&p, |w| {
+            for i in 0..1_000_000u32 {
+                if i == 1000 {
+                    cancel.store(true, Ordering::Relaxed); // the signal arrives mid-write
+                }
+                w.write_all(&i.to_le_bytes()).map_err(|e| Error::io("big.npy", e))?;
+            }
+            Ok(())
+        });
+        assert!(matches!(e, Err(Error::Cancelled)), "{e:?}");
+        drop(out);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+
+        let cancel = AtomicBool::new(false);
+        let mut out = StagedOutputs::new(Some(&cancel));
+        out.stage(&p, write_bytes(b"x")).unwrap();
+        cancel.store(true, Ordering::Relaxed);
+        assert!(matches!(out.commit(), Err(Error::Cancelled)));
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn read_only_and_special_outputs_are_refused_and_kept() {
+        use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+        let dir = tempfile::tempdir().unwrap();
+        let ro = dir.path().join("ro.png");
+        std::fs::write(&ro, b"keep").unwrap();
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+        // refused by the mode, also for root (who could open it for writing)
+        let e = check_output(&ro, &[".png"], &[]).unwrap_err().to_string();
+        assert_eq!(e, format!("{}: is read-only; make it writable or choose another output path", ro.display()));
+        assert!(write_atomic(&ro, write_bytes(b"new")).is_err());
+        assert_eq!(std::fs::read(&ro).unwrap(), b"keep");
+
+        let fifo = dir.path().join("fifo.png");
+        assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+        let e = check_output(&fifo, &[".png"], &[]).unwrap_err().to_string();
+        assert!(e.contains("fifo.png: is a FIFO (named pipe), not a regular file"), "{e}");
+        assert!(write_atomic(&fifo, write_bytes(b"new")).is_err());
+        assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
+        let e = check_output(Path::new("/dev/null"), &[], &[]).unwrap_err().to_string();
+        assert!(e.contains("/dev/null: is a character device"), "{e}");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporary file left");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn same_files_are_found_by_any_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("v.raw");
+        std::fs::write(&input, b"x").unwrap();
+        let hard = dir.path().join("hard.png");
+        std::fs::hard_link(&input, &hard).unwrap();
+        let sym = dir.path().join("sym.png");
+        std::os::unix::fs::symlink(&input, &sym).unwrap();
+        for out in [&hard, &sym] {
+            let e = check_output(out, &[".png"], &[&input]).unwrap_err().to_string();
+            assert!(e.contains("is the input file"), "{e}");
+        }
+        let e = check_distinct(&[&hard, &input]).unwrap_err().to_string();
+        assert!(e.contains("v.raw: given as two outputs (the same file as"), "{e}");
+        let new = dir.path().join("new.npy");
+        let spelt = dir.path().join(".").join("new.npy");
+        assert!(check_distinct(&[&new, &spelt]).is_err());
+        check_distinct(&[&new, &dir.path().join("other.npy"), &input]).unwrap();
+    }
+
     #[test]
     fn successful_write_replaces() {
         let dir = tempfile::tempdir().unwrap();

@@ -432,4 +432,19 @@ mod tests {
             assert_eq!(back, g, "{name}");
         }
     }
+
+    #[test]
+    fn r15_gzip_header_bytes_are_bounded_by_the_file_length() {
+        use std::io::Write as _;
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("v.raw.gz");
+        let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        enc.write_all(&[1u8; 8]).unwrap();
+        std::fs::write(&p, enc.finish().unwrap()).unwrap();
+        let desc = RawDesc { header_bytes: 1 << 50, ..RawDesc::new([2, 2, 2], DType::U8) };
+        let e = read_file(&p, &desc, true).unwrap_err().to_string();
+        assert!(e.contains("v.raw.gz") && e.contains("gzip data can hold"), "{e}");
+        assert_eq!(read_file(&p, &RawDesc::new([2, 2, 2], DType::U8), true).unwrap().get(1, 1, 1), 1.0);
+    }
+
 }

@@ -26,8 +26,8 @@ pub(crate) fn check_gzip_holds(path: &Path, file_len: u64, needed: u128, what: &
         return Err(Error::format(
             path,
             format!(
-                "{what} needs {needed} bytes of decompressed data, more than the {file_len}-byte gzip data \
-                 can hold (at most {most})"
+                "{needed} bytes of decompressed data needed for {what}, more than the {file_len}-byte \
+                 gzip data can hold (at most {most})"
             ),
         ));
     }

@@ -372,3 +372,30 @@ fn gzip_bomb_with_byte_skip_minus_one_is_refused() {
     let e = load_volume(&p, None).unwrap_err().to_string();
     assert!(e.contains("b.nrrd") && e.contains("more than"), "{e}");
 }
+
+#[test]
+fn r15_gzip_byte_skip_is_bounded_by_the_file_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let header = format!("{BASE}encoding: gzip\nbyte skip: 1000000000000000\n\n");
+    let p = write_file(dir.path(), "a.nrrd", &header, &gzip(&[0u8; 24]));
+    let e = load_volume(&p, None).unwrap_err().to_string();
+    assert!(e.contains("a.nrrd") && e.contains("1000000000000024 bytes of decompressed data needed for the byte skip and the samples"), "{e}");
+    assert!(e.contains("gzip data can hold"), "{e}");
+    // a skip the data can hold is read as before
+    let header = format!("{BASE}encoding: gzip\nbyte skip: 4\n\n");
+    let mut data = vec![9u8; 4];
+    data.extend(u16_be(&[7; 12]));
+    let p = write_file(dir.path(), "b.nrrd", &header, &gzip(&data));
+    assert_eq!(load_volume(&p, None).unwrap().get(1, 2, 1), 7.0);
+}
+
+#[test]
+fn r15_header_is_read_through_a_size_limit() {
+    let mut header = String::from("NRRD0004\n");
+    let comment = format!("#{}\n", "x".repeat(60 << 10));
+    while header.len() <= 4 << 20 {
+        header.push_str(&comment);
+    }
+    let e = parse(&header).unwrap_err().to_string();
+    assert!(e.contains("header longer than 4194304 bytes"), "{e}");
+}
