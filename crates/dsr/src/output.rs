@@ -163,10 +163,23 @@ fn check_existing(path: &Path) -> Result<()> {
     }
     // The user must be able to write it in place, not only to replace it
     // in the folder (opening for writing without truncating changes nothing).
-    if let Err(e) = std::fs::OpenOptions::new().write(true).open(path) {
+    if let Err(e) = open_for_writing(path) {
         return Err(Error::io(path, e));
     }
     Ok(())
+}
+
+/// Opens an existing file for writing without truncating it or blocking (a
+/// FIFO swapped in since the check fails instead of waiting for a reader).
+#[cfg(unix)]
+fn open_for_writing(path: &Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    std::fs::OpenOptions::new().write(true).custom_flags(libc::O_NONBLOCK).open(path)
+}
+
+#[cfg(not(unix))]
+fn open_for_writing(path: &Path) -> std::io::Result<std::fs::File> {
+    std::fs::OpenOptions::new().write(true).open(path)
 }
 
 /// `e` without the path `tempfile` adds to its messages (the temporary name

@@ -4,6 +4,13 @@
 //! in [0, 1]. Every table rejects unknown keys, and every error names the
 //! file, the line and column, and the key.
 //!
+//! `file` and `mesh` may name any path the user can read (`../other/v.nrrd`,
+//! an absolute path), as is normal for a local tool; they, the scene file and
+//! an NRRD's `data file` must be regular files (a FIFO, device or folder is
+//! refused naming the path, see [`crate::input`]). A scene file is read up to
+//! [`MAX_SCENE_BYTES`](crate::input::MAX_SCENE_BYTES) (16 MiB), a mesh up to
+//! [`MAX_MESH_BYTES`](crate::input::MAX_MESH_BYTES) (2 GiB).
+//!
 //! ```toml
 //! [image]
 //! width = 800                 # pixels (default 512)
