@@ -37,8 +37,7 @@ fn main() -> ExitCode {
         Err(e) => {
             // An error after a signal is the cancellation's doing.
             let sig = signal.load(Ordering::Relaxed) as i32;
-            let cancelled =
-                e.chain().any(|c| matches!(c.downcast_ref::<dsr::Error>(), Some(dsr::Error::Cancelled)));
+            let cancelled = e.chain().any(|c| matches!(c.downcast_ref::<dsr::Error>(), Some(dsr::Error::Cancelled)));
             if cancelled || sig != 0 {
                 let name = if sig == SIGTERM { "SIGTERM" } else { "Ctrl-C" };
                 eprintln!("dsr: cancelled ({name}); nothing was written");

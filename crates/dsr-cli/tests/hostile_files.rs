@@ -116,8 +116,11 @@ fn fifo_inputs_are_refused_at_once_naming_the_path() {
         mkfifo(&d.join(name));
     }
     // a detached NRRD header whose data file is a FIFO
-    std::fs::write(d.join("v.nhdr"), "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: data.raw\n")
-        .unwrap();
+    std::fs::write(
+        d.join("v.nhdr"),
+        "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: data.raw\n",
+    )
+    .unwrap();
     let fifo_volume = scene(d, "fifo_volume.toml", "file = \"pipe.raw\"\ndims = [2, 2, 2]\ndtype = \"u8\"");
     let fifo_nrrd = scene(d, "fifo_nrrd.toml", "file = \"pipe.nrrd\"");
     let fifo_data = scene(d, "fifo_data.toml", "file = \"v.nhdr\"");
@@ -149,7 +152,8 @@ fn device_inputs_are_refused_instead_of_read_without_end() {
     std::os::unix::fs::symlink("/dev/zero", d.join("zero.nrrd")).unwrap();
     // NRRD data files of /dev/zero with a huge line or byte skip
     for (name, skip) in [("lines.nhdr", "line skip: 1000000000000"), ("bytes.nhdr", "byte skip: 1000000000000000")] {
-        let header = format!("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n{skip}\ndata file: /dev/zero\n");
+        let header =
+            format!("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n{skip}\ndata file: /dev/zero\n");
         std::fs::write(d.join(name), header).unwrap();
     }
     let lines = scene(d, "lines.toml", "file = \"lines.nhdr\"");
@@ -192,7 +196,8 @@ fn huge_skips_in_gzip_data_are_refused_by_the_file_length() {
     assert_refused(&o, &["data.gz", "more than the", "gzip data can hold"], "nrrd gzip byte skip");
     // a raw.gz whose header_bytes no gzip file of its size can hold
     std::fs::write(d.join("ball.raw.gz"), &gz).unwrap();
-    let sc = scene(d, "s.toml", "file = \"ball.raw.gz\"\ndims = [2, 2, 2]\ndtype = \"u8\"\nheader_bytes = 1000000000000");
+    let sc =
+        scene(d, "s.toml", "file = \"ball.raw.gz\"\ndims = [2, 2, 2]\ndtype = \"u8\"\nheader_bytes = 1000000000000");
     let o = run_bounded(dsr().args(["render", s(&sc), "-o", s(&d.join("o.png"))]));
     assert_refused(&o, &["ball.raw.gz", "gzip data can hold"], "raw.gz header_bytes");
     assert!(!d.join("o.png").exists());
@@ -246,24 +251,32 @@ fn outputs_that_are_inputs_by_any_name_are_refused() {
     // a detached header whose data file is hard-linked as a .json
     std::fs::write(d.join("data.raw"), [1u8; 8]).unwrap();
     std::fs::hard_link(d.join("data.raw"), d.join("data.json")).unwrap();
-    std::fs::write(d.join("v.nhdr"), "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: data.raw\n")
-        .unwrap();
+    std::fs::write(
+        d.join("v.nhdr"),
+        "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: data.raw\n",
+    )
+    .unwrap();
     let nhdr = scene(d, "n.toml", "file = \"v.nhdr\"");
     let o = |n: &str| d.join(n).to_str().unwrap().to_string();
     let cases: Vec<(Vec<String>, &str)> = vec![
         (vec!["render".into(), s(&sc).into(), "-o".into(), o("sym.png")], "sym.png"),
         (vec!["render".into(), s(&sc).into(), "-o".into(), o("scene.png")], "scene.png"),
         (vec!["render".into(), s(&sc).into(), "-o".into(), o("o.png"), "--depth".into(), o("hard.npy")], "hard.npy"),
-        (vec!["render".into(), s(&nhdr).into(), "-o".into(), o("o.png"), "--stats".into(), o("data.json")], "data.json"),
+        (
+            vec!["render".into(), s(&nhdr).into(), "-o".into(), o("o.png"), "--stats".into(), o("data.json")],
+            "data.json",
+        ),
     ];
     let before = names(d);
-    let sums: Vec<Vec<u8>> = ["ball.raw", "s.toml", "data.raw"].iter().map(|n| std::fs::read(d.join(n)).unwrap()).collect();
+    let sums: Vec<Vec<u8>> =
+        ["ball.raw", "s.toml", "data.raw"].iter().map(|n| std::fs::read(d.join(n)).unwrap()).collect();
     for (args, path) in cases {
         let out = run_bounded(dsr().args(&args));
         assert_refused(&out, &[path, "the output is the input file"], &format!("{args:?}"));
         assert_eq!(names(d), before, "{args:?}: something was written");
     }
-    let after: Vec<Vec<u8>> = ["ball.raw", "s.toml", "data.raw"].iter().map(|n| std::fs::read(d.join(n)).unwrap()).collect();
+    let after: Vec<Vec<u8>> =
+        ["ball.raw", "s.toml", "data.raw"].iter().map(|n| std::fs::read(d.join(n)).unwrap()).collect();
     assert!(sums == after, "an input changed");
     // voxelise onto its own mesh through a link
     let mesh = d.join("m.obj");

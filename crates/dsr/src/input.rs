@@ -82,7 +82,10 @@ pub fn read_limited(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>> {
     let file = open(path)?;
     let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
     let too_large = |size: String| {
-        Error::format(path, format!("{what} is {size}, more than the limit of {}", crate::limits::human_bytes(limit.into())))
+        Error::format(
+            path,
+            format!("{what} is {size}, more than the limit of {}", crate::limits::human_bytes(limit.into())),
+        )
     };
     if len > limit {
         return Err(too_large(crate::limits::human_bytes(len.into())));
@@ -101,7 +104,9 @@ fn refuse_special(path: &Path, meta: &Metadata) -> Result<()> {
     match special_kind(meta.file_type()) {
         None => Ok(()),
         Some("a folder") => Err(Error::io(path, invalid("is a folder, not a file"))),
-        Some(kind) => Err(Error::io(path, invalid(&format!("is {kind}, not a regular file; dsr reads only regular files")))),
+        Some(kind) => {
+            Err(Error::io(path, invalid(&format!("is {kind}, not a regular file; dsr reads only regular files"))))
+        }
     }
 }
 
@@ -162,7 +167,10 @@ mod tests {
         let ok = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
         assert!(ok.success());
         let e = open(&fifo).unwrap_err().to_string();
-        assert!(e.starts_with(&fifo.display().to_string()) && e.contains("is a FIFO (named pipe), not a regular file"), "{e}");
+        assert!(
+            e.starts_with(&fifo.display().to_string()) && e.contains("is a FIFO (named pipe), not a regular file"),
+            "{e}"
+        );
         let e = read_limited(Path::new("/dev/zero"), 100, "mesh file").unwrap_err().to_string();
         assert_eq!(e, "/dev/zero: is a character device, not a regular file; dsr reads only regular files");
         let e = open(dir.path()).unwrap_err().to_string();

@@ -150,7 +150,9 @@ fn check_existing(path: &Path) -> Result<()> {
         Some(kind) => {
             return refuse(
                 std::io::ErrorKind::InvalidInput,
-                format!("is {kind}, not a regular file; dsr writes only regular files and never replaces anything else"),
+                format!(
+                    "is {kind}, not a regular file; dsr writes only regular files and never replaces anything else"
+                ),
             )
         }
     }

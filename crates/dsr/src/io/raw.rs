@@ -446,5 +446,4 @@ mod tests {
         assert!(e.contains("v.raw.gz") && e.contains("gzip data can hold"), "{e}");
         assert_eq!(read_file(&p, &RawDesc::new([2, 2, 2], DType::U8), true).unwrap().get(1, 1, 1), 1.0);
     }
-
 }

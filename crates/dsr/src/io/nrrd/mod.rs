@@ -46,8 +46,8 @@ use std::io::{BufRead, BufReader, Seek};
 use std::path::Path;
 
 pub use header::{parse_header, ByteSkip, Encoding, NrrdHeader};
-pub use write::write;
 pub(crate) use write::encode;
+pub use write::write;
 
 use crate::io::{check_volume_size, make_grid, open};
 use crate::{Grid, Result};

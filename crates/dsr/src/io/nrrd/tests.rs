@@ -379,7 +379,11 @@ fn r15_gzip_byte_skip_is_bounded_by_the_file_length() {
     let header = format!("{BASE}encoding: gzip\nbyte skip: 1000000000000000\n\n");
     let p = write_file(dir.path(), "a.nrrd", &header, &gzip(&[0u8; 24]));
     let e = load_volume(&p, None).unwrap_err().to_string();
-    assert!(e.contains("a.nrrd") && e.contains("1000000000000024 bytes of decompressed data needed for the byte skip and the samples"), "{e}");
+    assert!(
+        e.contains("a.nrrd")
+            && e.contains("1000000000000024 bytes of decompressed data needed for the byte skip and the samples"),
+        "{e}"
+    );
     assert!(e.contains("gzip data can hold"), "{e}");
     // a skip the data can hold is read as before
     let header = format!("{BASE}encoding: gzip\nbyte skip: 4\n\n");
