@@ -68,6 +68,9 @@ pub fn read_file(path: &Path, desc: &RawDesc, gzip: bool) -> Result<Grid> {
     let file = super::open(path)?;
     if gzip {
         let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+        // The memory limit first (its error says how to raise it), then
+        // whether the file can hold the header and samples at all.
+        check_volume_size(path, desc.dims, desc.dtype.into(), 1)?;
         let needed = desc.header_bytes as u128 + data_bytes as u128;
         super::check_gzip_holds(path, len, needed, "the header and samples")?;
         // Limit: the expected size plus one byte, to detect (not read) excess.
