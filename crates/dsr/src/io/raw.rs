@@ -67,6 +67,12 @@ pub fn read_file(path: &Path, desc: &RawDesc, gzip: bool) -> Result<Grid> {
     }
     let file = super::open(path)?;
     if gzip {
+        let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+        // The memory limit first (its error says how to raise it), then
+        // whether the file can hold the header and samples at all.
+        check_volume_size(path, desc.dims, desc.dtype.into(), 1)?;
+        let needed = desc.header_bytes as u128 + data_bytes as u128;
+        super::check_gzip_holds(path, len, needed, "the header and samples")?;
         // Limit: the expected size plus one byte, to detect (not read) excess.
         let limit = desc.header_bytes.saturating_add(data_bytes).saturating_add(1);
         read(MultiGzDecoder::new(BufReader::new(file)).take(limit), desc, path)
@@ -103,16 +109,19 @@ pub fn read(mut r: impl Read, desc: &RawDesc, path: &Path) -> Result<Grid> {
 /// # Errors
 /// [`Error::Io`] if the file cannot be written.
 pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
-    crate::output::write_atomic(path, |w| {
-        if gzip {
-            let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-            super::write_f32_le(&mut enc, grid.data(), path)?;
-            enc.finish().map_err(|e| Error::io(path, e))?;
-            Ok(())
-        } else {
-            super::write_f32_le(w, grid.data(), path)
-        }
-    })
+    crate::output::write_atomic(path, |w| encode(w, path, grid, gzip))
+}
+
+/// [`write`]'s bytes, into `w`; `path` names the file in errors.
+pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
+    if gzip {
+        let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
+        super::write_f32_le(&mut enc, grid.data(), path)?;
+        enc.finish().map_err(|e| Error::io(path, e))?;
+        Ok(())
+    } else {
+        super::write_f32_le(w, grid.data(), path)
+    }
 }
 
 /// Longest header [`sniff`] looks at: NIfTI-1's 348 bytes.
@@ -425,5 +434,19 @@ mod tests {
             let back = load_volume(&p, Some(&RawDesc::new([3, 4, 5], DType::F32))).unwrap();
             assert_eq!(back, g, "{name}");
         }
+    }
+
+    #[test]
+    fn r15_gzip_header_bytes_are_bounded_by_the_file_length() {
+        use std::io::Write as _;
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("v.raw.gz");
+        let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        enc.write_all(&[1u8; 8]).unwrap();
+        std::fs::write(&p, enc.finish().unwrap()).unwrap();
+        let desc = RawDesc { header_bytes: 1 << 50, ..RawDesc::new([2, 2, 2], DType::U8) };
+        let e = read_file(&p, &desc, true).unwrap_err().to_string();
+        assert!(e.contains("v.raw.gz") && e.contains("gzip data can hold"), "{e}");
+        assert_eq!(read_file(&p, &RawDesc::new([2, 2, 2], DType::U8), true).unwrap().get(1, 1, 1), 1.0);
     }
 }
