@@ -50,7 +50,7 @@ impl Camera {
     /// the volume's box from the direction ``(1, -1.5, 1)``, z up, with a 30°
     /// field of view and the whole box in view.
     #[staticmethod]
-    fn framing(volume: &Volume) -> Self {
+    fn framing(volume: &Volume) -> PyResult<Self> {
         let (lo, hi) = volume.grid.world_bounds();
         Self::auto(lo, hi)
     }
@@ -132,10 +132,10 @@ impl Camera {
     }
 
     /// The core's automatic camera for the box `[lo, hi]`.
-    pub fn auto(lo: DVec3, hi: DVec3) -> Self {
-        let inner = auto_camera(lo, hi);
+    pub fn auto(lo: DVec3, hi: DVec3) -> PyResult<Self> {
+        let inner = auto_camera(lo, hi).py()?;
         // auto_camera looks at the box centre with z up (see its docs)
-        Self { inner, eye: inner.eye().to_array(), look_at: (0.5 * (lo + hi)).to_array(), up: [0.0, 0.0, 1.0] }
+        Ok(Self { inner, eye: inner.eye().to_array(), look_at: (0.5 * (lo + hi)).to_array(), up: [0.0, 0.0, 1.0] })
     }
 
     /// A camera from a `Camera`, or a dict with the constructor's keywords.

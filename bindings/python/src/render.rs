@@ -308,7 +308,7 @@ pub fn render<'py>(
         intersection: parse_setting(intersection, "intersection method").py()?,
         normals: parse_setting(normals, "normal method").py()?,
         shadows: parse_setting(shadows, "shadow mode").py()?,
-        max_depth: count(max_depth, "max_depth", 0, u32::MAX as i64)?,
+        max_depth: count(max_depth, "max_depth", 0, dsr::scene::MAX_DEPTH_LIMIT as i64)?,
         ..RenderSettings::default()
     };
     let placed = dsr::scene::Volume::new("volume", grid, &Transform::default()).py()?;

@@ -31,7 +31,7 @@
 //!     height: 64,
 //!     samples: 1,
 //!     background: DVec3::splat(0.1),
-//!     camera: auto_camera(lo, hi),
+//!     camera: auto_camera(lo, hi)?,
 //!     lights: vec![Light::Directional { direction: DVec3::new(-1.0, 1.0, -1.0).normalize(), color: DVec3::ONE }],
 //!     settings: RenderSettings::default(),
 //!     volumes: vec![volume],

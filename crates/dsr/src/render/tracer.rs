@@ -2,7 +2,7 @@
 //! over every surface (the DDA search of Jones 1997, section 3) and plane,
 //! Phong shading of that hit with a shadow ray per light (section 4, the fast
 //! test of [`shadow`] module), and mirror reflections up to the
-//! scene's `max_depth` (section 5).
+//! scene's `max_depth` (section 5), followed iteratively.
 //!
 //! One [`Tracer`] serves one thread: it keeps each surface's field and
 //! world-to-index map, scratch space for the fast shadow test, and the work
@@ -39,6 +39,19 @@ pub struct Shaded {
     pub normal: DVec3,
 }
 
+/// A hit's shading without its reflection ([`Tracer::shade`]).
+#[derive(Clone, Copy)]
+struct LocalShade {
+    /// Ambient, diffuse and specular light, linear RGB.
+    local: DVec3,
+    /// The material's mirror reflectivity.
+    reflectivity: f64,
+    /// Unit normal, facing the ray.
+    normal: DVec3,
+    /// Where secondary rays start.
+    origin: DVec3,
+}
+
 /// Traces rays through a prepared scene (one per thread).
 pub struct Tracer<'p, 's> {
     prep: &'p Prepared<'s>,
@@ -48,6 +61,9 @@ pub struct Tracer<'p, 's> {
     pending: Vec<shadow::Pending>,
     /// Per light, the depth bound that shortens fast shadow rays (empty: none).
     light_depth: &'p [Option<LightDepth>],
+    /// Scratch for [`Tracer::trace`]: the local colour and reflectivity of
+    /// each mirror hit along the current chain.
+    chain: Vec<(DVec3, f64)>,
     /// The work done so far.
     pub stats: RenderStats,
 }
@@ -59,7 +75,7 @@ impl<'p, 's> Tracer<'p, 's> {
         let surfaces = (0..scene.surfaces.len())
             .map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world()))
             .collect();
-        Tracer { prep, surfaces, pending: Vec::new(), light_depth, stats: RenderStats::default() }
+        Tracer { prep, surfaces, pending: Vec::new(), light_depth, chain: Vec::new(), stats: RenderStats::default() }
     }
 
     /// The scene traced.
@@ -126,14 +142,57 @@ impl<'p, 's> Tracer<'p, 's> {
         }
     }
 
-    /// Traces `ray` recursively; `None` if it hits nothing.
+    /// Traces `ray` and its mirror reflections; `None` if it hits nothing.
+    /// `depth` is the number of bounces already made to reach `ray` (0 for
+    /// a camera ray): at most `max_depth - depth` more are followed.
+    ///
+    /// Reflection is iterative, not recursive, so no `max_depth` can
+    /// exhaust the stack: the chain of hits is walked forwards, each hit's
+    /// local colour and reflectivity kept, and the colour folded backwards
+    /// from the last hit (or the background the last ray escapes to) as
+    /// `local * (1 - r) + reflected * r`, the same arithmetic in the same
+    /// order as a recursive tracer, so the image is bit for bit the same.
     pub fn trace(&mut self, ray: &Ray, depth: u32, mask: u64) -> Option<Shaded> {
         let (t, target) = self.nearest(ray, 0.0, f64::INFINITY, mask)?;
+        let max_depth = self.prep.scene().settings.max_depth;
+        let first = self.shade(ray, t, &target);
+        if !(first.reflectivity > 0.0 && depth < max_depth) {
+            return Some(Shaded { color: first.local, t, normal: first.normal });
+        }
+        // the chain of mirror hits, reused across rays
+        let mut chain = std::mem::take(&mut self.chain);
+        chain.clear();
+        chain.push((first.local, first.reflectivity));
+        let (mut ray, mut hit, mut depth) = (*ray, first, depth);
+        let last = loop {
+            self.stats.reflection_rays += 1;
+            depth += 1;
+            let d = ray.dir.normalize();
+            ray = Ray::new(hit.origin, d - 2.0 * d.dot(hit.normal) * hit.normal);
+            let Some((t, target)) = self.nearest(&ray, 0.0, f64::INFINITY, ALL_SURFACES) else {
+                break self.prep.scene().background;
+            };
+            hit = self.shade(&ray, t, &target);
+            if !(hit.reflectivity > 0.0 && depth < max_depth) {
+                break hit.local;
+            }
+            chain.push((hit.local, hit.reflectivity));
+        };
+        let color = chain.iter().rev().fold(last, |reflected, &(local, r)| local * (1.0 - r) + reflected * r);
+        self.chain = chain;
+        Some(Shaded { color, t, normal: first.normal })
+    }
+
+    /// The local shading of the hit at `t` on `target` along `ray`:
+    /// ambient, and diffuse and specular terms of each light that is not
+    /// shadowed, without the mirror term.
+    #[inline]
+    fn shade(&mut self, ray: &Ray, t: f64, target: &Target) -> LocalShade {
         let scene = self.prep.scene();
-        let SurfacePoint { normal: n, material, color, spawn: origin, .. } = self.surface_point(ray, t, &target);
+        let SurfacePoint { normal: n, material, color, spawn: origin, .. } = self.surface_point(ray, t, target);
         let to_eye = -ray.dir.normalize();
         let mut local = shade::ambient(&material, color);
-        let own_surface = match target {
+        let own_surface = match *target {
             Target::Surface(si, _) => Some(si),
             Target::Plane(_) => None,
         };
@@ -150,17 +209,7 @@ impl<'p, 's> Tracer<'p, 's> {
             }
             local += shade::phong_light(&material, color, n, s.direction, to_eye, s.radiance);
         }
-        let r = material.reflectivity;
-        let color = if r > 0.0 && depth < scene.settings.max_depth {
-            self.stats.reflection_rays += 1;
-            let d = ray.dir.normalize();
-            let refl = Ray::new(origin, d - 2.0 * d.dot(n) * n);
-            let reflected = self.trace(&refl, depth + 1, ALL_SURFACES).map_or(scene.background, |s| s.color);
-            local * (1.0 - r) + reflected * r
-        } else {
-            local
-        };
-        Some(Shaded { color, t, normal: n })
+        LocalShade { local, reflectivity: material.reflectivity, normal: n, origin }
     }
 
     /// Whether anything blocks `ray` for `t` in `(0, t_max)`; `light`: the

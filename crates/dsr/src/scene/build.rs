@@ -27,7 +27,7 @@ use crate::scene::desc::{
 };
 use crate::scene::source::make_volume;
 use crate::scene::{
-    auto_camera, validate_material, Camera, Checker, Light, Plane, Projection, RenderSettings, Scene, Surface, Texture,
+    auto_camera, check, validate_material, volumes_bounds, Camera, Checker, Light, Plane, Projection, RenderSettings, Scene, Surface, Texture,
     Transform, Volume,
 };
 use crate::shade::Material;
@@ -92,35 +92,34 @@ impl SceneParts {
     /// none is given, validated.
     ///
     /// # Errors
-    /// [`Error::InvalidInput`] for a non-finite background and as
+    /// [`Error::InvalidInput`] for a background out of range, an automatic
+    /// camera that cannot frame the volumes ([`auto_camera`]), and as
     /// [`Scene::validate`].
     pub fn into_scene(self) -> Result<Scene> {
-        let background = DVec3::from(self.image.background);
-        if !background.is_finite() {
-            return Err(Error::invalid("image.background must be finite"));
-        }
-        let mut scene = Scene {
+        let background = check::color("image.background", DVec3::from(self.image.background))
+            .map_err(Error::InvalidInput)?;
+        let camera = match self.camera {
+            Some(c) => c,
+            None => {
+                let (lo, hi) = volumes_bounds(&self.volumes);
+                auto_camera(lo, hi)?
+            }
+        };
+        let lights = match self.lights {
+            Some(l) => l,
+            None => vec![Light::Point { position: camera.eye(), color: DVec3::ONE }],
+        };
+        let scene = Scene {
             width: self.image.width,
             height: self.image.height,
             samples: self.image.samples,
             background,
-            camera: auto_camera(DVec3::ZERO, DVec3::ONE),
-            lights: Vec::new(),
+            camera,
+            lights,
             settings: self.settings,
             volumes: self.volumes,
             surfaces: self.surfaces,
             planes: self.planes,
-        };
-        scene.camera = match self.camera {
-            Some(c) => c,
-            None => {
-                let (lo, hi) = scene.world_bounds();
-                auto_camera(lo, hi)
-            }
-        };
-        scene.lights = match self.lights {
-            Some(l) => l,
-            None => vec![Light::Point { position: scene.camera.eye(), color: DVec3::ONE }],
         };
         scene.validate()?;
         Ok(scene)
@@ -270,8 +269,18 @@ fn volumes(
         .chain(descs.iter().filter(|(_, v)| v.get_ref().csg.is_some()));
     for (name, v) in order {
         let (span, d) = (v.span(), v.get_ref());
-        let grid = make_volume(d, base, &grids, cancel, warnings)
-            .map_err(|e| file.locate(&span, e, |m| format!("volumes.{name}: {m}")))?;
+        let grid = make_volume(d, base, &grids, cancel, warnings).map_err(|e| match e {
+            // a grid the scene asks to sample: the key that sized it
+            Error::TooLarge { what, bytes, limit } if d.file.is_none() && d.csg.is_none() => {
+                let key = match d.resolution {
+                    Some(r) => format!("volumes.{name}.resolution = {r}"),
+                    None => format!("volumes.{name} (the default resolution)"),
+                };
+                let (l, c) = line_col(file.text, span.start);
+                Error::TooLarge { what: format!("{}: line {l}, column {c}: {key}: {what}", file.path.display()), bytes, limit }
+            }
+            e => file.locate(&span, e, |m| format!("volumes.{name}: {m}")),
+        })?;
         let grid = Arc::new(grid);
         grids.insert(name.clone(), grid.clone());
         let transform = match &d.transform {
@@ -352,16 +361,64 @@ mod tests {
     }
 
     #[test]
-    fn a_light_direction_too_large_to_normalise_is_refused_with_key_and_line() {
+    fn a_light_direction_too_large_to_normalise_directly_is_scaled_and_a_zero_one_refused() {
         let text = "[image]\nwidth = 8\n\n[[lights]]\ntype = \"directional\"\ndirection = [1e308, 1e308, 1e308]\n";
-        let e = build_text(text).unwrap_err().to_string();
-        assert_eq!(e, "s.toml: line 4, column 1: lights[0].direction must be a finite, non-zero vector");
+        let s = build_text(text).unwrap();
+        let Light::Directional { direction, .. } = s.lights[0] else { panic!("not directional") };
+        assert!((direction - DVec3::ONE.normalize()).length() < 1e-15, "{direction:?}");
         let e = build_text(&text.replace("1e308, 1e308, 1e308", "0, 0, 0")).unwrap_err().to_string();
-        assert!(e.contains("line 4") && e.contains("lights[0].direction"), "{e}");
+        assert_eq!(e, "s.toml: line 4, column 1: lights[0].direction must be a finite, non-zero vector");
         let e = build_text(&text.replace("direction = [1e308, 1e308, 1e308]", "direction = [0, 0, 1]\nintensity = -1"))
             .unwrap_err()
             .to_string();
-        assert_eq!(e, "s.toml: line 4, column 1: lights[0]: color and intensity must be finite and non-negative");
+        assert_eq!(
+            e,
+            "s.toml: line 4, column 1: lights[0]: color and intensity must be finite, non-negative and at most 1e6"
+        );
+    }
+
+    #[test]
+    fn every_vector_and_scalar_key_is_checked_naming_the_key_and_the_line() {
+        let vol = "[volumes.s]\nimplicit = { type = \"sphere\", center = [0, 0, 0], radius = 1.0 }\n\
+                   bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]]\nresolution = 8\n";
+        let cases: &[(&str, &str)] = &[
+            ("transform = { rotate = [nan, 0, 0] }\n", "line 1, column 1: volumes.s: transform.rotate [NaN, 0.0, 0.0]"),
+            ("transform = { translate = [0, inf, 0] }\n", "volumes.s: transform.translate"),
+            ("transform = { scale = 1e308 }\n", "volumes.s: transform places the volume's box"),
+            ("spacing = [1e307, 1, 1]\n", "volumes.s: spacing and origin place the volume's box"),
+            ("origin = [1e308, 0, 0]\n", "volumes.s: spacing and origin place"),
+            ("spacing = [1e-310, 1, 1]\n", "volumes.s: a voxel of "),
+        ];
+        for (extra, want) in cases {
+            let e = build_text(&format!("{vol}{extra}")).unwrap_err().to_string();
+            assert!(e.starts_with("s.toml: line 1, column 1: ") && e.contains(want), "{extra}: {e}");
+        }
+        let with_vol = |t: &str| build_text(&format!("{vol}{t}")).unwrap_err().to_string();
+        let e = with_vol("[camera]\neye = [1e300, 0, 0]\nlook_at = [0, 0, 0]\n");
+        assert!(e.starts_with("s.toml: line 6, column 1: camera eye [1e300, 0.0, 0.0] must be finite"), "{e}");
+        let e = with_vol("[[planes]]\npoint = [0, 0, -2]\nnormal = [0, 0, 1]\nchecker = { color = [nan, 0, 0], tile = 1 }\n");
+        assert!(e.starts_with("s.toml: line 6, column 1: planes[0]: checker.color [NaN"), "{e}");
+        let e = with_vol("[[planes]]\npoint = [0, 0, -2]\nnormal = [0, 0, 1]\nambient = 1e300\n");
+        assert!(e.contains("planes[0]: ambient 1e300 must be finite, non-negative and at most 1e6"), "{e}");
+        let e = with_vol("[[lights]]\ntype = \"point\"\nposition = [0, 0, 1e31]\n");
+        assert_eq!(e, "s.toml: line 6, column 1: lights[0].position must be finite and within ±1e30");
+        // a plane normal of 1e308 in every component is the unit diagonal, not zero or NaN
+        let s = build_text(&format!("{vol}[[planes]]\npoint = [0, 0, -2]\nnormal = [1e308, 1e308, 1e308]\n")).unwrap();
+        assert!((s.planes[0].normal - DVec3::ONE.normalize()).length() < 1e-15);
+    }
+
+    /// Class 9 of issue 15: an implicit volume too large to sample names
+    /// the scene file, the line and the key, and stays a `TooLarge` error
+    /// (front ends add how to raise the limit).
+    #[test]
+    fn a_too_large_implicit_resolution_names_the_scene_file_and_the_key() {
+        let text = "[image]\nwidth = 8\n\n[volumes.s]\nimplicit = { type = \"sphere\", center = [0, 0, 0], radius = 1.0 }\n\
+                    bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]]\nresolution = 100000\n";
+        let e = build_text(text).unwrap_err();
+        assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");
+        let e = e.to_string();
+        assert!(e.starts_with("s.toml: line 4, column 1: volumes.s.resolution = 100000: a 100000x"), "{e}");
+        assert!(!e.contains('\n'), "{e}");
     }
 
     #[test]
@@ -384,7 +441,10 @@ mod tests {
         let s = build_text("[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\nspecular = 0.5\n").unwrap();
         assert_eq!(s.planes[0].material, Material { specular: 0.5, ..plane_material_defaults() });
         let e = build_text("[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\ndiffuse = -1\n").unwrap_err();
-        assert_eq!(e.to_string(), "s.toml: line 1, column 1: planes[0]: diffuse -1 must be finite and non-negative");
+        assert_eq!(
+            e.to_string(),
+            "s.toml: line 1, column 1: planes[0]: diffuse -1 must be finite, non-negative and at most 1e6"
+        );
     }
 
     #[test]

@@ -10,6 +10,7 @@
 //! * orthographic: from `eye + (ortho_height/2)(u·(W/H)·right + v·true_up)` along `forward`.
 
 use crate::math::{DVec3, Ray};
+use crate::scene::check;
 use crate::{Error, Result};
 
 /// Projection type and its parameter.
@@ -43,22 +44,25 @@ impl Camera {
     /// A camera at `eye` looking at `look_at` with `up` roughly upwards.
     ///
     /// # Errors
-    /// [`Error::InvalidInput`] if `eye == look_at`, `up` is zero or parallel to
-    /// the view direction, a component is not finite, or the field of view is
-    /// not in (0, 180) degrees / the ortho height not positive.
+    /// [`Error::InvalidInput`] if `eye` or `look_at` is not finite or beyond
+    /// [`WORLD_LIMIT`](crate::scene::check::WORLD_LIMIT), `eye == look_at`,
+    /// `up` is zero, not finite or parallel to the view direction, or the
+    /// field of view is not in (0, 180) degrees / the ortho height not
+    /// positive (or above the world limit). Vectors too long or too short
+    /// to normalise directly are scaled first ([`check::unit`]).
     pub fn new(eye: DVec3, look_at: DVec3, up: DVec3, projection: Projection) -> Result<Self> {
-        if !(eye.is_finite() && look_at.is_finite() && up.is_finite()) {
-            return Err(Error::invalid("camera eye, look_at and up must be finite"));
+        check::position("camera eye", eye).map_err(Error::InvalidInput)?;
+        check::position("camera look_at", look_at).map_err(Error::InvalidInput)?;
+        if !up.is_finite() {
+            return Err(Error::invalid(format!("camera up {:?} must be finite", up.to_array())));
         }
         let view = look_at - eye;
-        if view.length() == 0.0 {
+        if view == DVec3::ZERO {
             return Err(Error::invalid("camera eye and look_at are the same point"));
         }
-        if up.length() == 0.0 {
-            return Err(Error::invalid("camera up vector has zero length"));
-        }
-        let forward = view.normalize();
-        let side = forward.cross(up.normalize());
+        let forward = check::unit(view).ok_or_else(|| Error::invalid("camera eye and look_at are the same point"))?;
+        let up_unit = check::unit(up).ok_or_else(|| Error::invalid("camera up vector has zero length"))?;
+        let side = forward.cross(up_unit);
         if side.length() < 1e-9 {
             return Err(Error::invalid("camera up vector is parallel to the view direction"));
         }
@@ -73,8 +77,8 @@ impl Camera {
                     fov_y_radians.to_degrees()
                 )))
             }
-            Projection::Orthographic { ortho_height } if !(ortho_height > 0.0 && ortho_height.is_finite()) => {
-                return Err(Error::invalid(format!("camera ortho_height {ortho_height} must be positive")))
+            Projection::Orthographic { ortho_height } => {
+                check::length("camera ortho_height", ortho_height).map_err(Error::InvalidInput)?;
             }
             _ => {}
         }
@@ -244,5 +248,22 @@ mod tests {
         assert!(Camera::new(DVec3::ZERO, DVec3::X, DVec3::ZERO, p).is_err());
         assert!(Camera::new(DVec3::ZERO, DVec3::X, DVec3::X * 3.0, p).is_err());
         assert!(Camera::new(DVec3::ONE, DVec3::ONE, DVec3::Z, p).is_err());
+        assert!(Camera::new(DVec3::splat(2e30), DVec3::ONE, DVec3::Z, p).is_err());
+        assert!(Camera::new(DVec3::ZERO, DVec3::X, DVec3::new(0.0, f64::NAN, 1.0), p).is_err());
+        let o = Projection::Orthographic { ortho_height: f64::INFINITY };
+        assert!(Camera::new(DVec3::ZERO, DVec3::X, DVec3::Z, o).is_err());
+    }
+
+    /// Vectors whose length over- or underflows are normalised after
+    /// scaling, never to zero or NaN.
+    #[test]
+    fn extreme_view_and_up_vectors_make_a_valid_frame() {
+        let p = Projection::Perspective { fov_y_radians: 0.7 };
+        let cam = Camera::new(DVec3::splat(-1e30), DVec3::splat(1e30), DVec3::splat(1e308).with_z(-1e308), p).unwrap();
+        assert!((cam.forward() - DVec3::ONE.normalize()).length() < 1e-12);
+        let r = cam.ray(3, 4, 0.5, 0.5, 8, 8);
+        assert!(r.dir.is_finite() && (r.dir.length() - 1.0).abs() < 1e-12);
+        let tiny = Camera::new(DVec3::ZERO, DVec3::new(1e-300, 0.0, 0.0), DVec3::new(0.0, 0.0, 1e-310), p).unwrap();
+        assert_eq!(tiny.forward(), DVec3::X);
     }
 }

@@ -10,10 +10,13 @@
 //! ([`crate::scene::desc::LightKind`]).
 //!
 //! Lights are built with [`Light::point`] and [`Light::directional`], which
-//! refuse what would shade as NaN: non-finite or zero vectors, vectors too
-//! large to normalise, and non-finite or negative colours.
+//! refuse what would shade as NaN or overflow: non-finite or zero vectors,
+//! positions beyond [`WORLD_LIMIT`](check::WORLD_LIMIT), and colours or intensities that are
+//! negative, not finite or above [`MAX_COEFFICIENT`]. A direction too long
+//! or too short to normalise directly is scaled first ([`check::unit`]).
 
 use crate::math::DVec3;
+use crate::scene::check::{self, MAX_COEFFICIENT};
 
 /// A light source. `color` is linear RGB already multiplied by the intensity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,15 +78,14 @@ pub enum LightFocus {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum LightError {
-    /// A negative or non-finite colour component or intensity, or a product
-    /// of the two too large to represent.
-    #[error("light color and intensity must be finite and non-negative")]
+    /// A negative, non-finite or too large (above [`MAX_COEFFICIENT`])
+    /// colour component or intensity.
+    #[error("light color and intensity must be finite, non-negative and at most 1e6")]
     Radiance,
-    /// A point light at a non-finite position.
-    #[error("light position must be finite")]
+    /// A point light at a non-finite position or one beyond [`WORLD_LIMIT`](check::WORLD_LIMIT).
+    #[error("light position must be finite and within ±1e30")]
     Position,
-    /// A directional light whose direction is zero, not finite, or too
-    /// large to normalise.
+    /// A directional light whose direction is zero or not finite.
     #[error("light direction must be a finite, non-zero vector")]
     Direction,
 }
@@ -93,8 +95,8 @@ impl LightError {
     /// scene file's wording.
     pub fn at(self, light: &str) -> String {
         match self {
-            LightError::Radiance => format!("{light}: color and intensity must be finite and non-negative"),
-            LightError::Position => format!("{light}.position must be finite"),
+            LightError::Radiance => format!("{light}: color and intensity must be finite, non-negative and at most 1e6"),
+            LightError::Position => format!("{light}.position must be finite and within ±1e30"),
             LightError::Direction => format!("{light}.direction must be a finite, non-zero vector"),
         }
     }
@@ -112,10 +114,10 @@ impl Light {
     /// # Errors
     /// [`LightError::Radiance`] for a negative or non-finite colour or
     /// intensity (checked first), [`LightError::Position`] for a non-finite
-    /// position.
+    /// position or one beyond [`WORLD_LIMIT`](check::WORLD_LIMIT).
     pub fn point(position: DVec3, color: DVec3, intensity: f64) -> Result<Self, LightError> {
         let color = radiance(color, intensity)?;
-        if !position.is_finite() {
+        if check::position("", position).is_err() {
             return Err(LightError::Position);
         }
         Ok(Light::Point { position, color })
@@ -126,13 +128,13 @@ impl Light {
     ///
     /// # Errors
     /// [`LightError::Radiance`] as for [`Light::point`] (checked first),
-    /// [`LightError::Direction`] for a zero or non-finite direction, or one
-    /// whose length overflows (`[1e308; 3]`) or underflows to zero.
+    /// [`LightError::Direction`] for a zero or non-finite direction. One
+    /// whose length overflows (`[1e308; 3]`) or underflows is scaled before
+    /// it is normalised ([`check::unit`]).
     pub fn directional(direction: DVec3, color: DVec3, intensity: f64) -> Result<Self, LightError> {
         let color = radiance(color, intensity)?;
-        // `try_normalize` is `direction * direction.length_recip()`, the
-        // same arithmetic as `normalize`, or `None` where that is not finite
-        let direction = direction.try_normalize().ok_or(LightError::Direction)?;
+        // `unit` is `direction.normalize()` wherever that is finite
+        let direction = check::unit(direction).ok_or(LightError::Direction)?;
         Ok(Light::Directional { direction, color })
     }
 
@@ -179,10 +181,10 @@ impl Light {
     }
 }
 
-/// `color * intensity`, refused unless both are finite and non-negative and
-/// the product is finite.
+/// `color * intensity`, refused unless both are finite, non-negative and at
+/// most [`MAX_COEFFICIENT`].
 fn radiance(color: DVec3, intensity: f64) -> Result<DVec3, LightError> {
-    let ok = |c: f64| c >= 0.0 && c.is_finite();
+    let ok = |c: f64| (0.0..=MAX_COEFFICIENT).contains(&c);
     let product = color * intensity;
     if !(ok(intensity) && color.to_array().into_iter().all(ok) && product.is_finite()) {
         return Err(LightError::Radiance);
@@ -194,19 +196,15 @@ fn radiance(color: DVec3, intensity: f64) -> Result<DVec3, LightError> {
 mod tests {
     use super::*;
 
-    const BAD_VECTORS: [DVec3; 6] = [
+    const BAD_VECTORS: [DVec3; 4] = [
         DVec3::ZERO,
         DVec3::new(f64::NAN, 0.0, 1.0),
         DVec3::new(0.0, f64::INFINITY, 0.0),
         DVec3::new(0.0, 0.0, f64::NEG_INFINITY),
-        // finite and non-zero, but its length overflows: normalises to 0 or NaN
-        DVec3::splat(1e308),
-        // non-zero, but its squared length underflows to zero
-        DVec3::new(1e-300, 0.0, 0.0),
     ];
 
     #[test]
-    fn directional_lights_refuse_zero_non_finite_and_non_normalisable_directions() {
+    fn directional_lights_refuse_zero_and_non_finite_directions() {
         for d in BAD_VECTORS {
             assert_eq!(Light::directional(d, DVec3::ONE, 1.0), Err(LightError::Direction), "{d:?}");
         }
@@ -214,14 +212,30 @@ mod tests {
         assert_eq!(l, Light::Directional { direction: -DVec3::Z, color: DVec3::splat(0.5) });
     }
 
+    /// A direction whose length overflows (`[1e308; 3]`) or underflows
+    /// (`[1e-300, 0, 0]`) is normalised after scaling, never to 0 or NaN.
+    #[test]
+    fn directions_too_long_or_short_to_normalise_directly_are_scaled_first() {
+        for (d, want) in [
+            (DVec3::splat(1e308), DVec3::ONE.normalize()),
+            (DVec3::new(1e-300, 0.0, 0.0), DVec3::X),
+            (DVec3::new(0.0, -5e-324, 0.0), -DVec3::Y),
+        ] {
+            let Light::Directional { direction, .. } = Light::directional(d, DVec3::ONE, 1.0).unwrap() else {
+                panic!("not directional")
+            };
+            assert!((direction - want).length() < 1e-15, "{d:?}: {direction:?}");
+        }
+    }
+
     #[test]
     fn point_lights_refuse_non_finite_positions() {
-        for p in BAD_VECTORS.into_iter().filter(|p| !p.is_finite()) {
+        for p in BAD_VECTORS.into_iter().filter(|p| !p.is_finite()).chain([DVec3::splat(1e308), DVec3::X * -2e30]) {
             assert_eq!(Light::point(p, DVec3::ONE, 1.0), Err(LightError::Position), "{p:?}");
         }
-        // a point light may sit at the origin or far away
+        // a point light may sit at the origin or far away, up to the world limit
         assert!(Light::point(DVec3::ZERO, DVec3::ONE, 1.0).is_ok());
-        assert!(Light::point(DVec3::splat(1e308), DVec3::ONE, 1.0).is_ok());
+        assert!(Light::point(DVec3::splat(1e30), DVec3::ONE, 1.0).is_ok());
     }
 
     #[test]
@@ -232,8 +246,8 @@ mod tests {
             (DVec3::new(1.0, f64::INFINITY, 1.0), 1.0),
             (DVec3::ONE, -1.0),
             (DVec3::ONE, f64::NAN),
-            // each finite, the product not
-            (DVec3::splat(1e300), 1e300),
+            // each finite, but above the limit
+            (DVec3::splat(1e300), 1.0),
         ];
         for (c, i) in bad {
             assert_eq!(Light::point(DVec3::ZERO, c, i), Err(LightError::Radiance), "{c:?} {i}");
@@ -250,9 +264,12 @@ mod tests {
         assert_eq!(LightError::Direction.at("lights[1]"), "lights[1].direction must be a finite, non-zero vector");
         assert_eq!(
             LightError::Radiance.at("lights[0]"),
-            "lights[0]: color and intensity must be finite and non-negative"
+            "lights[0]: color and intensity must be finite, non-negative and at most 1e6"
         );
-        assert_eq!(crate::Error::from(LightError::Position).to_string(), "light position must be finite");
+        assert_eq!(
+            crate::Error::from(LightError::Position).to_string(),
+            "light position must be finite and within ±1e30"
+        );
     }
 
     /// Before `sample`, the tracer shaded with `shadow_direction(p).0.normalize()`

@@ -12,6 +12,7 @@
 
 pub mod build;
 pub mod camera;
+pub mod check;
 pub mod desc;
 pub mod light;
 pub mod placement;
@@ -26,7 +27,7 @@ pub use camera::{Camera, Projection};
 pub use light::{Light, LightError, LightFocus, LightSample};
 pub use placement::{Transform, Volume};
 pub use plane::{Checker, Plane};
-pub use settings::{RenderSettings, ShadowBound, ShadowMode};
+pub use settings::{check_max_depth, RenderSettings, ShadowBound, ShadowMode, MAX_DEPTH_LIMIT};
 pub use surface::{validate_material, Surface, Texture};
 
 use crate::math::DVec3;
@@ -71,6 +72,8 @@ impl Scene {
         if self.samples == 0 || self.samples > 64 {
             return Err(Error::invalid(format!("samples = {} must be in 1..=64", self.samples)));
         }
+        check_max_depth(self.settings.max_depth)?;
+        check::color("background", self.background).map_err(Error::InvalidInput)?;
         // colour buffer plus depth and normals
         let bytes = crate::limits::checked_bytes(&[self.width as usize, self.height as usize], 12 + 4 + 12, "image")?;
         crate::limits::check_allocation(bytes, &format!("a {}x{} image", self.width, self.height))?;
@@ -101,31 +104,99 @@ impl Scene {
     /// The world-space box around every volume and finite plane (used to
     /// scale epsilons and frame automatic cameras).
     pub fn world_bounds(&self) -> (DVec3, DVec3) {
-        let mut lo = DVec3::splat(f64::INFINITY);
-        let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for v in &self.volumes {
-            let (a, b) = v.world_bounds();
-            lo = lo.min(a);
-            hi = hi.max(b);
-        }
-        if lo.x > hi.x {
-            (DVec3::ZERO, DVec3::ONE)
-        } else {
-            (lo, hi)
-        }
+        volumes_bounds(&self.volumes)
+    }
+}
+
+/// The world-space box around `volumes` (`[0, 1]³` for none); see
+/// [`Scene::world_bounds`].
+pub fn volumes_bounds(volumes: &[Volume]) -> (DVec3, DVec3) {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for v in volumes {
+        let (a, b) = v.world_bounds();
+        lo = lo.min(a);
+        hi = hi.max(b);
+    }
+    if lo.x > hi.x {
+        (DVec3::ZERO, DVec3::ONE)
+    } else {
+        (lo, hi)
     }
 }
 
 /// A camera that frames the box `[lo, hi]`: looking at its centre from the
 /// direction `(1, -1.5, 1)` (slightly above, front-right), z up, with a 30°
 /// vertical field of view and the whole bounding sphere in view.
-pub fn auto_camera(lo: DVec3, hi: DVec3) -> Camera {
+///
+/// # Errors
+/// [`Error::InvalidInput`] for a box that is not finite or not within the
+/// world limit ([`check::WORLD_LIMIT`]; scene volumes are refused before),
+/// or one too small to frame at its distance from the world origin: below
+/// about 1e-10 of that distance, `f64` cannot place an eye that sees it
+/// whole (give a `[camera]`, or move the volume nearer the origin).
+pub fn auto_camera(lo: DVec3, hi: DVec3) -> Result<Camera> {
+    for p in [lo, hi] {
+        check::position("the box to frame", p)
+            .map_err(|e| Error::invalid(format!("automatic camera: {e}; give a [camera]")))?;
+    }
     let c = 0.5 * (lo + hi);
-    let r = (0.5 * (hi - lo).length()).max(1e-9);
+    // the half diagonal; scaled before squaring where that under- or overflows
+    let r = match 0.5 * (hi - lo).length() {
+        r if r.is_normal() => r,
+        _ => {
+            let half = 0.5 * (hi - lo);
+            let m = half.abs().max_element();
+            if m > 0.0 {
+                (half / m).length() * m
+            } else {
+                0.0
+            }
+        }
+    };
+    if !(r > 1e-10 * c.abs().max_element()) || r < check::MIN_VOXEL {
+        return Err(Error::invalid(format!(
+            "automatic camera: the volumes' box (half diagonal {r:e}, centre {:?}) is too small to frame at its \
+             distance from the world origin; give a [camera]",
+            c.to_array()
+        )));
+    }
     let fov = 30f64.to_radians();
     let dist = r / (0.5 * fov).sin() * 1.05;
     let dir = DVec3::new(1.0, -1.5, 1.0).normalize();
-    // the direction is never parallel to z, so this cannot fail
+    // the direction is never parallel to z; the box is finite and within the world limit
     Camera::new(c + dir * dist, c, DVec3::Z, Projection::Perspective { fov_y_radians: fov })
-        .unwrap_or_else(|_| unreachable!("auto camera is always valid"))
+        .map_err(|e| Error::invalid(format!("automatic camera: {e}; give a [camera]")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_automatic_camera_frames_tiny_and_huge_boxes_and_refuses_what_it_cannot() {
+        for (lo, hi) in [
+            (DVec3::ZERO, DVec3::ONE),
+            (DVec3::ZERO, DVec3::splat(3.1e-29)),
+            (DVec3::splat(-1e29), DVec3::splat(1e29)),
+            (DVec3::splat(5.0), DVec3::new(5.0, 5.0, 5.001)),
+        ] {
+            let cam = auto_camera(lo, hi).unwrap();
+            let c = 0.5 * (lo + hi);
+            assert!(cam.eye() != c && cam.eye().is_finite(), "{lo:?} {hi:?}");
+            let r = cam.ray(0, 0, 0.5, 0.5, 1, 1);
+            assert!((r.origin + r.dir * (c - r.origin).length() - c).length() < 1e-6 * (hi - lo).length());
+        }
+        let refused = [
+            (DVec3::splat(f64::NAN), DVec3::ONE),
+            (DVec3::ZERO, DVec3::splat(f64::INFINITY)),
+            (DVec3::splat(-1e300), DVec3::splat(1e300)),
+            (DVec3::splat(1000.0), DVec3::splat(1000.0 + 1e-25)),
+            (DVec3::ONE, DVec3::ONE),
+        ];
+        for (lo, hi) in refused {
+            let e = auto_camera(lo, hi).unwrap_err().to_string();
+            assert!(e.starts_with("automatic camera: ") && e.ends_with("give a [camera]"), "{e}");
+        }
+    }
 }

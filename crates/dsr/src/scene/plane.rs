@@ -3,6 +3,7 @@
 //! volumes over such planes, Jones 1997, section 5).
 
 use crate::math::{DVec3, Ray};
+use crate::scene::check;
 use crate::shade::Material;
 use crate::{Error, Result};
 
@@ -38,7 +39,10 @@ impl Plane {
     /// axis least aligned with the normal, and `v = normal × u`.
     ///
     /// # Errors
-    /// [`Error::InvalidInput`] for a zero or non-finite normal or a non-positive size.
+    /// [`Error::InvalidInput`] for a zero or non-finite normal (one too long
+    /// or too short to normalise directly is scaled first, [`check::unit`]),
+    /// a point beyond the world limit, a size or checker tile that is not
+    /// positive or above the world limit, or a checker colour out of range.
     pub fn new(
         point: DVec3,
         normal: DVec3,
@@ -46,20 +50,19 @@ impl Plane {
         material: Material,
         checker: Option<Checker>,
     ) -> Result<Self> {
-        if !normal.is_finite() || normal.length() == 0.0 || !point.is_finite() {
-            return Err(Error::invalid("plane normal must be a finite, non-zero vector"));
-        }
+        let n = check::unit(normal).ok_or_else(|| {
+            Error::invalid(format!("normal {:?} must be a finite, non-zero vector", normal.to_array()))
+        })?;
+        check::position("point", point).map_err(Error::InvalidInput)?;
         if let Some((w, h)) = size {
-            if !(w > 0.0 && h > 0.0 && w.is_finite() && h.is_finite()) {
-                return Err(Error::invalid(format!("plane size [{w}, {h}] must be positive")));
+            if check::length("", w).is_err() || check::length("", h).is_err() {
+                return Err(Error::invalid(format!("size [{w}, {h}] must be positive and at most 1e30")));
             }
         }
         if let Some(c) = checker {
-            if !(c.tile > 0.0 && c.tile.is_finite()) {
-                return Err(Error::invalid(format!("plane checker tile {} must be positive", c.tile)));
-            }
+            check::length("checker.tile", c.tile).map_err(Error::InvalidInput)?;
+            check::color("checker.color", c.color).map_err(Error::InvalidInput)?;
         }
-        let n = normal.normalize();
         let a = if n.x.abs() <= n.y.abs() && n.x.abs() <= n.z.abs() {
             DVec3::X
         } else if n.y.abs() <= n.z.abs() {
@@ -109,5 +112,36 @@ impl Plane {
             }
             None => self.material.color,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_normal_too_long_to_normalise_directly_still_makes_a_plane() {
+        let m = Material::default();
+        let p = Plane::new(DVec3::ZERO, DVec3::splat(1e308), None, m, None).unwrap();
+        assert!((p.normal - DVec3::ONE.normalize()).length() < 1e-15, "{:?}", p.normal);
+        assert!(p.axes.0.is_finite() && p.axes.1.is_finite());
+        let ray = Ray::new(DVec3::splat(5.0), -DVec3::ONE.normalize());
+        assert!(p.hit(&ray, 0.0, f64::INFINITY).is_some());
+        let p = Plane::new(DVec3::ZERO, DVec3::new(0.0, 0.0, 1e-320), None, m, None).unwrap();
+        assert_eq!(p.normal, DVec3::Z);
+    }
+
+    #[test]
+    fn bad_planes_are_refused_naming_the_key() {
+        let m = Material::default();
+        let e = |point, normal, size, checker| Plane::new(point, normal, size, m, checker).unwrap_err().to_string();
+        assert!(e(DVec3::ZERO, DVec3::ZERO, None, None).starts_with("normal [0.0, 0.0, 0.0]"));
+        assert!(e(DVec3::new(f64::NAN, 0.0, 0.0), DVec3::Z, None, None).starts_with("point [NaN"));
+        assert!(e(DVec3::splat(2e30), DVec3::Z, None, None).starts_with("point"));
+        assert!(e(DVec3::ZERO, DVec3::Z, Some((1.0, f64::INFINITY)), None).starts_with("size [1, inf]"));
+        let bad_colour = Checker { color: DVec3::new(f64::NAN, 0.0, 0.0), tile: 1.0 };
+        assert!(e(DVec3::ZERO, DVec3::Z, None, Some(bad_colour)).starts_with("checker.color"));
+        let bad_tile = Checker { color: DVec3::ONE, tile: 0.0 };
+        assert!(e(DVec3::ZERO, DVec3::Z, None, Some(bad_tile)).starts_with("checker.tile 0"));
     }
 }

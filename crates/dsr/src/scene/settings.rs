@@ -54,6 +54,33 @@ impl std::str::FromStr for ShadowBound {
     }
 }
 
+/// The largest `max_depth`: more mirror bounces than this are refused. Each
+/// bounce is a ray per pixel, so the limit bounds the work of two facing
+/// perfect mirrors; a chain of 100 mirrors is far beyond what changes an
+/// 8-bit pixel unless every mirror is perfect.
+pub const MAX_DEPTH_LIMIT: u32 = 100;
+
+/// Checks `max_depth` against [`MAX_DEPTH_LIMIT`].
+///
+/// # Errors
+/// [`Error::InvalidInput`]: `max_depth = N is above the limit of 100 mirror bounces`.
+pub fn check_max_depth(max_depth: u32) -> Result<()> {
+    if max_depth > MAX_DEPTH_LIMIT {
+        return Err(Error::invalid(format!(
+            "max_depth = {max_depth} is above the limit of {MAX_DEPTH_LIMIT} mirror bounces"
+        )));
+    }
+    Ok(())
+}
+
+/// `max_depth` read and checked as it is parsed, so that the error carries
+/// the value's line and column.
+fn max_depth_in_range<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    let v = u32::deserialize(d)?;
+    check_max_depth(v).map_err(serde::de::Error::custom)?;
+    Ok(v)
+}
+
 /// Render settings; as `[render]` in a scene file, every key is optional.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -64,7 +91,9 @@ pub struct RenderSettings {
     pub normals: NormalMethod,
     /// Shadow algorithm.
     pub shadows: ShadowMode,
-    /// Maximum number of mirror bounces (0 turns reflections off).
+    /// Maximum number of mirror bounces (0 turns reflections off), at most
+    /// [`MAX_DEPTH_LIMIT`].
+    #[serde(deserialize_with = "max_depth_in_range")]
     pub max_depth: u32,
     /// Cross blocks of cells that are wholly outside or inside in one step
     /// (min/max blocks); off walks every cell, as the paper does.
@@ -119,5 +148,15 @@ mod tests {
         };
         assert_eq!(s, want);
         assert!(toml::from_str::<RenderSettings>("shadow = \"fast\"\n").is_err());
+    }
+
+    #[test]
+    fn max_depth_is_capped_with_the_value_located() {
+        let s: RenderSettings = toml::from_str("max_depth = 100\n").unwrap();
+        assert_eq!(s.max_depth, MAX_DEPTH_LIMIT);
+        let e = toml::from_str::<RenderSettings>("shadows = \"off\"\nmax_depth = 101\n").unwrap_err();
+        assert_eq!(e.message(), "max_depth = 101 is above the limit of 100 mirror bounces");
+        assert_eq!(e.span(), Some(28..31));
+        assert!(toml::from_str::<RenderSettings>("max_depth = -1\n").is_err());
     }
 }

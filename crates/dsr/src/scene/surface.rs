@@ -29,7 +29,9 @@ pub struct Surface {
     pub texture: Option<Texture>,
 }
 
-/// Checks a material's ranges.
+/// Checks a material's ranges: `reflectivity` in [0, 1]; `ambient`,
+/// `diffuse`, `specular`, `shininess` and each colour component finite,
+/// non-negative and at most [`MAX_COEFFICIENT`](crate::scene::check::MAX_COEFFICIENT).
 ///
 /// # Errors
 /// A message naming the offending field.
@@ -40,12 +42,8 @@ pub fn validate_material(m: &Material) -> std::result::Result<(), String> {
     for (name, v) in
         [("ambient", m.ambient), ("diffuse", m.diffuse), ("specular", m.specular), ("shininess", m.shininess)]
     {
-        if !(v >= 0.0 && v.is_finite()) {
-            return Err(format!("{name} {v} must be finite and non-negative"));
-        }
+        crate::scene::check::coefficient(name, v)?;
     }
-    if !m.color.is_finite() || m.color.min_element() < 0.0 {
-        return Err(format!("color {:?} must be finite and non-negative", m.color.to_array()));
-    }
+    crate::scene::check::color("color", m.color)?;
     Ok(())
 }

@@ -1,8 +1,37 @@
 //! The TOML scene file.
 //!
 //! Paths are relative to the scene file's folder. Colours are **linear RGB**
-//! in [0, 1]. Every table rejects unknown keys, and every error names the
+//! in [0, 1] (components above 1, up to 1e6, are accepted and saturate in
+//! the PNG). Every table rejects unknown keys, and every error names the
 //! file, the line and column, and the key.
+//!
+//! # Numeric rules
+//! Every number is checked; a value out of its range is refused naming the
+//! key and the line (the `[image]` and `[render]` keys and syntax errors
+//! with the value's line and column; the other tables' keys with the line of
+//! their table and the key's path, `planes[0]: normal ...`):
+//! * positions (camera `eye`, `look_at`, light `position`, plane `point`,
+//!   `transform.translate`, and every corner of a placed volume's box, from
+//!   `spacing`, `origin` and `transform`) are finite and within ±1e30
+//!   ([`check::WORLD_LIMIT`](crate::scene::check::WORLD_LIMIT));
+//! * directions (plane `normal`, light `direction`, camera `up` and the
+//!   view direction) are finite and non-zero; one too long or too short to
+//!   normalise directly (`[1e308, 1e308, 1e308]`) is scaled first, so it
+//!   gives the right unit vector;
+//! * a voxel is at least 1e-30 world units wide (`spacing` × `transform.scale`);
+//!   `spacing` is positive, `transform.scale` positive, `transform.rotate` finite;
+//! * colours (`color`, `background`, `checker.color`) and the material
+//!   coefficients `ambient`, `diffuse`, `specular`, `shininess` are finite,
+//!   non-negative and at most 1e6; light `intensity` likewise; `reflectivity`
+//!   is in [0, 1];
+//! * lengths (`size`, `checker.tile`, `ortho_height`) are positive and at
+//!   most 1e30; `fov` is in (0, 180) degrees; `iso` and `texture.range` finite;
+//! * `width` and `height` are at least 1, `samples` in 1..=64, `max_depth`
+//!   at most 100 ([`MAX_DEPTH_LIMIT`](crate::scene::MAX_DEPTH_LIMIT)).
+//!
+//! Without a `[camera]`, the automatic camera frames every volume; it
+//! refuses volumes whose box is smaller than about 1e-10 of its distance
+//! from the world origin (no `f64` eye position can frame them).
 //!
 //! ```toml
 //! [image]
@@ -22,7 +51,7 @@
 //! intersection = "exact"      # cubic root isolation (default) or "linear" (the paper's)
 //! normals = "central"         # the paper's (default) or "trilinear" (exact interpolant gradient)
 //! shadows = "fast"            # the paper's test (default), "naive" or "off"
-//! max_depth = 10              # mirror bounces (0 turns reflections off)
+//! max_depth = 10              # mirror bounces (0 turns reflections off; at most 100)
 //! skip_empty = true           # empty-space skipping with min/max blocks (default on)
 //! shadow_bound = "auto"       # shorten fast shadow rays with a light-space depth bound: "auto" (default), "on", "off"
 //!
@@ -139,14 +168,49 @@ pub struct SceneDesc {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImageDesc {
-    /// Pixels.
+    /// Pixels (at least 1).
+    #[serde(deserialize_with = "image_width")]
     pub width: u32,
-    /// Pixels.
+    /// Pixels (at least 1).
+    #[serde(deserialize_with = "image_height")]
     pub height: u32,
     /// Linear RGB.
+    #[serde(deserialize_with = "background_color")]
     pub background: [f64; 3],
-    /// N×N rays per pixel.
+    /// N×N rays per pixel, 1..=64.
+    #[serde(deserialize_with = "samples_in_range")]
     pub samples: u32,
+}
+
+// The `[image]` keys are checked as they are parsed, so that an error
+// carries the value's line and column (the table itself has no span).
+
+fn image_width<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    image_size(d, "width")
+}
+
+fn image_height<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    image_size(d, "height")
+}
+
+fn image_size<'de, D: serde::Deserializer<'de>>(d: D, key: &str) -> std::result::Result<u32, D::Error> {
+    match u32::deserialize(d)? {
+        0 => Err(serde::de::Error::custom(format!("image size: {key} = 0 must be at least 1"))),
+        v => Ok(v),
+    }
+}
+
+fn background_color<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[f64; 3], D::Error> {
+    let c = <[f64; 3]>::deserialize(d)?;
+    crate::scene::check::color("image.background", c.into()).map_err(serde::de::Error::custom)?;
+    Ok(c)
+}
+
+fn samples_in_range<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    match u32::deserialize(d)? {
+        v @ 1..=64 => Ok(v),
+        v => Err(serde::de::Error::custom(format!("image.samples = {v} must be in 1..=64"))),
+    }
 }
 
 impl Default for ImageDesc {
@@ -405,6 +469,21 @@ mod tests {
         assert_eq!(d.render.max_depth, 10);
         let plane = d.planes[0].get_ref();
         assert_eq!(plane.material().color, Some([0.8, 0.8, 0.8]));
+    }
+
+    #[test]
+    fn image_keys_are_refused_at_their_line_and_column() {
+        let e = |t: &str| SceneDesc::parse(t, Path::new("s.toml")).unwrap_err().to_string();
+        assert_eq!(
+            e("[image]\nwidth = 8\nsamples = 100\n"),
+            "s.toml: line 3, column 11: image.samples = 100 must be in 1..=64"
+        );
+        assert_eq!(e("[image]\nsamples = 0\n"), "s.toml: line 2, column 11: image.samples = 0 must be in 1..=64");
+        assert_eq!(e("[image]\nheight = 0\n"), "s.toml: line 2, column 10: image size: height = 0 must be at least 1");
+        let bg = e("[image]\nbackground = [0, -1, 0]\n");
+        assert!(bg.starts_with("s.toml: line 2, column 14: image.background [0.0, -1.0, 0.0]"), "{bg}");
+        assert!(e("[image]\nbackground = [nan, 0, 0]\n").contains("line 2"));
+        assert!(e("[render]\nmax_depth = 4000000000\n").starts_with("s.toml: line 2, column 13: max_depth"));
     }
 
     #[test]
