@@ -53,8 +53,8 @@ pub struct RenderArgs {
     /// bound that shortens fast shadow rays; the image is the same).
     #[arg(long)]
     pub shadow_bound: Option<String>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads (default: all cores; at most 4 × the cores).
+    #[arg(long, value_parser = parse_threads)]
     pub threads: Option<usize>,
     /// Write timings and work counters as JSON.
     #[arg(long, value_name = "FILE.json")]
@@ -87,4 +87,42 @@ pub struct InfoArgs {
     /// Histogram bins.
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
+}
+
+/// The most worker threads `--threads` accepts, per core the process may
+/// use: more only adds scheduling (and 100000 threads take a minute to spawn).
+pub const THREADS_PER_CORE: usize = 4;
+
+/// `--threads N`: 1 ..= [`THREADS_PER_CORE`] × the cores available.
+fn parse_threads(s: &str) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    threads_in_range(s, cores)
+}
+
+/// `--threads` against a machine of `cores` cores.
+fn threads_in_range(s: &str, cores: usize) -> Result<usize, String> {
+    let max = THREADS_PER_CORE * cores;
+    match s.parse::<usize>() {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        Ok(n) if n > max => {
+            Err(format!("{n} is more than {THREADS_PER_CORE} threads per core ({cores} cores here: at most {max})"))
+        }
+        _ => Err(format!("must be a whole number from 1 to {max} ({THREADS_PER_CORE} per core)")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn threads_are_between_one_and_four_per_core() {
+        assert_eq!(threads_in_range("1", 2), Ok(1));
+        assert_eq!(threads_in_range("8", 2), Ok(8));
+        assert_eq!(threads_in_range("9", 2).unwrap_err(), "9 is more than 4 threads per core (2 cores here: at most 8)");
+        assert!(threads_in_range("100000", 16).is_err());
+        assert!(threads_in_range("0", 2).is_err());
+        assert!(threads_in_range("-3", 2).is_err());
+        assert!(threads_in_range("lots", 2).is_err());
+    }
 }

@@ -4,6 +4,7 @@
 mod analytic;
 mod common;
 mod golden;
+mod hostile;
 mod images;
 mod nan;
 mod orientation;

@@ -144,6 +144,13 @@ struct Band<'a> {
 impl Band<'_> {
     #[inline]
     fn set(&mut self, x: u32, y: u32, color: DVec3, t: f64, normal: DVec3) {
+        // the scene's numeric rules (`scene::check`) keep every value finite:
+        // a colour, a hit's distance and normal (a miss's distance is infinite)
+        debug_assert!(color.as_vec3().is_finite(), "pixel ({x}, {y}): colour {color:?} is not finite");
+        debug_assert!(
+            (t == f64::INFINITY || (t as f32).is_finite()) && normal.as_vec3().is_finite(),
+            "pixel ({x}, {y}): depth {t} with normal {normal:?}"
+        );
         let i = ((y - self.y0) * self.width + x) as usize;
         self.rgb[i] = color.as_vec3().to_array();
         self.depth[i] = t as f32;

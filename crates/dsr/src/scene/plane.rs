@@ -104,7 +104,8 @@ impl Plane {
                 let d = at - self.point;
                 let (a, b) =
                     ((d.dot(self.axes.0) / c.tile).floor() as i64, (d.dot(self.axes.1) / c.tile).floor() as i64);
-                if (a + b).rem_euclid(2) == 0 {
+                // wrapping: tiles far from the point (beyond 2^63 tiles) saturate the casts
+                if a.wrapping_add(b).rem_euclid(2) == 0 {
                     self.material.color
                 } else {
                     c.color
@@ -129,6 +130,15 @@ mod tests {
         assert!(p.hit(&ray, 0.0, f64::INFINITY).is_some());
         let p = Plane::new(DVec3::ZERO, DVec3::new(0.0, 0.0, 1e-320), None, m, None).unwrap();
         assert_eq!(p.normal, DVec3::Z);
+    }
+
+    #[test]
+    fn a_checker_of_tiny_tiles_far_from_its_point_does_not_overflow() {
+        let c = Checker { color: DVec3::ZERO, tile: 1e-30 };
+        let p = Plane::new(DVec3::ZERO, DVec3::Z, None, Material::default(), Some(c)).unwrap();
+        for at in [DVec3::new(1e30, 1e30, 0.0), DVec3::new(-1e30, 1e30, 0.0), DVec3::new(0.5e-30, 0.0, 0.0)] {
+            assert!(p.color_at(at).is_finite());
+        }
     }
 
     #[test]
