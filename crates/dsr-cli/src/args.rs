@@ -119,7 +119,10 @@ mod tests {
     fn threads_are_between_one_and_four_per_core() {
         assert_eq!(threads_in_range("1", 2), Ok(1));
         assert_eq!(threads_in_range("8", 2), Ok(8));
-        assert_eq!(threads_in_range("9", 2).unwrap_err(), "9 is more than 4 threads per core (2 cores here: at most 8)");
+        assert_eq!(
+            threads_in_range("9", 2).unwrap_err(),
+            "9 is more than 4 threads per core (2 cores here: at most 8)"
+        );
         assert!(threads_in_range("100000", 16).is_err());
         assert!(threads_in_range("0", 2).is_err());
         assert!(threads_in_range("-3", 2).is_err());

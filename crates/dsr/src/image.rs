@@ -54,10 +54,7 @@ impl Image {
     /// end in `.png` (the only format written).
     pub fn write_png(&self, path: &Path) -> Result<()> {
         // the renderer writes no NaN or infinity (see `scene::check`)
-        debug_assert!(
-            self.pixels.iter().flatten().all(|c| c.is_finite()),
-            "a non-finite pixel reached the PNG writer"
-        );
+        debug_assert!(self.pixels.iter().flatten().all(|c| c.is_finite()), "a non-finite pixel reached the PNG writer");
         output::check_output(path, &[".png"], &[])?;
         let bytes = self.to_srgb8();
         output::write_atomic(path, |w| {

@@ -115,7 +115,8 @@ fn hostile_but_valid_scenes_render_with_no_non_finite_value() {
 #[test]
 fn a_tiny_volume_is_framed_like_a_unit_one() {
     let coverage = |extra: &str| {
-        let text = scene_text(extra, "[render]\nshadows = \"off\"\n").replace("width = 12\nheight = 10", "width = 40\nheight = 40");
+        let text = scene_text(extra, "[render]\nshadows = \"off\"\n")
+            .replace("width = 12\nheight = 10", "width = 40\nheight = 40");
         let path = Path::new("tiny.toml");
         let scene = build_scene(SceneDesc::parse(&text, path).unwrap(), &text, path, Path::new(".")).unwrap();
         let out = render_scene(&scene, &Control::default()).unwrap();

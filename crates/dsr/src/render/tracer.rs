@@ -185,8 +185,9 @@ impl<'p, 's> Tracer<'p, 's> {
 
     /// The local shading of the hit at `t` on `target` along `ray`:
     /// ambient, and diffuse and specular terms of each light that is not
-    /// shadowed, without the mirror term.
-    #[inline]
+    /// shadowed, without the mirror term. Always inlined: as a call it
+    /// cost a camera ray some 17 instructions (callgrind, hydrogen 512²).
+    #[inline(always)]
     fn shade(&mut self, ray: &Ray, t: f64, target: &Target) -> LocalShade {
         let scene = self.prep.scene();
         let SurfacePoint { normal: n, material, color, spawn: origin, .. } = self.surface_point(ray, t, target);

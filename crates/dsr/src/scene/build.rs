@@ -27,8 +27,8 @@ use crate::scene::desc::{
 };
 use crate::scene::source::make_volume;
 use crate::scene::{
-    auto_camera, check, validate_material, volumes_bounds, Camera, Checker, Light, Plane, Projection, RenderSettings, Scene, Surface, Texture,
-    Transform, Volume,
+    auto_camera, check, validate_material, volumes_bounds, Camera, Checker, Light, Plane, Projection, RenderSettings,
+    Scene, Surface, Texture, Transform, Volume,
 };
 use crate::shade::Material;
 use crate::{Error, Grid, Result};
@@ -96,8 +96,8 @@ impl SceneParts {
     /// camera that cannot frame the volumes ([`auto_camera`]), and as
     /// [`Scene::validate`].
     pub fn into_scene(self) -> Result<Scene> {
-        let background = check::color("image.background", DVec3::from(self.image.background))
-            .map_err(Error::InvalidInput)?;
+        let background =
+            check::color("image.background", DVec3::from(self.image.background)).map_err(Error::InvalidInput)?;
         let camera = match self.camera {
             Some(c) => c,
             None => {
@@ -277,7 +277,11 @@ fn volumes(
                     None => format!("volumes.{name} (the default resolution)"),
                 };
                 let (l, c) = line_col(file.text, span.start);
-                Error::TooLarge { what: format!("{}: line {l}, column {c}: {key}: {what}", file.path.display()), bytes, limit }
+                Error::TooLarge {
+                    what: format!("{}: line {l}, column {c}: {key}: {what}", file.path.display()),
+                    bytes,
+                    limit,
+                }
             }
             e => file.locate(&span, e, |m| format!("volumes.{name}: {m}")),
         })?;
@@ -396,7 +400,9 @@ mod tests {
         let with_vol = |t: &str| build_text(&format!("{vol}{t}")).unwrap_err().to_string();
         let e = with_vol("[camera]\neye = [1e300, 0, 0]\nlook_at = [0, 0, 0]\n");
         assert!(e.starts_with("s.toml: line 6, column 1: camera eye [1e300, 0.0, 0.0] must be finite"), "{e}");
-        let e = with_vol("[[planes]]\npoint = [0, 0, -2]\nnormal = [0, 0, 1]\nchecker = { color = [nan, 0, 0], tile = 1 }\n");
+        let e = with_vol(
+            "[[planes]]\npoint = [0, 0, -2]\nnormal = [0, 0, 1]\nchecker = { color = [nan, 0, 0], tile = 1 }\n",
+        );
         assert!(e.starts_with("s.toml: line 6, column 1: planes[0]: checker.color [NaN"), "{e}");
         let e = with_vol("[[planes]]\npoint = [0, 0, -2]\nnormal = [0, 0, 1]\nambient = 1e300\n");
         assert!(e.contains("planes[0]: ambient 1e300 must be finite, non-negative and at most 1e6"), "{e}");
@@ -412,7 +418,8 @@ mod tests {
     /// (front ends add how to raise the limit).
     #[test]
     fn a_too_large_implicit_resolution_names_the_scene_file_and_the_key() {
-        let text = "[image]\nwidth = 8\n\n[volumes.s]\nimplicit = { type = \"sphere\", center = [0, 0, 0], radius = 1.0 }\n\
+        let text =
+            "[image]\nwidth = 8\n\n[volumes.s]\nimplicit = { type = \"sphere\", center = [0, 0, 0], radius = 1.0 }\n\
                     bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]]\nresolution = 100000\n";
         let e = build_text(text).unwrap_err();
         assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");

@@ -95,7 +95,9 @@ impl LightError {
     /// scene file's wording.
     pub fn at(self, light: &str) -> String {
         match self {
-            LightError::Radiance => format!("{light}: color and intensity must be finite, non-negative and at most 1e6"),
+            LightError::Radiance => {
+                format!("{light}: color and intensity must be finite, non-negative and at most 1e6")
+            }
             LightError::Position => format!("{light}.position must be finite and within ±1e30"),
             LightError::Direction => format!("{light}.direction must be a finite, non-zero vector"),
         }

@@ -88,7 +88,9 @@ impl Volume {
         }
         let (lo, hi) = grid.world_bounds();
         within_world(lo, hi).map_err(|b| {
-            Error::invalid(format!("spacing and origin place the volume's box at {b}, beyond the world limit ±{WORLD_LIMIT:e}"))
+            Error::invalid(format!(
+                "spacing and origin place the volume's box at {b}, beyond the world limit ±{WORLD_LIMIT:e}"
+            ))
         })?;
         let world_from_index = transform.matrix(0.5 * (lo + hi))? * grid.physical_from_index();
         let index_from_world = world_from_index.inverse();
