@@ -238,15 +238,15 @@ pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
 /// ``{"type": "point", "position": (x, y, z), "color": (r, g, b), "intensity": 1.0}``
 /// or ``{"type": "directional", "direction": ...}`` (without ``"type"``, a dict
 /// with a ``"direction"`` is directional), checked as a scene file's
-/// ``[[lights]]`` are (finite, non-negative colours; finite positions;
-/// non-zero directions); ``None`` puts one white
+/// ``[[lights]]`` are (finite colours and intensities in [0, 1e6]; positions
+/// within ±1e30; finite, non-zero directions); ``None`` puts one white
 /// point light at the eye (as scene files without lights do), ``[]`` gives
 /// ambient light only. ``shadows`` is ``"fast"`` (the paper's test),
 /// ``"naive"`` or ``"off"``; ``intersection`` ``"exact"`` (the default) or
 /// ``"linear"`` (the paper's); ``normals`` ``"central"`` or ``"trilinear"``; ``samples=N``
 /// casts N×N rays per pixel. Colours are linear RGB in [0, 1]; ``ambient``,
 /// ``diffuse``, ``specular``, ``shininess`` and ``reflectivity`` are the
-/// Phong material. The GIL is released while rendering; Ctrl-C stops the
+/// Phong material. ``max_depth`` (mirror bounces) is at most 100. The GIL is released while rendering; Ctrl-C stops the
 /// render and raises ``KeyboardInterrupt``.
 #[pyfunction]
 #[pyo3(signature = (
