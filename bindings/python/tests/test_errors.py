@@ -114,8 +114,8 @@ def test_bad_render_arguments_are_value_errors(kwargs, match):
         ({"position": (float("nan"), 0, 0)}, r"lights\[0\]\.position must be finite"),
         ({"position": (0, 0, 0), "intensity": float("nan")}, r"lights\[0\]: color and intensity must be finite"),
         ({"direction": (0, 0, -1), "color": (1, float("inf"), 1)}, r"lights\[0\]\.color must be finite"),
-        # finite, but too long to normalise: the core's constructor refuses it
-        ({"direction": (1e308, 1e308, 1e308)}, r"lights\[0\]\.direction must be a finite, non-zero vector"),
+        # (a direction too long to normalise directly, 1e308 in every component, is scaled first and accepted)
+        ({"direction": (0, 0, 0)}, r"lights\[0\]\.direction must be a finite, non-zero vector"),
         ({"type": "directional", "direction": (float("nan"), 0, 1)}, r"lights\[0\]\.direction must be finite"),
     ],
 )
