@@ -154,7 +154,7 @@ pub fn auto_camera(lo: DVec3, hi: DVec3) -> Result<Camera> {
             }
         }
     };
-    if !(r > 1e-10 * c.abs().max_element()) || r < check::MIN_VOXEL {
+    if r.is_nan() || r <= 1e-10 * c.abs().max_element() || r < check::MIN_VOXEL {
         return Err(Error::invalid(format!(
             "automatic camera: the volumes' box (half diagonal {r:e}, centre {:?}) is too small to frame at its \
              distance from the world origin; give a [camera]",

@@ -97,7 +97,7 @@ impl Volume {
         let lin = world_from_index.matrix3;
         let normal_from_index = lin.inverse().transpose();
         let min_spacing_world = grid.spacing().min_element() * transform.scale;
-        if !(min_spacing_world >= MIN_VOXEL) {
+        if min_spacing_world.is_nan() || min_spacing_world < MIN_VOXEL {
             return Err(Error::invalid(format!(
                 "a voxel of {min_spacing_world:e} world units (spacing × transform.scale) is below the limit of \
                  {MIN_VOXEL:e}"
