@@ -399,15 +399,15 @@ mod tests {
         }
         let with_vol = |t: &str| build_text(&format!("{vol}{t}")).unwrap_err().to_string();
         let e = with_vol("[camera]\neye = [1e300, 0, 0]\nlook_at = [0, 0, 0]\n");
-        assert!(e.starts_with("s.toml: line 6, column 1: camera eye [1e300, 0.0, 0.0] must be finite"), "{e}");
+        assert!(e.starts_with("s.toml: line 5, column 1: camera eye [1e300, 0.0, 0.0] must be finite"), "{e}");
         let e = with_vol(
             "[[planes]]\npoint = [0, 0, -2]\nnormal = [0, 0, 1]\nchecker = { color = [nan, 0, 0], tile = 1 }\n",
         );
-        assert!(e.starts_with("s.toml: line 6, column 1: planes[0]: checker.color [NaN"), "{e}");
+        assert!(e.starts_with("s.toml: line 5, column 1: planes[0]: checker.color [NaN"), "{e}");
         let e = with_vol("[[planes]]\npoint = [0, 0, -2]\nnormal = [0, 0, 1]\nambient = 1e300\n");
         assert!(e.contains("planes[0]: ambient 1e300 must be finite, non-negative and at most 1e6"), "{e}");
         let e = with_vol("[[lights]]\ntype = \"point\"\nposition = [0, 0, 1e31]\n");
-        assert_eq!(e, "s.toml: line 6, column 1: lights[0].position must be finite and within ±1e30");
+        assert_eq!(e, "s.toml: line 5, column 1: lights[0].position must be finite and within ±1e30");
         // a plane normal of 1e308 in every component is the unit diagonal, not zero or NaN
         let s = build_text(&format!("{vol}[[planes]]\npoint = [0, 0, -2]\nnormal = [1e308, 1e308, 1e308]\n")).unwrap();
         assert!((s.planes[0].normal - DVec3::ONE.normalize()).length() < 1e-15);

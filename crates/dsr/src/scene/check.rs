@@ -89,7 +89,7 @@ pub fn coefficient(key: &str, v: f64) -> Result<f64, String> {
     if (0.0..=MAX_COEFFICIENT).contains(&v) {
         Ok(v)
     } else {
-        Err(format!("{key} {v} must be finite, non-negative and at most {MAX_COEFFICIENT:e}"))
+        Err(format!("{key} {} must be finite, non-negative and at most {MAX_COEFFICIENT:e}", num(v)))
     }
 }
 
@@ -102,7 +102,18 @@ pub fn length(key: &str, v: f64) -> Result<f64, String> {
     if v > 0.0 && v <= WORLD_LIMIT {
         Ok(v)
     } else {
-        Err(format!("{key} {v} must be positive and at most {WORLD_LIMIT:e}"))
+        Err(format!("{key} {} must be positive and at most {WORLD_LIMIT:e}", num(v)))
+    }
+}
+
+/// `v` for a message: plain, or in exponent form when that is shorter
+/// (`1e300`, not 301 digits).
+fn num(v: f64) -> String {
+    let (plain, exp) = (format!("{v}"), format!("{v:e}"));
+    if exp.len() < plain.len() {
+        exp
+    } else {
+        plain
     }
 }
 
