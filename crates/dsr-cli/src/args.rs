@@ -112,6 +112,7 @@ fn threads_in_range(s: &str, cores: usize) -> Result<usize, String> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
