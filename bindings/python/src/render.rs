@@ -238,15 +238,15 @@ pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
 /// ``{"type": "point", "position": (x, y, z), "color": (r, g, b), "intensity": 1.0}``
 /// or ``{"type": "directional", "direction": ...}`` (without ``"type"``, a dict
 /// with a ``"direction"`` is directional), checked as a scene file's
-/// ``[[lights]]`` are (finite, non-negative colours; finite positions;
-/// non-zero directions); ``None`` puts one white
+/// ``[[lights]]`` are (finite colours and intensities in [0, 1e6]; positions
+/// within ±1e30; finite, non-zero directions); ``None`` puts one white
 /// point light at the eye (as scene files without lights do), ``[]`` gives
 /// ambient light only. ``shadows`` is ``"fast"`` (the paper's test),
 /// ``"naive"`` or ``"off"``; ``intersection`` ``"exact"`` (the default) or
 /// ``"linear"`` (the paper's); ``normals`` ``"central"`` or ``"trilinear"``; ``samples=N``
 /// casts N×N rays per pixel. Colours are linear RGB in [0, 1]; ``ambient``,
 /// ``diffuse``, ``specular``, ``shininess`` and ``reflectivity`` are the
-/// Phong material. The GIL is released while rendering; Ctrl-C stops the
+/// Phong material. ``max_depth`` (mirror bounces) is at most 100. The GIL is released while rendering; Ctrl-C stops the
 /// render and raises ``KeyboardInterrupt``.
 #[pyfunction]
 #[pyo3(signature = (
@@ -308,7 +308,7 @@ pub fn render<'py>(
         intersection: parse_setting(intersection, "intersection method").py()?,
         normals: parse_setting(normals, "normal method").py()?,
         shadows: parse_setting(shadows, "shadow mode").py()?,
-        max_depth: count(max_depth, "max_depth", 0, u32::MAX as i64)?,
+        max_depth: count(max_depth, "max_depth", 0, dsr::scene::MAX_DEPTH_LIMIT as i64)?,
         ..RenderSettings::default()
     };
     let placed = dsr::scene::Volume::new("volume", grid, &Transform::default()).py()?;

@@ -64,6 +64,8 @@ impl Image {
     /// # Errors
     /// As [`write_png`](Self::write_png), and [`Error::Cancelled`].
     pub fn stage_png(&self, out: &mut output::StagedOutputs<'_>, path: &Path) -> Result<()> {
+        // the renderer writes no NaN or infinity (see `scene::check`)
+        debug_assert!(self.pixels.iter().flatten().all(|c| c.is_finite()), "a non-finite pixel reached the PNG writer");
         output::check_output(path, &[".png"], &[])?;
         let bytes = self.to_srgb8();
         out.stage(path, |w| {
