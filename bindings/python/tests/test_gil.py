@@ -4,6 +4,7 @@ Ctrl-C (KeyboardInterrupt) stops a render."""
 from __future__ import annotations
 
 import _thread
+import signal
 import threading
 import time
 
@@ -16,6 +17,17 @@ from conftest import sphere_field
 
 # 1024² pixels × 8² rays: far longer than the interrupt delay on any machine
 LONG = dict(iso=0.0, width=1024, height=1024, samples=8)
+
+
+@pytest.fixture(autouse=True)
+def sigint_raises_keyboard_interrupt():
+    """Python's own SIGINT handler, whatever this process inherited: a
+    process started in the background by a non-interactive shell ignores
+    SIGINT, and Python then neither installs its handler nor raises
+    KeyboardInterrupt (not even for ``_thread.interrupt_main``)."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
 
 
 def spin_rate(seconds: float = 0.1) -> float:
@@ -115,7 +127,8 @@ def test_a_real_sigint_stops_a_render_in_a_subprocess():
     import sys
 
     code = (
-        "import sys, numpy as np, dsr\n"
+        "import signal, sys, numpy as np, dsr\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "z, y, x = np.mgrid[-1:1:48j, -1:1:48j, -1:1:48j]\n"
         "v = dsr.Volume(0.6 - np.sqrt(x*x + y*y + z*z))\n"
         "print('ready', flush=True)\n"
