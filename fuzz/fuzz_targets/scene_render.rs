@@ -226,6 +226,9 @@ static BUDGET: Once = Once::new();
 fuzz_target!(|input: Input| {
     BUDGET.call_once(|| dsr::limits::set_max_memory(64 << 20));
     let text = toml(&input);
+    if std::env::var_os("DSR_FUZZ_PRINT").is_some() {
+        eprintln!("{text}");
+    }
     let path = std::path::Path::new("fuzz.toml");
     let Ok(desc) = dsr::scene::desc::SceneDesc::parse(&text, path) else { return };
     let Ok(scene) = dsr::scene::build_scene(desc, &text, path, std::path::Path::new(".")) else { return };

@@ -128,3 +128,25 @@ fn a_tiny_volume_is_framed_like_a_unit_one() {
     let differ = unit.iter().zip(&tiny).filter(|(a, b)| a != b).count();
     assert!(differ <= 4, "{differ} pixels differ");
 }
+
+/// Found by the `scene_render` fuzz target (its first crash): an
+/// orthographic camera at 1e18 with a 2.6e-9 view over a plane through the
+/// eye; the default light sits at the eye, so a hit is exactly at the light
+/// and the direction towards it was `normalize(0)`, NaN in every pixel. A
+/// point at a point light is now lit by nothing from it.
+#[test]
+fn r15_scene_render_a_hit_at_a_point_light_is_not_nan() {
+    let text = "[image]\nwidth = 7\nheight = 8\n\n[camera]\n\
+        eye = [9.969379818623468e17, 9.969379818623468e17, 1.0780027751550157e18]\n\
+        look_at = [9.969427922257183e17, 0.0, 4.547473508864641e-13]\nfov = 0.0\n\
+        up = [6.446095324186274e-10, 3.8421573306132674e-17, 8.57419357728901e-39]\n\
+        projection = \"orthographic\"\northo_height = 2.566444168294879e-9\n\n\
+        [render]\nshadows = \"off\"\nintersection = \"linear\"\nnormals = \"trilinear\"\nmax_depth = 0\nskip_empty = false\n\n\
+        [[planes]]\npoint = [9.969379818623468e17, 9.969379818623468e17, 9.969379818623468e17]\n\
+        normal = [2.465190181878868e-32, 2.5735396036452585e-9, 1.4986473692906943e-38]\nreflectivity = 0.0\n";
+    let path = Path::new("crash.toml");
+    let scene = build_scene(SceneDesc::parse(text, path).unwrap(), text, path, Path::new(".")).unwrap();
+    let out = render_scene(&scene, &Control::default()).unwrap();
+    assert!(out.stats.primary_hits > 0, "the plane is in view");
+    assert_eq!(non_finite(&out), 0);
+}

@@ -1,6 +1,6 @@
 //! The numeric rules every scene value obeys, in one place: positions are
 //! finite and within [`WORLD_LIMIT`] of the world origin, directions are
-//! finite, non-zero and normalise to a finite unit vector ([`unit`], which
+//! finite, non-zero and normalise to a finite unit vector ([`unit()`], which
 //! scales a vector whose length over- or underflows before normalising, so
 //! `[1e308; 3]` is the unit diagonal, not zero or NaN), colours are finite
 //! and non-negative, and a voxel is at least [`MIN_VOXEL`] wide.
@@ -59,7 +59,7 @@ pub fn position(key: &str, p: DVec3) -> Result<DVec3, String> {
     }
 }
 
-/// The unit vector along `d` ([`unit`]).
+/// The unit vector along `d` ([`unit()`]).
 ///
 /// # Errors
 /// `{key} [..] must be a finite, non-zero vector`, naming `key`.

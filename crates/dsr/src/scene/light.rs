@@ -149,7 +149,8 @@ impl Light {
             Light::Point { .. } => to_light.length(),
             Light::Directional { .. } => f64::INFINITY,
         };
-        LightSample { direction: to_light.normalize(), distance, radiance: self.color(), to_light, t_max }
+        // zero (lighting nothing) at the light itself, where there is no direction
+        LightSample { direction: to_light.normalize_or_zero(), distance, radiance: self.color(), to_light, t_max }
     }
 
     /// Where every shadow ray towards this light ends up, for bounds built
