@@ -7,35 +7,14 @@
 #![cfg(unix)]
 #![allow(clippy::unwrap_used)]
 
+mod common;
+
+use common::{dsr, repo, write_ball};
+
 use std::os::unix::fs::{FileTypeExt as _, PermissionsExt as _};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn dsr() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dsr"))
-}
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
-}
-
-/// A 16³ u8 ball as `ball.raw` in `dir`.
-fn write_ball(dir: &Path) -> PathBuf {
-    let n = 16usize;
-    let mut data = Vec::with_capacity(n * n * n);
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                let d = ((i as f64 - 7.5).powi(2) + (j as f64 - 7.5).powi(2) + (k as f64 - 7.5).powi(2)).sqrt();
-                data.push((200.0 - d * 25.0).clamp(0.0, 255.0) as u8);
-            }
-        }
-    }
-    let p = dir.join("ball.raw");
-    std::fs::write(&p, data).unwrap();
-    p
-}
 
 /// A scene over `VOLUME` (replaced by the caller), 40×30 pixels.
 const SCENE: &str = r#"

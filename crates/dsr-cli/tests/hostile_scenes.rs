@@ -5,12 +5,11 @@
 //! values render.
 #![allow(clippy::unwrap_used)]
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn dsr() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dsr"))
-}
+use common::dsr;
+
+use std::path::Path;
 
 /// A small implicit ball (no data file needed) with `volume` keys added to
 /// its table and `rest` after it.
