@@ -150,3 +150,24 @@ fn r15_scene_render_a_hit_at_a_point_light_is_not_nan() {
     assert!(out.stats.primary_hits > 0, "the plane is in view");
     assert_eq!(non_finite(&out), 0);
 }
+
+/// Found by the `scene_render` fuzz target (its second crash): a ray that
+/// grazes a plane met it 1e41 away, a finite `f64` but an infinite `f32`
+/// depth for a hit. Plane hits beyond the world (`FARTHEST_HIT`, 4e30) are
+/// misses now.
+#[test]
+fn r15_scene_render_a_grazing_plane_hit_beyond_the_world_is_a_miss() {
+    let text = "[image]\nwidth = 7\nheight = 8\n\n[camera]\n\
+        eye = [9.969348207664169e17, 0.0, 0.0]\n\
+        look_at = [9.969427922257183e17, 0.0, 4.547473508864641e-13]\nfov = 6.162975822039155e-33\n\
+        up = [6.446095324186274e-10, 3.8421573306132674e-17, 8.57419357728901e-39]\n\
+        projection = \"orthographic\"\northo_height = 2.566444168294879e-9\n\n\
+        [render]\nshadows = \"off\"\n\n\
+        [[planes]]\npoint = [9.969379818623468e17, 9.969379818623468e17, 9.969379818623468e17]\n\
+        normal = [2.465190181878868e-32, 2.5735396036452585e-9, 1.4986473692906943e-38]\n";
+    let path = Path::new("crash.toml");
+    let scene = build_scene(SceneDesc::parse(text, path).unwrap(), text, path, Path::new(".")).unwrap();
+    let out = render_scene(&scene, &Control::default()).unwrap();
+    assert_eq!(non_finite(&out), 0);
+    assert!(out.depth.iter().all(|d| d.is_infinite() || (*d as f64) < dsr::scene::plane::FARTHEST_HIT));
+}

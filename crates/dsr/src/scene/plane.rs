@@ -7,6 +7,14 @@ use crate::scene::check;
 use crate::shade::Material;
 use crate::{Error, Result};
 
+
+/// The farthest a plane hit may be along a ray (world units for the unit
+/// directions of camera and mirror rays): 4e30, beyond the diagonal of the
+/// world box of [`WORLD_LIMIT`](crate::scene::check::WORLD_LIMIT). A ray
+/// that grazes a plane and meets it farther away meets it outside the world,
+/// and misses (it would also overflow a depth stored as `f32`).
+pub const FARTHEST_HIT: f64 = 4.0 * check::WORLD_LIMIT;
+
 /// A two-colour checker pattern on a plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Checker {
@@ -76,7 +84,8 @@ impl Plane {
     }
 
     /// The ray parameter where `ray` meets the plane, if in `(t_min, t_max)`
-    /// and, for a finite plane, inside its rectangle.
+    /// and below [`FARTHEST_HIT`], and, for a finite plane, inside its
+    /// rectangle.
     #[inline]
     pub fn hit(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<f64> {
         let denom = self.normal.dot(ray.dir);
@@ -84,7 +93,7 @@ impl Plane {
             return None;
         }
         let t = self.normal.dot(self.point - ray.origin) / denom;
-        if !(t > t_min && t < t_max) {
+        if !(t > t_min && t < t_max && t < FARTHEST_HIT) {
             return None;
         }
         if let Some((hw, hh)) = self.half_size {
