@@ -7,7 +7,6 @@ use crate::scene::check;
 use crate::shade::Material;
 use crate::{Error, Result};
 
-
 /// The farthest a plane hit may be along a ray (world units for the unit
 /// directions of camera and mirror rays): 4e30, beyond the diagonal of the
 /// world box of [`WORLD_LIMIT`](crate::scene::check::WORLD_LIMIT). A ray
