@@ -320,8 +320,10 @@ pub fn render<'py>(
         lights,
         settings,
         volumes: vec![placed],
-        surfaces: vec![Surface { volume: 0, iso, material, texture: None }],
+        surfaces: vec![Surface { volume: 0, iso, material, texture: None, opacity: 1.0 }],
         planes: Vec::new(),
+        clips: Vec::new(),
+        slices: Vec::new(),
     }
     .into_scene()
     .py()?;

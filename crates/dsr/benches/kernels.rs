@@ -101,8 +101,10 @@ fn bench_render(c: &mut Criterion) {
         lights: vec![Light::Point { position: DVec3::new(300.0, -200.0, 300.0), color: DVec3::ONE }],
         settings: RenderSettings::default(),
         volumes: vec![vol],
-        surfaces: vec![Surface { volume: 0, iso: 0.0, material: Material::default(), texture: None }],
+        surfaces: vec![Surface { volume: 0, iso: 0.0, material: Material::default(), texture: None, opacity: 1.0 }],
         planes: vec![],
+        clips: vec![],
+        slices: vec![],
     };
     g.throughput(Throughput::Elements(256 * 256));
     for (label, shadows) in [

@@ -40,8 +40,10 @@ fn scene(grid: Grid, iso: f64, method: Method, cam: Camera, w: u32) -> Scene {
         lights: vec![Light::Point { position: cam.eye(), color: DVec3::ONE }],
         settings: RenderSettings { intersection: method, ..RenderSettings::default() },
         volumes: vec![Volume::new("f", Arc::new(grid), &Transform::default()).expect("valid volume")],
-        surfaces: vec![Surface { volume: 0, iso, material: Material::default(), texture: None }],
+        surfaces: vec![Surface { volume: 0, iso, material: Material::default(), texture: None, opacity: 1.0 }],
         planes: vec![],
+        clips: vec![],
+        slices: vec![],
     }
 }
 

@@ -35,8 +35,10 @@
 //!     lights: vec![Light::Directional { direction: DVec3::new(-1.0, 1.0, -1.0).normalize(), color: DVec3::ONE }],
 //!     settings: RenderSettings::default(),
 //!     volumes: vec![volume],
-//!     surfaces: vec![Surface { volume: 0, iso: 0.0, material: Material::default(), texture: None }],
+//!     surfaces: vec![Surface { volume: 0, iso: 0.0, material: Material::default(), texture: None, opacity: 1.0 }],
 //!     planes: vec![],
+//!     clips: vec![],
+//!     slices: vec![],
 //! };
 //! let out = dsr::render_scene(&scene, &dsr::Control::default())?;
 //! assert!(out.depth[32 * 64 + 32].is_finite(), "the centre ray hits the ball");

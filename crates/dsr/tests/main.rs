@@ -6,6 +6,7 @@ mod common;
 mod golden;
 mod hostile;
 mod images;
+mod inside;
 mod nan;
 mod orientation;
 mod properties;

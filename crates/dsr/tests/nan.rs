@@ -175,7 +175,7 @@ fn a_nan_texture_value_keeps_the_material_colour() {
     s.volumes.push(Volume::new("tex", Arc::new(tex), &Transform::default()).unwrap());
     let material = Material { color: DVec3::new(0.0, 1.0, 0.0), ..Material::default() };
     let texture = Texture { volume: 1, colormap: Colormap::from_name("gray").unwrap(), range: (0.0, 1.0) };
-    s.surfaces[0] = dsr::scene::Surface { volume: 0, iso: 0.0, material, texture: Some(texture) };
+    s.surfaces[0] = dsr::scene::Surface { volume: 0, iso: 0.0, material, texture: Some(texture), opacity: 1.0 };
     let out = render_scene(&s, &Control::default()).unwrap();
     let (mut green, mut grey) = (0, 0);
     for py in 0..s.height {

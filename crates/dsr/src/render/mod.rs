@@ -15,6 +15,8 @@
 //! statistics are integer sums, so the image and the counters are
 //! bit-for-bit identical for any thread count.
 
+mod clipping;
+pub mod composite;
 pub mod light_depth;
 pub mod prepared;
 pub mod query;
@@ -162,7 +164,7 @@ impl Band<'_> {
 fn render_tile(tracer: &mut Tracer, footprints: &[Option<[f64; 4]>], out: &mut Band, x0: u32, tw: u32, th: u32) {
     let scene = tracer.scene();
     let s = scene.samples;
-    let no_planes = scene.planes.is_empty();
+    let no_planes = scene.planes.is_empty() && scene.slices.is_empty();
     // the surfaces a camera ray through continuous pixel position (x, y) can
     // meet; a mask holds 64 surfaces, so a scene with more is not culled
     let visible = |x: f64, y: f64| -> u64 {

@@ -20,6 +20,10 @@ pub struct SceneHit {
     pub surface: Option<usize>,
     /// Index of the plane hit, if a plane.
     pub plane: Option<usize>,
+    /// Index of the clip whose cut face (cap) of `surface` was hit, if a cap.
+    pub clip: Option<usize>,
+    /// Index of the slice hit, if a slice.
+    pub slice: Option<usize>,
 }
 
 impl Prepared<'_> {
@@ -29,11 +33,13 @@ impl Prepared<'_> {
         let mut tracer = Tracer::new(self, &[]);
         let (t, target) = tracer.nearest(ray, t_min, t_max, ALL_SURFACES)?;
         let sp = tracer.surface_point(ray, t, &target);
-        let (surface, plane) = match target {
-            Target::Surface(si, _) => (Some(si), None),
-            Target::Plane(pi) => (None, Some(pi)),
+        let (plane, clip, slice) = match target {
+            Target::Surface(..) => (None, None, None),
+            Target::Plane(pi) => (Some(pi), None, None),
+            Target::Cap { clip, .. } => (None, Some(clip), None),
+            Target::Slice(k, _) => (None, None, Some(k)),
         };
-        Some(SceneHit { t, point: sp.position, normal: sp.normal, surface, plane })
+        Some(SceneHit { t, point: sp.position, normal: sp.normal, surface: target.surface(), plane, clip, slice })
     }
 
     /// Whether the segment `origin + t·dir`, `t` in `(0, t_max)`, is blocked,

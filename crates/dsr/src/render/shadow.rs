@@ -22,6 +22,16 @@
 //! the naive search, and the statistics show what the interior and empty
 //! rules saved.
 //!
+//! # Translucent and clipped surfaces
+//! A translucent surface (opacity α below 1) lets `1 − α` of the light
+//! through at each crossing: the crossings along the shadow ray are
+//! counted exactly ([`crate::intersect::crossings()`]), in both modes, so
+//! fast and naive still agree. A clipped opaque surface gets the test
+//! above over the part of the ray its clips keep, blocked too where the ray
+//! crosses a cap (it enters or leaves that part inside the solid); where
+//! an end of that part is on a clip without caps, the solid is open there,
+//! and only a crossing of the surface blocks (exactly, in both modes).
+//!
 //! # Rays that end inside the solid
 //! A shadow ray that reaches the light, or leaves the grid, while inside
 //! the solid (a hit point slightly inside the surface, on data cut off by
@@ -48,10 +58,17 @@ pub enum FastShadow {
     },
 }
 
-/// The fast test of `search`'s ray over `(0, t_max)`; `own_surface`: the ray
-/// starts on this grid's surface. `pending` is scratch space, reused across rays.
-pub fn fast_test(mut search: Search, t_max: f64, own_surface: bool, pending: &mut Vec<Pending>) -> FastShadow {
-    match search.scan(0.0, t_max, own_surface, pending) {
+/// The fast test of `search`'s ray over `(t_min, t_max)`; `own_surface`: the
+/// ray starts on this grid's surface (at `t_min`). `pending` is scratch
+/// space, reused across rays.
+pub fn fast_test(
+    mut search: Search,
+    t_min: f64,
+    t_max: f64,
+    own_surface: bool,
+    pending: &mut Vec<Pending>,
+) -> FastShadow {
+    match search.scan(t_min, t_max, own_surface, pending) {
         Scan::Interior => FastShadow::Interior,
         Scan::ShellHit => FastShadow::ShellHit,
         Scan::Empty => FastShadow::Empty,
@@ -59,8 +76,8 @@ pub fn fast_test(mut search: Search, t_max: f64, own_surface: bool, pending: &mu
     }
 }
 
-/// The naive test: a full first-hit search along the ray over `(0, t_max)`
+/// The naive test: a full first-hit search along the ray over `(t_min, t_max)`
 /// (a ray that ends inside the solid is blocked too, see the module docs).
-pub fn naive_blocked(mut search: Search, t_max: f64) -> bool {
-    search.blocked(0.0, t_max)
+pub fn naive_blocked(mut search: Search, t_min: f64, t_max: f64) -> bool {
+    search.blocked(t_min, t_max)
 }

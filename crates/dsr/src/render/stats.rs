@@ -50,6 +50,9 @@ render_stats! {
     shadow_lit_empty,
     /// Shadow rays that needed the exact surface test (all of them, naive).
     shadow_exact_tests,
+    /// Shadow rays that reached the light with part of its light, through
+    /// translucent surfaces or slices.
+    shadow_attenuated,
     /// Boxes of cells rasterised into the lights' depth bounds, which
     /// shorten fast shadow rays (0: no bound was built; see
     /// [`light_depth`](super::light_depth)).
@@ -85,13 +88,14 @@ mod tests {
             shadow_occluded_shell: 10,
             shadow_lit_empty: 11,
             shadow_exact_tests: 12,
+            shadow_attenuated: 14,
             shadow_bound_boxes: 13,
         };
         let mut sum = one;
         sum += one;
         let (one, sum) = (serde_json::to_value(one).unwrap(), serde_json::to_value(sum).unwrap());
         let fields = sum.as_object().unwrap();
-        assert_eq!(fields.len(), 13);
+        assert_eq!(fields.len(), 14);
         for (name, v) in fields {
             assert_eq!(v.as_u64().unwrap(), 2 * one[name].as_u64().unwrap(), "{name}");
         }

@@ -4,6 +4,12 @@
 //! test of [`shadow`] module), and mirror reflections up to the
 //! scene's `max_depth` (section 5), followed iteratively.
 //!
+//! Clip planes cut the surfaces of the volumes they name (the search of
+//! each runs over the part of the ray its clips keep, and caps close the cut,
+//! see [`clipping`](super::clipping)); slices are planes of data; with any
+//! translucent surface or slice, camera and mirror rays composite every
+//! layer they cross ([`composite`](super::composite)).
+//!
 //! One [`Tracer`] serves one thread: it keeps each surface's field and
 //! world-to-index map, scratch space for the fast shadow test, and the work
 //! counters it adds to.
@@ -14,6 +20,7 @@ use super::shadow::{self, FastShadow};
 use super::stats::RenderStats;
 use crate::intersect::{first_hit, Field, Hit, Search, TraversalStats};
 use crate::math::{DAffine3, DVec3, Ray};
+use crate::scene::slice::SliceHit;
 use crate::scene::ShadowMode;
 use crate::shade::{self, SurfacePoint};
 
@@ -27,9 +34,33 @@ pub enum Target {
     Surface(usize, Hit),
     /// Plane `.0`.
     Plane(usize),
+    /// The cut face of surface `surface` on the plane of half-space
+    /// `plane` of clip `clip`.
+    Cap {
+        /// The surface cut.
+        surface: usize,
+        /// The clip.
+        clip: usize,
+        /// The half-space of the clip whose plane it is on.
+        plane: usize,
+    },
+    /// Slice `.0`, where the data is `.1.value`.
+    Slice(usize, SliceHit),
+}
+
+impl Target {
+    /// The surface this is on (a surface hit or a cap), if any.
+    #[inline]
+    pub fn surface(&self) -> Option<usize> {
+        match *self {
+            Target::Surface(si, _) | Target::Cap { surface: si, .. } => Some(si),
+            Target::Plane(_) | Target::Slice(..) => None,
+        }
+    }
 }
 
 /// A shaded hit: what a primary ray reports beside its colour.
+#[derive(Clone, Copy, Debug)]
 pub struct Shaded {
     /// Linear RGB.
     pub color: DVec3,
@@ -41,26 +72,42 @@ pub struct Shaded {
 
 /// A hit's shading without its reflection ([`Tracer::shade`]).
 #[derive(Clone, Copy)]
-struct LocalShade {
+pub(super) struct LocalShade {
     /// Ambient, diffuse and specular light, linear RGB.
-    local: DVec3,
+    pub(super) local: DVec3,
     /// The material's mirror reflectivity.
-    reflectivity: f64,
+    pub(super) reflectivity: f64,
     /// Unit normal, facing the ray.
-    normal: DVec3,
+    pub(super) normal: DVec3,
     /// Where secondary rays start.
-    origin: DVec3,
+    pub(super) origin: DVec3,
 }
 
 /// Traces rays through a prepared scene (one per thread).
 pub struct Tracer<'p, 's> {
-    prep: &'p Prepared<'s>,
+    pub(super) prep: &'p Prepared<'s>,
     /// Each surface's field and world-to-index map, looked up once.
-    surfaces: Vec<(Field<'p>, DAffine3)>,
+    pub(super) surfaces: Vec<(Field<'p>, DAffine3)>,
+    /// Per surface, the clips that cut its volume (empty: not clipped).
+    pub(super) clips_of: Vec<Vec<usize>>,
+    /// The surfaces that are opaque (opacity 1), as a `nearest` mask.
+    pub(super) opaque_mask: u64,
+    /// Whether camera rays composite translucent layers.
+    pub(super) composite: bool,
+    /// Per surface, whether it is clipped or translucent: its shadow test
+    /// is [`Tracer::special_transmittance`](super::clipping).
+    pub(super) special: Vec<bool>,
+    /// Whether any surface is.
+    pub(super) clipped_or_translucent: bool,
+    /// Scratch for [`Tracer::composite`](super::composite): the layers
+    /// along the ray, one list per reflection depth.
+    pub(super) layers: Vec<Vec<(f64, Target)>>,
+    /// Scratch for the layers a shadow ray crosses.
+    pub(super) layers_scratch: Vec<(f64, Target)>,
     /// Scratch for the fast shadow test's exact pass, reused across rays.
-    pending: Vec<shadow::Pending>,
+    pub(super) pending: Vec<shadow::Pending>,
     /// Per light, the depth bound that shortens fast shadow rays (empty: none).
-    light_depth: &'p [Option<LightDepth>],
+    pub(super) light_depth: &'p [Option<LightDepth>],
     /// Scratch for [`Tracer::trace`]: the local colour and reflectivity of
     /// each mirror hit along the current chain.
     chain: Vec<(DVec3, f64)>,
@@ -75,7 +122,37 @@ impl<'p, 's> Tracer<'p, 's> {
         let surfaces = (0..scene.surfaces.len())
             .map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world()))
             .collect();
-        Tracer { prep, surfaces, pending: Vec::new(), light_depth, chain: Vec::new(), stats: RenderStats::default() }
+        let clips_of = scene
+            .surfaces
+            .iter()
+            .map(|s| (0..scene.clips.len()).filter(|&ci| scene.clips[ci].cuts(s.volume)).collect())
+            .collect();
+        let opaque_mask = scene
+            .surfaces
+            .iter()
+            .enumerate()
+            .fold(u64::MAX, |m, (si, s)| if si < 64 && s.opacity < 1.0 { m & !(1 << si) } else { m });
+        let special: Vec<bool> = scene
+            .surfaces
+            .iter()
+            .zip(&clips_of)
+            .map(|(s, c): (_, &Vec<usize>)| s.opacity < 1.0 || !c.is_empty())
+            .collect();
+        Tracer {
+            prep,
+            surfaces,
+            clipped_or_translucent: special.contains(&true),
+            special,
+            clips_of,
+            opaque_mask,
+            composite: scene.has_translucency(),
+            layers: Vec::new(),
+            layers_scratch: Vec::new(),
+            pending: Vec::new(),
+            light_depth,
+            chain: Vec::new(),
+            stats: RenderStats::default(),
+        }
     }
 
     /// The scene traced.
@@ -87,7 +164,8 @@ impl<'p, 's> Tracer<'p, 's> {
     /// Colour of a camera ray, and (distance, normal) of its first hit.
     pub fn primary(&mut self, ray: &Ray, mask: u64) -> (DVec3, (f64, DVec3)) {
         self.stats.primary_rays += 1;
-        match self.trace(ray, 0, mask) {
+        let shaded = if self.composite { self.composite(ray, 0, mask) } else { self.trace(ray, 0, mask) };
+        match shaded {
             Some(s) => {
                 self.stats.primary_hits += 1;
                 (s.color, (s.t, s.normal))
@@ -104,23 +182,30 @@ impl<'p, 's> Tracer<'p, 's> {
         }
     }
 
-    /// The nearest surface or plane along `ray` in `(t_min, t_max]`; only
-    /// the surfaces whose bit is set in `mask` are searched (surfaces from
-    /// the 65th on always are).
+    /// The nearest surface, cap, plane or opaque slice along `ray` in
+    /// `(t_min, t_max]`; only the surfaces whose bit is set in `mask` are
+    /// searched (surfaces from the 65th on always are). Translucent slices
+    /// are left to [`composite`](super::composite).
     pub fn nearest(&mut self, ray: &Ray, t_min: f64, t_max: f64, mask: u64) -> Option<(f64, Target)> {
         let scene = self.prep.scene();
         let method = scene.settings.intersection;
         let mut best: Option<(f64, Target)> = None;
         let mut t_best = t_max;
         let mut trav = TraversalStats::default();
-        for (si, (field, to_index)) in self.surfaces.iter().enumerate() {
+        for si in 0..self.surfaces.len() {
             if si < 64 && (mask >> si) & 1 == 0 {
                 continue;
             }
-            let r = ray.transformed(to_index);
-            if let Some(hit) = first_hit(field, &r, t_min, t_best, method, &mut trav) {
-                t_best = hit.t;
-                best = Some((hit.t, Target::Surface(si, hit)));
+            let found = if self.clips_of[si].is_empty() {
+                let (field, to_index) = &self.surfaces[si];
+                let r = ray.transformed(to_index);
+                first_hit(field, &r, t_min, t_best, method, &mut trav).map(|hit| (hit.t, Target::Surface(si, hit)))
+            } else {
+                self.first_clipped(si, ray, t_min, t_best, &mut trav)
+            };
+            if let Some((t, target)) = found {
+                t_best = t;
+                best = Some((t, target));
             }
         }
         self.stats.add_traversal(trav);
@@ -128,6 +213,15 @@ impl<'p, 's> Tracer<'p, 's> {
             if let Some(t) = p.hit(ray, t_min, t_best) {
                 t_best = t;
                 best = Some((t, Target::Plane(pi)));
+            }
+        }
+        for (k, sl) in scene.slices.iter().enumerate() {
+            if sl.opacity < 1.0 {
+                continue;
+            }
+            if let Some(h) = sl.hit(&scene.volumes[sl.volume], ray, t_min, t_best) {
+                t_best = h.t;
+                best = Some((h.t, Target::Slice(k, h)));
             }
         }
         best
@@ -139,6 +233,14 @@ impl<'p, 's> Tracer<'p, 's> {
         match *target {
             Target::Surface(si, hit) => SurfacePoint::on_volume(scene, si, ray, t, &hit),
             Target::Plane(pi) => SurfacePoint::on_plane(ray, t, &scene.planes[pi], self.prep.spawn_offset(None)),
+            Target::Cap { surface, clip, plane } => {
+                SurfacePoint::on_cap(scene, surface, clip, plane, ray, t, self.prep.spawn_offset(Some(surface)))
+            }
+            Target::Slice(k, h) => {
+                let v = scene.slices[k].volume;
+                let offset = crate::shade::surface::SPAWN_OFFSET_VOXELS * scene.volumes[v].min_spacing_world();
+                SurfacePoint::on_slice(scene, k, ray, t, h.value, offset)
+            }
         }
     }
 
@@ -188,14 +290,21 @@ impl<'p, 's> Tracer<'p, 's> {
     /// shadowed, without the mirror term. Always inlined: as a call it
     /// cost a camera ray some 17 instructions (callgrind, hydrogen 512²).
     #[inline(always)]
-    fn shade(&mut self, ray: &Ray, t: f64, target: &Target) -> LocalShade {
+    pub(super) fn shade(&mut self, ray: &Ray, t: f64, target: &Target) -> LocalShade {
         let scene = self.prep.scene();
         let SurfacePoint { normal: n, material, color, spawn: origin, .. } = self.surface_point(ray, t, target);
+        if let Target::Slice(k, _) = *target {
+            if !scene.slices[k].lit {
+                // a slice shows the data as it is
+                return LocalShade { local: color, reflectivity: 0.0, normal: n, origin };
+            }
+        }
         let to_eye = -ray.dir.normalize();
         let mut local = shade::ambient(&material, color);
+        // a cap is left through the removed side: not in its surface's shell
         let own_surface = match *target {
             Target::Surface(si, _) => Some(si),
-            Target::Plane(_) => None,
+            _ => None,
         };
         for (li, light) in scene.lights.iter().enumerate() {
             let s = light.sample(origin);
@@ -203,47 +312,80 @@ impl<'p, 's> Tracer<'p, 's> {
                 continue;
             }
             // the ray along the unnormalised `to_light` (see `LightSample`)
-            if scene.settings.shadows != ShadowMode::Off
-                && self.occluded(&Ray::new(origin, s.to_light), s.t_max, own_surface, Some(li))
-            {
+            let lit = if scene.settings.shadows == ShadowMode::Off {
+                1.0
+            } else {
+                self.transmittance(&Ray::new(origin, s.to_light), s.t_max, own_surface, Some(li))
+            };
+            if lit == 0.0 {
                 continue;
             }
-            local += shade::phong_light(&material, color, n, s.direction, to_eye, s.radiance);
+            let radiance = if lit == 1.0 { s.radiance } else { s.radiance * lit };
+            local += shade::phong_light(&material, color, n, s.direction, to_eye, radiance);
         }
         LocalShade { local, reflectivity: material.reflectivity, normal: n, origin }
     }
 
-    /// Whether anything blocks `ray` for `t` in `(0, t_max)`; `light`: the
-    /// light the ray goes to, whose depth bound may shorten the walk.
+    /// Whether anything blocks `ray` for `t` in `(0, t_max)` completely
+    /// (see [`Tracer::transmittance`]).
     pub fn occluded(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>, light: Option<usize>) -> bool {
+        self.transmittance(ray, t_max, own_surface, light) == 0.0
+    }
+
+    /// The fraction of light that passes along `ray` for `t` in
+    /// `(0, t_max)`: 0 if a plane, an opaque surface (or its cap) or an
+    /// opaque shadow-casting slice blocks it, else the product of `1 − α`
+    /// over the crossings of translucent surfaces and slices (1: nothing in
+    /// the way). `own_surface`: the surface the ray leaves; `light`: the
+    /// light it goes to, whose depth bound may shorten the walk.
+    pub fn transmittance(&mut self, ray: &Ray, t_max: f64, own_surface: Option<usize>, light: Option<usize>) -> f64 {
         self.stats.shadow_rays += 1;
         let scene = self.prep.scene();
         if scene.planes.iter().any(|p| p.hit(ray, 0.0, t_max).is_some_and(|t| t < t_max)) {
             self.stats.shadow_occluded_plane += 1;
-            return true;
+            return 0.0;
+        }
+        let mut through = 1.0;
+        for sl in scene.slices.iter().filter(|s| s.shadows) {
+            if sl.hit(&scene.volumes[sl.volume], ray, 0.0, t_max).is_some() {
+                through *= 1.0 - sl.opacity;
+            }
+        }
+        if through == 0.0 {
+            self.stats.shadow_occluded_plane += 1;
+            return 0.0;
         }
         let mut trav = TraversalStats::default();
-        let result = match scene.settings.shadows {
+        let blocked = match scene.settings.shadows {
             ShadowMode::Naive | ShadowMode::Off => {
                 self.stats.shadow_exact_tests += 1;
                 self.naive_occluded(ray, t_max, &mut trav)
             }
             ShadowMode::Fast => self.fast_occluded(ray, t_max, own_surface, light, &mut trav),
         };
+        if !blocked && self.clipped_or_translucent {
+            through *= self.special_transmittance(ray, t_max, own_surface, light, &mut trav);
+        }
         self.stats.add_traversal(trav);
-        result
+        if blocked || through == 0.0 {
+            return 0.0;
+        }
+        if through < 1.0 {
+            self.stats.shadow_attenuated += 1;
+        }
+        through
     }
 
-    /// The naive test over every surface.
+    /// The naive test over every opaque unclipped surface.
     fn naive_occluded(&self, ray: &Ray, t_max: f64, trav: &mut TraversalStats) -> bool {
         let method = self.prep.scene().settings.intersection;
-        self.surfaces.iter().any(|(field, to_index)| {
+        self.surfaces.iter().zip(&self.special).any(|((field, to_index), &special)| {
             let r = ray.transformed(to_index);
-            shadow::naive_blocked(Search::new(field, &r, method, trav), t_max)
+            !special && shadow::naive_blocked(Search::new(field, &r, method, trav), 0.0, t_max)
         })
     }
 
-    /// The paper's fast test over every surface (see [`shadow`]).
+    /// The paper's fast test over every opaque unclipped surface (see [`shadow`]).
     fn fast_occluded(
         &mut self,
         ray: &Ray,
@@ -265,10 +407,13 @@ impl<'p, 's> Tracer<'p, 's> {
         // each shadow ray is counted once: by what decided it
         let mut needed_exact = false;
         for si in 0..self.surfaces.len() {
+            if self.special[si] {
+                continue;
+            }
             let (field, to_index) = self.surfaces[si];
             let r = ray.transformed(&to_index);
             let search = Search::new(&field, &r, method, trav);
-            let verdict = shadow::fast_test(search, t_walk, own_surface == Some(si), &mut self.pending);
+            let verdict = shadow::fast_test(search, 0.0, t_walk, own_surface == Some(si), &mut self.pending);
             match verdict {
                 FastShadow::Interior => {
                     self.stats.shadow_occluded_interior += 1;

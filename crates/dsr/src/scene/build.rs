@@ -22,13 +22,13 @@ use toml::Spanned;
 use crate::colormap::Colormap;
 use crate::math::DVec3;
 use crate::scene::desc::{
-    line_col, scene_error, CameraDesc, ImageDesc, LightDesc, LightKind, MaterialDesc, PlaneDesc, ProjectionName,
-    SceneDesc, SurfaceDesc, VolumeDesc,
+    line_col, scene_error, CameraDesc, ClipDesc, ImageDesc, LightDesc, LightKind, MaterialDesc, PlaneDesc,
+    ProjectionName, SceneDesc, SliceDesc, SurfaceDesc, TextureDesc, VolumeDesc,
 };
 use crate::scene::source::make_volume;
 use crate::scene::{
-    auto_camera, check, validate_material, volumes_bounds, Camera, Checker, Light, Plane, Projection, RenderSettings,
-    Scene, Surface, Texture, Transform, Volume,
+    auto_camera, check, validate_material, volumes_bounds, Camera, Checker, Clip, HalfSpace, Light, Plane, Projection,
+    RenderSettings, Scene, Slice, Surface, Texture, Transform, Volume,
 };
 use crate::shade::Material;
 use crate::{Error, Grid, Result};
@@ -85,6 +85,10 @@ pub struct SceneParts {
     pub surfaces: Vec<Surface>,
     /// Planes.
     pub planes: Vec<Plane>,
+    /// Clips.
+    pub clips: Vec<Clip>,
+    /// Slices.
+    pub slices: Vec<Slice>,
 }
 
 impl SceneParts {
@@ -120,6 +124,8 @@ impl SceneParts {
             volumes: self.volumes,
             surfaces: self.surfaces,
             planes: self.planes,
+            clips: self.clips,
+            slices: self.slices,
         };
         scene.validate()?;
         Ok(scene)
@@ -232,6 +238,10 @@ fn build(
     let surfaces =
         desc.surfaces.iter().enumerate().map(|(i, s)| surface(i, s, &names, &volumes, file)).collect::<Result<_>>()?;
     let planes = desc.planes.iter().enumerate().map(|(i, p)| plane(i, p, file)).collect::<Result<_>>()?;
+    let clips =
+        desc.clips.iter().enumerate().map(|(i, c)| clip(i, c, &names, &volumes, file)).collect::<Result<_>>()?;
+    let slices =
+        desc.slices.iter().enumerate().map(|(i, c)| slice(i, c, &names, &volumes, file)).collect::<Result<_>>()?;
     let camera = match &desc.camera {
         Some(c) => Some(c.get_ref().build().map_err(|e| file.at(&c.span(), e))?),
         None => None,
@@ -248,6 +258,8 @@ fn build(
         volumes,
         surfaces,
         planes,
+        clips,
+        slices,
     };
     parts.into_scene().map_err(|e| scene_error(file.path, None, e))
 }
@@ -305,14 +317,7 @@ fn volumes(
 /// `[[surfaces]]` number `i`; `names` are the volumes' names, in the order of `volumes`.
 fn surface(i: usize, s: &Spanned<SurfaceDesc>, names: &[&str], volumes: &[Volume], file: &File<'_>) -> Result<Surface> {
     let (span, d) = (s.span(), s.get_ref());
-    let known = || if names.is_empty() { "none".to_string() } else { names.join(", ") };
-    let find = |key: &str, n: &str| {
-        names
-            .iter()
-            .position(|x| *x == n)
-            .ok_or_else(|| file.at(&span, format!("surfaces[{i}].{key}: unknown volume {n:?}; defined: {}", known())))
-    };
-    let volume = find("volume", &d.volume)?;
+    let volume = find_volume(&format!("surfaces[{i}].volume"), &d.volume, names).map_err(|m| file.at(&span, m))?;
     let material = d
         .material()
         .build(&Material::default())
@@ -321,26 +326,104 @@ fn surface(i: usize, s: &Spanned<SurfaceDesc>, names: &[&str], volumes: &[Volume
         return Err(file.at(&span, format!("surfaces[{i}].iso must be finite")));
     }
     let texture = match &d.texture {
-        Some(t) => {
-            let tv = find("texture.volume", &t.volume)?;
-            let colormap = Colormap::from_name(&t.colormap)
-                .map_err(|e| file.at(&span, format!("surfaces[{i}].texture.colormap: {e}")))?;
-            let range = match t.range {
-                Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo != hi => (lo, hi),
-                Some(r) => {
-                    return Err(file
-                        .at(&span, format!("surfaces[{i}].texture.range {r:?} must be two different finite numbers")))
-                }
-                None => {
-                    let (lo, hi) = volumes[tv].grid().value_range();
-                    (lo as f64, hi as f64)
-                }
-            };
-            Some(Texture { volume: tv, colormap, range })
-        }
+        Some(t) => Some(texture(&format!("surfaces[{i}].texture"), t, names, volumes).map_err(|m| file.at(&span, m))?),
         None => None,
     };
-    Ok(Surface { volume, iso: d.iso, material, texture })
+    let opacity = check::unit_interval(&format!("surfaces[{i}].opacity"), d.opacity.unwrap_or(1.0))
+        .map_err(|m| file.at(&span, m))?;
+    Ok(Surface { volume, iso: d.iso, material, texture, opacity })
+}
+
+/// The index of the volume called `name`, or a message naming `key` and
+/// the volumes there are.
+fn find_volume(key: &str, name: &str, names: &[&str]) -> std::result::Result<usize, String> {
+    names.iter().position(|x| *x == name).ok_or_else(|| {
+        let known = if names.is_empty() { "none".to_string() } else { names.join(", ") };
+        format!("{key}: unknown volume {name:?}; defined: {known}")
+    })
+}
+
+/// A `texture = { ... }` table (of a surface, or a clip's `cap_texture`)
+/// at `key`.
+fn texture(key: &str, t: &TextureDesc, names: &[&str], volumes: &[Volume]) -> std::result::Result<Texture, String> {
+    let tv = find_volume(&format!("{key}.volume"), &t.volume, names)?;
+    let colormap = Colormap::from_name(&t.colormap).map_err(|e| format!("{key}.colormap: {e}"))?;
+    let range = value_range(key, t.range, &volumes[tv])?;
+    Ok(Texture { volume: tv, colormap, range })
+}
+
+/// A colour map's `range` at `key`: two different finite numbers, by
+/// default `volume`'s range of values.
+fn value_range(key: &str, range: Option<[f64; 2]>, volume: &Volume) -> std::result::Result<(f64, f64), String> {
+    match range {
+        Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo != hi => Ok((lo, hi)),
+        Some(r) => Err(format!("{key}.range {r:?} must be two different finite numbers")),
+        None => {
+            let (lo, hi) = volume.grid().value_range();
+            Ok((lo as f64, hi as f64))
+        }
+    }
+}
+
+/// `[[clips]]` number `i`.
+fn clip(i: usize, c: &Spanned<ClipDesc>, names: &[&str], volumes: &[Volume], file: &File<'_>) -> Result<Clip> {
+    let (span, d) = (c.span(), c.get_ref());
+    let key = format!("clips[{i}]");
+    let at = |m: String| file.at(&span, m);
+    let keep = match (d.point, d.normal, d.keep_box) {
+        (Some(p), Some(n), None) => vec![HalfSpace::new(&key, DVec3::from(p), DVec3::from(n)).map_err(at)?],
+        (None, None, Some(b)) => {
+            let lo = check::position(&format!("{key}.box.min"), DVec3::from(b.min)).map_err(at)?;
+            let hi = check::position(&format!("{key}.box.max"), DVec3::from(b.max)).map_err(at)?;
+            if !(lo.cmplt(hi).all()) {
+                return Err(at(format!("{key}.box: min {:?} must be below max {:?} on every axis", b.min, b.max)));
+            }
+            Clip::box_keep(lo, hi)
+        }
+        _ => return Err(at(format!("{key}: give either point and normal, or box = {{ min, max }}"))),
+    };
+    let volumes_cut = match &d.volumes {
+        Some(vs) => Some(
+            vs.iter()
+                .map(|n| find_volume(&format!("{key}.volumes"), n, names))
+                .collect::<std::result::Result<Vec<_>, _>>()
+                .map_err(at)?,
+        ),
+        None => None,
+    };
+    let cap_texture = match &d.cap_texture {
+        Some(t) => Some(texture(&format!("{key}.cap_texture"), t, names, volumes).map_err(at)?),
+        None => None,
+    };
+    Ok(Clip { keep, volumes: volumes_cut, cap: d.cap, cap_texture })
+}
+
+/// `[[slices]]` number `i`.
+fn slice(i: usize, s: &Spanned<SliceDesc>, names: &[&str], volumes: &[Volume], file: &File<'_>) -> Result<Slice> {
+    let (span, d) = (s.span(), s.get_ref());
+    let key = format!("slices[{i}]");
+    let at = |m: String| file.at(&span, m);
+    let vi = find_volume(&format!("{key}.volume"), &d.volume, names).map_err(at)?;
+    let vol = &volumes[vi];
+    let (point, normal) = match (d.axis, d.index, d.point, d.normal) {
+        (Some(axis), Some(index), None, None) => {
+            let a = axis.index();
+            let last = (vol.grid().dims()[a] - 1) as f64;
+            if !(0.0..=last).contains(&index) {
+                return Err(at(format!("{key}.index {index} must be in [0, {last}] (the samples along {axis:?})")));
+            }
+            Slice::axis_plane(vol, a, index)
+        }
+        (None, None, Some(p), Some(n)) => (
+            check::position(&format!("{key}.point"), DVec3::from(p)).map_err(at)?,
+            check::direction(&format!("{key}.normal"), DVec3::from(n)).map_err(at)?,
+        ),
+        _ => return Err(at(format!("{key}: give either axis and index, or point and normal"))),
+    };
+    let colormap = Colormap::from_name(&d.colormap).map_err(|e| at(format!("{key}.colormap: {e}")))?;
+    let range = value_range(&key, d.range, vol).map_err(at)?;
+    let opacity = check::unit_interval(&format!("{key}.opacity"), d.opacity).map_err(at)?;
+    Ok(Slice { volume: vi, point, normal, colormap, range, opacity, lit: d.lit, shadows: d.shadows })
 }
 
 /// `[[planes]]` number `i`.

@@ -93,6 +93,18 @@ pub fn coefficient(key: &str, v: f64) -> Result<f64, String> {
     }
 }
 
+/// `Ok` if `v` is in `[0, 1]` (an opacity).
+///
+/// # Errors
+/// `{key} {v} must be in [0, 1]`, naming `key`.
+pub fn unit_interval(key: &str, v: f64) -> Result<f64, String> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{key} {} must be in [0, 1]", num(v)))
+    }
+}
+
 /// `Ok` if `v` is finite, positive and at most [`WORLD_LIMIT`] (a length:
 /// a plane's size, a checker tile, an orthographic view height).
 ///

@@ -13,20 +13,24 @@
 pub mod build;
 pub mod camera;
 pub mod check;
+pub mod clip;
 pub mod desc;
 pub mod light;
 pub mod placement;
 pub mod plane;
 mod settings;
+pub mod slice;
 pub mod source;
 pub mod surface;
 
 pub use crate::shade::NormalMethod;
 pub use build::{build_scene, load_scene, load_scene_with_warnings, SceneParts};
 pub use camera::{Camera, Projection};
+pub use clip::{Clip, HalfSpace};
 pub use light::{Light, LightError, LightFocus, LightSample};
 pub use placement::{Transform, Volume};
 pub use plane::{Checker, Plane};
+pub use slice::Slice;
 pub use settings::{check_max_depth, RenderSettings, ShadowBound, ShadowMode, MAX_DEPTH_LIMIT};
 pub use surface::{validate_material, Surface, Texture};
 
@@ -56,6 +60,10 @@ pub struct Scene {
     pub surfaces: Vec<Surface>,
     /// Planes.
     pub planes: Vec<Plane>,
+    /// Clip planes and boxes (see [`clip`]).
+    pub clips: Vec<Clip>,
+    /// Slice planes (see [`slice`]).
+    pub slices: Vec<Slice>,
 }
 
 impl Scene {
@@ -94,11 +102,31 @@ impl Scene {
             if !s.iso.is_finite() {
                 return Err(Error::invalid(format!("surface {i}: iso must be finite")));
             }
+            check::unit_interval("opacity", s.opacity).map_err(|e| Error::invalid(format!("surface {i}: {e}")))?;
+        }
+        for (i, c) in self.clips.iter().enumerate() {
+            let bad_volume = c.volumes.iter().flatten().chain(c.cap_texture.iter().map(|t| &t.volume));
+            if bad_volume.into_iter().any(|&v| v >= self.volumes.len()) {
+                return Err(Error::invalid(format!("clip {i} names a missing volume")));
+            }
+        }
+        for (i, s) in self.slices.iter().enumerate() {
+            if s.volume >= self.volumes.len() {
+                return Err(Error::invalid(format!("slice {i} names a missing volume")));
+            }
+            check::unit_interval("opacity", s.opacity).map_err(|e| Error::invalid(format!("slice {i}: {e}")))?;
         }
         for (i, p) in self.planes.iter().enumerate() {
             validate_material(&p.material).map_err(|e| Error::invalid(format!("plane {i}: {e}")))?;
         }
         Ok(())
+    }
+
+    /// Whether any surface or slice is translucent (opacity below 1): then
+    /// camera rays composite every layer they cross
+    /// ([`crate::render::composite`]).
+    pub fn has_translucency(&self) -> bool {
+        self.surfaces.iter().any(|s| s.opacity < 1.0) || self.slices.iter().any(|s| s.opacity < 1.0)
     }
 
     /// The world-space box around every volume and finite plane (used to

@@ -27,6 +27,10 @@ pub struct Surface {
     pub material: Material,
     /// Optional second field mapped onto the surface.
     pub texture: Option<Texture>,
+    /// In [0, 1]: 1 is opaque; below 1, camera rays see through it, each
+    /// crossing composited front to back, and shadow rays lose that
+    /// fraction of their light at each crossing.
+    pub opacity: f64,
 }
 
 /// Checks a material's ranges: `reflectivity` in [0, 1]; `ambient`,

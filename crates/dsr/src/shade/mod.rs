@@ -4,6 +4,7 @@
 //! colours are **linear RGB**; the image is encoded to sRGB only when
 //! written.
 
+pub mod cut;
 pub mod phong;
 pub mod surface;
 

@@ -48,8 +48,10 @@ pub fn one_surface_scene(
         lights,
         settings: RenderSettings::default(),
         volumes: vec![vol],
-        surfaces: vec![Surface { volume: 0, iso, material: Material::default(), texture: None }],
+        surfaces: vec![Surface { volume: 0, iso, material: Material::default(), texture: None, opacity: 1.0 }],
         planes: vec![],
+        clips: vec![],
+        slices: vec![],
     }
 }
 

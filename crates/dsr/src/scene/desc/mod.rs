@@ -109,6 +109,7 @@
 //! shininess = 32.0
 //! reflectivity = 0.0          # in [0, 1]
 //! # texture = { volume = "temperature", colormap = "viridis", range = [lo, hi] }
+//! opacity = 1.0               # in [0, 1]; below 1 the surface is translucent (see below)
 //!
 //! [[planes]]
 //! point = [63.5, 63.5, 0.0]
@@ -117,7 +118,42 @@
 //! color = [0.8, 0.8, 0.8]
 //! checker = { color = [0.2, 0.2, 0.2], tile = 16.0 }   # optional
 //! reflectivity = 0.0
+//!
+//! [[clips]]                   # removes what lies on the side the normal points to
+//! point = [63.5, 63.5, 63.5]
+//! normal = [0.0, -1.0, 0.0]
+//! # box = { min = [0, 0, 0], max = [64, 64, 64] }   # instead of point/normal: keeps the inside
+//! volumes = ["hydrogen"]      # default: every volume (planes and slices are never clipped)
+//! cap = true                  # draw the cut face inside surfaces (default); false: see into them
+//! # cap_texture = { volume = "hydrogen", colormap = "gray", range = [0, 255] }
+//!
+//! [[slices]]                  # a plane of data through a volume, cut to its box
+//! volume = "hydrogen"
+//! axis = "z"                  # the grid axis, with index = sample index (fractional allowed);
+//! index = 63.5                # or point = [...] and normal = [...] in world space
+//! colormap = "gray"           # default gray
+//! # range = [0, 255]          # default: the volume's finite range
+//! opacity = 1.0               # in [0, 1]
+//! lit = false                 # shaded by the lights (default false: shows the data)
+//! shadows = false             # casts shadows (default false)
 //! ```
+//!
+//! # Seeing inside
+//! A surface with `opacity` below 1 is translucent: a camera ray shades
+//! every crossing of every surface along it, entering and leaving (a glass
+//! shell is seen twice), and composites them front to back,
+//! `C += T·α·c`, `T *= 1 − α`, stopping when the transmittance `T` falls
+//! below 1e-3; a crossing's colour includes its reflection. A shadow ray
+//! keeps `1 − α` of its light at each translucent crossing (and translucent
+//! slice with `shadows = true`); an opaque surface, a plane or an opaque
+//! slice blocks it.
+//!
+//! A clip keeps the intersection of its half-spaces (a box is six); several
+//! clips keep what all keep. Where a ray enters the kept part of a volume
+//! inside a surface, the cap (the cut face) is drawn with the surface's
+//! material, coloured by `cap_texture`, else by the surface's texture, else
+//! its colour; shadow and reflection rays see the clipped scene, and a cap
+//! casts shadows like the solid it closes.
 //!
 //! [`SceneDesc`] is the file as parsed: this module is the schema and
 //! nothing else. [`load_scene`] parses, loads the volumes
@@ -139,8 +175,10 @@ use toml::Spanned;
 use crate::scene::RenderSettings;
 use crate::{Error, Result};
 
+mod inside;
 mod volume;
 
+pub use inside::{AxisName, BoxDesc, ClipDesc, SliceDesc};
 pub use volume::{BlobDesc, CsgDesc, CsgOpName, ImplicitDesc, Orientation, TransformDesc, VolumeDesc};
 
 pub use crate::scene::build::{build_scene, load_scene, load_scene_with_warnings};
@@ -169,6 +207,12 @@ pub struct SceneDesc {
     /// `[[planes]]`.
     #[serde(default)]
     pub planes: Vec<Spanned<PlaneDesc>>,
+    /// `[[clips]]`.
+    #[serde(default)]
+    pub clips: Vec<Spanned<ClipDesc>>,
+    /// `[[slices]]`.
+    #[serde(default)]
+    pub slices: Vec<Spanned<SliceDesc>>,
 }
 
 /// `[image]`.
@@ -389,6 +433,8 @@ material_table! {
     after the material keys {
         /// Second field mapped onto the surface.
         pub texture: Option<TextureDesc>,
+        /// In [0, 1] (default 1, opaque).
+        pub opacity: Option<f64>,
     }
 }
 
