@@ -538,6 +538,61 @@ mod tests {
     }
 
     #[test]
+    fn opacity_clips_and_slices_are_read_and_checked_naming_the_key_and_the_line() {
+        let vol = "[volumes.s]\nimplicit = { type = \"sphere\", center = [0, 0, 0], radius = 1.0 }\n\
+                   bounds = [[-1.5, -1.5, -1.5], [1.5, 1.5, 1.5]]\nresolution = 9\n\n\
+                   [[surfaces]]\nvolume = \"s\"\niso = 0.0\nopacity = 0.25\n";
+        let s = build_text(&format!(
+            "{vol}[[clips]]\npoint = [0, 0, 0]\nnormal = [0, -2, 0]\ncap_texture = {{ volume = \"s\", colormap = \"gray\" }}\n\
+             [[clips]]\nbox = {{ min = [-1, -1, -1], max = [1, 1, 1] }}\nvolumes = [\"s\"]\ncap = false\n\
+             [[slices]]\nvolume = \"s\"\naxis = \"z\"\nindex = 4\nopacity = 0.5\n\
+             [[slices]]\nvolume = \"s\"\npoint = [0, 0, 0.5]\nnormal = [0, 0, 3]\nlit = true\nshadows = true\n"
+        ))
+        .unwrap();
+        assert_eq!(s.surfaces[0].opacity, 0.25);
+        assert!(s.has_translucency());
+        assert_eq!(s.clips[0].keep, [HalfSpace { normal: -DVec3::Y, offset: 0.0 }]);
+        assert!(s.clips[0].cap && s.clips[0].volumes.is_none());
+        let tex = s.clips[0].cap_texture.as_ref().unwrap();
+        assert_eq!((tex.volume, tex.colormap.name()), (0, "gray"));
+        assert_eq!((s.clips[1].keep.len(), s.clips[1].cap, s.clips[1].volumes.clone()), (6, false, Some(vec![0])));
+        // z index 4 of 9 samples over [-1.5, 1.5] is z = 0
+        assert!(s.slices[0].point.z.abs() < 1e-12 && s.slices[0].normal == DVec3::Z, "{:?}", s.slices[0]);
+        assert_eq!((s.slices[0].opacity, s.slices[0].lit, s.slices[0].colormap.name()), (0.5, false, "gray"));
+        assert_eq!((s.slices[1].normal, s.slices[1].lit, s.slices[1].shadows), (DVec3::Z, true, true));
+        let e = |extra: &str| build_text(&format!("{vol}{extra}")).unwrap_err().to_string();
+        assert_eq!(
+            e("[[clips]]\npoint = [0, 0, 0]\n"),
+            "s.toml: line 10, column 1: clips[0]: give either point and normal, or box = { min, max }"
+        );
+        assert_eq!(
+            e("[[clips]]\nbox = { min = [0, 0, 0], max = [1, 0, 1] }\n"),
+            "s.toml: line 10, column 1: clips[0].box: min [0.0, 0.0, 0.0] must be below max [1.0, 0.0, 1.0] on every axis"
+        );
+        assert_eq!(
+            e("[[clips]]\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\nvolumes = [\"t\"]\n"),
+            "s.toml: line 10, column 1: clips[0].volumes: unknown volume \"t\"; defined: s"
+        );
+        assert!(e("[[clips]]\npoint = [0, 0, 0]\nnormal = [0, 0, 0]\n")
+            .starts_with("s.toml: line 10, column 1: clips[0].normal [0.0, 0.0, 0.0] must be a finite, non-zero vector"));
+        assert_eq!(
+            e("[[slices]]\nvolume = \"s\"\naxis = \"x\"\nindex = 9\n"),
+            "s.toml: line 10, column 1: slices[0].index 9 must be in [0, 8] (the samples along X)"
+        );
+        assert_eq!(
+            e("[[slices]]\nvolume = \"s\"\naxis = \"x\"\n"),
+            "s.toml: line 10, column 1: slices[0]: give either axis and index, or point and normal"
+        );
+        assert!(e("[[slices]]\nvolume = \"s\"\naxis = \"w\"\nindex = 1\n").contains("line 12"));
+        assert_eq!(
+            e("[[slices]]\nvolume = \"s\"\naxis = \"x\"\nindex = 1\nopacity = 2\n"),
+            "s.toml: line 10, column 1: slices[0].opacity 2 must be in [0, 1]"
+        );
+        let e = build_text(&vol.replace("opacity = 0.25", "opacity = -0.5")).unwrap_err().to_string();
+        assert_eq!(e, "s.toml: line 6, column 1: surfaces[0].opacity -0.5 must be in [0, 1]");
+    }
+
+    #[test]
     fn the_render_table_is_the_settings() {
         let s = build_text("[render]\nshadows = \"naive\"\nmax_depth = 0\n").unwrap();
         assert_eq!(
