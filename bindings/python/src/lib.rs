@@ -7,6 +7,7 @@
 mod camera;
 mod convert;
 mod errors;
+mod inside;
 mod render;
 mod scene;
 mod volume;

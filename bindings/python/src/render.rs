@@ -226,6 +226,32 @@ pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
     Ok(v as u32)
 }
 
+/// `obj`, one number or a sequence of them (at least one); `what` names it.
+fn numbers(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    if let Ok(v) = convert::number(obj) {
+        return Ok(vec![v]);
+    }
+    let err = || PyValueError::new_err(format!("{what} must be a number or a list of numbers, got {}", convert::repr(obj)));
+    if obj.is_instance_of::<pyo3::types::PyString>() {
+        return Err(err());
+    }
+    let v: Vec<f64> =
+        obj.try_iter().map_err(|_| err())?.map(|i| convert::number(&i?).map_err(|_| err())).collect::<PyResult<_>>()?;
+    if v.is_empty() {
+        return Err(err());
+    }
+    Ok(v)
+}
+
+/// `v` for `n` surfaces: one value for all, or one per surface.
+fn per_surface(v: Vec<f64>, n: usize, what: &str) -> PyResult<Vec<f64>> {
+    match v.len() {
+        1 => Ok(vec![v[0]; n]),
+        l if l == n => Ok(v),
+        l => Err(PyValueError::new_err(format!("{what} has {l} values for {n} isovalues: give one, or one per isovalue"))),
+    }
+}
+
 /// Renders the isosurface ``iso`` of ``volume`` and returns the image as an
 /// ``(height, width, 3)`` uint8 sRGB array (or a ``RenderResult`` with depth,
 /// normals and stats when ``return_result=True``).
@@ -248,18 +274,31 @@ pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
 /// ``diffuse``, ``specular``, ``shininess`` and ``reflectivity`` are the
 /// Phong material. ``max_depth`` (mirror bounces) is at most 100. The GIL is released while rendering; Ctrl-C stops the
 /// render and raises ``KeyboardInterrupt``.
+///
+/// Several surfaces: ``iso`` may be a list of isovalues; then ``opacity``
+/// (each in [0, 1], default 1: below 1 the surface is translucent, every
+/// crossing composited front to back) and ``color`` may be one value for
+/// all or a list with one per isovalue. ``clip`` is a dict with the keys of
+/// a scene file's ``[[clips]]`` (``point`` and ``normal``, or ``box`` =
+/// ``{"min": ..., "max": ...}``; ``cap``; ``cap_texture`` = ``{"colormap":
+/// ..., "range": ...}``, of this volume) or a list of them; ``slices`` a
+/// dict or list of dicts with the keys of ``[[slices]]`` (``axis`` and
+/// ``index``, or ``point`` and ``normal``; ``colormap``, ``range``,
+/// ``opacity``, ``lit``, ``shadows``). World coordinates are the volume's
+/// (index times spacing plus origin).
 #[pyfunction]
 #[pyo3(signature = (
     volume, *, iso, width = 512, height = 512, camera = None, lights = None, shadows = "fast",
     max_depth = 10, intersection = "exact", normals = "central", samples = 1,
     color = None, background = None, ambient = None, diffuse = None, specular = None,
-    shininess = None, reflectivity = None, return_result = false
+    shininess = None, reflectivity = None, opacity = None, clip = None, slices = None,
+    return_result = false
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn render<'py>(
     py: Python<'py>,
     volume: &Bound<'py, PyAny>,
-    iso: f64,
+    iso: &Bound<'py, PyAny>,
     width: i64,
     height: i64,
     camera: Option<&Bound<'py, PyAny>>,
@@ -276,25 +315,44 @@ pub fn render<'py>(
     specular: Option<f64>,
     shininess: Option<f64>,
     reflectivity: Option<f64>,
+    opacity: Option<&Bound<'py, PyAny>>,
+    clip: Option<&Bound<'py, PyAny>>,
+    slices: Option<&Bound<'py, PyAny>>,
     return_result: bool,
 ) -> PyResult<Py<PyAny>> {
     let grid = match volume.cast::<Volume>() {
         Ok(v) => v.get().grid.clone(),
         Err(_) => Arc::new(convert::grid_from_array(volume, [1.0; 3], [0.0; 3])?),
     };
-    if !iso.is_finite() {
-        return Err(PyValueError::new_err(format!("iso = {iso} must be finite")));
+    let isos = numbers(iso, "iso")?;
+    if let Some(bad) = isos.iter().find(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err(format!("iso = {bad} must be finite")));
     }
-    let material = MaterialDesc {
-        color: color.map(|c| vec3(c, "color")).transpose()?,
-        ambient,
-        diffuse,
-        specular,
-        shininess,
-        reflectivity,
+    let n = isos.len();
+    let opacities = match opacity {
+        Some(o) => per_surface(numbers(o, "opacity")?, n, "opacity")?,
+        None => vec![1.0; n],
+    };
+    let colors: Vec<Option<[f64; 3]>> = match color {
+        Some(c) => match vec3(c, "color") {
+            Ok(one) => vec![Some(one); n],
+            Err(_) if c.len().is_ok_and(|l| l == n) && n > 1 => c
+                .try_iter()?
+                .enumerate()
+                .map(|(i, item)| vec3(&item?, &format!("color[{i}]")).map(Some))
+                .collect::<PyResult<_>>()?,
+            Err(e) => return Err(e),
+        },
+        None => vec![None; n],
+    };
+    let mut surfaces = Vec::with_capacity(n);
+    for (i, (&iso, color)) in isos.iter().zip(colors).enumerate() {
+        let material = MaterialDesc { color, ambient, diffuse, specular, shininess, reflectivity }
+            .build(&Material::default())
+            .py()?;
+        let opacity = dsr::scene::check::unit_interval("opacity", opacities[i]).map_err(PyValueError::new_err)?;
+        surfaces.push(Surface { volume: 0, iso, material, texture: None, opacity });
     }
-    .build(&Material::default())
-    .py()?;
     let mut image = ImageDesc {
         width: count(width, "width", 1, u32::MAX as i64)?,
         height: count(height, "height", 1, u32::MAX as i64)?,
@@ -311,7 +369,9 @@ pub fn render<'py>(
         max_depth: count(max_depth, "max_depth", 0, dsr::scene::MAX_DEPTH_LIMIT as i64)?,
         ..RenderSettings::default()
     };
-    let placed = dsr::scene::Volume::new("volume", grid, &Transform::default()).py()?;
+    let placed = vec![dsr::scene::Volume::new("volume", grid, &Transform::default()).py()?];
+    let clips = crate::inside::clips_from_py(clip, &placed)?;
+    let slices = crate::inside::slices_from_py(slices, &placed)?;
     let camera = camera.map(|c| Camera::from_py(c).map(|c| c.inner)).transpose()?;
     let lights = lights.map(lights_from_py).transpose()?;
     let scene = SceneParts {
@@ -319,11 +379,11 @@ pub fn render<'py>(
         camera,
         lights,
         settings,
-        volumes: vec![placed],
-        surfaces: vec![Surface { volume: 0, iso, material, texture: None, opacity: 1.0 }],
+        volumes: placed,
+        surfaces,
         planes: Vec::new(),
-        clips: Vec::new(),
-        slices: Vec::new(),
+        clips,
+        slices,
     }
     .into_scene()
     .py()?;

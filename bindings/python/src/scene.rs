@@ -43,7 +43,22 @@ impl Scene {
         Ok(Self { inner, path })
     }
 
-    /// The scene file.
+    /// A scene from TOML ``text`` (the scene file's keys); data files are
+    /// relative to the folder ``base``. Raises as ``Scene.load`` does.
+    #[staticmethod]
+    #[pyo3(signature = (text, base = PathBuf::from(".")))]
+    fn from_toml(py: Python<'_>, text: &str, base: PathBuf) -> PyResult<Self> {
+        let path = base.join("<text>");
+        let inner = py
+            .detach(|| {
+                let desc = dsr::scene::desc::SceneDesc::parse(text, &path)?;
+                dsr::scene::build_scene(desc, text, &path, &base)
+            })
+            .py()?;
+        Ok(Self { inner, path })
+    }
+
+    /// The scene file (for ``from_toml``, ``base / "<text>"``).
     #[getter]
     fn path(&self) -> PathBuf {
         self.path.clone()

@@ -140,6 +140,8 @@ class Scene:
 
     @staticmethod
     def load(path: _Path) -> Scene: ...
+    @staticmethod
+    def from_toml(text: str, base: _Path = ".") -> Scene: ...
     @property
     def path(self) -> Path: ...
     @property
@@ -168,7 +170,7 @@ _Lights = Sequence[Mapping[str, Any]] | None
 def render(
     volume: Volume | npt.ArrayLike,
     *,
-    iso: float,
+    iso: float | Sequence[float],
     width: int = 512,
     height: int = 512,
     camera: _CameraArg = None,
@@ -178,20 +180,23 @@ def render(
     intersection: Literal["linear", "exact"] = "exact",
     normals: Literal["central", "trilinear"] = "central",
     samples: int = 1,
-    color: _Vec3 | None = None,
+    color: _Vec3 | Sequence[_Vec3] | None = None,
     background: _Vec3 | None = None,
     ambient: float | None = None,
     diffuse: float | None = None,
     specular: float | None = None,
     shininess: float | None = None,
     reflectivity: float | None = None,
+    opacity: float | Sequence[float] | None = None,
+    clip: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
+    slices: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
     return_result: Literal[False] = False,
 ) -> npt.NDArray[np.uint8]: ...
 @overload
 def render(
     volume: Volume | npt.ArrayLike,
     *,
-    iso: float,
+    iso: float | Sequence[float],
     width: int = 512,
     height: int = 512,
     camera: _CameraArg = None,
@@ -201,20 +206,23 @@ def render(
     intersection: Literal["linear", "exact"] = "exact",
     normals: Literal["central", "trilinear"] = "central",
     samples: int = 1,
-    color: _Vec3 | None = None,
+    color: _Vec3 | Sequence[_Vec3] | None = None,
     background: _Vec3 | None = None,
     ambient: float | None = None,
     diffuse: float | None = None,
     specular: float | None = None,
     shininess: float | None = None,
     reflectivity: float | None = None,
+    opacity: float | Sequence[float] | None = None,
+    clip: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
+    slices: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
     return_result: Literal[True],
 ) -> RenderResult: ...
 @overload
 def render(
     volume: Volume | npt.ArrayLike,
     *,
-    iso: float,
+    iso: float | Sequence[float],
     width: int = 512,
     height: int = 512,
     camera: _CameraArg = None,
@@ -224,13 +232,16 @@ def render(
     intersection: Literal["linear", "exact"] = "exact",
     normals: Literal["central", "trilinear"] = "central",
     samples: int = 1,
-    color: _Vec3 | None = None,
+    color: _Vec3 | Sequence[_Vec3] | None = None,
     background: _Vec3 | None = None,
     ambient: float | None = None,
     diffuse: float | None = None,
     specular: float | None = None,
     shininess: float | None = None,
     reflectivity: float | None = None,
+    opacity: float | Sequence[float] | None = None,
+    clip: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
+    slices: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
     return_result: bool = False,
 ) -> npt.NDArray[np.uint8] | RenderResult: ...
 def load_volume(

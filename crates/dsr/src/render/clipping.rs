@@ -70,6 +70,7 @@ impl Tracer<'_, '_> {
     /// `[t_min, t_max]`: the cap where the ray enters the kept part inside
     /// the solid, else the first crossing in the kept part, else the cap
     /// where it leaves it inside the solid.
+    #[inline(never)]
     pub(super) fn first_clipped(
         &self,
         si: usize,

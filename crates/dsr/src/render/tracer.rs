@@ -192,18 +192,17 @@ impl<'p, 's> Tracer<'p, 's> {
         let mut best: Option<(f64, Target)> = None;
         let mut t_best = t_max;
         let mut trav = TraversalStats::default();
-        for si in 0..self.surfaces.len() {
+        for (si, ((field, to_index), clips)) in self.surfaces.iter().zip(&self.clips_of).enumerate() {
             if si < 64 && (mask >> si) & 1 == 0 {
                 continue;
             }
-            let found = if self.clips_of[si].is_empty() {
-                let (field, to_index) = &self.surfaces[si];
+            if clips.is_empty() {
                 let r = ray.transformed(to_index);
-                first_hit(field, &r, t_min, t_best, method, &mut trav).map(|hit| (hit.t, Target::Surface(si, hit)))
-            } else {
-                self.first_clipped(si, ray, t_min, t_best, &mut trav)
-            };
-            if let Some((t, target)) = found {
+                if let Some(hit) = first_hit(field, &r, t_min, t_best, method, &mut trav) {
+                    t_best = hit.t;
+                    best = Some((hit.t, Target::Surface(si, hit)));
+                }
+            } else if let Some((t, target)) = self.first_clipped(si, ray, t_min, t_best, &mut trav) {
                 t_best = t;
                 best = Some((t, target));
             }
@@ -215,32 +214,52 @@ impl<'p, 's> Tracer<'p, 's> {
                 best = Some((t, Target::Plane(pi)));
             }
         }
-        for (k, sl) in scene.slices.iter().enumerate() {
-            if sl.opacity < 1.0 {
-                continue;
-            }
-            if let Some(h) = sl.hit(&scene.volumes[sl.volume], ray, t_min, t_best) {
-                t_best = h.t;
-                best = Some((h.t, Target::Slice(k, h)));
-            }
+        if !scene.slices.is_empty() {
+            self.nearest_slice(ray, t_min, t_best, &mut best);
         }
         best
     }
 
+    /// [`Tracer::surface_point`] of a cap (out of line, as is
+    /// [`Tracer::slice_point`]: the common hits stay small).
+    #[inline(never)]
+    fn cap_point(&self, ray: &Ray, t: f64, surface: usize, clip: usize, plane: usize) -> SurfacePoint {
+        let offset = self.prep.spawn_offset(Some(surface));
+        SurfacePoint::on_cap(self.prep.scene(), surface, clip, plane, ray, t, offset)
+    }
+
+    /// [`Tracer::surface_point`] of slice `k`, hit at `h`.
+    #[inline(never)]
+    fn slice_point(&self, ray: &Ray, t: f64, k: usize, h: SliceHit) -> SurfacePoint {
+        let scene = self.prep.scene();
+        let offset = crate::shade::surface::SPAWN_OFFSET_VOXELS * scene.volumes[scene.slices[k].volume].min_spacing_world();
+        SurfacePoint::on_slice(scene, k, ray, t, h.value, offset)
+    }
+
+    /// The nearest opaque slice in `(t_min, t_max)`, into `best`.
+    #[inline(never)]
+    fn nearest_slice(&self, ray: &Ray, t_min: f64, mut t_max: f64, best: &mut Option<(f64, Target)>) {
+        let scene = self.prep.scene();
+        for (k, sl) in scene.slices.iter().enumerate() {
+            if sl.opacity < 1.0 {
+                continue;
+            }
+            if let Some(h) = sl.hit(&scene.volumes[sl.volume], ray, t_min, t_max) {
+                t_max = h.t;
+                *best = Some((h.t, Target::Slice(k, h)));
+            }
+        }
+    }
+
     /// The shading frame of the hit at `t` on `target` (see [`SurfacePoint`]).
+    #[inline]
     pub fn surface_point(&self, ray: &Ray, t: f64, target: &Target) -> SurfacePoint {
         let scene = self.prep.scene();
         match *target {
             Target::Surface(si, hit) => SurfacePoint::on_volume(scene, si, ray, t, &hit),
             Target::Plane(pi) => SurfacePoint::on_plane(ray, t, &scene.planes[pi], self.prep.spawn_offset(None)),
-            Target::Cap { surface, clip, plane } => {
-                SurfacePoint::on_cap(scene, surface, clip, plane, ray, t, self.prep.spawn_offset(Some(surface)))
-            }
-            Target::Slice(k, h) => {
-                let v = scene.slices[k].volume;
-                let offset = crate::shade::surface::SPAWN_OFFSET_VOXELS * scene.volumes[v].min_spacing_world();
-                SurfacePoint::on_slice(scene, k, ray, t, h.value, offset)
-            }
+            Target::Cap { surface, clip, plane } => self.cap_point(ray, t, surface, clip, plane),
+            Target::Slice(k, h) => self.slice_point(ray, t, k, h),
         }
     }
 

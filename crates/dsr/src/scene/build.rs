@@ -367,63 +367,81 @@ fn value_range(key: &str, range: Option<[f64; 2]>, volume: &Volume) -> std::resu
 
 /// `[[clips]]` number `i`.
 fn clip(i: usize, c: &Spanned<ClipDesc>, names: &[&str], volumes: &[Volume], file: &File<'_>) -> Result<Clip> {
-    let (span, d) = (c.span(), c.get_ref());
-    let key = format!("clips[{i}]");
-    let at = |m: String| file.at(&span, m);
-    let keep = match (d.point, d.normal, d.keep_box) {
-        (Some(p), Some(n), None) => vec![HalfSpace::new(&key, DVec3::from(p), DVec3::from(n)).map_err(at)?],
-        (None, None, Some(b)) => {
-            let lo = check::position(&format!("{key}.box.min"), DVec3::from(b.min)).map_err(at)?;
-            let hi = check::position(&format!("{key}.box.max"), DVec3::from(b.max)).map_err(at)?;
-            if !(lo.cmplt(hi).all()) {
-                return Err(at(format!("{key}.box: min {:?} must be below max {:?} on every axis", b.min, b.max)));
-            }
-            Clip::box_keep(lo, hi)
-        }
-        _ => return Err(at(format!("{key}: give either point and normal, or box = {{ min, max }}"))),
-    };
-    let volumes_cut = match &d.volumes {
-        Some(vs) => Some(
-            vs.iter()
-                .map(|n| find_volume(&format!("{key}.volumes"), n, names))
-                .collect::<std::result::Result<Vec<_>, _>>()
-                .map_err(at)?,
-        ),
-        None => None,
-    };
-    let cap_texture = match &d.cap_texture {
-        Some(t) => Some(texture(&format!("{key}.cap_texture"), t, names, volumes).map_err(at)?),
-        None => None,
-    };
-    Ok(Clip { keep, volumes: volumes_cut, cap: d.cap, cap_texture })
+    ClipDesc::build(c.get_ref(), &format!("clips[{i}]"), names, volumes).map_err(|m| file.at(&c.span(), m))
 }
 
 /// `[[slices]]` number `i`.
 fn slice(i: usize, s: &Spanned<SliceDesc>, names: &[&str], volumes: &[Volume], file: &File<'_>) -> Result<Slice> {
-    let (span, d) = (s.span(), s.get_ref());
-    let key = format!("slices[{i}]");
-    let at = |m: String| file.at(&span, m);
-    let vi = find_volume(&format!("{key}.volume"), &d.volume, names).map_err(at)?;
-    let vol = &volumes[vi];
-    let (point, normal) = match (d.axis, d.index, d.point, d.normal) {
-        (Some(axis), Some(index), None, None) => {
-            let a = axis.index();
-            let last = (vol.grid().dims()[a] - 1) as f64;
-            if !(0.0..=last).contains(&index) {
-                return Err(at(format!("{key}.index {index} must be in [0, {last}] (the samples along {axis:?})")));
+    SliceDesc::build(s.get_ref(), &format!("slices[{i}]"), names, volumes).map_err(|m| file.at(&s.span(), m))
+}
+
+impl ClipDesc {
+    /// The clip, its volumes named among `names` (the names of `volumes`);
+    /// `key` names it in messages (`clips[0]`).
+    ///
+    /// # Errors
+    /// A message naming the key: neither or both of a plane and a box, an
+    /// empty box, a bad point or normal, an unknown volume or colour map.
+    pub fn build(&self, key: &str, names: &[&str], volumes: &[Volume]) -> std::result::Result<Clip, String> {
+        let keep = match (self.point, self.normal, self.keep_box) {
+            (Some(p), Some(n), None) => vec![HalfSpace::new(key, DVec3::from(p), DVec3::from(n))?],
+            (None, None, Some(b)) => {
+                let lo = check::position(&format!("{key}.box.min"), DVec3::from(b.min))?;
+                let hi = check::position(&format!("{key}.box.max"), DVec3::from(b.max))?;
+                if !(lo.cmplt(hi).all()) {
+                    return Err(format!("{key}.box: min {:?} must be below max {:?} on every axis", b.min, b.max));
+                }
+                Clip::box_keep(lo, hi)
             }
-            Slice::axis_plane(vol, a, index)
-        }
-        (None, None, Some(p), Some(n)) => (
-            check::position(&format!("{key}.point"), DVec3::from(p)).map_err(at)?,
-            check::direction(&format!("{key}.normal"), DVec3::from(n)).map_err(at)?,
-        ),
-        _ => return Err(at(format!("{key}: give either axis and index, or point and normal"))),
-    };
-    let colormap = Colormap::from_name(&d.colormap).map_err(|e| at(format!("{key}.colormap: {e}")))?;
-    let range = value_range(&key, d.range, vol).map_err(at)?;
-    let opacity = check::unit_interval(&format!("{key}.opacity"), d.opacity).map_err(at)?;
-    Ok(Slice { volume: vi, point, normal, colormap, range, opacity, lit: d.lit, shadows: d.shadows })
+            _ => return Err(format!("{key}: give either point and normal, or box = {{ min, max }}")),
+        };
+        let volumes_cut = match &self.volumes {
+            Some(vs) => Some(
+                vs.iter()
+                    .map(|n| find_volume(&format!("{key}.volumes"), n, names))
+                    .collect::<std::result::Result<Vec<_>, _>>()?,
+            ),
+            None => None,
+        };
+        let cap_texture = match &self.cap_texture {
+            Some(t) => Some(texture(&format!("{key}.cap_texture"), t, names, volumes)?),
+            None => None,
+        };
+        Ok(Clip { keep, volumes: volumes_cut, cap: self.cap, cap_texture })
+    }
+}
+
+impl SliceDesc {
+    /// The slice, its volume named among `names` (the names of `volumes`);
+    /// `key` names it in messages (`slices[0]`).
+    ///
+    /// # Errors
+    /// A message naming the key: neither or both of an axis index and a
+    /// plane, an index outside the grid, a bad point or normal, an unknown
+    /// volume or colour map, a bad range or opacity.
+    pub fn build(&self, key: &str, names: &[&str], volumes: &[Volume]) -> std::result::Result<Slice, String> {
+        let vi = find_volume(&format!("{key}.volume"), &self.volume, names)?;
+        let vol = &volumes[vi];
+        let (point, normal) = match (self.axis, self.index, self.point, self.normal) {
+            (Some(axis), Some(index), None, None) => {
+                let a = axis.index();
+                let last = (vol.grid().dims()[a] - 1) as f64;
+                if !(0.0..=last).contains(&index) {
+                    return Err(format!("{key}.index {index} must be in [0, {last}] (the samples along {axis:?})"));
+                }
+                Slice::axis_plane(vol, a, index)
+            }
+            (None, None, Some(p), Some(n)) => (
+                check::position(&format!("{key}.point"), DVec3::from(p))?,
+                check::direction(&format!("{key}.normal"), DVec3::from(n))?,
+            ),
+            _ => return Err(format!("{key}: give either axis and index, or point and normal")),
+        };
+        let colormap = Colormap::from_name(&self.colormap).map_err(|e| format!("{key}.colormap: {e}"))?;
+        let range = value_range(key, self.range, vol)?;
+        let opacity = check::unit_interval(&format!("{key}.opacity"), self.opacity)?;
+        Ok(Slice { volume: vi, point, normal, colormap, range, opacity, lit: self.lit, shadows: self.shadows })
+    }
 }
 
 /// `[[planes]]` number `i`.
