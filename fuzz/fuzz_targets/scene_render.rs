@@ -1,5 +1,6 @@
 //! Structure-aware scene fuzzer: an arbitrary scene (image, camera, lights,
-//! implicit or blob volumes with transforms, surfaces, planes, render
+//! implicit or blob volumes with transforms, surfaces (opaque or
+//! translucent), planes, clips (with or without caps), slices, render
 //! settings; numbers drawn from the whole `f32` range, NaN and infinities
 //! included) is written as TOML, loaded and, if it is accepted, rendered at
 //! most 8×8 under a 64 MiB memory budget. Checks: no panic, and an accepted
@@ -22,6 +23,8 @@ struct Input {
     volumes: Vec<VolumeIn>,
     surfaces: Vec<SurfaceIn>,
     planes: Vec<PlaneIn>,
+    clips: Vec<ClipIn>,
+    slices: Vec<SliceIn>,
     shadows: u8,
     intersection: bool,
     normals: bool,
@@ -74,6 +77,27 @@ struct SurfaceIn {
     color: [f32; 3],
     reflectivity: f32,
     shininess: f32,
+    opacity: Option<f32>,
+}
+
+#[derive(Arbitrary, Debug)]
+struct ClipIn {
+    point: [f32; 3],
+    normal: [f32; 3],
+    keep_box: bool,
+    cap: bool,
+    cap_texture: bool,
+}
+
+#[derive(Arbitrary, Debug)]
+struct SliceIn {
+    volume: u8,
+    axis: Option<(u8, f32)>,
+    point: [f32; 3],
+    normal: [f32; 3],
+    opacity: f32,
+    lit: bool,
+    shadows: bool,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -200,6 +224,33 @@ fn toml(input: &Input) -> String {
                 num(surf.reflectivity),
                 num(surf.shininess)
             );
+            if let Some(o) = surf.opacity {
+                let _ = writeln!(s, "opacity = {}\n", num(o));
+            }
+        }
+        for c in input.clips.iter().take(2) {
+            if c.keep_box {
+                let _ = writeln!(s, "[[clips]]\nbox = {{ min = {}, max = {} }}", vec3(c.point), vec3(c.normal));
+            } else {
+                let _ = writeln!(s, "[[clips]]\npoint = {}\nnormal = {}", vec3(c.point), vec3(c.normal));
+            }
+            let _ = writeln!(s, "cap = {}", c.cap);
+            if c.cap_texture {
+                let _ = writeln!(s, "cap_texture = {{ volume = \"v0\", colormap = \"gray\" }}");
+            }
+            s.push('\n');
+        }
+        for sl in input.slices.iter().take(2) {
+            let _ = writeln!(s, "[[slices]]\nvolume = \"v{}\"", sl.volume as usize % volumes.len());
+            match sl.axis {
+                Some((a, i)) => {
+                    let _ = writeln!(s, "axis = \"{}\"\nindex = {}", ["x", "y", "z"][a as usize % 3], num(i));
+                }
+                None => {
+                    let _ = writeln!(s, "point = {}\nnormal = {}", vec3(sl.point), vec3(sl.normal));
+                }
+            }
+            let _ = writeln!(s, "opacity = {}\nlit = {}\nshadows = {}\n", num(sl.opacity), sl.lit, sl.shadows);
         }
     }
     for p in input.planes.iter().take(2) {

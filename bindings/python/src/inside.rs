@@ -32,8 +32,9 @@ pub fn to_toml(obj: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut table = toml::Table::new();
         for (k, v) in d.iter() {
-            let name: String =
-                k.extract().map_err(|_| PyTypeError::new_err(format!("{key}: keys must be strings, got {}", repr(&k))))?;
+            let name: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("{key}: keys must be strings, got {}", repr(&k))))?;
             let value = to_toml(&v, &format!("{key}.{name}"))?;
             table.insert(name, value);
         }

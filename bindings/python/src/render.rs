@@ -231,14 +231,19 @@ fn numbers(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     if let Ok(v) = convert::number(obj) {
         return Ok(vec![v]);
     }
-    let err = || PyValueError::new_err(format!("{what} must be a number or a list of numbers, got {}", convert::repr(obj)));
+    let err = || {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what} must be a number or a list of numbers, got {}",
+            convert::repr(obj)
+        ))
+    };
     if obj.is_instance_of::<pyo3::types::PyString>() {
         return Err(err());
     }
     let v: Vec<f64> =
         obj.try_iter().map_err(|_| err())?.map(|i| convert::number(&i?).map_err(|_| err())).collect::<PyResult<_>>()?;
     if v.is_empty() {
-        return Err(err());
+        return Err(PyValueError::new_err(format!("{what} must not be an empty list")));
     }
     Ok(v)
 }
@@ -248,7 +253,9 @@ fn per_surface(v: Vec<f64>, n: usize, what: &str) -> PyResult<Vec<f64>> {
     match v.len() {
         1 => Ok(vec![v[0]; n]),
         l if l == n => Ok(v),
-        l => Err(PyValueError::new_err(format!("{what} has {l} values for {n} isovalues: give one, or one per isovalue"))),
+        l => Err(PyValueError::new_err(format!(
+            "{what} has {l} values for {n} isovalues: give one, or one per isovalue"
+        ))),
     }
 }
 
@@ -374,19 +381,10 @@ pub fn render<'py>(
     let slices = crate::inside::slices_from_py(slices, &placed)?;
     let camera = camera.map(|c| Camera::from_py(c).map(|c| c.inner)).transpose()?;
     let lights = lights.map(lights_from_py).transpose()?;
-    let scene = SceneParts {
-        image,
-        camera,
-        lights,
-        settings,
-        volumes: placed,
-        surfaces,
-        planes: Vec::new(),
-        clips,
-        slices,
-    }
-    .into_scene()
-    .py()?;
+    let scene =
+        SceneParts { image, camera, lights, settings, volumes: placed, surfaces, planes: Vec::new(), clips, slices }
+            .into_scene()
+            .py()?;
     let result = RenderResult::new(py, render_cancellable(py, &scene)?)?;
     if return_result {
         Ok(Py::new(py, result)?.into_any())

@@ -44,10 +44,12 @@ impl Scene {
     }
 
     /// A scene from TOML ``text`` (the scene file's keys); data files are
-    /// relative to the folder ``base``. Raises as ``Scene.load`` does.
+    /// relative to the folder ``base`` (default: the working folder). Raises
+    /// as ``Scene.load`` does.
     #[staticmethod]
-    #[pyo3(signature = (text, base = PathBuf::from(".")))]
-    fn from_toml(py: Python<'_>, text: &str, base: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (text, base = None))]
+    fn from_toml(py: Python<'_>, text: &str, base: Option<PathBuf>) -> PyResult<Self> {
+        let base = base.unwrap_or_else(|| PathBuf::from("."));
         let path = base.join("<text>");
         let inner = py
             .detach(|| {

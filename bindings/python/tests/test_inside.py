@@ -36,8 +36,10 @@ def test_opacity_and_colour_lists_must_match_the_isovalues(sphere):
         dsr.render(sphere, iso=[0.0, 0.1], opacity=[0.5, 0.5, 0.5])
     with pytest.raises(ValueError, match=r"opacity 1.5 must be in \[0, 1\]"):
         dsr.render(sphere, iso=0.0, opacity=1.5)
-    with pytest.raises(ValueError, match="iso must be a number or a list of numbers"):
+    with pytest.raises(TypeError, match="iso must be a number or a list of numbers"):
         dsr.render(sphere, iso="high")
+    with pytest.raises(ValueError, match="iso must not be an empty list"):
+        dsr.render(sphere, iso=[])
 
 
 def test_a_capped_clip_shows_the_cut_face_and_an_open_one_the_inside():

@@ -55,7 +55,13 @@ fn main() {
                     ..RenderSettings::default()
                 },
                 volumes: vec![Volume::new("m", Arc::new(v.grid), &Transform::default()).expect("volume")],
-                surfaces: vec![Surface { volume: 0, iso: 0.0, material: Material::default(), texture: None, opacity: 1.0 }],
+                surfaces: vec![Surface {
+                    volume: 0,
+                    iso: 0.0,
+                    material: Material::default(),
+                    texture: None,
+                    opacity: 1.0,
+                }],
                 planes: vec![],
                 clips: vec![],
                 slices: vec![],

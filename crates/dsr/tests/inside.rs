@@ -40,7 +40,8 @@ fn close(got: DVec3, want: DVec3, what: &str) {
 /// A sphere of radius 10 in a 33³ grid, seen orthographically from -y.
 fn sphere_scene(alpha: f64, c1: DVec3) -> Scene {
     let c = DVec3::splat(16.0);
-    let mut s = one_surface_scene(sphere_field(33, c, 10.0), Transform::default(), 0.0, ortho_y(c, 30.0), vec![], 33, 33);
+    let mut s =
+        one_surface_scene(sphere_field(33, c, 10.0), Transform::default(), 0.0, ortho_y(c, 30.0), vec![], 33, 33);
     s.background = DVec3::new(0.1, 0.2, 0.3);
     s.surfaces[0].material = flat(c1);
     s.surfaces[0].opacity = alpha;

@@ -127,11 +127,13 @@ impl<'p, 's> Tracer<'p, 's> {
             .iter()
             .map(|s| (0..scene.clips.len()).filter(|&ci| scene.clips[ci].cuts(s.volume)).collect())
             .collect();
-        let opaque_mask = scene
-            .surfaces
-            .iter()
-            .enumerate()
-            .fold(u64::MAX, |m, (si, s)| if si < 64 && s.opacity < 1.0 { m & !(1 << si) } else { m });
+        let opaque_mask = scene.surfaces.iter().enumerate().fold(u64::MAX, |m, (si, s)| {
+            if si < 64 && s.opacity < 1.0 {
+                m & !(1 << si)
+            } else {
+                m
+            }
+        });
         let special: Vec<bool> = scene
             .surfaces
             .iter()
@@ -232,7 +234,8 @@ impl<'p, 's> Tracer<'p, 's> {
     #[inline(never)]
     fn slice_point(&self, ray: &Ray, t: f64, k: usize, h: SliceHit) -> SurfacePoint {
         let scene = self.prep.scene();
-        let offset = crate::shade::surface::SPAWN_OFFSET_VOXELS * scene.volumes[scene.slices[k].volume].min_spacing_world();
+        let offset =
+            crate::shade::surface::SPAWN_OFFSET_VOXELS * scene.volumes[scene.slices[k].volume].min_spacing_world();
         SurfacePoint::on_slice(scene, k, ray, t, h.value, offset)
     }
 

@@ -591,8 +591,9 @@ mod tests {
             e("[[clips]]\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\nvolumes = [\"t\"]\n"),
             "s.toml: line 10, column 1: clips[0].volumes: unknown volume \"t\"; defined: s"
         );
-        assert!(e("[[clips]]\npoint = [0, 0, 0]\nnormal = [0, 0, 0]\n")
-            .starts_with("s.toml: line 10, column 1: clips[0].normal [0.0, 0.0, 0.0] must be a finite, non-zero vector"));
+        assert!(e("[[clips]]\npoint = [0, 0, 0]\nnormal = [0, 0, 0]\n").starts_with(
+            "s.toml: line 10, column 1: clips[0].normal [0.0, 0.0, 0.0] must be a finite, non-zero vector"
+        ));
         assert_eq!(
             e("[[slices]]\nvolume = \"s\"\naxis = \"x\"\nindex = 9\n"),
             "s.toml: line 10, column 1: slices[0].index 9 must be in [0, 8] (the samples along X)"

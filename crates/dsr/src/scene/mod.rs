@@ -30,8 +30,8 @@ pub use clip::{Clip, HalfSpace};
 pub use light::{Light, LightError, LightFocus, LightSample};
 pub use placement::{Transform, Volume};
 pub use plane::{Checker, Plane};
-pub use slice::Slice;
 pub use settings::{check_max_depth, RenderSettings, ShadowBound, ShadowMode, MAX_DEPTH_LIMIT};
+pub use slice::Slice;
 pub use surface::{validate_material, Surface, Texture};
 
 use crate::math::DVec3;
