@@ -83,7 +83,7 @@ mod tests {
             assert_eq!(serde_json::to_value(m).unwrap(), *n);
         }
         assert_eq!(setting_names::<ShadowMode>(), ["fast", "naive", "off"]);
-        assert_eq!(setting_names::<NormalMethod>(), ["central", "trilinear"]);
+        assert_eq!(setting_names::<NormalMethod>(), ["central", "trilinear", "smooth"]);
         assert_eq!(setting_names::<Method>(), ["linear", "exact"]);
         assert_eq!(parse_setting::<Method>("linear", "intersection method").unwrap(), Method::Linear);
     }
@@ -93,7 +93,7 @@ mod tests {
         let e = parse_setting::<ShadowBound>("always", "shadow bound").unwrap_err().to_string();
         assert_eq!(e, "unknown shadow bound \"always\"; expected one of: auto, on, off");
         let e = parse_setting::<NormalMethod>("Central", "normal method").unwrap_err().to_string();
-        assert_eq!(e, "unknown normal method \"Central\"; expected one of: central, trilinear");
+        assert_eq!(e, "unknown normal method \"Central\"; expected one of: central, trilinear, smooth");
         // a setting is a name, not a prefix or a padded name
         assert!(parse_setting::<ShadowMode>("fas", "shadow mode").is_err());
         assert!(parse_setting::<ShadowMode>(" fast", "shadow mode").is_err());

@@ -29,7 +29,9 @@ use super::phong::Material;
 use crate::intersect::Hit;
 use crate::math::{DVec3, Ray};
 use crate::scene::{Plane, Scene};
-use crate::volume::sample::{cell_corners, interpolated_gradient, trilinear, trilinear_gradient, value_at};
+use crate::volume::sample::{
+    bspline_gradient, cell_corners, interpolated_gradient, trilinear, trilinear_gradient, value_at,
+};
 
 /// Offset of secondary-ray origins from a volume surface, in voxels.
 pub const SPAWN_OFFSET_VOXELS: f64 = 1e-2;
@@ -47,6 +49,10 @@ pub enum NormalMethod {
     /// The exact gradient of the trilinear interpolant (the true normal of
     /// the surface being intersected; only C0 across cells).
     Trilinear,
+    /// The gradient of the tricubic B-spline approximation of the samples
+    /// (C1 across cells; no cell-sized pattern on 8-bit data; see
+    /// [`bspline_gradient`] and `docs/accuracy.md`).
+    Smooth,
 }
 
 impl std::str::FromStr for NormalMethod {
@@ -83,10 +89,11 @@ impl SurfacePoint {
         let g_index = match scene.settings.normals {
             NormalMethod::Central => interpolated_gradient(volume.grid(), hit.cell, hit.local),
             NormalMethod::Trilinear => g_interp,
+            NormalMethod::Smooth => bspline_gradient(volume.grid(), hit.cell, hit.local).1,
         };
+        let g_world = *volume.normal_from_index() * g_interp;
         let g = *volume.normal_from_index() * g_index;
-        // values above iso are inside: the outward normal is -gradient
-        let n = if g.length_squared() > 0.0 { -g.normalize() } else { -ray.dir.normalize() };
+        let n = shading_normal(g, g_world, ray.dir);
         let color = match &surface.texture {
             Some(tex) => {
                 let tv = &scene.volumes[tex.volume];
@@ -102,7 +109,6 @@ impl SurfacePoint {
         };
         let voxel = volume.min_spacing_world();
         let f = trilinear(&corners, hit.local) - surface.iso;
-        let g_world = *volume.normal_from_index() * g_interp;
         let eps = SPAWN_OFFSET_VOXELS * voxel;
         let spawn = spawn_origin(p, ray.dir, f, g_world, eps, voxel).unwrap_or(p);
         Self { position: p, normal: n, material: surface.material, color, spawn }.facing(ray, eps)
@@ -128,6 +134,58 @@ impl SurfacePoint {
         }
         self
     }
+}
+
+/// The least cosine between a shading normal and the way back along the
+/// ray, where the geometric normal's cosine is larger (see [`shading_normal`]).
+pub const MIN_FACING: f64 = 0.05;
+
+/// The unit shading normal at a volume hit reached along `dir`, from the
+/// estimated world gradient `g` (of the [`NormalMethod`]) and the geometric
+/// one `g_geo` (the interpolant's own gradient at the crossing).
+///
+/// Values above iso are inside, so a normal is a negated gradient. The
+/// geometric normal `n_g` is turned to face the ray (the side it came
+/// from); the shading normal `n_s` is turned **with it**, by the same sign,
+/// never by its own cosine: flipping an estimate that disagrees with the
+/// crossing in sign (a grazing hit) would turn it to the inside of the
+/// surface. Then, with `v = -dir` normalised, the rule: `n_s · v >=
+/// min(n_g · v, MIN_FACING)` — a shading normal never faces the side the
+/// ray came from less than the geometric normal does (up to
+/// [`MIN_FACING`]): where it would, it is turned towards `v` in the plane
+/// of `n_s` and `v` until equality. An estimate in agreement is returned
+/// bit for bit as before. Where the geometric gradient vanishes, `n_s` is
+/// turned to face the ray by itself; where `g` vanishes, the normal is `v`.
+#[inline]
+pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3) -> DVec3 {
+    if !(g.length_squared() > 0.0) {
+        return -dir.normalize();
+    }
+    // values above iso are inside: the outward normal is -gradient
+    let n = -g.normalize();
+    if !(g_geo.length_squared() > 0.0) {
+        return if n.dot(dir) > 0.0 { -n } else { n };
+    }
+    // the geometric normal faces the ray; the shading normal takes its sign
+    let flip = g_geo.dot(dir) < 0.0;
+    let n = if flip { -n } else { n };
+    let v = -dir.normalize();
+    let c_s = n.dot(v);
+    if c_s >= MIN_FACING {
+        return n;
+    }
+    let n_g = if flip { g_geo.normalize() } else { -g_geo.normalize() };
+    let c = n_g.dot(v).min(MIN_FACING);
+    if c_s >= c {
+        return n;
+    }
+    // turn n towards v until n . v = c, keeping its tangential direction
+    let t = n - v * c_s;
+    let len = t.length();
+    if !(len > 1e-12) {
+        return n_g;
+    }
+    t * ((1.0 - c * c).max(0.0).sqrt() / len) + v * c
 }
 
 /// The origin of secondary rays from a surface hit at `p`, reached along

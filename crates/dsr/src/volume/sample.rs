@@ -149,6 +149,67 @@ pub fn interpolated_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> DVec3 {
     lerp(y0, y1, u.z)
 }
 
+/// Uniform cubic B-spline weights at fraction `t` in [0, 1] for the samples
+/// at offsets -1, 0, 1, 2, and the weights of its derivative.
+#[inline(always)]
+fn bspline_weights(t: f64) -> ([f64; 4], [f64; 4]) {
+    let (t2, s) = (t * t, 1.0 - t);
+    let t3 = t2 * t;
+    let w = [s * s * s / 6.0, (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0, (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0, t3 / 6.0];
+    let d = [-0.5 * s * s, 1.5 * t2 - 2.0 * t, -1.5 * t2 + t + 0.5, 0.5 * t2];
+    (w, d)
+}
+
+/// The value and the gradient (per index unit) of the tricubic B-spline
+/// approximation of the samples at local `u` of cell `c`: the `smooth`
+/// normal estimate (Sigg and Hadwiger, GPU Gems 2, chapter 20, evaluated
+/// directly from the 4³ samples around the cell).
+///
+/// The B-spline does not interpolate the samples: it is the samples
+/// low-passed by the cubic B-spline kernel (variance 1/3 voxel² per axis),
+/// and its gradient is C1 across cells, so quantised (8-bit) data gives no
+/// cell-sized pattern. Samples beyond the grid's faces repeat the face's
+/// (clamp to edge). A NaN sample among the 64 makes the estimate fall back to
+/// [`interpolated_gradient`] (one-sided next to NaN) and the value to the
+/// trilinear one.
+pub fn bspline_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> (f64, DVec3) {
+    let dims = grid.dims();
+    let d = grid.data();
+    let (wx, dx) = bspline_weights(u.x);
+    let (wy, dy) = bspline_weights(u.y);
+    let (wz, dz) = bspline_weights(u.z);
+    // the four sample indices along each axis, clamped to the grid
+    let axis = |a: usize| {
+        let n = dims[a] as isize;
+        let c = c[a] as isize;
+        [-1, 0, 1, 2].map(|o| (c + o).clamp(0, n - 1) as usize)
+    };
+    let (ix, iy, iz) = (axis(0), axis(1), axis(2));
+    let (sy, sz) = (dims[0], dims[0] * dims[1]);
+    let (mut val, mut g) = (0.0, DVec3::ZERO);
+    let mut nan = false;
+    for z in 0..4 {
+        // over y: the x-smoothed and x-differentiated rows, weighted
+        let (mut sxy, mut dxy, mut sxdy) = (0.0, 0.0, 0.0);
+        for y in 0..4 {
+            let row = sy * iy[y] + sz * iz[z];
+            let v = ix.map(|i| d[row + i] as f64);
+            let sx = wx[0] * v[0] + wx[1] * v[1] + wx[2] * v[2] + wx[3] * v[3];
+            let gx = dx[0] * v[0] + dx[1] * v[1] + dx[2] * v[2] + dx[3] * v[3];
+            sxy += wy[y] * sx;
+            dxy += wy[y] * gx;
+            sxdy += dy[y] * sx;
+        }
+        nan |= sxy.is_nan();
+        val += wz[z] * sxy;
+        g += DVec3::new(wz[z] * dxy, wz[z] * sxdy, dz[z] * sxy);
+    }
+    if nan {
+        return (trilinear(&cell_corners(grid, c), u), interpolated_gradient(grid, c, u));
+    }
+    (val, g)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
