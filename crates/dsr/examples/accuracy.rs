@@ -8,8 +8,13 @@
 //! along the ray (only those can hold a crossing) the interpolant is sampled
 //! at 256 points, and the first sign change is bisected to 1e-12.
 //!
+//! The `normals` study (issue 17): on a u8-quantised sum of Gaussians,
+//! the angle between each normal estimate at a hit and the analytic
+//! gradient there, and the cost of each estimate.
+//!
 //! ```sh
 //! cargo run --release -p dsr --example accuracy [-- OUT_DIR]
+//! cargo run --release -p dsr --example accuracy -- normals
 //! ```
 
 use dsr::classify::CellClasses;
@@ -157,6 +162,9 @@ fn marschner_lobb(n: usize) -> Grid {
 }
 
 fn main() {
+    if std::env::args().nth(1).as_deref() == Some("normals") {
+        return normals::study();
+    }
     let out = std::env::args().nth(1).unwrap_or_else(|| "docs/images".into());
     let mut rows = vec![];
     let mut rng = Rng(7);
@@ -212,6 +220,179 @@ fn main() {
             let path = std::path::Path::new(&out).join(format!("{name}_{}.png", format!("{method:?}").to_lowercase()));
             img.write_png(&path).expect("write png");
             eprintln!("wrote {}", path.display());
+        }
+    }
+}
+
+/// The normals study: estimates against the analytic gradient.
+mod normals {
+    use super::*;
+    use dsr::shade::surface::shading_normal;
+    use dsr::shade::NormalMethod;
+    use dsr::volume::sample::{bspline_gradient, interpolated_gradient, locate, smooth_gradient, trilinear_gradient};
+    use std::time::Instant;
+
+    /// Gaussians (centre, sigma, amplitude) of the field; iso 20 on a field
+    /// quantised to integers: the surface's gradient is about 1-5 levels/voxel.
+    pub const BLOBS: [([f64; 3], f64, f64); 5] = [
+        ([30.0, 36.0, 36.0], 14.0, 24.0),
+        ([26.0, 30.0, 31.0], 9.0, 55.0),
+        ([40.0, 33.0, 33.0], 8.0, 45.0),
+        ([33.0, 41.0, 24.0], 7.0, 40.0),
+        ([31.0, 24.0, 42.0], 6.0, 32.0),
+    ];
+    pub const ISO: f64 = 20.0;
+
+    fn analytic(p: DVec3) -> (f64, DVec3) {
+        let (mut v, mut g) = (0.0, DVec3::ZERO);
+        for (c, s, a) in BLOBS {
+            let d = p - DVec3::from(c);
+            let e = a * (-d.length_squared() / (2.0 * s * s)).exp();
+            v += e;
+            g -= d * (e / (s * s));
+        }
+        (v, g)
+    }
+
+    pub fn quantised() -> Grid {
+        Grid::from_fn([64; 3], [1.0; 3], [0.0; 3], |i, j, k| {
+            analytic(DVec3::new(i as f64, j as f64, k as f64)).0.round().clamp(0.0, 255.0) as f32
+        })
+        .expect("valid grid")
+    }
+
+    /// A separable filtered gradient at every corner of the cell (derivative
+    /// taps `d` along the axis, smoothing taps `w` across), interpolated.
+    fn filtered(grid: &Grid, c: [usize; 3], u: DVec3, d: &[f64], w: &[f64]) -> DVec3 {
+        let r = (d.len() / 2) as isize;
+        let dims = grid.dims();
+        let at = |i: isize, j: isize, k: isize| {
+            let cl = |x: isize, n: usize| x.clamp(0, n as isize - 1) as usize;
+            grid.get(cl(i, dims[0]), cl(j, dims[1]), cl(k, dims[2])) as f64
+        };
+        let corner = |i: isize, j: isize, k: isize| {
+            let mut g = DVec3::ZERO;
+            for a in -r..=r {
+                for b in -r..=r {
+                    for e in -r..=r {
+                        let v = at(i + a, j + b, k + e);
+                        let (ia, ib, ie) = ((a + r) as usize, (b + r) as usize, (e + r) as usize);
+                        g += DVec3::new(d[ia] * w[ib] * w[ie], w[ia] * d[ib] * w[ie], w[ia] * w[ib] * d[ie]) * v;
+                    }
+                }
+            }
+            g
+        };
+        let mut g = [DVec3::ZERO; 8];
+        for (bit, gi) in g.iter_mut().enumerate() {
+            let (i, j, k) = (c[0] + (bit & 1), c[1] + ((bit >> 1) & 1), c[2] + (bit >> 2));
+            *gi = corner(i as isize, j as isize, k as isize);
+        }
+        let lerp = |a: DVec3, b: DVec3, t: f64| a + (b - a) * t;
+        let y0 = lerp(lerp(g[0], g[1], u.x), lerp(g[2], g[3], u.x), u.y);
+        let y1 = lerp(lerp(g[4], g[5], u.x), lerp(g[6], g[7], u.x), u.y);
+        lerp(y0, y1, u.z)
+    }
+
+    const SOBEL_D: [f64; 3] = [-0.5, 0.0, 0.5];
+    const SOBEL_W: [f64; 3] = [0.25, 0.5, 0.25];
+    // Farid and Simoncelli 2004, 5-tap derivative and prefilter
+    const FARID_D: [f64; 5] = [-0.104550, -0.292315, 0.0, 0.292315, 0.104550];
+    const FARID_W: [f64; 5] = [0.030320, 0.249724, 0.439911, 0.249724, 0.030320];
+
+    fn stats(mut e: Vec<f64>) -> (f64, f64, f64) {
+        e.sort_by(f64::total_cmp);
+        let mean = e.iter().sum::<f64>() / e.len().max(1) as f64;
+        let p95 = e[((e.len() as f64 * 0.95) as usize).min(e.len() - 1)];
+        (mean, p95, *e.last().unwrap_or(&0.0))
+    }
+
+    pub fn study() {
+        let grid = quantised();
+        let centre = DVec3::splat(32.0);
+        let cam = Camera::new(DVec3::new(150.0, -90.0, 110.0), centre, DVec3::Z, Projection::Perspective {
+            fov_y_radians: 0.6,
+        })
+        .expect("valid camera");
+        let s = scene(grid.clone(), ISO, Method::Exact, cam, 4);
+        let prep = Prepared::new(&s).expect("valid scene");
+        // random rays from outside towards the blobs
+        let mut rng = Rng(17);
+        let mut hits = vec![];
+        while hits.len() < 40_000 {
+            let d = loop {
+                let v = DVec3::new(rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0);
+                if v.length() > 0.1 && v.length() <= 1.0 {
+                    break v.normalize();
+                }
+            };
+            let target = centre + (DVec3::new(rng.next(), rng.next(), rng.next()) - 0.5) * 36.0;
+            let ray = Ray::new(target - d * 100.0, d);
+            if let Some(h) = prep.intersect(&ray, 0.0, f64::INFINITY) {
+                hits.push((ray, h.point));
+            }
+        }
+        let gmag: Vec<f64> = hits.iter().map(|(_, p)| analytic(*p).1.length()).collect();
+        let (gm, _, gmax) = stats(gmag.clone());
+        let mut gs = gmag;
+        gs.sort_by(f64::total_cmp);
+        println!(
+            "{} hits; |grad f| at the hits: p5 {:.2}, mean {:.2}, p95 {:.2}, max {:.2} levels/voxel",
+            hits.len(),
+            gs[gs.len() / 20],
+            gm,
+            gs[gs.len() * 19 / 20],
+            gmax
+        );
+        type Est<'a> = (&'a str, Box<dyn Fn([usize; 3], DVec3) -> DVec3 + 'a>);
+        let g = &grid;
+        let estimates: Vec<Est> = vec![
+            ("central (interpolated central differences)", Box::new(|c, u| interpolated_gradient(g, c, u))),
+            ("trilinear (the interpolant's gradient)", Box::new(|c, u| trilinear_gradient(&cell_corners(g, c), u))),
+            ("tricubic B-spline derivative (4³)", Box::new(|c, u| bspline_gradient(g, c, u).1)),
+            ("3³ separable (Sobel) at corners, interpolated", Box::new(|c, u| filtered(g, c, u, &SOBEL_D, &SOBEL_W))),
+            ("5³ separable (Farid) at corners, interpolated", Box::new(|c, u| filtered(g, c, u, &FARID_D, &FARID_W))),
+            ("smooth: the same 5³ filter, as one separable 6³ pass", Box::new(|c, u| smooth_gradient(g, c, u).1)),
+        ];
+        println!("| estimate | mean (°) | p95 (°) | max (°) | > 45° | ns per normal |");
+        println!("|---|---|---|---|---|---|");
+        let located: Vec<_> = hits.iter().map(|(r, p)| (r, *p, locate(g, *p))).collect();
+        for (name, est) in &estimates {
+            let t0 = Instant::now();
+            let mut sink = DVec3::ZERO;
+            for _ in 0..5 {
+                for (_, _, (c, u)) in &located {
+                    sink += est(*c, *u);
+                }
+            }
+            let ns = t0.elapsed().as_secs_f64() * 1e9 / (5 * located.len()) as f64;
+            std::hint::black_box(sink);
+            let errs: Vec<f64> = located
+                .iter()
+                .map(|(r, p, (c, u))| {
+                    let n = shading_normal(est(*c, *u), trilinear_gradient(&cell_corners(g, *c), *u), r.dir);
+                    let truth = -analytic(*p).1.normalize();
+                    n.dot(truth).clamp(-1.0, 1.0).acos().to_degrees()
+                })
+                .collect();
+            let over = errs.iter().filter(|&&e| e > 45.0).count();
+            let (mean, p95, max) = stats(errs);
+            println!("| {name} | {mean:.2} | {p95:.2} | {max:.1} | {over} | {ns:.0} |");
+        }
+        // the renderer's own normals, through the scene setting
+        for m in [NormalMethod::Central, NormalMethod::Trilinear, NormalMethod::Smooth] {
+            let mut s = s.clone();
+            s.settings.normals = m;
+            let prep = Prepared::new(&s).expect("valid scene");
+            let errs: Vec<f64> = hits
+                .iter()
+                .filter_map(|(r, p)| {
+                    let h = prep.intersect(r, 0.0, f64::INFINITY)?;
+                    Some(h.normal.dot(-analytic(*p).1.normalize()).clamp(-1.0, 1.0).acos().to_degrees())
+                })
+                .collect();
+            let (mean, p95, max) = stats(errs);
+            println!("renderer, normals = {m:?}: mean {mean:.2}°, p95 {p95:.2}°, max {max:.1}°");
         }
     }
 }

@@ -30,7 +30,7 @@ use crate::intersect::Hit;
 use crate::math::{DVec3, Ray};
 use crate::scene::{Plane, Scene};
 use crate::volume::sample::{
-    bspline_gradient, cell_corners, interpolated_gradient, trilinear, trilinear_gradient, value_at,
+    cell_corners, interpolated_gradient, smooth_gradient, trilinear, trilinear_gradient, value_at,
 };
 
 /// Offset of secondary-ray origins from a volume surface, in voxels.
@@ -49,9 +49,9 @@ pub enum NormalMethod {
     /// The exact gradient of the trilinear interpolant (the true normal of
     /// the surface being intersected; only C0 across cells).
     Trilinear,
-    /// The gradient of the tricubic B-spline approximation of the samples
-    /// (C1 across cells; no cell-sized pattern on 8-bit data; see
-    /// [`bspline_gradient`] and `docs/accuracy.md`).
+    /// A separable 5³ filtered gradient (Farid and Simoncelli's 5-tap
+    /// derivative and prefilter) at the corners, interpolated: no cell-sized
+    /// pattern on 8-bit data (see [`smooth_gradient`] and `docs/accuracy.md`).
     Smooth,
 }
 
@@ -89,7 +89,7 @@ impl SurfacePoint {
         let g_index = match scene.settings.normals {
             NormalMethod::Central => interpolated_gradient(volume.grid(), hit.cell, hit.local),
             NormalMethod::Trilinear => g_interp,
-            NormalMethod::Smooth => bspline_gradient(volume.grid(), hit.cell, hit.local).1,
+            NormalMethod::Smooth => smooth_gradient(volume.grid(), hit.cell, hit.local).1,
         };
         let g_world = *volume.normal_from_index() * g_interp;
         let g = *volume.normal_from_index() * g_index;
@@ -152,8 +152,11 @@ pub const MIN_FACING: f64 = 0.05;
 /// surface. Then, with `v = -dir` normalised, the rule: `n_s · v >=
 /// min(n_g · v, MIN_FACING)` — a shading normal never faces the side the
 /// ray came from less than the geometric normal does (up to
-/// [`MIN_FACING`]): where it would, it is turned towards `v` in the plane
-/// of `n_s` and `v` until equality. An estimate in agreement is returned
+/// [`MIN_FACING`]): where it would, it is turned towards `n_g`, on the arc
+/// between the two, until equality (an estimate that faces the ray less
+/// than the crossing does is wrong there: a thin plate that central
+/// differences see from both sides, say, so the crossing's normal is the
+/// better one). An estimate in agreement is returned
 /// bit for bit as before. Where the geometric gradient vanishes, `n_s` is
 /// turned to face the ray by itself; where `g` vanishes, the normal is `v`.
 #[inline]
@@ -179,13 +182,20 @@ pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3) -> DVec3 {
     if c_s >= c {
         return n;
     }
-    // turn n towards v until n . v = c, keeping its tangential direction
-    let t = n - v * c_s;
-    let len = t.length();
-    if !(len > 1e-12) {
-        return n_g;
+    // turn n towards n_g, on the arc between them, until n . v = c: at
+    // s = 0 the cosine is below c, at s = 1 it is n_g . v >= c
+    let at = |s: f64| (n + (n_g - n) * s).normalize_or_zero();
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..40 {
+        let m = 0.5 * (lo + hi);
+        if at(m).dot(v) < c {
+            lo = m;
+        } else {
+            hi = m;
+        }
     }
-    t * ((1.0 - c * c).max(0.0).sqrt() / len) + v * c
+    let out = at(hi);
+    if out == DVec3::ZERO { n_g } else { out }
 }
 
 /// The origin of secondary rays from a surface hit at `p`, reached along

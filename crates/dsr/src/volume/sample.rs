@@ -160,54 +160,94 @@ fn bspline_weights(t: f64) -> ([f64; 4], [f64; 4]) {
     (w, d)
 }
 
-/// The value and the gradient (per index unit) of the tricubic B-spline
-/// approximation of the samples at local `u` of cell `c`: the `smooth`
-/// normal estimate (Sigg and Hadwiger, GPU Gems 2, chapter 20, evaluated
-/// directly from the 4³ samples around the cell).
-///
-/// The B-spline does not interpolate the samples: it is the samples
-/// low-passed by the cubic B-spline kernel (variance 1/3 voxel² per axis),
-/// and its gradient is C1 across cells, so quantised (8-bit) data gives no
-/// cell-sized pattern. Samples beyond the grid's faces repeat the face's
-/// (clamp to edge). A NaN sample among the 64 makes the estimate fall back to
-/// [`interpolated_gradient`] (one-sided next to NaN) and the value to the
-/// trilinear one.
-pub fn bspline_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> (f64, DVec3) {
+/// Farid and Simoncelli's 5-tap derivative and its matched prefilter
+/// ("Differentiation of discrete multidimensional signals", IEEE TIP 2004).
+const FARID_D: [f64; 5] = [-0.104550, -0.292315, 0.0, 0.292315, 0.104550];
+const FARID_W: [f64; 5] = [0.030320, 0.249724, 0.439911, 0.249724, 0.030320];
+
+/// The 5-tap filters at the cell's two corners along an axis, linearly
+/// interpolated at `t`: six taps for the samples at offsets -2..=3.
+#[inline(always)]
+fn farid_weights(t: f64) -> ([f64; 6], [f64; 6]) {
+    let (mut w, mut d) = ([0.0; 6], [0.0; 6]);
+    for k in 0..5 {
+        w[k] += (1.0 - t) * FARID_W[k];
+        d[k] += (1.0 - t) * FARID_D[k];
+        w[k + 1] += t * FARID_W[k];
+        d[k + 1] += t * FARID_D[k];
+    }
+    (w, d)
+}
+
+/// The smoothed value and gradient (per index unit) at local `u` of cell
+/// `c`, from the `N`³ samples starting `N / 2 - 1` before the cell along
+/// each axis, with the separable per-axis value and derivative weights
+/// `weights(t)`. Samples beyond the grid's faces repeat the face's (clamp to
+/// edge); a NaN among them gives NaN.
+#[inline(always)]
+fn separable<const N: usize>(grid: &Grid, c: [usize; 3], u: DVec3, weights: fn(f64) -> ([f64; N], [f64; N])) -> (f64, DVec3) {
     let dims = grid.dims();
     let d = grid.data();
-    let (wx, dx) = bspline_weights(u.x);
-    let (wy, dy) = bspline_weights(u.y);
-    let (wz, dz) = bspline_weights(u.z);
-    // the four sample indices along each axis, clamped to the grid
-    let axis = |a: usize| {
+    let (wx, dx) = weights(u.x);
+    let (wy, dy) = weights(u.y);
+    let (wz, dz) = weights(u.z);
+    let first = N as isize / 2 - 1;
+    // the sample indices along each axis, clamped to the grid
+    let axis = |a: usize| -> [usize; N] {
         let n = dims[a] as isize;
-        let c = c[a] as isize;
-        [-1, 0, 1, 2].map(|o| (c + o).clamp(0, n - 1) as usize)
+        std::array::from_fn(|o| (c[a] as isize - first + o as isize).clamp(0, n - 1) as usize)
     };
     let (ix, iy, iz) = (axis(0), axis(1), axis(2));
     let (sy, sz) = (dims[0], dims[0] * dims[1]);
     let (mut val, mut g) = (0.0, DVec3::ZERO);
-    let mut nan = false;
-    for z in 0..4 {
+    for z in 0..N {
         // over y: the x-smoothed and x-differentiated rows, weighted
         let (mut sxy, mut dxy, mut sxdy) = (0.0, 0.0, 0.0);
-        for y in 0..4 {
+        for y in 0..N {
             let row = sy * iy[y] + sz * iz[z];
-            let v = ix.map(|i| d[row + i] as f64);
-            let sx = wx[0] * v[0] + wx[1] * v[1] + wx[2] * v[2] + wx[3] * v[3];
-            let gx = dx[0] * v[0] + dx[1] * v[1] + dx[2] * v[2] + dx[3] * v[3];
+            let (mut sx, mut gx) = (0.0, 0.0);
+            for x in 0..N {
+                let v = d[row + ix[x]] as f64;
+                sx += wx[x] * v;
+                gx += dx[x] * v;
+            }
             sxy += wy[y] * sx;
             dxy += wy[y] * gx;
             sxdy += dy[y] * sx;
         }
-        nan |= sxy.is_nan();
         val += wz[z] * sxy;
         g += DVec3::new(wz[z] * dxy, wz[z] * sxdy, dz[z] * sxy);
     }
-    if nan {
+    (val, g)
+}
+
+/// The value and the gradient (per index unit) of the tricubic B-spline
+/// approximation of the samples at local `u` of cell `c` (Sigg and
+/// Hadwiger, GPU Gems 2, chapter 20, evaluated directly from the 4³ samples
+/// around the cell; clamp to edge). Measured against [`smooth_gradient`] in
+/// `docs/accuracy.md`, where it lost: on 8-bit data its error is about that
+/// of central differences. NaN where a sample among the 64 is NaN.
+pub fn bspline_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> (f64, DVec3) {
+    separable::<4>(grid, c, u, bspline_weights)
+}
+
+/// The `smooth` normal estimate: a separable 5³ filtered gradient (Farid
+/// and Simoncelli's 5-tap derivative and prefilter) at the cell's eight
+/// corners, trilinearly interpolated at local `u` (per index unit); with it
+/// the filtered value. Both are one separable 6³ filter, evaluated directly.
+///
+/// The prefilter low-passes the quantisation error of 8-bit data, so the
+/// gradient draws no cell-sized pattern (see `docs/accuracy.md` for the
+/// error against an analytic gradient). Samples beyond the grid's faces
+/// repeat the face's (clamp to edge). A NaN sample among the 216 makes the
+/// estimate fall back to [`interpolated_gradient`] (one-sided next to NaN)
+/// and the value to the trilinear one.
+pub fn smooth_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> (f64, DVec3) {
+    let (v, g) = separable::<6>(grid, c, u, farid_weights);
+    if v.is_nan() || g.is_nan() {
         return (trilinear(&cell_corners(grid, c), u), interpolated_gradient(grid, c, u));
     }
-    (val, g)
+    (v, g)
 }
 
 #[cfg(test)]
