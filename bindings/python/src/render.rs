@@ -243,7 +243,7 @@ pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
 /// point light at the eye (as scene files without lights do), ``[]`` gives
 /// ambient light only. ``shadows`` is ``"fast"`` (the paper's test),
 /// ``"naive"`` or ``"off"``; ``intersection`` ``"exact"`` (the default) or
-/// ``"linear"`` (the paper's); ``normals`` ``"central"`` or ``"trilinear"``; ``samples=N``
+/// ``"linear"`` (the paper's); ``normals`` ``"central"``, ``"trilinear"`` or ``"smooth"`` (for 8-bit data); ``samples=N``
 /// casts N×N rays per pixel. Colours are linear RGB in [0, 1]; ``ambient``,
 /// ``diffuse``, ``specular``, ``shininess`` and ``reflectivity`` are the
 /// Phong material. ``max_depth`` (mirror bounces) is at most 100. The GIL is released while rendering; Ctrl-C stops the

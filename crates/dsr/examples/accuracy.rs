@@ -310,9 +310,12 @@ mod normals {
     pub fn study() {
         let grid = quantised();
         let centre = DVec3::splat(32.0);
-        let cam = Camera::new(DVec3::new(150.0, -90.0, 110.0), centre, DVec3::Z, Projection::Perspective {
-            fov_y_radians: 0.6,
-        })
+        let cam = Camera::new(
+            DVec3::new(150.0, -90.0, 110.0),
+            centre,
+            DVec3::Z,
+            Projection::Perspective { fov_y_radians: 0.6 },
+        )
         .expect("valid camera");
         let s = scene(grid.clone(), ISO, Method::Exact, cam, 4);
         let prep = Prepared::new(&s).expect("valid scene");

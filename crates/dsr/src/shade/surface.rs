@@ -7,7 +7,17 @@
 //! On a volume surface the normal is the negated, normalised world-space
 //! gradient (values above iso are inside, so the gradient points inwards),
 //! estimated by [`NormalMethod`]: the paper's interpolated central
-//! differences (section 3), or the trilinear interpolant's own gradient.
+//! differences (section 3), the trilinear interpolant's own gradient, or a
+//! 5³ filtered gradient (`smooth`, for quantised data).
+//!
+//! **The facing rule** ([`shading_normal`]): the shading normal takes its
+//! side from the geometric normal (the interpolant's gradient at the
+//! crossing, turned to face the ray), never from its own dot product with
+//! the ray, and it never faces the side the ray came from less than the
+//! geometric normal does, up to a cosine of [`MIN_FACING`]. So an estimate
+//! that disagrees with the crossing at a grazing hit is not flipped to the
+//! inside of the surface (the cause of the ~180° errors and dark speckles of
+//! issue 17).
 //!
 //! # Textures and NaN
 //! A texture value is the second field's trilinear interpolant at the hit;
@@ -195,7 +205,11 @@ pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3) -> DVec3 {
         }
     }
     let out = at(hi);
-    if out == DVec3::ZERO { n_g } else { out }
+    if out == DVec3::ZERO {
+        n_g
+    } else {
+        out
+    }
 }
 
 /// The origin of secondary rays from a surface hit at `p`, reached along

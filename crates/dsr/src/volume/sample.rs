@@ -155,7 +155,8 @@ pub fn interpolated_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> DVec3 {
 fn bspline_weights(t: f64) -> ([f64; 4], [f64; 4]) {
     let (t2, s) = (t * t, 1.0 - t);
     let t3 = t2 * t;
-    let w = [s * s * s / 6.0, (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0, (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0, t3 / 6.0];
+    let w =
+        [s * s * s / 6.0, (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0, (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0, t3 / 6.0];
     let d = [-0.5 * s * s, 1.5 * t2 - 2.0 * t, -1.5 * t2 + t + 0.5, 0.5 * t2];
     (w, d)
 }
@@ -185,7 +186,12 @@ fn farid_weights(t: f64) -> ([f64; 6], [f64; 6]) {
 /// `weights(t)`. Samples beyond the grid's faces repeat the face's (clamp to
 /// edge); a NaN among them gives NaN.
 #[inline(always)]
-fn separable<const N: usize>(grid: &Grid, c: [usize; 3], u: DVec3, weights: fn(f64) -> ([f64; N], [f64; N])) -> (f64, DVec3) {
+fn separable<const N: usize>(
+    grid: &Grid,
+    c: [usize; 3],
+    u: DVec3,
+    weights: fn(f64) -> ([f64; N], [f64; N]),
+) -> (f64, DVec3) {
     let dims = grid.dims();
     let d = grid.data();
     let (wx, dx) = weights(u.x);

@@ -56,7 +56,8 @@
 //!
 //! [render]
 //! intersection = "exact"      # cubic root isolation (default) or "linear" (the paper's)
-//! normals = "central"         # the paper's (default) or "trilinear" (exact interpolant gradient)
+//! normals = "central"         # the paper's (default), "trilinear" (exact interpolant gradient) or
+//!                             # "smooth" (5³ filtered gradient: for 8-bit data; about 3× the normal's cost)
 //! shadows = "fast"            # the paper's test (default), "naive" or "off"
 //! max_depth = 10              # mirror bounces (0 turns reflections off; at most 100)
 //! skip_empty = true           # empty-space skipping with min/max blocks (default on)
