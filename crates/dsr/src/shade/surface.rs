@@ -182,11 +182,13 @@ pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3) -> DVec3 {
     // the geometric normal faces the ray; the shading normal takes its sign
     let flip = g_geo.dot(dir) < 0.0;
     let n = if flip { -n } else { n };
-    let v = -dir.normalize();
-    let c_s = n.dot(v);
-    if c_s >= MIN_FACING {
+    // n . v >= MIN_FACING, without normalising dir (the common case)
+    let back = -n.dot(dir);
+    if back > 0.0 && back * back >= MIN_FACING * MIN_FACING * dir.length_squared() {
         return n;
     }
+    let v = -dir.normalize();
+    let c_s = n.dot(v);
     let n_g = if flip { g_geo.normalize() } else { -g_geo.normalize() };
     let c = n_g.dot(v).min(MIN_FACING);
     if c_s >= c {
