@@ -171,12 +171,13 @@ pub const MIN_FACING: f64 = 0.05;
 /// turned to face the ray by itself; where `g` vanishes, the normal is `v`.
 #[inline]
 pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3) -> DVec3 {
-    if !(g.length_squared() > 0.0) {
+    let usable = |x: DVec3| x.length_squared() > 0.0; // false for zero and NaN
+    if !usable(g) {
         return -dir.normalize();
     }
     // values above iso are inside: the outward normal is -gradient
     let n = -g.normalize();
-    if !(g_geo.length_squared() > 0.0) {
+    if !usable(g_geo) {
         return if n.dot(dir) > 0.0 { -n } else { n };
     }
     // the geometric normal faces the ray; the shading normal takes its sign
