@@ -8,6 +8,7 @@ mod hostile;
 mod images;
 mod inside;
 mod nan;
+mod normals;
 mod orientation;
 mod properties;
 mod shadow_bound;

@@ -7,7 +7,17 @@
 //! On a volume surface the normal is the negated, normalised world-space
 //! gradient (values above iso are inside, so the gradient points inwards),
 //! estimated by [`NormalMethod`]: the paper's interpolated central
-//! differences (section 3), or the trilinear interpolant's own gradient.
+//! differences (section 3), the trilinear interpolant's own gradient, or a
+//! 5³ filtered gradient (`smooth`, for quantised data).
+//!
+//! **The facing rule** ([`shading_normal`]): the shading normal takes its
+//! side from the geometric normal (the interpolant's gradient at the
+//! crossing, turned to face the ray), never from its own dot product with
+//! the ray, and it never faces the side the ray came from less than the
+//! geometric normal does, up to a cosine of [`MIN_FACING`]. So an estimate
+//! that disagrees with the crossing at a grazing hit is not flipped to the
+//! inside of the surface (the cause of the ~180° errors and dark speckles of
+//! issue 17).
 //!
 //! # Textures and NaN
 //! A texture value is the second field's trilinear interpolant at the hit;
@@ -29,7 +39,9 @@ use super::phong::Material;
 use crate::intersect::Hit;
 use crate::math::{DVec3, Ray};
 use crate::scene::{Plane, Scene};
-use crate::volume::sample::{cell_corners, interpolated_gradient, trilinear, trilinear_gradient, value_at};
+use crate::volume::sample::{
+    cell_corners, interpolated_gradient, smooth_gradient, trilinear, trilinear_gradient, value_at,
+};
 
 /// Offset of secondary-ray origins from a volume surface, in voxels.
 pub const SPAWN_OFFSET_VOXELS: f64 = 1e-2;
@@ -47,6 +59,10 @@ pub enum NormalMethod {
     /// The exact gradient of the trilinear interpolant (the true normal of
     /// the surface being intersected; only C0 across cells).
     Trilinear,
+    /// A separable 5³ filtered gradient (Farid and Simoncelli's 5-tap
+    /// derivative and prefilter) at the corners, interpolated: no cell-sized
+    /// pattern on 8-bit data (see [`smooth_gradient`] and `docs/accuracy.md`).
+    Smooth,
 }
 
 impl std::str::FromStr for NormalMethod {
@@ -83,10 +99,11 @@ impl SurfacePoint {
         let g_index = match scene.settings.normals {
             NormalMethod::Central => interpolated_gradient(volume.grid(), hit.cell, hit.local),
             NormalMethod::Trilinear => g_interp,
+            NormalMethod::Smooth => smooth_gradient(volume.grid(), hit.cell, hit.local).1,
         };
+        let g_world = *volume.normal_from_index() * g_interp;
         let g = *volume.normal_from_index() * g_index;
-        // values above iso are inside: the outward normal is -gradient
-        let n = if g.length_squared() > 0.0 { -g.normalize() } else { -ray.dir.normalize() };
+        let n = shading_normal(g, g_world, ray.dir);
         let color = match &surface.texture {
             Some(tex) => {
                 let tv = &scene.volumes[tex.volume];
@@ -102,7 +119,6 @@ impl SurfacePoint {
         };
         let voxel = volume.min_spacing_world();
         let f = trilinear(&corners, hit.local) - surface.iso;
-        let g_world = *volume.normal_from_index() * g_interp;
         let eps = SPAWN_OFFSET_VOXELS * voxel;
         let spawn = spawn_origin(p, ray.dir, f, g_world, eps, voxel).unwrap_or(p);
         Self { position: p, normal: n, material: surface.material, color, spawn }.facing(ray, eps)
@@ -127,6 +143,75 @@ impl SurfacePoint {
             self.spawn = self.position + self.normal * offset;
         }
         self
+    }
+}
+
+/// The least cosine between a shading normal and the way back along the
+/// ray, where the geometric normal's cosine is larger (see [`shading_normal`]).
+pub const MIN_FACING: f64 = 0.05;
+
+/// The unit shading normal at a volume hit reached along `dir`, from the
+/// estimated world gradient `g` (of the [`NormalMethod`]) and the geometric
+/// one `g_geo` (the interpolant's own gradient at the crossing).
+///
+/// Values above iso are inside, so a normal is a negated gradient. The
+/// geometric normal `n_g` is turned to face the ray (the side it came
+/// from); the shading normal `n_s` is turned **with it**, by the same sign,
+/// never by its own cosine: flipping an estimate that disagrees with the
+/// crossing in sign (a grazing hit) would turn it to the inside of the
+/// surface. Then, with `v = -dir` normalised, the rule: `n_s · v >=
+/// min(n_g · v, MIN_FACING)` — a shading normal never faces the side the
+/// ray came from less than the geometric normal does (up to
+/// [`MIN_FACING`]): where it would, it is turned towards `n_g`, on the arc
+/// between the two, until equality (an estimate that faces the ray less
+/// than the crossing does is wrong there: a thin plate that central
+/// differences see from both sides, say, so the crossing's normal is the
+/// better one). An estimate in agreement is returned
+/// bit for bit as before. Where the geometric gradient vanishes, `n_s` is
+/// turned to face the ray by itself; where `g` vanishes, the normal is `v`.
+#[inline]
+pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3) -> DVec3 {
+    let usable = |x: DVec3| x.length_squared() > 0.0; // false for zero and NaN
+    if !usable(g) {
+        return -dir.normalize();
+    }
+    // values above iso are inside: the outward normal is -gradient
+    let n = -g.normalize();
+    if !usable(g_geo) {
+        return if n.dot(dir) > 0.0 { -n } else { n };
+    }
+    // the geometric normal faces the ray; the shading normal takes its sign
+    let flip = g_geo.dot(dir) < 0.0;
+    let n = if flip { -n } else { n };
+    // n . v >= MIN_FACING, without normalising dir (the common case)
+    let back = -n.dot(dir);
+    if back > 0.0 && back * back >= MIN_FACING * MIN_FACING * dir.length_squared() {
+        return n;
+    }
+    let v = -dir.normalize();
+    let c_s = n.dot(v);
+    let n_g = if flip { g_geo.normalize() } else { -g_geo.normalize() };
+    let c = n_g.dot(v).min(MIN_FACING);
+    if c_s >= c {
+        return n;
+    }
+    // turn n towards n_g, on the arc between them, until n . v = c: at
+    // s = 0 the cosine is below c, at s = 1 it is n_g . v >= c
+    let at = |s: f64| (n + (n_g - n) * s).normalize_or_zero();
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..40 {
+        let m = 0.5 * (lo + hi);
+        if at(m).dot(v) < c {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    let out = at(hi);
+    if out == DVec3::ZERO {
+        n_g
+    } else {
+        out
     }
 }
 

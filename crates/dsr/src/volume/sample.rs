@@ -149,6 +149,113 @@ pub fn interpolated_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> DVec3 {
     lerp(y0, y1, u.z)
 }
 
+/// Uniform cubic B-spline weights at fraction `t` in [0, 1] for the samples
+/// at offsets -1, 0, 1, 2, and the weights of its derivative.
+#[inline(always)]
+fn bspline_weights(t: f64) -> ([f64; 4], [f64; 4]) {
+    let (t2, s) = (t * t, 1.0 - t);
+    let t3 = t2 * t;
+    let w =
+        [s * s * s / 6.0, (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0, (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0, t3 / 6.0];
+    let d = [-0.5 * s * s, 1.5 * t2 - 2.0 * t, -1.5 * t2 + t + 0.5, 0.5 * t2];
+    (w, d)
+}
+
+/// Farid and Simoncelli's 5-tap derivative and its matched prefilter
+/// ("Differentiation of discrete multidimensional signals", IEEE TIP 2004).
+const FARID_D: [f64; 5] = [-0.104550, -0.292315, 0.0, 0.292315, 0.104550];
+const FARID_W: [f64; 5] = [0.030320, 0.249724, 0.439911, 0.249724, 0.030320];
+
+/// The 5-tap filters at the cell's two corners along an axis, linearly
+/// interpolated at `t`: six taps for the samples at offsets -2..=3.
+#[inline(always)]
+fn farid_weights(t: f64) -> ([f64; 6], [f64; 6]) {
+    let (mut w, mut d) = ([0.0; 6], [0.0; 6]);
+    for k in 0..5 {
+        w[k] += (1.0 - t) * FARID_W[k];
+        d[k] += (1.0 - t) * FARID_D[k];
+        w[k + 1] += t * FARID_W[k];
+        d[k + 1] += t * FARID_D[k];
+    }
+    (w, d)
+}
+
+/// The smoothed value and gradient (per index unit) at local `u` of cell
+/// `c`, from the `N`³ samples starting `N / 2 - 1` before the cell along
+/// each axis, with the separable per-axis value and derivative weights
+/// `weights(t)`. Samples beyond the grid's faces repeat the face's (clamp to
+/// edge); a NaN among them gives NaN.
+#[inline(always)]
+fn separable<const N: usize>(
+    grid: &Grid,
+    c: [usize; 3],
+    u: DVec3,
+    weights: fn(f64) -> ([f64; N], [f64; N]),
+) -> (f64, DVec3) {
+    let dims = grid.dims();
+    let d = grid.data();
+    let (wx, dx) = weights(u.x);
+    let (wy, dy) = weights(u.y);
+    let (wz, dz) = weights(u.z);
+    let first = N as isize / 2 - 1;
+    // the sample indices along each axis, clamped to the grid
+    let axis = |a: usize| -> [usize; N] {
+        let n = dims[a] as isize;
+        std::array::from_fn(|o| (c[a] as isize - first + o as isize).clamp(0, n - 1) as usize)
+    };
+    let (ix, iy, iz) = (axis(0), axis(1), axis(2));
+    let (sy, sz) = (dims[0], dims[0] * dims[1]);
+    let (mut val, mut g) = (0.0, DVec3::ZERO);
+    for z in 0..N {
+        // over y: the x-smoothed and x-differentiated rows, weighted
+        let (mut sxy, mut dxy, mut sxdy) = (0.0, 0.0, 0.0);
+        for y in 0..N {
+            let row = sy * iy[y] + sz * iz[z];
+            let (mut sx, mut gx) = (0.0, 0.0);
+            for x in 0..N {
+                let v = d[row + ix[x]] as f64;
+                sx += wx[x] * v;
+                gx += dx[x] * v;
+            }
+            sxy += wy[y] * sx;
+            dxy += wy[y] * gx;
+            sxdy += dy[y] * sx;
+        }
+        val += wz[z] * sxy;
+        g += DVec3::new(wz[z] * dxy, wz[z] * sxdy, dz[z] * sxy);
+    }
+    (val, g)
+}
+
+/// The value and the gradient (per index unit) of the tricubic B-spline
+/// approximation of the samples at local `u` of cell `c` (Sigg and
+/// Hadwiger, GPU Gems 2, chapter 20, evaluated directly from the 4³ samples
+/// around the cell; clamp to edge). Measured against [`smooth_gradient`] in
+/// `docs/accuracy.md`, where it lost: on 8-bit data its error is about that
+/// of central differences. NaN where a sample among the 64 is NaN.
+pub fn bspline_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> (f64, DVec3) {
+    separable::<4>(grid, c, u, bspline_weights)
+}
+
+/// The `smooth` normal estimate: a separable 5³ filtered gradient (Farid
+/// and Simoncelli's 5-tap derivative and prefilter) at the cell's eight
+/// corners, trilinearly interpolated at local `u` (per index unit); with it
+/// the filtered value. Both are one separable 6³ filter, evaluated directly.
+///
+/// The prefilter low-passes the quantisation error of 8-bit data, so the
+/// gradient draws no cell-sized pattern (see `docs/accuracy.md` for the
+/// error against an analytic gradient). Samples beyond the grid's faces
+/// repeat the face's (clamp to edge). A NaN sample among the 216 makes the
+/// estimate fall back to [`interpolated_gradient`] (one-sided next to NaN)
+/// and the value to the trilinear one.
+pub fn smooth_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> (f64, DVec3) {
+    let (v, g) = separable::<6>(grid, c, u, farid_weights);
+    if v.is_nan() || g.is_nan() {
+        return (trilinear(&cell_corners(grid, c), u), interpolated_gradient(grid, c, u));
+    }
+    (v, g)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
