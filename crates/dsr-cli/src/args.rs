@@ -43,6 +43,10 @@ pub struct RenderArgs {
     /// Override [image] samples (N×N rays per pixel).
     #[arg(long)]
     pub samples: Option<u32>,
+    /// Override [image] antialias: grid (samples² rays in every pixel) or
+    /// adaptive (one ray, then samples² where neighbours differ).
+    #[arg(long)]
+    pub antialias: Option<String>,
     /// Override [render] intersection: linear or exact.
     #[arg(long)]
     pub intersection: Option<String>,

@@ -35,6 +35,9 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     if let Some(s) = a.samples {
         scene.samples = s;
     }
+    if let Some(m) = &a.antialias {
+        scene.antialias = m.parse().context("--antialias")?;
+    }
     if let Some(m) = &a.intersection {
         scene.settings.intersection = m.parse().context("--intersection")?;
     }

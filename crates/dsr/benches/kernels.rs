@@ -96,6 +96,7 @@ fn bench_render(c: &mut Criterion) {
         width: 256,
         height: 256,
         samples: 1,
+        antialias: dsr::scene::Antialias::Grid,
         background: DVec3::ZERO,
         camera: auto_camera(lo, hi).expect("the ball is framed"),
         lights: vec![Light::Point { position: DVec3::new(300.0, -200.0, 300.0), color: DVec3::ONE }],

@@ -35,6 +35,7 @@ fn scene(grid: Grid, iso: f64, method: Method, cam: Camera, w: u32) -> Scene {
         width: w,
         height: w,
         samples: 1,
+        antialias: dsr::scene::Antialias::Grid,
         background: DVec3::new(0.1, 0.1, 0.14),
         camera: cam,
         lights: vec![Light::Point { position: cam.eye(), color: DVec3::ONE }],

@@ -47,6 +47,7 @@ fn main() {
                 width: 4,
                 height: 4,
                 samples: 1,
+                antialias: dsr::scene::Antialias::Grid,
                 background: DVec3::ZERO,
                 camera: cam,
                 lights: vec![Light::Point { position: cam.eye(), color: DVec3::ONE }],

@@ -30,6 +30,7 @@
 //!     width: 64,
 //!     height: 64,
 //!     samples: 1,
+//!     antialias: dsr::scene::Antialias::Grid,
 //!     background: DVec3::splat(0.1),
 //!     camera: auto_camera(lo, hi)?,
 //!     lights: vec![Light::Directional { direction: DVec3::new(-1.0, 1.0, -1.0).normalize(), color: DVec3::ONE }],

@@ -8,6 +8,7 @@
 //!   reflections; [`query`] exposes the same searches to other callers;
 //! * this module: the image loop (bands of tiles across all cores, pixel
 //!   footprint culling, supersampling) and its [`Control`] hooks;
+//!   [`antialias`]: the adaptive loop (`antialias = "adaptive"`);
 //! * [`stats`]: the work counters.
 //!
 //! # Determinism
@@ -15,6 +16,7 @@
 //! statistics are integer sums, so the image and the counters are
 //! bit-for-bit identical for any thread count.
 
+pub mod antialias;
 pub mod light_depth;
 pub mod prepared;
 pub mod query;
@@ -28,7 +30,7 @@ pub use stats::RenderStats;
 
 use crate::image::Image;
 use crate::math::DVec3;
-use crate::scene::{Scene, ShadowBound, ShadowMode};
+use crate::scene::{Antialias, Scene, ShadowBound, ShadowMode};
 use crate::{Error, Result};
 use light_depth::LightDepth;
 use rayon::prelude::*;
@@ -76,19 +78,64 @@ pub struct Control<'a> {
 pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     let scene = prep.scene();
     let (w, h) = (scene.width, scene.height);
-    let tiles_x = w.div_ceil(TILE);
-    let n_tiles = (tiles_x * h.div_ceil(TILE)) as u64;
-    let done = AtomicU64::new(0);
     let footprints: Vec<Option<[f64; 4]>> = (0..scene.surfaces.len()).map(|si| prep.footprint(si)).collect();
+    let visible = Visible { footprints };
     // built per render, so its cost is part of the render time
     let build = scene.settings.shadows == ShadowMode::Fast
         && match scene.settings.shadow_bound {
             ShadowBound::On => true,
             ShadowBound::Off => false,
-            ShadowBound::Auto => light_depth::worth_building(prep, &footprints),
+            ShadowBound::Auto => light_depth::worth_building(prep, &visible.footprints),
         };
     let light_depth: Vec<Option<LightDepth>> =
         if build { scene.lights.iter().map(|l| LightDepth::build(prep, l)).collect() } else { Vec::new() };
+    let (pixels, depth, normals, mut stats) = if scene.antialias == Antialias::Adaptive {
+        antialias::render(prep, control, &visible, &light_depth)?
+    } else {
+        render_grid(prep, control, &visible, &light_depth)?
+    };
+    stats.shadow_bound_boxes = light_depth.iter().flatten().map(|b| b.boxes).sum();
+    let mut warnings = prep.warnings();
+    if stats.primary_hits == 0 {
+        warnings.push(NO_HITS_WARNING.to_string());
+    }
+    Ok(RenderOutput { image: Image { width: w, height: h, pixels }, depth, normals, stats, warnings })
+}
+
+/// The surfaces a camera ray through a continuous pixel position can meet,
+/// from each surface's footprint on the image ([`Prepared::footprint`]).
+pub(crate) struct Visible {
+    footprints: Vec<Option<[f64; 4]>>,
+}
+
+impl Visible {
+    /// The mask of the surfaces a camera ray through continuous pixel
+    /// position (x, y) can meet; a mask holds 64 surfaces, so a scene with
+    /// more is not culled.
+    #[inline]
+    fn mask(&self, x: f64, y: f64) -> u64 {
+        if self.footprints.len() > 64 {
+            return ALL_SURFACES;
+        }
+        self.footprints.iter().enumerate().fold(0, |m, (si, f)| match f {
+            Some([fx0, fy0, fx1, fy1]) if !(x >= *fx0 && x <= *fx1 && y >= *fy0 && y <= *fy1) => m,
+            _ => m | 1 << si,
+        })
+    }
+}
+
+/// Renders every pixel with `samples²` rays (`antialias = "grid"`).
+fn render_grid(
+    prep: &Prepared,
+    control: &Control,
+    visible: &Visible,
+    light_depth: &[Option<LightDepth>],
+) -> Result<antialias::Buffers> {
+    let scene = prep.scene();
+    let (w, h) = (scene.width, scene.height);
+    let tiles_x = w.div_ceil(TILE);
+    let n_tiles = (tiles_x * h.div_ceil(TILE)) as u64;
+    let done = AtomicU64::new(0);
     let n = (w * h) as usize;
     // every element is written below; zeroed memory costs nothing until then
     let mut pixels = vec![[0f32; 3]; n];
@@ -103,13 +150,13 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
         .enumerate()
         .map(|(by, ((rgb, dep), nor))| {
             let mut out = Band { width: w, y0: by as u32 * TILE, rgb, depth: dep, normals: nor };
-            let mut tracer = Tracer::new(prep, &light_depth);
+            let mut tracer = Tracer::new(prep, light_depth);
             let th = TILE.min(h - out.y0);
             for tx in 0..tiles_x {
                 if control.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                     return Err(Error::Cancelled);
                 }
-                render_tile(&mut tracer, &footprints, &mut out, tx * TILE, TILE.min(w - tx * TILE), th);
+                render_tile(&mut tracer, visible, &mut out, tx * TILE, TILE.min(w - tx * TILE), th);
                 let d = done.fetch_add(1, Ordering::Relaxed) + 1;
                 if let Some(p) = control.progress {
                     p(d, n_tiles);
@@ -118,18 +165,11 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
             Ok(tracer.stats)
         })
         .collect();
-    let mut stats = RenderStats {
-        shadow_bound_boxes: light_depth.iter().flatten().map(|b| b.boxes).sum(),
-        ..RenderStats::default()
-    };
+    let mut stats = RenderStats::default();
     for r in results {
         stats += r?;
     }
-    let mut warnings = prep.warnings();
-    if stats.primary_hits == 0 {
-        warnings.push(NO_HITS_WARNING.to_string());
-    }
-    Ok(RenderOutput { image: Image { width: w, height: h, pixels }, depth, normals, stats, warnings })
+    Ok((pixels, depth, normals, stats))
 }
 
 /// The outputs of one band of `TILE` image rows starting at row `y0`.
@@ -159,21 +199,11 @@ impl Band<'_> {
 }
 
 /// Renders the `tw` × `th` pixels from column `x0` of `out`'s band.
-fn render_tile(tracer: &mut Tracer, footprints: &[Option<[f64; 4]>], out: &mut Band, x0: u32, tw: u32, th: u32) {
+fn render_tile(tracer: &mut Tracer, visible: &Visible, out: &mut Band, x0: u32, tw: u32, th: u32) {
     let scene = tracer.scene();
     let s = scene.samples;
     let no_planes = scene.planes.is_empty();
-    // the surfaces a camera ray through continuous pixel position (x, y) can
-    // meet; a mask holds 64 surfaces, so a scene with more is not culled
-    let visible = |x: f64, y: f64| -> u64 {
-        if footprints.len() > 64 {
-            return ALL_SURFACES;
-        }
-        footprints.iter().enumerate().fold(0, |m, (si, f)| match f {
-            Some([fx0, fy0, fx1, fy1]) if !(x >= *fx0 && x <= *fx1 && y >= *fy0 && y <= *fy1) => m,
-            _ => m | 1 << si,
-        })
-    };
+    let visible = |x: f64, y: f64| visible.mask(x, y);
     for y in out.y0..out.y0 + th {
         for x in x0..x0 + tw {
             let centre_mask = visible(x as f64 + 0.5, y as f64 + 0.5);

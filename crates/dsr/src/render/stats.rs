@@ -30,6 +30,9 @@ render_stats! {
     primary_rays,
     /// Primary rays that hit a surface or plane.
     primary_hits,
+    /// Pixels whose `samples²` rays were cast by adaptive anti-aliasing
+    /// after the first ray per pixel (0 with `antialias = "grid"`).
+    refined_pixels,
     /// Cells stepped through by every DDA walk (primary, shadow, reflection).
     cells_visited,
     /// Transverse cells in which the surface test ran.

@@ -37,6 +37,8 @@ pub struct Shaded {
     pub t: f64,
     /// Unit normal, facing the ray.
     pub normal: DVec3,
+    /// What the ray hit first.
+    pub target: Target,
 }
 
 /// A hit's shading without its reflection ([`Tracer::shade`]).
@@ -64,6 +66,10 @@ pub struct Tracer<'p, 's> {
     /// Scratch for [`Tracer::trace`]: the local colour and reflectivity of
     /// each mirror hit along the current chain.
     chain: Vec<(DVec3, f64)>,
+    /// A pixel's footprint `(w0, spread)` (see [`Camera::pixel_cone`](crate::scene::Camera::pixel_cone)):
+    /// with `Some`, checker planes are box-filtered over it (adaptive
+    /// anti-aliasing); `None`: point-sampled.
+    pub footprint: Option<(f64, f64)>,
     /// The work done so far.
     pub stats: RenderStats,
 }
@@ -75,7 +81,15 @@ impl<'p, 's> Tracer<'p, 's> {
         let surfaces = (0..scene.surfaces.len())
             .map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world()))
             .collect();
-        Tracer { prep, surfaces, pending: Vec::new(), light_depth, chain: Vec::new(), stats: RenderStats::default() }
+        Tracer {
+            prep,
+            surfaces,
+            pending: Vec::new(),
+            light_depth,
+            chain: Vec::new(),
+            footprint: None,
+            stats: RenderStats::default(),
+        }
     }
 
     /// The scene traced.
@@ -93,6 +107,18 @@ impl<'p, 's> Tracer<'p, 's> {
                 (s.color, (s.t, s.normal))
             }
             None => (self.prep.scene().background, (f64::INFINITY, DVec3::ZERO)),
+        }
+    }
+
+    /// As [`Tracer::primary`], with what the ray hit first (`None`: nothing).
+    pub fn primary_target(&mut self, ray: &Ray, mask: u64) -> (DVec3, f64, DVec3, Option<Target>) {
+        self.stats.primary_rays += 1;
+        match self.trace(ray, 0, mask) {
+            Some(s) => {
+                self.stats.primary_hits += 1;
+                (s.color, s.t, s.normal, Some(s.target))
+            }
+            None => (self.prep.scene().background, f64::INFINITY, DVec3::ZERO, None),
         }
     }
 
@@ -155,15 +181,16 @@ impl<'p, 's> Tracer<'p, 's> {
     pub fn trace(&mut self, ray: &Ray, depth: u32, mask: u64) -> Option<Shaded> {
         let (t, target) = self.nearest(ray, 0.0, f64::INFINITY, mask)?;
         let max_depth = self.prep.scene().settings.max_depth;
-        let first = self.shade(ray, t, &target);
+        let first = self.shade(ray, t, &target, 0.0);
         if !(first.reflectivity > 0.0 && depth < max_depth) {
-            return Some(Shaded { color: first.local, t, normal: first.normal });
+            return Some(Shaded { color: first.local, t, normal: first.normal, target });
         }
         // the chain of mirror hits, reused across rays
         let mut chain = std::mem::take(&mut self.chain);
         chain.clear();
         chain.push((first.local, first.reflectivity));
         let (mut ray, mut hit, mut depth) = (*ray, first, depth);
+        let (first_t, first_target, mut travelled) = (t, target, t);
         let last = loop {
             self.stats.reflection_rays += 1;
             depth += 1;
@@ -172,7 +199,8 @@ impl<'p, 's> Tracer<'p, 's> {
             let Some((t, target)) = self.nearest(&ray, 0.0, f64::INFINITY, ALL_SURFACES) else {
                 break self.prep.scene().background;
             };
-            hit = self.shade(&ray, t, &target);
+            hit = self.shade(&ray, t, &target, travelled);
+            travelled += t;
             if !(hit.reflectivity > 0.0 && depth < max_depth) {
                 break hit.local;
             }
@@ -180,17 +208,23 @@ impl<'p, 's> Tracer<'p, 's> {
         };
         let color = chain.iter().rev().fold(last, |reflected, &(local, r)| local * (1.0 - r) + reflected * r);
         self.chain = chain;
-        Some(Shaded { color, t, normal: first.normal })
+        Some(Shaded { color, t: first_t, normal: first.normal, target: first_target })
     }
 
     /// The local shading of the hit at `t` on `target` along `ray`:
     /// ambient, and diffuse and specular terms of each light that is not
-    /// shadowed, without the mirror term. Always inlined: as a call it
-    /// cost a camera ray some 17 instructions (callgrind, hydrogen 512²).
+    /// shadowed, without the mirror term. `travelled`: the path length
+    /// from the eye to `ray`'s origin (for the footprint filter). Always
+    /// inlined: as a call it cost a camera ray some 17 instructions
+    /// (callgrind, hydrogen 512²).
     #[inline(always)]
-    fn shade(&mut self, ray: &Ray, t: f64, target: &Target) -> LocalShade {
+    fn shade(&mut self, ray: &Ray, t: f64, target: &Target, travelled: f64) -> LocalShade {
         let scene = self.prep.scene();
-        let SurfacePoint { normal: n, material, color, spawn: origin, .. } = self.surface_point(ray, t, target);
+        let SurfacePoint { normal: n, material, mut color, spawn: origin, position, .. } =
+            self.surface_point(ray, t, target);
+        if let (Some((w0, spread)), Target::Plane(pi)) = (self.footprint, *target) {
+            color = scene.planes[pi].filtered_color_at(position, ray.dir, w0 + spread * (travelled + t));
+        }
         let to_eye = -ray.dir.normalize();
         let mut local = shade::ambient(&material, color);
         let own_surface = match *target {

@@ -113,6 +113,7 @@ impl SceneParts {
             width: self.image.width,
             height: self.image.height,
             samples: self.image.samples,
+            antialias: self.image.antialias,
             background,
             camera,
             lights,

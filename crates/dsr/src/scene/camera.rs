@@ -104,6 +104,18 @@ impl Camera {
         self.projection
     }
 
+    /// The footprint of one pixel of an image `height` pixels high: its
+    /// width in world units at distance `t` along a camera ray is
+    /// `w0 + spread · t` for the returned `(w0, spread)` (perspective: `w0 = 0`
+    /// and the angle one pixel subtends at the image centre; orthographic: a
+    /// constant width). Used to filter textures (adaptive anti-aliasing).
+    pub fn pixel_cone(&self, height: u32) -> (f64, f64) {
+        match self.projection {
+            Projection::Perspective { .. } => (0.0, 2.0 * self.tan_half_fov / height as f64),
+            Projection::Orthographic { ortho_height } => (ortho_height / height as f64, 0.0),
+        }
+    }
+
     /// The ray through pixel `(px, py)` of a `width × height` image at
     /// sub-pixel offset `(sx, sy)`; its direction has unit length, so `t` is
     /// the distance from the eye (perspective) or from the image plane (orthographic).

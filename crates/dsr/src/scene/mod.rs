@@ -27,7 +27,7 @@ pub use camera::{Camera, Projection};
 pub use light::{Light, LightError, LightFocus, LightSample};
 pub use placement::{Transform, Volume};
 pub use plane::{Checker, Plane};
-pub use settings::{check_max_depth, RenderSettings, ShadowBound, ShadowMode, MAX_DEPTH_LIMIT};
+pub use settings::{check_max_depth, Antialias, RenderSettings, ShadowBound, ShadowMode, MAX_DEPTH_LIMIT};
 pub use surface::{validate_material, Surface, Texture};
 
 use crate::math::DVec3;
@@ -42,6 +42,9 @@ pub struct Scene {
     pub height: u32,
     /// `samples × samples` stratified rays per pixel.
     pub samples: u32,
+    /// Where those rays are cast: every pixel (`Grid`) or only where
+    /// neighbours differ (`Adaptive`).
+    pub antialias: Antialias,
     /// Colour of rays that hit nothing (linear RGB).
     pub background: DVec3,
     /// The camera.
@@ -74,8 +77,10 @@ impl Scene {
         }
         check_max_depth(self.settings.max_depth)?;
         check::color("background", self.background).map_err(Error::InvalidInput)?;
-        // colour buffer plus depth and normals
-        let bytes = crate::limits::checked_bytes(&[self.width as usize, self.height as usize], 12 + 4 + 12, "image")?;
+        // colour buffer plus depth and normals (adaptive: the first pass's
+        // colours, sRGB codes and hit targets too)
+        let per_pixel = if self.antialias == Antialias::Adaptive { 12 + 4 + 12 + 12 + 4 + 4 } else { 12 + 4 + 12 };
+        let bytes = crate::limits::checked_bytes(&[self.width as usize, self.height as usize], per_pixel, "image")?;
         crate::limits::check_allocation(bytes, &format!("a {}x{} image", self.width, self.height))?;
         for (i, s) in self.surfaces.iter().enumerate() {
             if s.volume >= self.volumes.len() {

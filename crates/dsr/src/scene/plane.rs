@@ -122,6 +122,40 @@ impl Plane {
             None => self.material.color,
         }
     }
+
+    /// The base colour averaged over the footprint on the plane of a ray
+    /// `width` world units wide (a pixel's cone at the hit) reaching `at`
+    /// along `dir`: the checker box-filtered analytically over the
+    /// footprint's extent along each plane axis, which grows as
+    /// `width / sqrt(1 - (axis·dir)²)` at grazing angles. The box integral
+    /// of the ±1 square wave of a tile row is a triangle wave, and the
+    /// checker is the product of two such waves, so the box filter over a
+    /// rectangle is exact ("Filtering the checkerboard pattern", Inigo
+    /// Quilez, <https://iquilezles.org/articles/checkerfiltering/>).
+    /// A zero width gives [`Plane::color_at`]'s two colours.
+    pub fn filtered_color_at(&self, at: DVec3, dir: DVec3, width: f64) -> DVec3 {
+        let Some(c) = self.checker else { return self.material.color };
+        let dir = dir.normalize();
+        let d = at - self.point;
+        let extent = |axis: DVec3| width / c.tile / (1.0 - axis.dot(dir).powi(2)).max(1e-12).sqrt();
+        let p = square_wave_mean(d.dot(self.axes.0) / c.tile, extent(self.axes.0))
+            * square_wave_mean(d.dot(self.axes.1) / c.tile, extent(self.axes.1));
+        // p = +1: all of the first colour, -1: all of the second
+        self.material.color * (0.5 + 0.5 * p) + c.color * (0.5 - 0.5 * p)
+    }
+}
+
+/// The mean over `[x - w/2, x + w/2]` of the square wave that is +1 on tiles
+/// with an even `floor(x)` and -1 on odd ones (its integral is the triangle
+/// wave `1 - |x mod 2 - 1|`). Below `w = 1e-9` tile (or for a non-finite
+/// argument) the wave itself; the result is clamped to `[-1, 1]`, which
+/// rounding far from the plane's point (huge `x`, tiny `w`) could leave.
+fn square_wave_mean(x: f64, w: f64) -> f64 {
+    let tri = |x: f64| 1.0 - ((x.rem_euclid(2.0)) - 1.0).abs();
+    if !(w >= 1e-9 && x.is_finite() && w.is_finite()) {
+        return if x.is_finite() && x.floor().rem_euclid(2.0) == 0.0 { 1.0 } else { -1.0 };
+    }
+    ((tri(x + 0.5 * w) - tri(x - 0.5 * w)) / w).clamp(-1.0, 1.0)
 }
 
 #[cfg(test)]
@@ -147,6 +181,46 @@ mod tests {
         for at in [DVec3::new(1e30, 1e30, 0.0), DVec3::new(-1e30, 1e30, 0.0), DVec3::new(0.5e-30, 0.0, 0.0)] {
             assert!(p.color_at(at).is_finite());
         }
+    }
+
+    #[test]
+    fn the_filtered_checker_is_the_box_mean_of_the_pattern() {
+        let (white, black) = (DVec3::ONE, DVec3::ZERO);
+        let m = Material { color: white, ..Material::default() };
+        let p = Plane::new(DVec3::ZERO, DVec3::Z, None, m, Some(Checker { color: black, tile: 1.0 })).unwrap();
+        let down = -DVec3::Z;
+        // a tiny footprint: the unfiltered colours
+        for at in [DVec3::new(0.5, 0.5, 0.0), DVec3::new(1.5, 0.5, 0.0), DVec3::new(-0.25, 3.7, 0.0)] {
+            assert_eq!(p.filtered_color_at(at, down, 0.0), p.color_at(at));
+            assert_eq!(p.filtered_color_at(at, down, 1e-3), p.color_at(at));
+        }
+        // centred on a vertical tile edge, one tile wide: half and half
+        let e = p.filtered_color_at(DVec3::new(1.0, 0.5, 0.0), down, 1.0);
+        assert!((e - DVec3::splat(0.5)).abs().max_element() < 1e-12, "{e:?}");
+        // two tiles wide anywhere: exactly grey (a whole period each way)
+        let g = p.filtered_color_at(DVec3::new(0.3, 0.8, 0.0), down, 2.0);
+        assert!((g - DVec3::splat(0.5)).abs().max_element() < 1e-12, "{g:?}");
+        // against a brute-force mean over the footprint
+        let (at, w) = (DVec3::new(0.2, 0.9, 0.0), 0.7);
+        let n = 400;
+        let mut sum = DVec3::ZERO;
+        for i in 0..n {
+            for j in 0..n {
+                let o = DVec3::new((i as f64 + 0.5) / n as f64 - 0.5, (j as f64 + 0.5) / n as f64 - 0.5, 0.0) * w;
+                sum += p.color_at(at + o);
+            }
+        }
+        let want = sum / (n * n) as f64;
+        let got = p.filtered_color_at(at, down, w);
+        assert!((got - want).abs().max_element() < 5e-3, "{got:?} vs {want:?}");
+        // grazing: the footprint stretches along the ray's direction on the plane
+        let grazing = DVec3::new(1.0, 0.0, -0.01).normalize();
+        let s = p.filtered_color_at(DVec3::new(0.5, 0.5, 0.0), grazing, 0.1);
+        assert!((s.x - 0.5).abs() < 0.05, "{s:?}: stretched over ~10 tiles along x");
+        // no checker: the material colour; huge coordinates stay in range
+        assert!(p.filtered_color_at(DVec3::new(1e30, -1e30, 0.0), down, 1e-20).is_finite());
+        let plain = Plane::new(DVec3::ZERO, DVec3::Z, None, m, None).unwrap();
+        assert_eq!(plain.filtered_color_at(DVec3::ONE, down, 5.0), white);
     }
 
     #[test]

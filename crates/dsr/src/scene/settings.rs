@@ -54,6 +54,27 @@ impl std::str::FromStr for ShadowBound {
     }
 }
 
+/// How a pixel's colour is sampled (`[image] antialias`, `--antialias`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Antialias {
+    /// `samples × samples` stratified rays in every pixel (one for `samples = 1`).
+    #[default]
+    Grid,
+    /// One ray per pixel, then the `samples × samples` stratified rays only
+    /// in pixels that differ from a neighbour (colour or what was hit), and
+    /// checker floors box-filtered by the pixel's footprint
+    /// ([`crate::render::antialias`]).
+    Adaptive,
+}
+
+impl std::str::FromStr for Antialias {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        parse_setting(s, "antialias mode")
+    }
+}
+
 /// The largest `max_depth`: more mirror bounces than this are refused. Each
 /// bounce is a ray per pixel, so the limit bounds the work of two facing
 /// perfect mirrors; a chain of 100 mirrors is far beyond what changes an
@@ -127,6 +148,14 @@ mod tests {
         assert_eq!(e, "unknown shadow mode \"soft\"; expected one of: fast, naive, off");
         let e = "maybe".parse::<ShadowBound>().unwrap_err().to_string();
         assert_eq!(e, "unknown shadow bound \"maybe\"; expected one of: auto, on, off");
+    }
+
+    #[test]
+    fn antialias_modes_parse_from_their_serde_names() {
+        assert_eq!("adaptive".parse::<Antialias>().unwrap(), Antialias::Adaptive);
+        assert_eq!("grid".parse::<Antialias>().unwrap(), Antialias::Grid);
+        let e = "smart".parse::<Antialias>().unwrap_err().to_string();
+        assert_eq!(e, "unknown antialias mode \"smart\"; expected one of: grid, adaptive");
     }
 
     #[test]

@@ -43,6 +43,7 @@ pub fn one_surface_scene(
         width: w,
         height: h,
         samples: 1,
+        antialias: dsr::scene::Antialias::Grid,
         background: DVec3::new(0.1, 0.1, 0.14),
         camera,
         lights,

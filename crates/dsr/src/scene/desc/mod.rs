@@ -187,6 +187,9 @@ pub struct ImageDesc {
     /// N×N rays per pixel, 1..=64.
     #[serde(deserialize_with = "samples_in_range")]
     pub samples: u32,
+    /// `grid` (every pixel gets `samples²` rays) or `adaptive` (one ray,
+    /// then `samples²` where neighbours differ).
+    pub antialias: crate::scene::Antialias,
 }
 
 // The `[image]` keys are checked as they are parsed, so that an error
@@ -222,7 +225,7 @@ fn samples_in_range<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Resu
 
 impl Default for ImageDesc {
     fn default() -> Self {
-        Self { width: 512, height: 512, background: [0.1, 0.1, 0.14], samples: 1 }
+        Self { width: 512, height: 512, background: [0.1, 0.1, 0.14], samples: 1, antialias: Default::default() }
     }
 }
 

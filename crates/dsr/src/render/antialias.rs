@@ -1,0 +1,198 @@
+//! Adaptive anti-aliasing (`[image] antialias = "adaptive"`): one ray per
+//! pixel, then `samples × samples` stratified rays only in the pixels that
+//! differ from a neighbour.
+//!
+//! Two passes over the whole image, each in bands of tiles across all cores:
+//!
+//! 1. the pixel-centre ray of every pixel: its colour, its 8-bit sRGB code,
+//!    what it hit first (surface, plane or nothing), depth and normal;
+//! 2. every pixel whose code differs from one of its four edge neighbours by
+//!    more than [`THRESHOLD`] levels in a channel, or whose first hit is a
+//!    different surface or plane (or a hit beside a miss), gets the
+//!    `samples²` rays of [`Antialias::Grid`](crate::scene::Antialias), in the
+//!    same order; the centre ray is reused where a sub-sample falls on it (odd
+//!    `samples`). Depth and normals stay those of the centre ray, as in grid
+//!    mode.
+//!
+//! Pass 2 reads only pass 1's buffers, so no tile sees a neighbour that
+//! another thread is still changing: the image and the counters are bit for
+//! bit the same for any thread count.
+//!
+//! Checker planes are box-filtered over each ray's footprint (the pixel's
+//! cone, [`Camera::pixel_cone`](crate::scene::Camera::pixel_cone), grown
+//! along the path through planar mirrors; `1/samples` of it for the rays of
+//! a refined pixel), so distant floors average to grey instead of shimmering
+//! ([`Plane::filtered_color_at`](crate::scene::Plane::filtered_color_at)).
+//! Grid mode point-samples them, as it always has, so its images do not
+//! change.
+//!
+//! With `samples = 1` there is nothing to refine and only the filter differs
+//! from grid mode.
+
+use super::light_depth::LightDepth;
+use super::prepared::Prepared;
+use super::stats::RenderStats;
+use super::tracer::{Target, Tracer};
+use super::{Control, Visible, TILE};
+use crate::image::linear_to_srgb8;
+use crate::math::DVec3;
+use crate::{Error, Result};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// A pixel is refined when one of its sRGB channels differs from an edge
+/// neighbour's by more than this many 8-bit levels.
+pub const THRESHOLD: u8 = 6;
+
+/// What pass 1 keeps per pixel to compare with its neighbours.
+#[derive(Clone, Copy, Default)]
+struct Key {
+    /// sRGB code of the centre ray's colour.
+    code: [u8; 3],
+    /// 0: nothing hit; 1 + surface index; 1 + surfaces + plane index.
+    target: u32,
+}
+
+/// The image buffers of a render: linear RGB, depth, normals; with the counters.
+pub(super) type Buffers = (Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>, RenderStats);
+
+/// Renders `prep` adaptively (see the module docs).
+///
+/// # Errors
+/// [`Error::Cancelled`] if `control.cancel` was set.
+pub(super) fn render(
+    prep: &Prepared,
+    control: &Control,
+    visible: &Visible,
+    light_depth: &[Option<LightDepth>],
+) -> Result<Buffers> {
+    let scene = prep.scene();
+    let (w, h, s) = (scene.width, scene.height, scene.samples);
+    let tiles_x = w.div_ceil(TILE);
+    let n_tiles = (tiles_x * h.div_ceil(TILE)) as u64;
+    let done = AtomicU64::new(0);
+    let (w0, spread) = scene.camera.pixel_cone(h);
+    let n_surfaces = scene.surfaces.len() as u32;
+    let no_planes = scene.planes.is_empty();
+    let n = (w * h) as usize;
+    let band = (TILE * w) as usize;
+    let tick = |control: &Control| -> Result<()> {
+        if control.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(Error::Cancelled);
+        }
+        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+        if let Some(p) = control.progress {
+            p(d, 2 * n_tiles);
+        }
+        Ok(())
+    };
+
+    // Pass 1: the centre ray of every pixel
+    let mut first = vec![[0f32; 3]; n];
+    let mut depth = vec![0f32; n];
+    let mut normals = vec![[0f32; 3]; n];
+    let mut keys = vec![Key::default(); n];
+    let stats1: Vec<Result<RenderStats>> = first
+        .par_chunks_mut(band)
+        .zip(depth.par_chunks_mut(band))
+        .zip(normals.par_chunks_mut(band))
+        .zip(keys.par_chunks_mut(band))
+        .enumerate()
+        .map(|(by, (((rgb, dep), nor), key))| {
+            let mut tracer = Tracer::new(prep, light_depth);
+            tracer.footprint = Some((w0, spread));
+            let y0 = by as u32 * TILE;
+            for tx in 0..tiles_x {
+                let x0 = tx * TILE;
+                for y in y0..(y0 + TILE).min(h) {
+                    for x in x0..(x0 + TILE).min(w) {
+                        let i = ((y - y0) * w + x) as usize;
+                        let mask = visible.mask(x as f64 + 0.5, y as f64 + 0.5);
+                        let (c, t, normal, target) = if mask == 0 && no_planes {
+                            tracer.stats.primary_rays += 1;
+                            (scene.background, f64::INFINITY, DVec3::ZERO, None)
+                        } else {
+                            let ray = scene.camera.ray(x, y, 0.5, 0.5, w, h);
+                            tracer.primary_target(&ray, mask)
+                        };
+                        let c = c.as_vec3().to_array();
+                        rgb[i] = c;
+                        dep[i] = t as f32;
+                        nor[i] = normal.as_vec3().to_array();
+                        key[i] = Key {
+                            code: c.map(linear_to_srgb8),
+                            target: match target {
+                                None => 0,
+                                Some(Target::Surface(si, _)) => 1 + si as u32,
+                                Some(Target::Plane(pi)) => 1 + n_surfaces + pi as u32,
+                            },
+                        };
+                    }
+                }
+                tick(control)?;
+            }
+            Ok(tracer.stats)
+        })
+        .collect();
+
+    // Pass 2: refine where a pixel differs from a neighbour
+    let mut pixels = first.clone();
+    let centre_reused = s % 2 == 1;
+    let stats2: Vec<Result<RenderStats>> = pixels
+        .par_chunks_mut(band)
+        .enumerate()
+        .map(|(by, rgb)| {
+            let mut tracer = Tracer::new(prep, light_depth);
+            tracer.footprint = Some((w0 / s as f64, spread / s as f64));
+            let y0 = by as u32 * TILE;
+            for tx in 0..tiles_x {
+                let x0 = tx * TILE;
+                for y in y0..(y0 + TILE).min(h) {
+                    for x in x0..(x0 + TILE).min(w) {
+                        if s == 1 || !differs(&keys, w, h, x, y) {
+                            continue;
+                        }
+                        tracer.stats.refined_pixels += 1;
+                        let centre = first[(y * w + x) as usize];
+                        let mut sum = DVec3::ZERO;
+                        for sy in 0..s {
+                            for sx in 0..s {
+                                if centre_reused && sx == s / 2 && sy == s / 2 {
+                                    sum += DVec3::from(centre.map(f64::from));
+                                    continue;
+                                }
+                                let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
+                                let r = scene.camera.ray(x, y, ox, oy, w, h);
+                                sum += tracer.primary(&r, visible.mask(x as f64 + ox, y as f64 + oy)).0;
+                            }
+                        }
+                        sum /= (s * s) as f64;
+                        debug_assert!(sum.as_vec3().is_finite(), "pixel ({x}, {y}): colour {sum:?} is not finite");
+                        rgb[((y - y0) * w + x) as usize] = sum.as_vec3().to_array();
+                    }
+                }
+                tick(control)?;
+            }
+            Ok(tracer.stats)
+        })
+        .collect();
+    let mut stats = RenderStats::default();
+    for r in stats1.into_iter().chain(stats2) {
+        stats += r?;
+    }
+    Ok((pixels, depth, normals, stats))
+}
+
+/// Whether pixel `(x, y)` differs from one of its four edge neighbours:
+/// another first target, or a channel more than [`THRESHOLD`] levels apart.
+#[inline]
+fn differs(keys: &[Key], w: u32, h: u32, x: u32, y: u32) -> bool {
+    let k = keys[(y * w + x) as usize];
+    let apart = |o: Key| {
+        o.target != k.target || (0..3).any(|c| o.code[c].abs_diff(k.code[c]) > THRESHOLD)
+    };
+    (x > 0 && apart(keys[(y * w + x - 1) as usize]))
+        || (x + 1 < w && apart(keys[(y * w + x + 1) as usize]))
+        || (y > 0 && apart(keys[((y - 1) * w + x) as usize]))
+        || (y + 1 < h && apart(keys[((y + 1) * w + x) as usize]))
+}
