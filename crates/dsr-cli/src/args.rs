@@ -77,8 +77,12 @@ pub struct RenderArgs {
 /// `dsr info`.
 #[derive(Args, Debug)]
 pub struct InfoArgs {
-    /// The volume file.
+    /// The volume file (with --labels also a scene file, .toml: every volume of it).
     pub volume: PathBuf,
+    /// List the distinct integer values (labels of a segmentation) and their
+    /// sample counts instead; non-integer data is refused.
+    #[arg(long)]
+    pub labels: bool,
     /// Raw files: dims as NX,NY,NZ.
     #[arg(long, value_delimiter = ',')]
     pub dims: Option<Vec<usize>>,

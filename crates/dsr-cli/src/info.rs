@@ -22,6 +22,9 @@ pub fn run(a: &InfoArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     if a.bins == 0 {
         bail!("--bins must be at least 1");
     }
+    if a.labels {
+        return labels(a, raw.as_ref(), cancel);
+    }
     let grid = dsr::io::load_volume(&a.volume, raw.as_ref())?;
     // loading does not look at the flag: a signal during it stops here
     if cancel.load(Ordering::Relaxed) {
@@ -60,9 +63,46 @@ pub fn run(a: &InfoArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         writeln!(out, "  [{:>12.4}, {:>12.4}) {:>10} {bar}", st.bin_edges[i], st.bin_edges[i + 1], c)?;
     }
     writeln!(out, "suggested iso: {} (Otsu's threshold)", st.suggested_iso)?;
-    // a closed pipe (`dsr info ... | head`) is not an error
+    print(&out)
+}
+
+/// Writes `out` to stdout; a closed pipe (`dsr info ... | head`) is not an error.
+fn print(out: &str) -> anyhow::Result<()> {
     match std::io::stdout().lock().write_all(out.as_bytes()) {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         r => Ok(r?),
     }
+}
+
+/// `dsr info --labels`: the labels of a volume file, or of every volume of a
+/// scene file (`.toml`), with their sample counts.
+fn labels(a: &InfoArgs, raw: Option<&RawDesc>, cancel: &AtomicBool) -> anyhow::Result<()> {
+    let is_scene = a.volume.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    let grids: Vec<(String, std::sync::Arc<dsr::Grid>)> = if is_scene {
+        if raw.is_some() {
+            bail!("--dims and --dtype apply to raw volume files, not to the scene {}", a.volume.display());
+        }
+        let (scene, _) = dsr::scene::desc::load_scene_with_warnings(&a.volume, cancel)?;
+        scene.volumes.iter().map(|v| (format!("volume {:?}", v.name), v.grid_arc().clone())).collect()
+    } else {
+        let grid = dsr::io::load_volume(&a.volume, raw)?;
+        vec![(a.volume.display().to_string(), std::sync::Arc::new(grid))]
+    };
+    if cancel.load(Ordering::Relaxed) {
+        return Err(dsr::Error::Cancelled.into());
+    }
+    let mut out = String::new();
+    for (what, grid) in &grids {
+        let counts = dsr::volume::labels::label_counts(grid)
+            .map_err(|e| {
+                let at = if is_scene { format!("{}: {what}", a.volume.display()) } else { what.clone() };
+                anyhow::anyhow!("{at}: {e} (--labels lists integer labels)")
+            })?;
+        writeln!(out, "{what}: {} labels", counts.len())?;
+        writeln!(out, "  {:>12} {:>12}", "label", "samples")?;
+        for (label, n) in counts {
+            writeln!(out, "  {label:>12} {n:>12}")?;
+        }
+    }
+    print(&out)
 }

@@ -42,7 +42,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A pixel is refined when one of its sRGB channels differs from an edge
 /// neighbour's by more than this many 8-bit levels.
-pub const THRESHOLD: u8 = 6;
+pub const THRESHOLD: u8 = 12;
 
 /// What pass 1 keeps per pixel to compare with its neighbours.
 #[derive(Clone, Copy, Default)]
@@ -115,12 +115,23 @@ pub(super) fn render(
                             let ray = scene.camera.ray(x, y, 0.5, 0.5, w, h);
                             tracer.primary_target(&ray, mask)
                         };
+                        // on a checker plane, compare the light, not the
+                        // (already filtered) pattern: the colour over the
+                        // filtered base colour
+                        let light = match target {
+                            Some(Target::Plane(pi)) if scene.planes[pi].checker.is_some() => {
+                                let ray = scene.camera.ray(x, y, 0.5, 0.5, w, h);
+                                let base = scene.planes[pi].filtered_color_at(ray.at(t), ray.dir, w0 + spread * t);
+                                c / base.max(DVec3::splat(1e-6))
+                            }
+                            _ => c,
+                        };
                         let c = c.as_vec3().to_array();
                         rgb[i] = c;
                         dep[i] = t as f32;
                         nor[i] = normal.as_vec3().to_array();
                         key[i] = Key {
-                            code: c.map(linear_to_srgb8),
+                            code: light.as_vec3().to_array().map(linear_to_srgb8),
                             target: match target {
                                 None => 0,
                                 Some(Target::Surface(si, _)) => 1 + si as u32,

@@ -253,8 +253,38 @@ fn build(
     parts.into_scene().map_err(|e| scene_error(file.path, None, e))
 }
 
-/// Loads every volume, CSG volumes last (their operands first), in name
-/// order otherwise, and places it.
+/// The order volumes are made in: plain sources in name order, then CSG
+/// volumes, then label volumes, each after the volume it reads (a label
+/// volume may read another). A chain of label volumes that comes back to
+/// itself is refused, naming the first key of the cycle.
+fn volume_order<'d>(
+    descs: &'d BTreeMap<String, Spanned<VolumeDesc>>,
+    file: &File<'_>,
+) -> Result<Vec<(&'d String, &'d Spanned<VolumeDesc>)>> {
+    let mut order: Vec<_> = descs.iter().filter(|(_, v)| v.get_ref().csg.is_none() && v.get_ref().labels.is_none()).collect();
+    order.extend(descs.iter().filter(|(_, v)| v.get_ref().csg.is_some()));
+    let mut pending: Vec<_> = descs.iter().filter(|(_, v)| v.get_ref().labels.is_some()).collect();
+    while !pending.is_empty() {
+        let placed = |n: &str| order.iter().any(|(o, _)| o.as_str() == n) || !descs.contains_key(n);
+        let before = pending.len();
+        let (ready, rest): (Vec<_>, Vec<_>) = pending.into_iter().partition(|(_, v)| {
+            v.get_ref().labels.as_ref().is_some_and(|l| placed(&l.volume))
+        });
+        order.extend(ready);
+        pending = rest;
+        if pending.len() == before {
+            let (name, v) = pending[0];
+            let to = v.get_ref().labels.as_ref().map_or("", |l| l.volume.as_str());
+            return Err(file.at(
+                &v.span(),
+                format!("volumes.{name}.labels.volume = {to:?}: a cycle of label volumes (each reads the next)"),
+            ));
+        }
+    }
+    Ok(order)
+}
+
+/// Loads every volume (in [`volume_order`]) and places it.
 fn volumes(
     descs: &BTreeMap<String, Spanned<VolumeDesc>>,
     file: &File<'_>,
@@ -264,13 +294,17 @@ fn volumes(
 ) -> Result<Vec<Volume>> {
     let mut volumes = Vec::new();
     let mut grids: BTreeMap<String, Arc<Grid>> = BTreeMap::new();
-    let order = descs
-        .iter()
-        .filter(|(_, v)| v.get_ref().csg.is_none())
-        .chain(descs.iter().filter(|(_, v)| v.get_ref().csg.is_some()));
-    for (name, v) in order {
+    let mut transforms: BTreeMap<&str, Transform> = BTreeMap::new();
+    for (name, v) in volume_order(descs, file)? {
         let (span, d) = (v.span(), v.get_ref());
-        let grid = make_volume(d, base, &grids, cancel, warnings).map_err(|e| match e {
+        let warned = warnings.len();
+        let made = make_volume(d, base, &grids, cancel, warnings);
+        if d.labels.is_some() {
+            for w in &mut warnings[warned..] {
+                *w = format!("{}: volumes.{name}: {w}", file.path.display());
+            }
+        }
+        let grid = made.map_err(|e| match e {
             // a grid the scene asks to sample: the key that sized it
             Error::TooLarge { what, bytes, limit } if d.file.is_none() && d.csg.is_none() => {
                 let key = match d.resolution {
@@ -294,8 +328,13 @@ fn volumes(
                 rotate_degrees: DVec3::from(t.rotate),
                 scale: t.scale.unwrap_or(1.0),
             },
-            None => Transform::default(),
+            // a label volume sits on its label map unless placed itself
+            None => match &d.labels {
+                Some(l) => transforms.get(l.volume.as_str()).copied().unwrap_or_default(),
+                None => Transform::default(),
+            },
         };
+        transforms.insert(name.as_str(), transform);
         let vol =
             Volume::new(name.clone(), grid, &transform).map_err(|e| file.at(&span, format!("volumes.{name}: {e}")))?;
         volumes.push(vol);

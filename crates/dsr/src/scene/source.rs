@@ -21,6 +21,7 @@ use std::sync::Arc;
 use crate::io::{self, DType, Endian, RawDesc};
 use crate::math::DVec3;
 use crate::scene::desc::{CsgOpName, ImplicitDesc, Orientation, VolumeDesc};
+use crate::volume::labels::label_field;
 use crate::voxelise::{csg, resample_onto, voxelise_implicit, Blob, CsgOp, Implicit, VoxeliseOptions};
 use crate::{Error, Grid, Result};
 
@@ -58,6 +59,15 @@ pub enum VolumeSource<'a> {
         /// Samples along the box's longest axis.
         resolution: usize,
     },
+    /// The voxels of label map `volume` (another volume of the scene) that
+    /// carry one of `labels`, as a 0/1 field on its samples
+    /// ([`label_field`](crate::volume::labels::label_field)).
+    Labels {
+        /// The label map.
+        volume: &'a str,
+        /// The labels (checked to be integers when made).
+        labels: Vec<f64>,
+    },
     /// CSG of two other (non-CSG) volumes of the scene, `b` resampled onto
     /// `a`'s grid.
     Csg {
@@ -81,8 +91,8 @@ impl VolumeDesc {
     /// but a file.
     pub fn source(&self) -> Result<VolumeSource<'_>> {
         let given = [self.file.is_some(), self.mesh.is_some(), self.blobs.is_some(), self.implicit.is_some()];
-        if given.into_iter().chain([self.csg.is_some()]).filter(|&x| x).count() != 1 {
-            return Err(Error::invalid("needs exactly one of file, mesh, blobs, implicit or csg"));
+        if given.into_iter().chain([self.csg.is_some(), self.labels.is_some()]).filter(|&x| x).count() != 1 {
+            return Err(Error::invalid("needs exactly one of file, mesh, blobs, implicit, csg or labels"));
         }
         if let Some(path) = &self.file {
             return Ok(VolumeSource::File { path, raw: self.raw_layout()? });
@@ -119,6 +129,13 @@ impl VolumeDesc {
                 CsgOpName::Difference => CsgOp::Difference,
             };
             VolumeSource::Csg { op, a: &c.a, b: &c.b }
+        } else if let Some(l) = &self.labels {
+            let labels = match (l.value, &l.values) {
+                (Some(v), None) => vec![v],
+                (None, Some(vs)) if !vs.is_empty() => vs.clone(),
+                _ => return Err(Error::invalid("labels needs exactly one of value = N or values = [N, ...] (not empty)")),
+            };
+            VolumeSource::Labels { volume: &l.volume, labels }
         } else {
             unreachable!("exactly one source is given, checked above")
         };
@@ -185,6 +202,17 @@ impl VolumeSource<'_> {
                 let (a, b) = (get(a)?, get(b)?);
                 csg(*op, &a, &resample_onto(&b, &a))
             }
+            VolumeSource::Labels { volume, labels } => {
+                let seg = done
+                    .get(*volume)
+                    .ok_or_else(|| Error::invalid(format!("labels.volume: unknown volume {volume:?}")))?;
+                let (field, missing) = label_field(seg, labels)
+                    .map_err(|e| Error::invalid(format!("labels (of volume {volume:?}): {e}")))?;
+                for l in missing {
+                    warnings.push(format!("label {l} does not occur in volume {volume:?}: its surface is empty"));
+                }
+                Ok(field)
+            }
         }
     }
 }
@@ -250,7 +278,7 @@ mod tests {
 
     #[test]
     fn sources_and_their_keys_are_checked_with_the_scene_file_wording() {
-        let exactly_one = "needs exactly one of file, mesh, blobs, implicit or csg";
+        let exactly_one = "needs exactly one of file, mesh, blobs, implicit, csg or labels";
         assert_eq!(source_error("spacing = [1, 1, 1]\n"), exactly_one);
         assert_eq!(source_error("file = \"v.raw\"\nmesh = \"m.obj\"\n"), exactly_one);
         assert_eq!(source_error("file = \"v.raw\"\ndims = [2, 2, 2]\n"), "raw volumes need both dims and dtype");

@@ -24,6 +24,7 @@
 //!   of this costs anything.
 
 mod grid;
+pub mod labels;
 pub mod sample;
 pub mod stats;
 

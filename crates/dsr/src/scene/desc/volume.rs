@@ -1,6 +1,6 @@
 //! The `[volumes.NAME]` tables of the scene file: where a volume's samples
-//! come from (a file, a mesh to voxelise, blobs, an implicit model, or the
-//! CSG of two other volumes) and how it is placed.
+//! come from (a file, a mesh to voxelise, blobs, an implicit model, the
+//! CSG of two other volumes, or labels of a label map) and how it is placed.
 
 use std::path::PathBuf;
 
@@ -62,6 +62,21 @@ pub struct VolumeDesc {
     pub bounds: Option<[[f64; 3]; 2]>,
     /// CSG of two other volumes.
     pub csg: Option<CsgDesc>,
+    /// The voxels of a label map carrying some labels, as a field (1 inside,
+    /// 0 outside; its surface at `iso = 0.5`).
+    pub labels: Option<LabelsDesc>,
+}
+
+/// `labels = { volume = "seg", value = 17 }` or `values = [17, 53]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LabelsDesc {
+    /// The label map (another volume of the scene).
+    pub volume: String,
+    /// One label (an integer).
+    pub value: Option<f64>,
+    /// Several labels (integers).
+    pub values: Option<Vec<f64>>,
 }
 
 /// `orientation = "file" | "ignore"` of a volume.
