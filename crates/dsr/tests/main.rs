@@ -2,10 +2,12 @@
 #![allow(clippy::unwrap_used)]
 
 mod analytic;
+mod antialias;
 mod common;
 mod golden;
 mod hostile;
 mod images;
+mod labels;
 mod nan;
 mod orientation;
 mod properties;

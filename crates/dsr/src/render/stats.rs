@@ -89,12 +89,13 @@ mod tests {
             shadow_lit_empty: 11,
             shadow_exact_tests: 12,
             shadow_bound_boxes: 13,
+            refined_pixels: 14,
         };
         let mut sum = one;
         sum += one;
         let (one, sum) = (serde_json::to_value(one).unwrap(), serde_json::to_value(sum).unwrap());
         let fields = sum.as_object().unwrap();
-        assert_eq!(fields.len(), 13);
+        assert_eq!(fields.len(), 14);
         for (name, v) in fields {
             assert_eq!(v.as_u64().unwrap(), 2 * one[name].as_u64().unwrap(), "{name}");
         }
