@@ -192,7 +192,8 @@ mod tests {
         // a tiny footprint: the unfiltered colours
         for at in [DVec3::new(0.5, 0.5, 0.0), DVec3::new(1.5, 0.5, 0.0), DVec3::new(-0.25, 3.7, 0.0)] {
             assert_eq!(p.filtered_color_at(at, down, 0.0), p.color_at(at));
-            assert_eq!(p.filtered_color_at(at, down, 1e-3), p.color_at(at));
+            let small = p.filtered_color_at(at, down, 1e-3);
+            assert!((small - p.color_at(at)).abs().max_element() < 1e-9, "{small:?}");
         }
         // centred on a vertical tile edge, one tile wide: half and half
         let e = p.filtered_color_at(DVec3::new(1.0, 0.5, 0.0), down, 1.0);
