@@ -244,14 +244,16 @@ pub fn count(v: i64, what: &str, min: i64, max: i64) -> PyResult<u32> {
 /// ambient light only. ``shadows`` is ``"fast"`` (the paper's test),
 /// ``"naive"`` or ``"off"``; ``intersection`` ``"exact"`` (the default) or
 /// ``"linear"`` (the paper's); ``normals`` ``"central"`` or ``"trilinear"``; ``samples=N``
-/// casts N×N rays per pixel. Colours are linear RGB in [0, 1]; ``ambient``,
+/// casts N×N rays per pixel, in every pixel (``antialias="grid"``) or, with
+/// ``antialias="adaptive"``, one ray per pixel and N×N only where a pixel
+/// differs from a neighbour (checker floors are then filtered). Colours are linear RGB in [0, 1]; ``ambient``,
 /// ``diffuse``, ``specular``, ``shininess`` and ``reflectivity`` are the
 /// Phong material. ``max_depth`` (mirror bounces) is at most 100. The GIL is released while rendering; Ctrl-C stops the
 /// render and raises ``KeyboardInterrupt``.
 #[pyfunction]
 #[pyo3(signature = (
     volume, *, iso, width = 512, height = 512, camera = None, lights = None, shadows = "fast",
-    max_depth = 10, intersection = "exact", normals = "central", samples = 1,
+    max_depth = 10, intersection = "exact", normals = "central", samples = 1, antialias = "grid",
     color = None, background = None, ambient = None, diffuse = None, specular = None,
     shininess = None, reflectivity = None, return_result = false
 ))]
@@ -269,6 +271,7 @@ pub fn render<'py>(
     intersection: &str,
     normals: &str,
     samples: i64,
+    antialias: &str,
     color: Option<&Bound<'py, PyAny>>,
     background: Option<&Bound<'py, PyAny>>,
     ambient: Option<f64>,
@@ -299,6 +302,7 @@ pub fn render<'py>(
         width: count(width, "width", 1, u32::MAX as i64)?,
         height: count(height, "height", 1, u32::MAX as i64)?,
         samples: count(samples, "samples", 1, 64)?,
+        antialias: parse_setting(antialias, "antialias mode").py()?,
         ..ImageDesc::default()
     };
     if let Some(c) = background {

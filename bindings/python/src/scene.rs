@@ -74,16 +74,18 @@ impl Scene {
     }
 
     /// Renders the scene, optionally overriding the image size, the samples,
+    /// the anti-aliasing (``"grid"``, ``"adaptive"``),
     /// the shadow mode (``"fast"``, ``"naive"``, ``"off"``) and the
     /// intersection method (``"linear"``, ``"exact"``), as the CLI's options
     /// do. The GIL is released; Ctrl-C raises ``KeyboardInterrupt``.
-    #[pyo3(signature = (*, width = None, height = None, samples = None, shadows = None, intersection = None))]
+    #[pyo3(signature = (*, width = None, height = None, samples = None, antialias = None, shadows = None, intersection = None))]
     fn render(
         &self,
         py: Python<'_>,
         width: Option<i64>,
         height: Option<i64>,
         samples: Option<i64>,
+        antialias: Option<&str>,
         shadows: Option<&str>,
         intersection: Option<&str>,
     ) -> PyResult<RenderResult> {
@@ -96,6 +98,9 @@ impl Scene {
         }
         if let Some(s) = samples {
             scene.samples = count(s, "samples", 1, 64)?;
+        }
+        if let Some(a) = antialias {
+            scene.antialias = parse_setting(a, "antialias mode").py()?;
         }
         if let Some(s) = shadows {
             scene.settings.shadows = parse_setting(s, "shadow mode").py()?;

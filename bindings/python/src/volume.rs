@@ -107,6 +107,13 @@ impl Volume {
         (lo as f64, hi as f64)
     }
 
+    /// The distinct labels of a label map (segmentation) and their sample
+    /// counts, ``{label: count}`` in increasing order (NaN samples left
+    /// out); ``ValueError`` naming the first sample that is not an integer.
+    fn labels(&self) -> PyResult<std::collections::BTreeMap<i64, u64>> {
+        dsr::volume::labels::label_counts(&self.grid).py()
+    }
+
     /// How many samples are NaN ("no data").
     #[getter]
     fn nan_count(&self) -> usize {

@@ -7,6 +7,10 @@
 //! levels, over every channel of every pixel; the target is ≤ 1).
 //!
 //! `cargo run --release -p dsr --example antialias_cost -- [--size N] [--runs R] [--samples S] SCENE.toml...`
+//!
+//! `--only grid1|grid|adaptive SCENE.toml` renders that one mode once and
+//! prints nothing else, for instruction counts of the render alone:
+//! `valgrind --tool=callgrind --toggle-collect='dsr::render::render' target/release/examples/antialias_cost --only adaptive SCENE.toml`.
 
 use dsr::render::{render, Control, Prepared};
 use dsr::scene::desc::load_scene;
@@ -15,18 +19,21 @@ use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1).peekable();
-    let (mut size, mut runs, mut samples) = (None::<u32>, 5usize, 3u32);
+    let (mut size, mut runs, mut samples, mut only) = (None::<u32>, 5usize, 3u32, None::<String>);
     let mut scenes = Vec::new();
     while let Some(a) = args.next() {
         match a.as_str() {
             "--size" => size = Some(args.next().ok_or("--size N")?.parse()?),
             "--runs" => runs = args.next().ok_or("--runs R")?.parse()?,
             "--samples" => samples = args.next().ok_or("--samples S")?.parse()?,
+            "--only" => only = Some(args.next().ok_or("--only grid1|grid|adaptive")?),
             _ => scenes.push(a),
         }
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
-    println!("scene | size | grid 1 (s) | grid {samples} (s) | adaptive {samples} (s) | adaptive / grid 1 | grid {samples} / grid 1 | refined | MAD grid 1 | MAD adaptive");
+    if only.is_none() {
+        println!("scene | size | grid 1 (s) | grid {samples} (s) | adaptive {samples} (s) | adaptive / grid 1 | grid {samples} / grid 1 | refined | MAD grid 1 | MAD adaptive");
+    }
     for path in scenes {
         let mut base = load_scene(std::path::Path::new(&path))?;
         if let Some(n) = size {
@@ -41,6 +48,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             sc.antialias = aa;
             sc
         };
+        if let Some(m) = &only {
+            let scene = match m.as_str() {
+                "grid1" => variant(1, Antialias::Grid),
+                "grid" => variant(samples, Antialias::Grid),
+                "adaptive" => variant(samples, Antialias::Adaptive),
+                _ => return Err(format!("--only {m}: expected grid1, grid or adaptive").into()),
+            };
+            let prep = Prepared::new(&scene)?;
+            pool.install(|| render(&prep, &Control::default()))?;
+            continue;
+        }
         let modes = [variant(1, Antialias::Grid), variant(samples, Antialias::Grid), variant(samples, Antialias::Adaptive)];
         let preps: Vec<Prepared> = modes.iter().map(Prepared::new).collect::<Result<_, _>>()?;
         let mut times = vec![Vec::new(); 3];

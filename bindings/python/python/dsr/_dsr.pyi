@@ -71,6 +71,8 @@ class Volume:
     @property
     def nan_count(self) -> int:
         """How many samples are NaN ("no data": no surface in the cells around them)."""
+    def labels(self) -> dict[int, int]:
+        """The distinct labels of a label map and their sample counts (``ValueError`` for non-integer data)."""
     @property
     def world_bounds(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
     def to_numpy(self) -> npt.NDArray[np.float32]: ...
@@ -156,6 +158,7 @@ class Scene:
         width: int | None = None,
         height: int | None = None,
         samples: int | None = None,
+        antialias: Literal["grid", "adaptive"] | None = None,
         shadows: Literal["fast", "naive", "off"] | None = None,
         intersection: Literal["linear", "exact"] | None = None,
     ) -> RenderResult: ...
@@ -178,6 +181,7 @@ def render(
     intersection: Literal["linear", "exact"] = "exact",
     normals: Literal["central", "trilinear"] = "central",
     samples: int = 1,
+    antialias: Literal["grid", "adaptive"] = "grid",
     color: _Vec3 | None = None,
     background: _Vec3 | None = None,
     ambient: float | None = None,
@@ -201,6 +205,7 @@ def render(
     intersection: Literal["linear", "exact"] = "exact",
     normals: Literal["central", "trilinear"] = "central",
     samples: int = 1,
+    antialias: Literal["grid", "adaptive"] = "grid",
     color: _Vec3 | None = None,
     background: _Vec3 | None = None,
     ambient: float | None = None,
@@ -224,6 +229,7 @@ def render(
     intersection: Literal["linear", "exact"] = "exact",
     normals: Literal["central", "trilinear"] = "central",
     samples: int = 1,
+    antialias: Literal["grid", "adaptive"] = "grid",
     color: _Vec3 | None = None,
     background: _Vec3 | None = None,
     ambient: float | None = None,

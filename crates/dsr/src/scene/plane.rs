@@ -151,9 +151,11 @@ impl Plane {
 /// argument) the wave itself; the result is clamped to `[-1, 1]`, which
 /// rounding far from the plane's point (huge `x`, tiny `w`) could leave.
 fn square_wave_mean(x: f64, w: f64) -> f64 {
-    let tri = |x: f64| 1.0 - ((x.rem_euclid(2.0)) - 1.0).abs();
+    // x mod 2 by `floor` (`rem_euclid` calls libm's slow `fmod`)
+    let mod2 = |x: f64| x - 2.0 * (0.5 * x).floor();
+    let tri = |x: f64| 1.0 - (mod2(x) - 1.0).abs();
     if !(w >= 1e-9 && x.is_finite() && w.is_finite()) {
-        return if x.is_finite() && x.floor().rem_euclid(2.0) == 0.0 { 1.0 } else { -1.0 };
+        return if x.is_finite() && mod2(x.floor()) == 0.0 { 1.0 } else { -1.0 };
     }
     ((tri(x + 0.5 * w) - tri(x - 0.5 * w)) / w).clamp(-1.0, 1.0)
 }

@@ -34,7 +34,9 @@
 //! * lengths (`size`, `checker.tile`, `ortho_height`) are positive and at
 //!   most 1e30; `fov` is in (0, 180) degrees; `iso` and `texture.range` finite;
 //! * `width` and `height` are at least 1, `samples` in 1..=64, `max_depth`
-//!   at most 100 ([`MAX_DEPTH_LIMIT`](crate::scene::MAX_DEPTH_LIMIT)).
+//!   at most 100 ([`MAX_DEPTH_LIMIT`](crate::scene::MAX_DEPTH_LIMIT));
+//! * `labels.value` and `labels.values` are integers within ±2^24 (exact in
+//!   `f32` samples).
 //!
 //! Without a `[camera]`, the automatic camera frames every volume; it
 //! refuses volumes whose box is smaller than about 1e-10 of its distance
@@ -46,6 +48,10 @@
 //! height = 800                # pixels (default 512)
 //! background = [0.1, 0.1, 0.14]
 //! samples = 1                 # N: N×N stratified rays per pixel (1..=64)
+//! antialias = "grid"          # N×N rays in every pixel (default), or "adaptive": one ray per pixel,
+//!                             # then N×N only where a pixel differs from an edge neighbour (by more
+//!                             # than 12 of 255 levels in an sRGB channel, or in what it hit first),
+//!                             # and checker planes box-filtered by the pixel's footprint
 //!
 //! [camera]                    # optional: without it the camera frames every volume
 //! projection = "perspective"  # or "orthographic" (then ortho_height = world units)
@@ -98,6 +104,13 @@
 //!
 //! [volumes.cut]               # CSG of two other volumes: union, intersection, difference
 //! csg = { op = "difference", a = "queen", b = "ring" }   # b is resampled onto a's grid
+//!
+//! [volumes.skull]             # the voxels of a label map (segmentation) carrying some labels
+//! labels = { volume = "seg", value = 17 }   # or values = [17, 53]; integers; seg: another volume
+//! # a field on seg's samples and affine (and transform, unless given): 1 on those voxels, 0
+//! # elsewhere, NaN where seg is NaN; its surface is at iso = 0.5. seg must hold integers (or
+//! # NaN); a label absent from seg is a warning (an empty surface); a chain of label volumes
+//! # that comes back to itself is refused. `dsr info --labels` lists a volume's labels.
 //!
 //! [[surfaces]]
 //! volume = "hydrogen"
