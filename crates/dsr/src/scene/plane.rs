@@ -126,8 +126,9 @@ impl Plane {
     /// The base colour averaged over the footprint on the plane of a ray
     /// `width` world units wide (a pixel's cone at the hit) reaching `at`
     /// along `dir`: the checker box-filtered analytically over the
-    /// footprint's extent along each plane axis, which grows as
-    /// `width / sqrt(1 - (axis·dir)²)` at grazing angles. The box integral
+    /// bounding rectangle, along the plane's axes, of the footprint: an
+    /// ellipse `width / |dir·normal|` long along the ray's direction on the
+    /// plane and `width` across, so it stretches at grazing angles. The box integral
     /// of the ±1 square wave of a tile row is a triangle wave, and the
     /// checker is the product of two such waves, so the box filter over a
     /// rectangle is exact ("Filtering the checkerboard pattern", Inigo
@@ -137,7 +138,15 @@ impl Plane {
         let Some(c) = self.checker else { return self.material.color };
         let dir = dir.normalize();
         let d = at - self.point;
-        let extent = |axis: DVec3| width / c.tile / (1.0 - axis.dot(dir).powi(2)).max(1e-12).sqrt();
+        let n = self.normal;
+        let along = dir - dir.dot(n) * n;
+        let (e1, e2) = match along.try_normalize() {
+            Some(e1) => (e1, n.cross(e1)),
+            None => self.axes,
+        };
+        let long = width / dir.dot(n).abs().max(1e-12);
+        let extent =
+            |axis: DVec3| ((long * axis.dot(e1)).powi(2) + (width * axis.dot(e2)).powi(2)).sqrt() / c.tile;
         let p = square_wave_mean(d.dot(self.axes.0) / c.tile, extent(self.axes.0))
             * square_wave_mean(d.dot(self.axes.1) / c.tile, extent(self.axes.1));
         // p = +1: all of the first colour, -1: all of the second
@@ -220,6 +229,10 @@ mod tests {
         let grazing = DVec3::new(1.0, 0.0, -0.01).normalize();
         let s = p.filtered_color_at(DVec3::new(0.5, 0.5, 0.0), grazing, 0.1);
         assert!((s.x - 0.5).abs() < 0.05, "{s:?}: stretched over ~10 tiles along x");
+        // grazing along the diagonal of the tiles: stretched along both axes
+        let diagonal = DVec3::new(1.0, 1.0, -0.02).normalize();
+        let s = p.filtered_color_at(DVec3::new(0.5, 0.5, 0.0), diagonal, 0.1);
+        assert!((s.x - 0.5).abs() < 0.05, "{s:?}: stretched over ~5 tiles along x and y");
         // no checker: the material colour; huge coordinates stay in range
         assert!(p.filtered_color_at(DVec3::new(1e30, -1e30, 0.0), down, 1e-20).is_finite());
         let plain = Plane::new(DVec3::ZERO, DVec3::Z, None, m, None).unwrap();
