@@ -79,6 +79,7 @@ impl Scene {
     /// intersection method (``"linear"``, ``"exact"``), as the CLI's options
     /// do. The GIL is released; Ctrl-C raises ``KeyboardInterrupt``.
     #[pyo3(signature = (*, width = None, height = None, samples = None, antialias = None, shadows = None, intersection = None))]
+    #[allow(clippy::too_many_arguments)]
     fn render(
         &self,
         py: Python<'_>,

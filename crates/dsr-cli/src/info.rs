@@ -93,11 +93,10 @@ fn labels(a: &InfoArgs, raw: Option<&RawDesc>, cancel: &AtomicBool) -> anyhow::R
     }
     let mut out = String::new();
     for (what, grid) in &grids {
-        let counts = dsr::volume::labels::label_counts(grid)
-            .map_err(|e| {
-                let at = if is_scene { format!("{}: {what}", a.volume.display()) } else { what.clone() };
-                anyhow::anyhow!("{at}: {e} (--labels lists integer labels)")
-            })?;
+        let counts = dsr::volume::labels::label_counts(grid).map_err(|e| {
+            let at = if is_scene { format!("{}: {what}", a.volume.display()) } else { what.clone() };
+            anyhow::anyhow!("{at}: {e} (--labels lists integer labels)")
+        })?;
         writeln!(out, "{what}: {} labels", counts.len())?;
         writeln!(out, "  {:>12} {:>12}", "label", "samples")?;
         for (label, n) in counts {

@@ -81,12 +81,19 @@ fn info_labels_refuses_non_integer_data() {
 fn bad_label_keys_and_antialias_modes_are_refused_with_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::copy(repo().join("examples/data/labels_48x48x48_uint8.raw.gz"), dir.path().join("seg.raw.gz")).unwrap();
-    let head = "[image]\nwidth = 16\nheight = 16\n[volumes.seg]\nfile = \"seg.raw.gz\"\ndims = [48, 48, 48]\ndtype = \"u8\"\n";
+    let head =
+        "[image]\nwidth = 16\nheight = 16\n[volumes.seg]\nfile = \"seg.raw.gz\"\ndims = [48, 48, 48]\ndtype = \"u8\"\n";
     let tail = "[[surfaces]]\nvolume = \"x\"\niso = 0.5\n";
     let out = dir.path().join("out.png");
     let cases = [
-        ("labels = { volume = \"sag\", value = 1 }", "line 8, column 1: volumes.x: labels.volume: unknown volume \"sag\""),
-        ("labels = { volume = \"seg\", value = 2.5 }", "volumes.x: labels (of volume \"seg\"): label 2.5 is not an integer"),
+        (
+            "labels = { volume = \"sag\", value = 1 }",
+            "line 8, column 1: volumes.x: labels.volume: unknown volume \"sag\"",
+        ),
+        (
+            "labels = { volume = \"seg\", value = 2.5 }",
+            "volumes.x: labels (of volume \"seg\"): label 2.5 is not an integer",
+        ),
         ("labels = { volume = \"x\", value = 1 }", "volumes.x.labels.volume = \"x\": a cycle of label volumes"),
     ];
     for (keys, want) in cases {

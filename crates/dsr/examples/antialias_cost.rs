@@ -59,10 +59,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             pool.install(|| render(&prep, &Control::default()))?;
             continue;
         }
-        let modes = [variant(1, Antialias::Grid), variant(samples, Antialias::Grid), variant(samples, Antialias::Adaptive)];
+        let modes =
+            [variant(1, Antialias::Grid), variant(samples, Antialias::Grid), variant(samples, Antialias::Adaptive)];
         let preps: Vec<Prepared> = modes.iter().map(Prepared::new).collect::<Result<_, _>>()?;
         let mut times = vec![Vec::new(); 3];
-        let mut outs = vec![None, None, None];
+        let mut outs = [None, None, None];
         pool.install(|| -> Result<(), dsr::Error> {
             for _ in 0..runs {
                 for (i, p) in preps.iter().enumerate() {
@@ -82,9 +83,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             })
             .collect();
         let srgb: Vec<Vec<u8>> = outs.iter().flatten().map(|o| o.image.to_srgb8()).collect();
-        let mad = |a: &[u8], b: &[u8]| {
-            a.iter().zip(b).map(|(x, y)| x.abs_diff(*y) as f64).sum::<f64>() / a.len() as f64
-        };
+        let mad =
+            |a: &[u8], b: &[u8]| a.iter().zip(b).map(|(x, y)| x.abs_diff(*y) as f64).sum::<f64>() / a.len() as f64;
         let adaptive = outs[2].as_ref().ok_or("no render")?;
         let refined = adaptive.stats.refined_pixels as f64 / (base.width * base.height) as f64;
         println!(

@@ -113,9 +113,15 @@ fn the_filtered_checker_floor_does_not_alias_near_the_horizon() {
     assert!(rows.len() >= 3, "rows of far floor: {rows:?}");
     let err = |img: &RenderOutput| {
         let (a, b) = (img.image.to_srgb8(), g3.image.to_srgb8());
-        rows.iter().flat_map(|&y| (0..3 * w).map(move |c| 3 * w * y + c)).map(|i| a[i].abs_diff(b[i]) as f64).sum::<f64>()
+        rows.iter()
+            .flat_map(|&y| (0..3 * w).map(move |c| 3 * w * y + c))
+            .map(|i| a[i].abs_diff(b[i]) as f64)
+            .sum::<f64>()
             / (rows.len() * 3 * w) as f64
     };
     let (point, filtered) = (err(&g1), err(&f1));
-    assert!(filtered < 0.5 * point, "far floor: filtered {filtered:.2} levels from the 3×3 grid, point-sampled {point:.2}");
+    assert!(
+        filtered < 0.5 * point,
+        "far floor: filtered {filtered:.2} levels from the 3×3 grid, point-sampled {point:.2}"
+    );
 }

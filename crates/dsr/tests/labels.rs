@@ -16,7 +16,13 @@ fn write_seg(dir: &Path) -> PathBuf {
         for j in 0..n {
             for i in 0..n {
                 let d = ((i as f64 - 9.5).powi(2) + (j as f64 - 9.5).powi(2) + (k as f64 - 9.5).powi(2)).sqrt();
-                data.push(if i >= 15 { 4u8 } else if d <= 7.0 { 1 } else { 0 });
+                data.push(if i >= 15 {
+                    4u8
+                } else if d <= 7.0 {
+                    1
+                } else {
+                    0
+                });
             }
         }
     }
@@ -96,12 +102,18 @@ fn an_absent_label_is_a_warning_and_an_empty_surface() {
 fn bad_label_keys_are_refused_naming_the_key() {
     let cases = [
         ("labels = { volume = \"nope\", value = 1 }", "volumes.x: labels.volume: unknown volume \"nope\""),
-        ("labels = { volume = \"seg\", value = 1.5 }", "volumes.x: labels (of volume \"seg\"): label 1.5 is not an integer"),
+        (
+            "labels = { volume = \"seg\", value = 1.5 }",
+            "volumes.x: labels (of volume \"seg\"): label 1.5 is not an integer",
+        ),
         ("labels = { volume = \"seg\" }", "volumes.x: labels needs exactly one of value = N or values = [N, ...]"),
         ("labels = { volume = \"seg\", values = [] }", "labels needs exactly one of value"),
         ("labels = { volume = \"seg\", value = 1, values = [2] }", "labels needs exactly one of value"),
         ("labels = { volume = \"x\", value = 1 }", "volumes.x.labels.volume = \"x\": a cycle of label volumes"),
-        ("labels = { volume = \"seg\", value = 1 }\nfile = \"seg.raw\"", "needs exactly one of file, mesh, blobs, implicit, csg or labels"),
+        (
+            "labels = { volume = \"seg\", value = 1 }\nfile = \"seg.raw\"",
+            "needs exactly one of file, mesh, blobs, implicit, csg or labels",
+        ),
         ("labels = { volume = \"seg\", label = 1 }", "unknown field `label`"),
     ];
     for (keys, want) in cases {
@@ -112,7 +124,8 @@ fn bad_label_keys_are_refused_naming_the_key() {
     }
     // a cycle through two label volumes
     let dir = tempfile::tempdir().unwrap();
-    let vols = "[volumes.a]\nlabels = { volume = \"b\", value = 1 }\n[volumes.b]\nlabels = { volume = \"a\", value = 1 }\n";
+    let vols =
+        "[volumes.a]\nlabels = { volume = \"b\", value = 1 }\n[volumes.b]\nlabels = { volume = \"a\", value = 1 }\n";
     let e = load(&scene(dir.path(), vols, "a")).unwrap_err().to_string();
     assert!(e.contains("a cycle of label volumes"), "{e}");
     // a label map of non-integer values

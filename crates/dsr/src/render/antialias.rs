@@ -199,9 +199,7 @@ pub(super) fn render(
 #[inline]
 fn differs(keys: &[Key], w: u32, h: u32, x: u32, y: u32) -> bool {
     let k = keys[(y * w + x) as usize];
-    let apart = |o: Key| {
-        o.target != k.target || (0..3).any(|c| o.code[c].abs_diff(k.code[c]) > THRESHOLD)
-    };
+    let apart = |o: Key| o.target != k.target || (0..3).any(|c| o.code[c].abs_diff(k.code[c]) > THRESHOLD);
     (x > 0 && apart(keys[(y * w + x - 1) as usize]))
         || (x + 1 < w && apart(keys[(y * w + x + 1) as usize]))
         || (y > 0 && apart(keys[((y - 1) * w + x) as usize]))

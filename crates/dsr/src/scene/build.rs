@@ -261,15 +261,15 @@ fn volume_order<'d>(
     descs: &'d BTreeMap<String, Spanned<VolumeDesc>>,
     file: &File<'_>,
 ) -> Result<Vec<(&'d String, &'d Spanned<VolumeDesc>)>> {
-    let mut order: Vec<_> = descs.iter().filter(|(_, v)| v.get_ref().csg.is_none() && v.get_ref().labels.is_none()).collect();
+    let mut order: Vec<_> =
+        descs.iter().filter(|(_, v)| v.get_ref().csg.is_none() && v.get_ref().labels.is_none()).collect();
     order.extend(descs.iter().filter(|(_, v)| v.get_ref().csg.is_some()));
     let mut pending: Vec<_> = descs.iter().filter(|(_, v)| v.get_ref().labels.is_some()).collect();
     while !pending.is_empty() {
         let placed = |n: &str| order.iter().any(|(o, _)| o.as_str() == n) || !descs.contains_key(n);
         let before = pending.len();
-        let (ready, rest): (Vec<_>, Vec<_>) = pending.into_iter().partition(|(_, v)| {
-            v.get_ref().labels.as_ref().is_some_and(|l| placed(&l.volume))
-        });
+        let (ready, rest): (Vec<_>, Vec<_>) =
+            pending.into_iter().partition(|(_, v)| v.get_ref().labels.as_ref().is_some_and(|l| placed(&l.volume)));
         order.extend(ready);
         pending = rest;
         if pending.len() == before {

@@ -145,8 +145,7 @@ impl Plane {
             None => self.axes,
         };
         let long = width / dir.dot(n).abs().max(1e-12);
-        let extent =
-            |axis: DVec3| ((long * axis.dot(e1)).powi(2) + (width * axis.dot(e2)).powi(2)).sqrt() / c.tile;
+        let extent = |axis: DVec3| ((long * axis.dot(e1)).powi(2) + (width * axis.dot(e2)).powi(2)).sqrt() / c.tile;
         let p = square_wave_mean(d.dot(self.axes.0) / c.tile, extent(self.axes.0))
             * square_wave_mean(d.dot(self.axes.1) / c.tile, extent(self.axes.1));
         // p = +1: all of the first colour, -1: all of the second

@@ -133,7 +133,11 @@ impl VolumeDesc {
             let labels = match (l.value, &l.values) {
                 (Some(v), None) => vec![v],
                 (None, Some(vs)) if !vs.is_empty() => vs.clone(),
-                _ => return Err(Error::invalid("labels needs exactly one of value = N or values = [N, ...] (not empty)")),
+                _ => {
+                    return Err(Error::invalid(
+                        "labels needs exactly one of value = N or values = [N, ...] (not empty)",
+                    ))
+                }
             };
             VolumeSource::Labels { volume: &l.volume, labels }
         } else {

@@ -24,9 +24,9 @@ fn first_non_integer(grid: &Grid) -> Option<([usize; 3], f32)> {
 /// Refuses a grid holding a sample that is neither NaN nor an integer.
 fn check_integer(grid: &Grid) -> Result<()> {
     match first_non_integer(grid) {
-        Some(([i, j, k], v)) => Err(Error::invalid(format!(
-            "not a label map: sample ({i}, {j}, {k}) is {v}, not an integer"
-        ))),
+        Some(([i, j, k], v)) => {
+            Err(Error::invalid(format!("not a label map: sample ({i}, {j}, {k}) is {v}, not an integer")))
+        }
         None => Ok(()),
     }
 }
