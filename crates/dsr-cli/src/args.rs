@@ -43,6 +43,10 @@ pub struct RenderArgs {
     /// Override [image] samples (N×N rays per pixel).
     #[arg(long)]
     pub samples: Option<u32>,
+    /// Override [image] antialias: grid (samples² rays in every pixel) or
+    /// adaptive (one ray, then samples² where neighbours differ).
+    #[arg(long)]
+    pub antialias: Option<String>,
     /// Override [render] intersection: linear or exact.
     #[arg(long)]
     pub intersection: Option<String>,
@@ -73,8 +77,12 @@ pub struct RenderArgs {
 /// `dsr info`.
 #[derive(Args, Debug)]
 pub struct InfoArgs {
-    /// The volume file.
+    /// The volume file (with --labels also a scene file, .toml: every volume of it).
     pub volume: PathBuf,
+    /// List the distinct integer values (labels of a segmentation) and their
+    /// sample counts instead; non-integer data is refused.
+    #[arg(long)]
+    pub labels: bool,
     /// Raw files: dims as NX,NY,NZ.
     #[arg(long, value_delimiter = ',')]
     pub dims: Option<Vec<usize>>,

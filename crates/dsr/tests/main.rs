@@ -2,11 +2,13 @@
 #![allow(clippy::unwrap_used)]
 
 mod analytic;
+mod antialias;
 mod common;
 mod golden;
 mod hostile;
 mod images;
 mod inside;
+mod labels;
 mod nan;
 mod normals;
 mod orientation;

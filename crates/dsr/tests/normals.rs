@@ -31,6 +31,7 @@ fn scene(grid: Grid, iso: f64, camera: Camera, lights: Vec<Light>, size: u32) ->
         width: size,
         height: size,
         samples: 1,
+        antialias: dsr::scene::Antialias::Grid,
         background: DVec3::ZERO,
         camera,
         lights,

@@ -41,8 +41,9 @@ impl Tracer<'_, '_> {
 
     /// Traces `ray` through translucent layers, composited front to back
     /// (see the module docs); `None` if it meets nothing visible. `depth`
-    /// and `mask` as for [`Tracer::trace`].
-    pub fn composite(&mut self, ray: &Ray, depth: u32, mask: u64) -> Option<Shaded> {
+    /// and `mask` as for [`Tracer::trace`]; `travelled`, the path length
+    /// from the eye to `ray`'s origin (for the footprint filter).
+    pub fn composite(&mut self, ray: &Ray, depth: u32, mask: u64, travelled: f64) -> Option<Shaded> {
         let opaque = self.nearest(ray, 0.0, f64::INFINITY, mask & self.opaque_mask);
         let t_end = opaque.map_or(f64::INFINITY, |(t, _)| t);
         let d = depth as usize;
@@ -54,11 +55,11 @@ impl Tracer<'_, '_> {
         self.collect_layers(ray, t_end, mask, &mut layers);
         let mut color = DVec3::ZERO;
         let mut through = 1.0;
-        let mut first: Option<(f64, DVec3)> = None;
+        let mut first: Option<(f64, DVec3, Target)> = None;
         for &(t, target) in &layers {
             let alpha = self.opacity(&target);
-            let s = self.shade_with_reflection(ray, t, &target, depth);
-            first.get_or_insert((t, s.normal));
+            let s = self.shade_with_reflection(ray, t, &target, depth, travelled);
+            first.get_or_insert((t, s.normal, target));
             color += through * alpha * s.color;
             through *= 1.0 - alpha;
             if through < MIN_TRANSMITTANCE {
@@ -69,20 +70,22 @@ impl Tracer<'_, '_> {
         if through >= MIN_TRANSMITTANCE {
             match opaque {
                 Some((t, target)) => {
-                    let s = self.shade_with_reflection(ray, t, &target, depth);
-                    first.get_or_insert((t, s.normal));
+                    let s = self.shade_with_reflection(ray, t, &target, depth, travelled);
+                    first.get_or_insert((t, s.normal, target));
                     color += through * s.color;
                 }
                 None if first.is_some() => color += through * self.prep.scene().background,
                 None => return None,
             }
         }
-        let (t, normal) = first?;
-        Some(Shaded { color, t, normal })
+        let (t, normal, target) = first?;
+        Some(Shaded { color, t, normal, target })
     }
 
     /// The translucent layers (of opacity above 0) along `ray` before
-    /// `t_end`, sorted by `t`, into `out`.
+    /// `t_end`, sorted by `t`, into `out`; a surface's layer closer to
+    /// `t_end` than its spawn offset (1e-2 voxel) counts as on the opaque
+    /// surface there, and hidden by it.
     fn collect_layers(&mut self, ray: &Ray, t_end: f64, mask: u64, out: &mut Vec<(f64, Target)>) {
         let scene = self.prep.scene();
         let mut trav = TraversalStats::default();
@@ -90,7 +93,11 @@ impl Tracer<'_, '_> {
             if (si < 64 && (mask >> si) & 1 == 0) || !(s.opacity > 0.0 && s.opacity < 1.0) {
                 continue;
             }
-            self.layers_of(si, ray, 0.0, t_end, &mut trav, out);
+            // a layer within the spawn offset of the opaque hit lies on it
+            // (adjacent labels of a segmentation share their boundary):
+            // hidden, not composited in an order set by rounding
+            let t_cut = t_end - self.prep.spawn_offset(Some(si));
+            self.layers_of(si, ray, 0.0, t_cut, &mut trav, out);
         }
         self.stats.add_traversal(trav);
         for (k, sl) in scene.slices.iter().enumerate() {
@@ -108,14 +115,14 @@ impl Tracer<'_, '_> {
     /// The colour of the layer at `t` on `target`: its local shading and,
     /// for a mirror, what the reflected ray composites, mixed by the
     /// reflectivity.
-    fn shade_with_reflection(&mut self, ray: &Ray, t: f64, target: &Target, depth: u32) -> Shaded {
-        let hit = self.shade(ray, t, target);
+    fn shade_with_reflection(&mut self, ray: &Ray, t: f64, target: &Target, depth: u32, travelled: f64) -> Shaded {
+        let hit = self.shade(ray, t, target, travelled);
         let max_depth = self.prep.scene().settings.max_depth;
         let color = if hit.reflectivity > 0.0 && depth < max_depth {
             self.stats.reflection_rays += 1;
             let d = ray.dir.normalize();
             let reflected = Ray::new(hit.origin, d - 2.0 * d.dot(hit.normal) * hit.normal);
-            let behind = match self.composite(&reflected, depth + 1, ALL_SURFACES) {
+            let behind = match self.composite(&reflected, depth + 1, ALL_SURFACES, travelled + t) {
                 Some(s) => s.color,
                 None => self.prep.scene().background,
             };
@@ -123,6 +130,6 @@ impl Tracer<'_, '_> {
         } else {
             hit.local
         };
-        Shaded { color, t, normal: hit.normal }
+        Shaded { color, t, normal: hit.normal, target: *target }
     }
 }

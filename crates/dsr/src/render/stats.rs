@@ -30,6 +30,9 @@ render_stats! {
     primary_rays,
     /// Primary rays that hit a surface or plane.
     primary_hits,
+    /// Pixels whose `samples²` rays were cast by adaptive anti-aliasing
+    /// after the first ray per pixel (0 with `antialias = "grid"`).
+    refined_pixels,
     /// Cells stepped through by every DDA walk (primary, shadow, reflection).
     cells_visited,
     /// Transverse cells in which the surface test ran.
@@ -90,12 +93,13 @@ mod tests {
             shadow_exact_tests: 12,
             shadow_attenuated: 14,
             shadow_bound_boxes: 13,
+            refined_pixels: 15,
         };
         let mut sum = one;
         sum += one;
         let (one, sum) = (serde_json::to_value(one).unwrap(), serde_json::to_value(sum).unwrap());
         let fields = sum.as_object().unwrap();
-        assert_eq!(fields.len(), 14);
+        assert_eq!(fields.len(), 15);
         for (name, v) in fields {
             assert_eq!(v.as_u64().unwrap(), 2 * one[name].as_u64().unwrap(), "{name}");
         }
