@@ -338,7 +338,7 @@ impl<'p, 's> Tracer<'p, 's> {
     #[inline(always)]
     pub(super) fn shade(&mut self, ray: &Ray, t: f64, target: &Target, travelled: f64) -> LocalShade {
         let scene = self.prep.scene();
-        let SurfacePoint { normal: n, material, mut color, spawn: origin, position, .. } =
+        let SurfacePoint { normal: n, material, mut color, spawn: origin, shadow_spawn, position } =
             self.surface_point(ray, t, target);
         if let Target::Slice(k, _) = *target {
             if !scene.slices[k].lit {
@@ -361,11 +361,15 @@ impl<'p, 's> Tracer<'p, 's> {
             if n.dot(s.direction) <= 0.0 {
                 continue;
             }
-            // the ray along the unnormalised `to_light` (see `LightSample`)
+            // the ray along the unnormalised `to_light` (see `LightSample`),
+            // from the terminator-offset origin where there is one
             let lit = if scene.settings.shadows == ShadowMode::Off {
                 1.0
-            } else {
+            } else if shadow_spawn == origin {
                 self.transmittance(&Ray::new(origin, s.to_light), s.t_max, own_surface, Some(li))
+            } else {
+                let o = light.sample(shadow_spawn);
+                self.transmittance(&Ray::new(shadow_spawn, o.to_light), o.t_max, own_surface, Some(li))
             };
             if lit == 0.0 {
                 continue;

@@ -121,6 +121,10 @@ pub struct RenderSettings {
     pub skip_empty: bool,
     /// Shorten fast shadow rays with a light-space depth bound.
     pub shadow_bound: ShadowBound,
+    /// Start shadow rays from volume surfaces at the shadow-terminator
+    /// offset ([`crate::shade::terminator`]); off: at the spawn point, as
+    /// before.
+    pub terminator_offset: bool,
 }
 
 impl Default for RenderSettings {
@@ -132,6 +136,7 @@ impl Default for RenderSettings {
             max_depth: 10,
             skip_empty: true,
             shadow_bound: ShadowBound::default(),
+            terminator_offset: true,
         }
     }
 }
@@ -164,7 +169,7 @@ mod tests {
         assert_eq!(s, RenderSettings::default());
         let s: RenderSettings = toml::from_str(
             "intersection = \"linear\"\nnormals = \"trilinear\"\nshadows = \"off\"\nmax_depth = 2\n\
-             skip_empty = false\nshadow_bound = \"on\"\n",
+             skip_empty = false\nshadow_bound = \"on\"\nterminator_offset = false\n",
         )
         .unwrap();
         let want = RenderSettings {
@@ -174,6 +179,7 @@ mod tests {
             max_depth: 2,
             skip_empty: false,
             shadow_bound: ShadowBound::On,
+            terminator_offset: false,
         };
         assert_eq!(s, want);
         assert!(toml::from_str::<RenderSettings>("shadow = \"fast\"\n").is_err());

@@ -51,6 +51,7 @@ impl SurfacePoint {
     /// `ray`, secondary rays starting `offset` off it.
     fn flat(ray: &Ray, p: DVec3, normal: DVec3, material: Material, color: DVec3, offset: f64) -> Self {
         let normal = if normal.dot(ray.dir) > 0.0 { -normal } else { normal };
-        Self { position: p, normal, material, color, spawn: p + normal * offset }
+        let spawn = p + normal * offset;
+        Self { position: p, normal, material, color, spawn, shadow_spawn: spawn }
     }
 }

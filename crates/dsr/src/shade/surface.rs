@@ -40,7 +40,7 @@ use crate::intersect::Hit;
 use crate::math::{DVec3, Ray};
 use crate::scene::{Plane, Scene};
 use crate::volume::sample::{
-    cell_corners, interpolated_gradient, smooth_gradient, trilinear, trilinear_gradient, value_at,
+    cell_corners, corner_gradients, interpolate_corners, smooth_gradient, trilinear, trilinear_gradient, value_at,
 };
 
 /// Offset of secondary-ray origins from a volume surface, in voxels.
@@ -83,8 +83,11 @@ pub struct SurfacePoint {
     pub material: Material,
     /// Base colour: the material's, the checker's or the texture's.
     pub color: DVec3,
-    /// Where secondary rays start.
+    /// Where reflection rays start.
     pub spawn: DVec3,
+    /// Where shadow rays start: `spawn`, moved off a volume surface by the
+    /// shadow-terminator offset ([`super::terminator`]) where it applies.
+    pub shadow_spawn: DVec3,
 }
 
 impl SurfacePoint {
@@ -96,10 +99,18 @@ impl SurfacePoint {
         let p = ray.at(t);
         let corners = cell_corners(volume.grid(), hit.cell);
         let g_interp = trilinear_gradient(&corners, hit.local);
-        let g_index = match scene.settings.normals {
-            NormalMethod::Central => interpolated_gradient(volume.grid(), hit.cell, hit.local),
-            NormalMethod::Trilinear => g_interp,
-            NormalMethod::Smooth => smooth_gradient(volume.grid(), hit.cell, hit.local).1,
+        let settings = &scene.settings;
+        // the corners' gradients: the paper's normals and the terminator's planes
+        let terminator = settings.terminator_offset
+            && settings.normals != NormalMethod::Trilinear
+            && settings.shadows != crate::scene::ShadowMode::Off
+            && !scene.lights.is_empty();
+        let grads = (settings.normals == NormalMethod::Central || terminator)
+            .then(|| corner_gradients(volume.grid(), hit.cell));
+        let g_index = match (settings.normals, &grads) {
+            (NormalMethod::Central, Some(g)) => interpolate_corners(g, hit.local),
+            (NormalMethod::Smooth, _) => smooth_gradient(volume.grid(), hit.cell, hit.local).1,
+            _ => g_interp,
         };
         let g_world = *volume.normal_from_index() * g_interp;
         let g = *volume.normal_from_index() * g_index;
@@ -121,14 +132,23 @@ impl SurfacePoint {
         let f = trilinear(&corners, hit.local) - surface.iso;
         let eps = SPAWN_OFFSET_VOXELS * voxel;
         let spawn = spawn_origin(p, ray.dir, f, g_world, eps, voxel).unwrap_or(p);
-        Self { position: p, normal: n, material: surface.material, color, spawn }.facing(ray, eps)
+        let mut point = Self { position: p, normal: n, material: surface.material, color, spawn, shadow_spawn: spawn }
+            .facing(ray, eps);
+        if let (true, Some(g)) = (terminator, &grads) {
+            // the ray came from the side of values below iso if it enters
+            let outside = g_world.dot(ray.dir) > 0.0;
+            let shift = super::terminator::offset(&corners, g, hit.local, surface.iso, outside);
+            point.shadow_spawn = point.spawn + volume.world_from_index().transform_vector3(shift);
+        }
+        point
     }
 
     /// The frame of a hit on `plane` at parameter `t` of `ray`; secondary
     /// rays start `offset` (world units) off the plane.
     pub fn on_plane(ray: &Ray, t: f64, plane: &Plane, offset: f64) -> Self {
         let p = ray.at(t);
-        Self { position: p, normal: plane.normal, material: plane.material, color: plane.color_at(p), spawn: p }
+        let color = plane.color_at(p);
+        Self { position: p, normal: plane.normal, material: plane.material, color, spawn: p, shadow_spawn: p }
             .facing(ray, offset)
     }
 
@@ -141,6 +161,7 @@ impl SurfacePoint {
         }
         if self.spawn == self.position {
             self.spawn = self.position + self.normal * offset;
+            self.shadow_spawn = self.spawn;
         }
         self
     }

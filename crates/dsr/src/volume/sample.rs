@@ -125,6 +125,13 @@ pub fn sample_gradient(grid: &Grid, i: usize, j: usize, k: usize) -> DVec3 {
 /// corners of cell `c`, trilinearly interpolated at local `u` (per index unit).
 /// Next to NaN, the corner gradients are one-sided ([`sample_gradient`]).
 pub fn interpolated_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> DVec3 {
+    interpolate_corners(&corner_gradients(grid, c), u)
+}
+
+/// The central-difference gradients (per index unit) at the eight corners
+/// of cell `c`, in [`cell_corners`]' order (one-sided next to the border
+/// and NaN, as [`sample_gradient`]).
+pub fn corner_gradients(grid: &Grid, c: [usize; 3]) -> [DVec3; 8] {
     let mut g = [DVec3::ZERO; 8];
     let dims = grid.dims();
     if grid.nan_count() == 0 && (0..3).all(|a| c[a] >= 1 && c[a] + 3 <= dims[a]) {
@@ -143,6 +150,12 @@ pub fn interpolated_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> DVec3 {
             *gi = sample_gradient(grid, c[0] + (bit & 1), c[1] + ((bit >> 1) & 1), c[2] + (bit >> 2));
         }
     }
+    g
+}
+
+/// The trilinear interpolation of eight corner vectors at local `u`.
+#[inline]
+pub fn interpolate_corners(g: &[DVec3; 8], u: DVec3) -> DVec3 {
     let lerp = |a: DVec3, b: DVec3, t: f64| a + (b - a) * t;
     let y0 = lerp(lerp(g[0], g[1], u.x), lerp(g[2], g[3], u.x), u.y);
     let y1 = lerp(lerp(g[4], g[5], u.x), lerp(g[6], g[7], u.x), u.y);

@@ -68,6 +68,7 @@
 //! max_depth = 10              # mirror bounces (0 turns reflections off; at most 100)
 //! skip_empty = true           # empty-space skipping with min/max blocks (default on)
 //! shadow_bound = "auto"       # shorten fast shadow rays with a light-space depth bound: "auto" (default), "on", "off"
+//! terminator_offset = true    # start shadow rays off the faceted surface (no streaks at shadow edges)
 //!
 //! [[lights]]                  # optional: without lights, a point light sits at the eye
 //! type = "point"              # or "directional" with direction = [x, y, z]
