@@ -3,7 +3,7 @@
 
 One run does, in order (each section can be picked with --only / --skip):
 
-  compare  dsr against POV-Ray 3.7 on examples/hydrogen.toml at 1024^2: the
+  compare  dsr against POV-Ray 3.7 on examples/hydrogen_paper.toml at 1024^2: the
            volume is converted to a df3 density file, the scene to an
            equivalent POV-Ray isosurface scene (same camera, light, material,
            size, no anti-aliasing, all cores), and the same view is rendered

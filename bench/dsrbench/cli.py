@@ -25,7 +25,7 @@ from .machine import machine_info, machine_md
 from .sections import SECTIONS
 from .util import log, show_path
 
-HYDROGEN = REPO / "examples" / "hydrogen.toml"
+HYDROGEN = REPO / "examples" / "hydrogen_paper.toml"
 
 # Sizes and runs of a full run and of --quick (a tooling check); options given
 # on the command line override them.
@@ -64,7 +64,7 @@ def main(argv=None):
     p.add_argument("--scaling-resolutions", help="scaling: samples per axis, comma separated; the last is also the u16 file (default 128,256,512; --quick 32,48,64)")
     p.add_argument("--threads", type=int, default=os.cpu_count(), help="threads for both renderers (default: all cores)")
     p.add_argument("--max-gradient", default="auto", help="POV-Ray isosurface max_gradient, or auto (calibrate; default)")
-    p.add_argument("--scene", default=str(HYDROGEN), help="the scene (default examples/hydrogen.toml)")
+    p.add_argument("--scene", default=str(HYDROGEN), help="the scene (default examples/hydrogen_paper.toml)")
     p.add_argument("--dsr", help="dsr binary (default target/release/dsr, built if missing)")
     p.add_argument("--only", help="comma-separated sections: " + ",".join(SECTIONS))
     p.add_argument("--skip", default="", help="comma-separated sections to leave out")

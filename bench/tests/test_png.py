@@ -49,7 +49,7 @@ class DsrPngs(unittest.TestCase):
         img = png.decode((GOLDEN / "hydrogen.png").read_bytes())
         self.assertEqual((img.width, img.height, img.channels), (96, 96, 3))
         self.assertEqual(len(img.pixels), 96 * 96 * 3)
-        # examples/hydrogen.toml's background [0.1, 0.1, 0.14] fills the corner,
+        # examples/hydrogen_paper.toml's background [0.1, 0.1, 0.14] fills the corner,
         # the molecule the middle
         bg = bytes(linear_to_srgb8(c) for c in (0.1, 0.1, 0.14))
         self.assertEqual(img.pixels[:3], bg)

@@ -36,7 +36,7 @@ SPEEDUP_TARGET = 50.0
 def run(ctx):
     """The compare section's markdown; its numbers go to ctx["json"]["compare"]."""
     args = ctx["args"]
-    lines = ["## dsr against POV-Ray 3.7 (hydrogen, `examples/hydrogen.toml`), shadows off and on", ""]
+    lines = ["## dsr against POV-Ray 3.7 (hydrogen, `examples/hydrogen_paper.toml`), shadows off and on", ""]
     povray, note = ensure_povray(not args.no_install)
     if not povray:
         msg = f"Skipped: {note}."

@@ -283,6 +283,9 @@ fn headlight_never_shadows_what_the_eye_sees_on_real_data() {
         let mut s = load_example("hydrogen.toml");
         s.width = 96;
         s.height = 96;
+        // one ray per pixel: adaptive refinement would follow any speckle
+        s.samples = 1;
+        s.antialias = dsr::scene::Antialias::Grid;
         s.settings.intersection = method;
         s.lights = vec![Light::Point { position: s.camera.eye(), color: DVec3::ONE }];
         s.settings.shadows = ShadowMode::Off;
