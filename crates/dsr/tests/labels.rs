@@ -7,28 +7,36 @@ use dsr::scene::desc::load_scene_with_warnings;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-/// A 20³ u8 label map: 0 outside, 1 in a ball of radius 7 at (9.5, 9.5, 9.5),
-/// 4 in the slab x ≥ 15 (4 wins where both hold).
-fn write_seg(dir: &Path) -> PathBuf {
+/// Writes `seg.raw`, a 20³ u8 label map of `label(i, d)`: `i` the x index,
+/// `d` the distance from the centre (9.5, 9.5, 9.5).
+fn write_label_map(dir: &Path, label: impl Fn(usize, f64) -> u8) -> PathBuf {
     let n = 20usize;
     let mut data = Vec::with_capacity(n * n * n);
     for k in 0..n {
         for j in 0..n {
             for i in 0..n {
                 let d = ((i as f64 - 9.5).powi(2) + (j as f64 - 9.5).powi(2) + (k as f64 - 9.5).powi(2)).sqrt();
-                data.push(if i >= 15 {
-                    4u8
-                } else if d <= 7.0 {
-                    1
-                } else {
-                    0
-                });
+                data.push(label(i, d));
             }
         }
     }
     let p = dir.join("seg.raw");
     std::fs::write(&p, data).unwrap();
     p
+}
+
+/// 0 outside, 1 in a ball of radius 7, 4 in the slab x ≥ 15 (4 wins
+/// where both hold).
+fn write_seg(dir: &Path) -> PathBuf {
+    write_label_map(dir, |i, d| {
+        if i >= 15 {
+            4
+        } else if d <= 7.0 {
+            1
+        } else {
+            0
+        }
+    })
 }
 
 /// A scene on the label map with `volumes` (TOML) after the seg volume and
@@ -144,23 +152,16 @@ fn bad_label_keys_are_refused_naming_the_key() {
 #[test]
 fn a_translucent_label_over_an_adjacent_opaque_one_composites_its_outer_face_only() {
     let dir = tempfile::tempdir().unwrap();
-    let n = 20usize;
-    let mut data = Vec::with_capacity(n * n * n);
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                let d = ((i as f64 - 9.5).powi(2) + (j as f64 - 9.5).powi(2) + (k as f64 - 9.5).powi(2)).sqrt();
-                data.push(if d <= 4.0 {
-                    2u8
-                } else if d <= 7.0 {
-                    1
-                } else {
-                    0
-                });
-            }
+    // 2 in a ball of radius 4, 1 in the shell around it to radius 7
+    write_label_map(dir.path(), |_, d| {
+        if d <= 4.0 {
+            2
+        } else if d <= 7.0 {
+            1
+        } else {
+            0
         }
-    }
-    std::fs::write(dir.path().join("seg.raw"), data).unwrap();
+    });
     let flat = "ambient = 1.0\ndiffuse = 0.0\nspecular = 0.0\n";
     let text = format!(
         "[image]\nwidth = 40\nheight = 40\n\n[camera]\neye = [37.0, -23.0, 31.0]\n\
