@@ -277,3 +277,61 @@ fn a_slice_shows_the_data_through_its_colour_map_inside_the_volume_only() {
     let out = render(&s);
     close(centre(&out), 0.25 * want + 0.75 * s.background, "translucent slice");
 }
+
+/// Surfaces, clips and slices in one scene (issue 16 item 4): a translucent
+/// skin (radius 10) cut open in front by a capped clip that only it obeys,
+/// an opaque brain inside (radius 4), and an opaque slice behind the brain
+/// through the centre. Each pixel is one closed form over the layers it
+/// crosses.
+#[test]
+fn a_clipped_translucent_skin_over_a_brain_with_a_slice_composes() {
+    let c = DVec3::splat(16.0);
+    let (alpha, skin, brain) = (0.5, DVec3::new(0.9, 0.1, 0.1), DVec3::new(0.1, 0.2, 0.9));
+    let mut s = sphere_scene(alpha, skin);
+    s.volumes.push(
+        dsr::scene::Volume::new("brain", std::sync::Arc::new(sphere_field(33, c, 4.0)), &Transform::default()).unwrap(),
+    );
+    s.surfaces.push(Surface { volume: 1, iso: 0.0, material: flat(brain), texture: None, opacity: 1.0 });
+    // removes y < 10 from the skin only
+    s.clips.push(Clip {
+        keep: vec![HalfSpace::new("clips[0]", DVec3::new(16.0, 10.0, 16.0), -DVec3::Y).unwrap()],
+        volumes: Some(vec![0]),
+        cap: true,
+        cap_texture: None,
+    });
+    let gray = Colormap::from_name("gray").unwrap();
+    let (point, normal) = Slice::axis_plane(&s.volumes[0], 1, 16.0);
+    let slice = Slice {
+        volume: 0,
+        point,
+        normal,
+        colormap: gray,
+        range: (-20.0, 10.0),
+        opacity: 1.0,
+        lit: false,
+        shadows: false,
+    };
+    s.slices.push(slice.clone());
+    let out = render(&s);
+    // the slice alone, for its colour at each pixel
+    let mut alone = sphere_scene(1.0, DVec3::ONE);
+    alone.surfaces.clear();
+    alone.slices.push(slice);
+    let alone = render(&alone);
+    let px = |o: &RenderOutput, x: u32, y: u32| DVec3::from(o.image.get(x, y).map(f64::from));
+    // the centre: the cap at y = 10 (the skin's cut face), then the brain
+    close(centre(&out), alpha * skin + (1.0 - alpha) * brain, "cap over the brain");
+    let d = out.depth[(16 * 33 + 16) as usize] as f64;
+    assert!((d - 94.0).abs() < 1e-4, "the first layer is the cap at y = 10: depth {d}");
+    // 5 units off the centre (column 21 is 4.5 off, row 16 at 0): the cap
+    // (the skin's section at y = 10 has radius 8), the brain missed, then
+    // the slice hides the skin's far side
+    let x = 22; // 5.45 off the centre
+    assert!(offset(x) > 4.5 && offset(x) < 7.5);
+    close(px(&out, x, 16), alpha * skin + (1.0 - alpha) * px(&alone, x, 16), "cap over the slice");
+    // 9 units off: outside the cut face (radius 8), the skin's near side
+    // is kept (y >= 10 there), then the slice
+    let x = 26; // 9.09 off
+    assert!(offset(x) > 8.2 && offset(x) < 9.9);
+    close(px(&out, x, 16), alpha * skin + (1.0 - alpha) * px(&alone, x, 16), "skin over the slice");
+}
