@@ -27,9 +27,11 @@ struct Input {
     slices: Vec<SliceIn>,
     shadows: u8,
     intersection: bool,
-    normals: bool,
+    normals: u8,
     max_depth: u8,
     skip_empty: bool,
+    terminator_offset: bool,
+    adaptive: bool,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -127,7 +129,12 @@ fn vec3(v: [f32; 3]) -> String {
 fn toml(input: &Input) -> String {
     let mut s = String::new();
     let (w, h) = (input.width % 8 + 1, input.height % 8 + 1);
-    let _ = writeln!(s, "[image]\nwidth = {w}\nheight = {h}\nsamples = {}\n", input.samples % 3 + 1);
+    let _ = writeln!(
+        s,
+        "[image]\nwidth = {w}\nheight = {h}\nsamples = {}\nantialias = \"{}\"\n",
+        input.samples % 3 + 1,
+        if input.adaptive { "adaptive" } else { "grid" }
+    );
     if let Some(c) = &input.camera {
         let _ = writeln!(s, "[camera]\neye = {}\nlook_at = {}\nfov = {}", vec3(c.eye), vec3(c.look_at), num(c.fov));
         if let Some(up) = c.up {
@@ -141,11 +148,13 @@ fn toml(input: &Input) -> String {
     let shadows = ["off", "fast", "naive"][input.shadows as usize % 3];
     let _ = writeln!(
         s,
-        "[render]\nshadows = \"{shadows}\"\nintersection = \"{}\"\nnormals = \"{}\"\nmax_depth = {}\nskip_empty = {}\n",
+        "[render]\nshadows = \"{shadows}\"\nintersection = \"{}\"\nnormals = \"{}\"\nmax_depth = {}\nskip_empty = {}\n\
+         terminator_offset = {}\n",
         if input.intersection { "exact" } else { "linear" },
-        if input.normals { "central" } else { "trilinear" },
+        ["central", "trilinear", "smooth"][input.normals as usize % 3],
         input.max_depth % 12,
-        input.skip_empty
+        input.skip_empty,
+        input.terminator_offset
     );
     for l in input.lights.iter().take(3) {
         let (kind, key) = if l.point { ("point", "position") } else { ("directional", "direction") };
