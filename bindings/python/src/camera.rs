@@ -2,7 +2,7 @@
 
 use dsr::math::DVec3;
 use dsr::scene::desc::{default_fov, default_up, CameraDesc, LightDesc, LightKind, ProjectionName};
-use dsr::scene::{auto_camera, Light, Projection};
+use dsr::scene::{auto_camera, AmbientOcclusion, Light, Projection};
 use dsr::setting::parse_setting;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -167,7 +167,7 @@ impl Camera {
     }
 }
 
-const LIGHT_KEYS: [&str; 5] = ["type", "position", "direction", "color", "intensity"];
+const LIGHT_KEYS: [&str; 7] = ["type", "position", "direction", "color", "intensity", "radius", "angle"];
 
 /// Lights from a list (or tuple) of dicts
 /// `{"type": "point", "position": ..., "color": ..., "intensity": ...}` or
@@ -213,8 +213,42 @@ fn light_from_py(obj: &Bound<'_, PyAny>, i: usize) -> PyResult<Light> {
         direction: point("direction")?,
         color: point("color")?.unwrap_or([1.0; 3]),
         intensity: d.get_item("intensity")?.map(|v| number(&v)).transpose()?.unwrap_or(1.0),
+        radius: d.get_item("radius")?.map(|v| number(&v)).transpose()?,
+        angle: d.get_item("angle")?.map(|v| number(&v)).transpose()?,
     };
     desc.build(&what).py()
+}
+
+const AO_KEYS: [&str; 2] = ["samples", "distance"];
+
+/// `ambient_occlusion = {"samples": 16, "distance": 10.0}` as the scene
+/// file's `[render] ambient_occlusion` (`samples` optional, default 16).
+pub fn ambient_occlusion_from_py(obj: &Bound<'_, PyAny>) -> PyResult<AmbientOcclusion> {
+    let what = "ambient_occlusion";
+    let d = obj.cast::<PyDict>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{what} must be a dict with keys {}, got {}",
+            AO_KEYS.join(", "),
+            convert::repr(obj)
+        ))
+    })?;
+    check_keys(d, &AO_KEYS, what)?;
+    let samples = match d.get_item("samples")? {
+        Some(v) => {
+            let n: i64 = v.extract().map_err(|_| PyTypeError::new_err(format!("{what}.samples must be an integer")))?;
+            u32::try_from(n).map_err(|_| {
+                PyValueError::new_err(format!("{what}.samples = {n} must be in 1..={}", dsr::scene::MAX_LIGHT_SAMPLES))
+            })?
+        }
+        None => 16,
+    };
+    let distance = match d.get_item("distance")? {
+        Some(v) => number(&v)?,
+        None => return Err(PyValueError::new_err(format!("{what} needs distance (world units)"))),
+    };
+    let ao = AmbientOcclusion { samples, distance };
+    ao.check().py()?;
+    Ok(ao)
 }
 
 fn check_keys(d: &Bound<'_, PyDict>, allowed: &[&str], what: &str) -> PyResult<()> {

@@ -274,7 +274,12 @@ fn per_surface(v: Vec<f64>, n: usize, what: &str) -> PyResult<Vec<f64>> {
 /// ``[[lights]]`` are (finite colours and intensities in [0, 1e6]; positions
 /// within ±1e30; finite, non-zero directions); ``None`` puts one white
 /// point light at the eye (as scene files without lights do), ``[]`` gives
-/// ambient light only. ``shadows`` is ``"fast"`` (the paper's test),
+/// ambient light only. A point light's ``"radius"`` makes it a sphere
+/// light and a directional light's ``"angle"`` (degrees, in [0, 180)) gives
+/// it a disc: both cast soft shadows, with ``light_samples`` shadow rays
+/// (1 to 1024) per shaded point. ``ambient_occlusion`` is ``None`` (off) or
+/// ``{"samples": 16, "distance": d}``: cosine-weighted rays up to ``d`` world
+/// units scale the ambient term. ``shadows`` is ``"fast"`` (the paper's test),
 /// ``"naive"`` or ``"off"``; ``intersection`` ``"exact"`` (the default) or
 /// ``"linear"`` (the paper's); ``normals`` ``"central"``, ``"trilinear"`` or ``"smooth"`` (for 8-bit data); ``samples=N``
 /// casts N×N rays per pixel, in every pixel (``antialias="grid"``) or, with
@@ -299,7 +304,7 @@ fn per_surface(v: Vec<f64>, n: usize, what: &str) -> PyResult<Vec<f64>> {
 #[pyo3(signature = (
     volume, *, iso, width = 512, height = 512, camera = None, lights = None, shadows = "fast",
     max_depth = 10, intersection = "exact", normals = "central", samples = 1, antialias = "grid",
-    color = None, background = None, ambient = None, diffuse = None, specular = None,
+    light_samples = 16, ambient_occlusion = None, color = None, background = None, ambient = None, diffuse = None, specular = None,
     shininess = None, reflectivity = None, opacity = None, clip = None, slices = None,
     return_result = false
 ))]
@@ -318,6 +323,8 @@ pub fn render<'py>(
     normals: &str,
     samples: i64,
     antialias: &str,
+    light_samples: i64,
+    ambient_occlusion: Option<&Bound<'py, PyAny>>,
     color: Option<&Bound<'py, PyAny>>,
     background: Option<&Bound<'py, PyAny>>,
     ambient: Option<f64>,
@@ -378,6 +385,8 @@ pub fn render<'py>(
         normals: parse_setting(normals, "normal method").py()?,
         shadows: parse_setting(shadows, "shadow mode").py()?,
         max_depth: count(max_depth, "max_depth", 0, dsr::scene::MAX_DEPTH_LIMIT as i64)?,
+        light_samples: count(light_samples, "light_samples", 1, dsr::scene::MAX_LIGHT_SAMPLES as i64)?,
+        ambient_occlusion: ambient_occlusion.map(crate::camera::ambient_occlusion_from_py).transpose()?,
         ..RenderSettings::default()
     };
     let placed = vec![dsr::scene::Volume::new("volume", grid, &Transform::default()).py()?];

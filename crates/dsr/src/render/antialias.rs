@@ -31,6 +31,7 @@
 
 use super::light_depth::LightDepth;
 use super::prepared::Prepared;
+use super::sampling;
 use super::stats::RenderStats;
 use super::tracer::{Target, Tracer};
 use super::{Control, Visible, TILE};
@@ -77,6 +78,9 @@ pub(super) fn render(
     let n_planes = scene.planes.len() as u32;
     let n_slices = scene.slices.len() as u32;
     let no_planes = scene.planes.is_empty();
+    // the centre ray's seed: that of the grid's middle sub-sample (odd
+    // `samples`, where pass 2 reuses it), else one of its own
+    let centre_sample = if s % 2 == 1 { (s / 2) * s + s / 2 } else { s * s };
     let n = (w * h) as usize;
     let band = (TILE * w) as usize;
     let tick = |control: &Control| -> Result<()> {
@@ -116,6 +120,7 @@ pub(super) fn render(
                             (scene.background, f64::INFINITY, DVec3::ZERO, None)
                         } else {
                             let ray = scene.camera.ray(x, y, 0.5, 0.5, w, h);
+                            tracer.seed_ray(sampling::ray_seed(x, y, centre_sample));
                             tracer.primary_target(&ray, mask)
                         };
                         // on a checker plane, compare the light, not the
@@ -181,6 +186,7 @@ pub(super) fn render(
                                 }
                                 let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
                                 let r = scene.camera.ray(x, y, ox, oy, w, h);
+                                tracer.seed_ray(sampling::ray_seed(x, y, sy * s + sx));
                                 sum += tracer.primary(&r, visible.mask(x as f64 + ox, y as f64 + oy)).0;
                             }
                         }

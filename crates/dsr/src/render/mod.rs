@@ -9,12 +9,16 @@
 //! * this module: the image loop (bands of tiles across all cores, pixel
 //!   footprint culling, supersampling) and its [`Control`] hooks;
 //!   [`antialias`]: the adaptive loop (`antialias = "adaptive"`);
+//! * [`sampling`]: the deterministic sample points of soft shadows and
+//!   ambient occlusion;
 //! * [`stats`]: the work counters.
 //!
 //! # Determinism
-//! Every pixel is computed independently from the scene alone, and the
-//! statistics are integer sums, so the image and the counters are
-//! bit-for-bit identical for any thread count.
+//! Every pixel is computed independently from the scene alone (the sample
+//! points of area lights and ambient occlusion are hashed from the pixel
+//! and sub-sample, see [`sampling`]), and the statistics are integer sums,
+//! so the image and the counters are bit-for-bit identical for any thread
+//! count.
 
 pub mod antialias;
 mod clipping;
@@ -22,6 +26,7 @@ pub mod composite;
 pub mod light_depth;
 pub mod prepared;
 pub mod query;
+pub mod sampling;
 pub mod shadow;
 pub mod stats;
 pub mod tracer;
@@ -216,6 +221,7 @@ fn render_tile(tracer: &mut Tracer, visible: &Visible, out: &mut Band, x0: u32, 
                     out.set(x, y, scene.background, f64::INFINITY, DVec3::ZERO);
                 } else {
                     let centre = scene.camera.ray(x, y, 0.5, 0.5, scene.width, scene.height);
+                    tracer.seed_ray(sampling::ray_seed(x, y, 0));
                     let (c, (t, normal)) = tracer.primary(&centre, centre_mask);
                     out.set(x, y, c, t, normal);
                 }
@@ -225,6 +231,7 @@ fn render_tile(tracer: &mut Tracer, visible: &Visible, out: &mut Band, x0: u32, 
                     for sx in 0..s {
                         let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
                         let r = scene.camera.ray(x, y, ox, oy, scene.width, scene.height);
+                        tracer.seed_ray(sampling::ray_seed(x, y, sy * s + sx));
                         sum += tracer.primary(&r, visible(x as f64 + ox, y as f64 + oy)).0;
                     }
                 }

@@ -60,6 +60,9 @@ render_stats! {
     /// shorten fast shadow rays (0: no bound was built; see
     /// [`light_depth`](super::light_depth)).
     shadow_bound_boxes,
+    /// Ambient-occlusion rays cast (`ambient_occlusion.samples` per shaded
+    /// point); they are not counted among the shadow rays or their verdicts.
+    ao_rays,
 }
 
 impl RenderStats {
@@ -69,6 +72,20 @@ impl RenderStats {
         self.cells_visited += t.cells_visited;
         self.cell_tests += t.cell_tests;
         self.blocks_skipped += t.blocks_skipped;
+    }
+
+    /// Puts back the shadow-ray counters of `before` (the rays and their
+    /// verdicts), keeping every other counter: for rays that take the
+    /// shadow test but are not shadow rays (ambient occlusion).
+    #[inline]
+    pub(crate) fn restore_shadow_counters(&mut self, before: &RenderStats) {
+        self.shadow_rays = before.shadow_rays;
+        self.shadow_occluded_plane = before.shadow_occluded_plane;
+        self.shadow_occluded_interior = before.shadow_occluded_interior;
+        self.shadow_occluded_shell = before.shadow_occluded_shell;
+        self.shadow_lit_empty = before.shadow_lit_empty;
+        self.shadow_exact_tests = before.shadow_exact_tests;
+        self.shadow_attenuated = before.shadow_attenuated;
     }
 }
 
@@ -94,12 +111,13 @@ mod tests {
             shadow_attenuated: 14,
             shadow_bound_boxes: 13,
             refined_pixels: 15,
+            ao_rays: 16,
         };
         let mut sum = one;
         sum += one;
         let (one, sum) = (serde_json::to_value(one).unwrap(), serde_json::to_value(sum).unwrap());
         let fields = sum.as_object().unwrap();
-        assert_eq!(fields.len(), 15);
+        assert_eq!(fields.len(), 16);
         for (name, v) in fields {
             assert_eq!(v.as_u64().unwrap(), 2 * one[name].as_u64().unwrap(), "{name}");
         }

@@ -4,6 +4,18 @@
 //! test of [`shadow`] module), and mirror reflections up to the
 //! scene's `max_depth` (section 5), followed iteratively.
 //!
+//! An area light (a sphere light, a sun with a disc) gets `light_samples`
+//! shadow rays per shaded point, stratified over the light
+//! ([`Light::sample_area`](crate::scene::Light::sample_area)); the point is
+//! shaded with the light's centre direction and the radiance scaled by the
+//! mean transmittance of those rays. Each is a shadow ray like a point
+//! light's, so the paper's fast test decides each (an interior cell ends
+//! it at once). With `ambient_occlusion`, the ambient term is scaled by
+//! the mean transmittance of cosine-weighted rays about the shading normal
+//! up to the AO distance, through the same test. Their sample points are
+//! hashed from the camera ray's seed ([`Tracer::seed_ray`], see
+//! [`sampling`](super::sampling)).
+//!
 //! Clip planes cut the surfaces of the volumes they name (the search of
 //! each runs over the part of the ray its clips keep, and caps close the cut,
 //! see [`clipping`](super::clipping)); slices are planes of data; with any
@@ -16,12 +28,13 @@
 
 use super::light_depth::LightDepth;
 use super::prepared::Prepared;
+use super::sampling;
 use super::shadow::{self, FastShadow};
 use super::stats::RenderStats;
 use crate::intersect::{first_hit, Field, Hit, Search, TraversalStats};
 use crate::math::{DAffine3, DVec3, Ray};
 use crate::scene::slice::SliceHit;
-use crate::scene::ShadowMode;
+use crate::scene::{AmbientOcclusion, Light, ShadowMode};
 use crate::shade::{self, SurfacePoint};
 
 /// A `nearest` mask that searches every surface.
@@ -117,6 +130,11 @@ pub struct Tracer<'p, 's> {
     /// with `Some`, checker planes are box-filtered over it (adaptive
     /// anti-aliasing); `None`: point-sampled.
     pub footprint: Option<(f64, f64)>,
+    /// The current camera ray's seed ([`Tracer::seed_ray`]).
+    seed: u64,
+    /// The hits shaded since the seed was set: with the seed, the key of
+    /// a hit's sample points.
+    shaded: u64,
     /// The work done so far.
     pub stats: RenderStats,
 }
@@ -160,8 +178,21 @@ impl<'p, 's> Tracer<'p, 's> {
             light_depth,
             chain: Vec::new(),
             footprint: None,
+            seed: 0,
+            shaded: 0,
             stats: RenderStats::default(),
         }
+    }
+
+    /// Seeds the sample points of soft shadows and ambient occlusion for
+    /// the next camera ray (and its reflections and layers), from its
+    /// pixel and sub-sample ([`sampling::ray_seed`]); the render loops call
+    /// it before each camera ray, so images do not depend on the thread
+    /// that renders a pixel.
+    #[inline]
+    pub fn seed_ray(&mut self, seed: u64) {
+        self.seed = seed;
+        self.shaded = 0;
     }
 
     /// The scene traced.
@@ -356,6 +387,14 @@ impl<'p, 's> Tracer<'p, 's> {
             Target::Surface(si, _) => Some(si),
             _ => None,
         };
+        // the key of this hit's sample points
+        let key = sampling::mix(self.seed, self.shaded);
+        self.shaded += 1;
+        if let Some(ao) = scene.settings.ambient_occlusion {
+            if local != DVec3::ZERO {
+                local *= self.ambient_visibility(origin, n, own_surface, ao, key);
+            }
+        }
         for (li, light) in scene.lights.iter().enumerate() {
             let s = light.sample(origin);
             if n.dot(s.direction) <= 0.0 {
@@ -364,6 +403,8 @@ impl<'p, 's> Tracer<'p, 's> {
             // the ray along the unnormalised `to_light` (see `LightSample`)
             let lit = if scene.settings.shadows == ShadowMode::Off {
                 1.0
+            } else if light.is_area() {
+                self.area_transmittance(light, li, origin, own_surface, sampling::mix(key, li as u64))
             } else {
                 self.transmittance(&Ray::new(origin, s.to_light), s.t_max, own_surface, Some(li))
             };
@@ -374,6 +415,55 @@ impl<'p, 's> Tracer<'p, 's> {
             local += shade::phong_light(&material, color, n, s.direction, to_eye, radiance);
         }
         LocalShade { local, reflectivity: material.reflectivity, normal: n, origin }
+    }
+
+    /// The mean transmittance of `light_samples` shadow rays from `origin`
+    /// to points of area light `light` (number `li`), stratified over it
+    /// with the lattice `key` shifts ([`sampling::lattice_point`]).
+    #[inline(never)]
+    fn area_transmittance(
+        &mut self,
+        light: &Light,
+        li: usize,
+        origin: DVec3,
+        own_surface: Option<usize>,
+        key: u64,
+    ) -> f64 {
+        let n = self.prep.scene().settings.light_samples;
+        let mut sum = 0.0;
+        for i in 0..n {
+            let s = light.sample_area(origin, sampling::lattice_point(key, i, n));
+            sum += self.transmittance(&Ray::new(origin, s.to_light), s.t_max, own_surface, Some(li));
+        }
+        sum / n as f64
+    }
+
+    /// The fraction of ambient light that reaches `origin` (normal `n`):
+    /// the mean transmittance of `ao.samples` cosine-weighted rays about
+    /// `n`, each `ao.distance` long (the ray `origin + t·d·distance`,
+    /// `t` in `(0, 1)`, as a point light's shadow ray). They take the
+    /// shadow test (in `fast` mode the paper's: an interior cell ends a ray
+    /// at once) but count as [`RenderStats::ao_rays`], not shadow rays.
+    #[inline(never)]
+    fn ambient_visibility(
+        &mut self,
+        origin: DVec3,
+        n: DVec3,
+        own_surface: Option<usize>,
+        ao: AmbientOcclusion,
+        key: u64,
+    ) -> f64 {
+        let before = self.stats;
+        // a key of its own, apart from the lights' (mixed with their index)
+        let key = sampling::mix(key, u64::MAX);
+        let mut sum = 0.0;
+        for i in 0..ao.samples {
+            let d = sampling::cosine_direction(n, sampling::lattice_point(key, i, ao.samples));
+            sum += self.transmittance(&Ray::new(origin, d * ao.distance), 1.0, own_surface, None);
+        }
+        self.stats.restore_shadow_counters(&before);
+        self.stats.ao_rays += u64::from(ao.samples);
+        sum / ao.samples as f64
     }
 
     /// Whether anything blocks `ray` for `t` in `(0, t_max)` completely

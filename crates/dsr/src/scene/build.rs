@@ -172,13 +172,23 @@ impl LightDesc {
                 let p = self
                     .position
                     .ok_or_else(|| Error::invalid(format!("{what}: a point light needs position = [x, y, z]")))?;
-                Light::point(DVec3::from(p), color, intensity)
+                if self.angle.is_some() {
+                    return Err(Error::invalid(format!(
+                        "{what}.angle is for directional lights; a point light takes radius"
+                    )));
+                }
+                Light::sphere(DVec3::from(p), self.radius.unwrap_or(0.0), color, intensity)
             }
             LightKind::Directional => {
                 let d = self.direction.ok_or_else(|| {
                     Error::invalid(format!("{what}: a directional light needs direction = [x, y, z]"))
                 })?;
-                Light::directional(DVec3::from(d), color, intensity)
+                if self.radius.is_some() {
+                    return Err(Error::invalid(format!(
+                        "{what}.radius is for point lights; a directional light takes angle (degrees)"
+                    )));
+                }
+                Light::sun(DVec3::from(d), self.angle.unwrap_or(0.0), color, intensity)
             }
         };
         light.map_err(|e| Error::invalid(e.at(what)))
@@ -549,6 +559,23 @@ mod tests {
         assert!(e.contains("planes[0]: ambient 1e300 must be finite, non-negative and at most 1e6"), "{e}");
         let e = with_vol("[[lights]]\ntype = \"point\"\nposition = [0, 0, 1e31]\n");
         assert_eq!(e, "s.toml: line 5, column 1: lights[0].position must be finite and within ±1e30");
+        let light = "[[lights]]\ntype = \"point\"\nposition = [0, 0, 9]\n";
+        let sun = "[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\n";
+        for (extra, want) in [
+            (format!("{light}radius = -1\n"), "lights[0].radius must be finite, non-negative and at most 1e30"),
+            (format!("{light}radius = nan\n"), "lights[0].radius must be finite, non-negative and at most 1e30"),
+            (format!("{light}radius = 1e31\n"), "lights[0].radius must be finite, non-negative and at most 1e30"),
+            (format!("{light}angle = 1\n"), "lights[0].angle is for directional lights; a point light takes radius"),
+            (format!("{sun}angle = 180\n"), "lights[0].angle must be in [0, 180) degrees"),
+            (format!("{sun}angle = -0.5\n"), "lights[0].angle must be in [0, 180) degrees"),
+            (format!("{sun}angle = inf\n"), "lights[0].angle must be in [0, 180) degrees"),
+            (
+                format!("{sun}radius = 1\n"),
+                "lights[0].radius is for point lights; a directional light takes angle (degrees)",
+            ),
+        ] {
+            assert_eq!(with_vol(&extra), format!("s.toml: line 5, column 1: {want}"), "{extra}");
+        }
         // a plane normal of 1e308 in every component is the unit diagonal, not zero or NaN
         let s = build_text(&format!("{vol}[[planes]]\npoint = [0, 0, -2]\nnormal = [1e308, 1e308, 1e308]\n")).unwrap();
         assert!((s.planes[0].normal - DVec3::ONE.normalize()).length() < 1e-15);
@@ -575,6 +602,14 @@ mod tests {
         assert_eq!(s.lights, [Light::directional(-DVec3::Z, DVec3::ONE, 0.5).unwrap()]);
         let s = build_text("[image]\nwidth = 8\n").unwrap();
         assert_eq!(s.lights, [Light::Point { position: s.camera.eye(), color: DVec3::ONE }]);
+        let s = build_text("[[lights]]\ntype = \"point\"\nposition = [1, 2, 3]\nradius = 0.5\n").unwrap();
+        assert_eq!(s.lights, [Light::Sphere { position: DVec3::new(1.0, 2.0, 3.0), radius: 0.5, color: DVec3::ONE }]);
+        let s = build_text("[[lights]]\ntype = \"point\"\nposition = [1, 2, 3]\nradius = 0\n").unwrap();
+        assert_eq!(s.lights, [Light::point(DVec3::new(1.0, 2.0, 3.0), DVec3::ONE, 1.0).unwrap()]);
+        let s = build_text("[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\nangle = 0\n").unwrap();
+        assert_eq!(s.lights, [Light::directional(-DVec3::Z, DVec3::ONE, 1.0).unwrap()]);
+        let s = build_text("[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\nangle = 2\n").unwrap();
+        assert!(s.lights[0].is_area());
     }
 
     #[test]

@@ -1,5 +1,23 @@
 //! Light sources: point lights (no distance falloff, as in the paper's
-//! renderer) and directional lights.
+//! renderer) and directional lights, and their area versions for soft
+//! shadows: a sphere light (a point light with `radius`) and a sun (a
+//! directional light with `angle`, the angular diameter of its disc).
+//!
+//! # Area lights
+//! An area light shades from its centre ([`Light::sample`]: the Phong
+//! direction and radiance are those of the point or directional light it
+//! grows from) and is *seen* through [`Light::sample_area`]: a shadow ray
+//! towards a point of the light, drawn uniformly over the solid angle the
+//! light subtends (a cone from the shaded point). The tracer averages the
+//! transmittance of `light_samples` such rays and scales the radiance by
+//! it, so a fully lit or fully shadowed point shades exactly as under the
+//! point light, and only the penumbra differs. Uniform in the cone is the
+//! right weight for a light of uniform radiance (every direction in it
+//! brings the same light); sampling the disc facing the point uniformly by
+//! area would over-weight its rim by `1/cos³`.
+//!
+//! `radius = 0` and `angle = 0` build the plain [`Light::Point`] and
+//! [`Light::Directional`], so those images are today's, bit for bit.
 //!
 //! Shading and shadows see a light only through [`Light::sample`]: from a
 //! surface point, the unit direction towards the light, how far away it is
@@ -32,6 +50,26 @@ pub enum Light {
     Directional {
         /// Unit direction the light travels in.
         direction: DVec3,
+        /// Linear RGB radiance.
+        color: DVec3,
+    },
+    /// A sphere of uniform radiance: a point light with a radius, casting
+    /// soft shadows.
+    Sphere {
+        /// World position of the centre.
+        position: DVec3,
+        /// Radius, world units (positive).
+        radius: f64,
+        /// Linear RGB radiance (as a point light's, from the centre).
+        color: DVec3,
+    },
+    /// A directional light with a disc of angular size (the sun: about
+    /// 0.53°), casting soft shadows.
+    Sun {
+        /// Unit direction the light travels in (through the disc's centre).
+        direction: DVec3,
+        /// Cosine of the disc's angular radius (half of `angle`), in (0, 1).
+        cos_half_angle: f64,
         /// Linear RGB radiance.
         color: DVec3,
     },
@@ -88,6 +126,12 @@ pub enum LightError {
     /// A directional light whose direction is zero or not finite.
     #[error("light direction must be a finite, non-zero vector")]
     Direction,
+    /// A sphere light's radius negative, not finite or above the world limit.
+    #[error("light radius must be finite, non-negative and at most 1e30")]
+    Radius,
+    /// A sun's angle negative, not finite or not below 180 degrees.
+    #[error("light angle must be in [0, 180) degrees")]
+    Angle,
 }
 
 impl LightError {
@@ -100,6 +144,8 @@ impl LightError {
             }
             LightError::Position => format!("{light}.position must be finite and within ±1e30"),
             LightError::Direction => format!("{light}.direction must be a finite, non-zero vector"),
+            LightError::Radius => format!("{light}.radius must be finite, non-negative and at most 1e30"),
+            LightError::Angle => format!("{light}.angle must be in [0, 180) degrees"),
         }
     }
 }
@@ -140,35 +186,132 @@ impl Light {
         Ok(Light::Directional { direction, color })
     }
 
+    /// A sphere light at `position` of `radius` (world units) with radiance
+    /// `color * intensity`; `radius = 0` is [`Light::point`] exactly.
+    ///
+    /// # Errors
+    /// As [`Light::point`], then [`LightError::Radius`] for a negative,
+    /// non-finite or too large (above [`WORLD_LIMIT`](check::WORLD_LIMIT)) radius.
+    pub fn sphere(position: DVec3, radius: f64, color: DVec3, intensity: f64) -> Result<Self, LightError> {
+        let point = Light::point(position, color, intensity)?;
+        if !(0.0..=check::WORLD_LIMIT).contains(&radius) {
+            return Err(LightError::Radius);
+        }
+        match point {
+            Light::Point { position, color } if radius > 0.0 => Ok(Light::Sphere { position, radius, color }),
+            other => Ok(other),
+        }
+    }
+
+    /// A sun: a directional light along `direction` whose disc is
+    /// `angle_degrees` across (in [0, 180)); `angle = 0` is
+    /// [`Light::directional`] exactly.
+    ///
+    /// # Errors
+    /// As [`Light::directional`], then [`LightError::Angle`] for an angle
+    /// that is negative, not finite or at least 180 degrees.
+    pub fn sun(direction: DVec3, angle_degrees: f64, color: DVec3, intensity: f64) -> Result<Self, LightError> {
+        let directional = Light::directional(direction, color, intensity)?;
+        if !(0.0..180.0).contains(&angle_degrees) {
+            return Err(LightError::Angle);
+        }
+        let cos_half_angle = (0.5 * angle_degrees).to_radians().cos();
+        match directional {
+            // an angle too small to change the cosine is a point-like sun
+            Light::Directional { direction, color } if cos_half_angle < 1.0 => {
+                Ok(Light::Sun { direction, cos_half_angle, color })
+            }
+            other => Ok(other),
+        }
+    }
+
+    /// Whether this light has an extent (casts soft shadows): its shadow
+    /// rays come from [`Light::sample_area`].
+    #[inline]
+    pub fn is_area(&self) -> bool {
+        matches!(self, Light::Sphere { .. } | Light::Sun { .. })
+    }
+
     /// What the point `p` sees of this light; see [`LightSample`] for how to
-    /// build the shadow ray from it.
+    /// build the shadow ray from it. For an area light, its centre: the
+    /// direction and radiance it is shaded with.
     #[inline]
     pub fn sample(&self, p: DVec3) -> LightSample {
         let (to_light, t_max) = self.shadow_direction(p);
         let distance = match self {
-            Light::Point { .. } => to_light.length(),
-            Light::Directional { .. } => f64::INFINITY,
+            Light::Point { .. } | Light::Sphere { .. } => to_light.length(),
+            Light::Directional { .. } | Light::Sun { .. } => f64::INFINITY,
         };
         // zero (lighting nothing) at the light itself, where there is no direction
         LightSample { direction: to_light.normalize_or_zero(), distance, radiance: self.color(), to_light, t_max }
     }
 
+    /// A shadow ray from `p` towards a point of an area light, from `u`
+    /// in the unit square: `u[0]` the cosine of the angle from the light's
+    /// centre (uniform in `[cos θ_max, 1]`), `u[1]` the azimuth, so a
+    /// uniform `u` is uniform over the solid angle of the light (the cone
+    /// from `p` around the sphere, or the sun's disc). `direction` is the
+    /// sample's, `radiance` the light's. The ray of a sphere light ends on
+    /// the near side of the sphere (`t_max = 1`); from inside the sphere,
+    /// it goes to a point of the sphere drawn uniformly by area. A point
+    /// or directional light gives [`Light::sample`] whatever `u` is.
+    #[inline]
+    pub fn sample_area(&self, p: DVec3, u: [f64; 2]) -> LightSample {
+        match *self {
+            Light::Sphere { position, radius, color } => {
+                let to_centre = position - p;
+                let d2 = to_centre.length_squared();
+                let target = if d2 > radius * radius {
+                    let d = d2.sqrt();
+                    let axis = to_centre / d;
+                    let sin_max = radius / d;
+                    let cos_max = (1.0 - sin_max * sin_max).max(0.0).sqrt();
+                    let w = cone_direction(axis, cos_max, u);
+                    // the near crossing of the sphere along w
+                    let b = w.dot(to_centre);
+                    let t = b - (radius * radius - (d2 - b * b)).max(0.0).sqrt();
+                    p + w * t.max(0.0)
+                } else {
+                    position + radius * cone_direction(DVec3::Z, -1.0, u)
+                };
+                let to_light = target - p;
+                let distance = to_light.length();
+                LightSample { direction: to_light.normalize_or_zero(), distance, radiance: color, to_light, t_max: 1.0 }
+            }
+            Light::Sun { direction, cos_half_angle, color } => {
+                let w = cone_direction(-direction, cos_half_angle, u);
+                LightSample {
+                    direction: w,
+                    distance: f64::INFINITY,
+                    radiance: color,
+                    to_light: w,
+                    t_max: f64::INFINITY,
+                }
+            }
+            Light::Point { .. } | Light::Directional { .. } => self.sample(p),
+        }
+    }
+
     /// Where every shadow ray towards this light ends up, for bounds built
     /// from the light's point of view ([`crate::render::light_depth`]):
     /// `None` for a light whose shadow rays do not share one end point or
-    /// one direction (an area light would be one).
+    /// one direction (an area light, which then gets no bound).
     #[inline]
     pub fn focus(&self) -> Option<LightFocus> {
         match *self {
             Light::Point { position, .. } => Some(LightFocus::Point(position)),
             Light::Directional { direction, .. } => Some(LightFocus::Direction(direction)),
+            Light::Sphere { .. } | Light::Sun { .. } => None,
         }
     }
 
     /// The light's colour.
     fn color(&self) -> DVec3 {
         match self {
-            Light::Point { color, .. } | Light::Directional { color, .. } => *color,
+            Light::Point { color, .. }
+            | Light::Directional { color, .. }
+            | Light::Sphere { color, .. }
+            | Light::Sun { color, .. } => *color,
         }
     }
 
@@ -178,10 +321,22 @@ impl Light {
     #[inline]
     fn shadow_direction(&self, p: DVec3) -> (DVec3, f64) {
         match self {
-            Light::Point { position, .. } => (*position - p, 1.0),
-            Light::Directional { direction, .. } => (-*direction, f64::INFINITY),
+            Light::Point { position, .. } | Light::Sphere { position, .. } => (*position - p, 1.0),
+            Light::Directional { direction, .. } | Light::Sun { direction, .. } => (-*direction, f64::INFINITY),
         }
     }
+}
+
+/// The unit direction within angle `acos(cos_max)` of unit `axis` for `u`
+/// in the unit square: `cos θ = 1 − u[0] (1 − cos_max)`, azimuth `2π u[1]`
+/// (uniform over the cone's solid angle; `cos_max = -1`: the whole sphere).
+#[inline]
+pub fn cone_direction(axis: DVec3, cos_max: f64, u: [f64; 2]) -> DVec3 {
+    let cos_t = 1.0 - u[0] * (1.0 - cos_max);
+    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+    let (sin_p, cos_p) = (std::f64::consts::TAU * u[1]).sin_cos();
+    let (e1, e2) = axis.any_orthonormal_pair();
+    (e1 * (sin_t * cos_p) + e2 * (sin_t * sin_p) + axis * cos_t).normalize()
 }
 
 /// `color * intensity`, refused unless both are finite, non-negative and at
@@ -263,6 +418,55 @@ mod tests {
     }
 
     #[test]
+    fn zero_radius_and_angle_are_the_hard_lights_and_bad_ones_are_refused() {
+        let p = DVec3::new(1.0, 2.0, 3.0);
+        assert_eq!(Light::sphere(p, 0.0, DVec3::ONE, 1.0), Light::point(p, DVec3::ONE, 1.0));
+        assert_eq!(Light::sun(DVec3::Z, 0.0, DVec3::ONE, 1.0), Light::directional(DVec3::Z, DVec3::ONE, 1.0));
+        assert!(Light::sphere(p, 2.0, DVec3::ONE, 1.0).unwrap().is_area());
+        assert!(Light::sun(DVec3::Z, 0.53, DVec3::ONE, 1.0).unwrap().is_area());
+        for r in [-1.0, f64::NAN, f64::INFINITY, 2e30] {
+            assert_eq!(Light::sphere(p, r, DVec3::ONE, 1.0), Err(LightError::Radius), "{r}");
+        }
+        for a in [-0.1, 180.0, 400.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(Light::sun(DVec3::Z, a, DVec3::ONE, 1.0), Err(LightError::Angle), "{a}");
+        }
+        assert_eq!(LightError::Angle.at("lights[2]"), "lights[2].angle must be in [0, 180) degrees");
+    }
+
+    /// Area samples stay within the light's cone, end on the sphere, and a
+    /// uniform `u` covers the cone's solid angle uniformly (the mean cosine
+    /// from the axis is that of the cone's centroid, (1 + cos θ_max) / 2).
+    #[test]
+    fn area_samples_lie_in_the_lights_cone_and_on_the_sphere() {
+        let p = DVec3::new(0.5, -1.0, 0.0);
+        let c = DVec3::new(3.0, 4.0, 20.0);
+        let l = Light::sphere(c, 2.0, DVec3::ONE, 1.0).unwrap();
+        let d = (c - p).length();
+        let cos_max = (1.0 - (2.0 / d) * (2.0 / d)).sqrt();
+        let axis = (c - p) / d;
+        let n = 64;
+        let mut mean_cos = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let u = [(i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64];
+                let s = l.sample_area(p, u);
+                assert!(((p + s.to_light - c).length() - 2.0).abs() < 1e-9, "{u:?}");
+                let cos = s.direction.dot(axis);
+                assert!(cos >= cos_max - 1e-12, "{u:?}");
+                mean_cos += cos;
+            }
+        }
+        mean_cos /= (n * n) as f64;
+        assert!((mean_cos - 0.5 * (1.0 + cos_max)).abs() < 1e-6, "{mean_cos}");
+        let sun = Light::sun(-DVec3::Z, 10.0, DVec3::ONE, 1.0).unwrap();
+        for u in [[0.0, 0.0], [1.0, 0.3], [0.999, 0.7]] {
+            let s = sun.sample_area(p, u);
+            assert!(s.direction.z >= 5f64.to_radians().cos() - 1e-12);
+            assert_eq!((s.t_max, s.distance), (f64::INFINITY, f64::INFINITY));
+        }
+    }
+
+    #[test]
     fn errors_name_the_light_and_the_key() {
         assert_eq!(LightError::Direction.at("lights[1]"), "lights[1].direction must be a finite, non-zero vector");
         assert_eq!(
@@ -302,6 +506,7 @@ mod tests {
                         assert!((p + s.direction * s.distance - *position).length() <= 1e-9 * s.distance.max(1.0));
                     }
                     Light::Directional { .. } => assert_eq!(s.distance, f64::INFINITY),
+                    Light::Sphere { .. } | Light::Sun { .. } => unreachable!("only hard lights here"),
                 }
             }
         }

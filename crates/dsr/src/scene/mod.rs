@@ -30,7 +30,10 @@ pub use clip::{Clip, HalfSpace};
 pub use light::{Light, LightError, LightFocus, LightSample};
 pub use placement::{Transform, Volume};
 pub use plane::{Checker, Plane};
-pub use settings::{check_max_depth, Antialias, RenderSettings, ShadowBound, ShadowMode, MAX_DEPTH_LIMIT};
+pub use settings::{
+    check_light_samples, check_max_depth, AmbientOcclusion, Antialias, RenderSettings, ShadowBound, ShadowMode,
+    MAX_DEPTH_LIMIT, MAX_LIGHT_SAMPLES,
+};
 pub use slice::Slice;
 pub use surface::{validate_material, Surface, Texture};
 
@@ -83,7 +86,7 @@ impl Scene {
         if self.samples == 0 || self.samples > 64 {
             return Err(Error::invalid(format!("samples = {} must be in 1..=64", self.samples)));
         }
-        check_max_depth(self.settings.max_depth)?;
+        self.settings.check()?;
         check::color("background", self.background).map_err(Error::InvalidInput)?;
         // colour buffer plus depth and normals (adaptive: the first pass's
         // colours, sRGB codes and hit targets too)

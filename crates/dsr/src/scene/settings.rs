@@ -102,6 +102,77 @@ fn max_depth_in_range<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Re
     Ok(v)
 }
 
+/// The most shadow rays per area light per shaded point
+/// (`light_samples`), and AO rays per shaded point (`ambient_occlusion.samples`).
+pub const MAX_LIGHT_SAMPLES: u32 = 1024;
+
+/// Checks `light_samples` (1..=[`MAX_LIGHT_SAMPLES`]).
+///
+/// # Errors
+/// [`Error::InvalidInput`]: `light_samples = N must be in 1..=1024`.
+pub fn check_light_samples(n: u32) -> Result<()> {
+    if !(1..=MAX_LIGHT_SAMPLES).contains(&n) {
+        return Err(Error::invalid(format!("light_samples = {n} must be in 1..={MAX_LIGHT_SAMPLES}")));
+    }
+    Ok(())
+}
+
+fn light_samples_in_range<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    let v = u32::deserialize(d)?;
+    check_light_samples(v).map_err(serde::de::Error::custom)?;
+    Ok(v)
+}
+
+/// Ambient occlusion (`[render] ambient_occlusion = { samples, distance }`):
+/// each shaded point casts `samples` cosine-weighted rays about its normal,
+/// up to `distance` world units, and its ambient term is scaled by the
+/// fraction of light they bring back (an opaque hit stops a ray; a
+/// translucent surface keeps `1 − α` of it, as for shadow rays).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AmbientOcclusion {
+    /// Rays per shaded point, 1..=[`MAX_LIGHT_SAMPLES`] (default 16).
+    #[serde(default = "default_ao_samples", deserialize_with = "ao_samples_in_range")]
+    pub samples: u32,
+    /// How far an occluder counts, world units: finite, positive, at most 1e30.
+    #[serde(deserialize_with = "ao_distance_in_range")]
+    pub distance: f64,
+}
+
+fn default_ao_samples() -> u32 {
+    16
+}
+
+impl AmbientOcclusion {
+    /// Checks both keys.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming `ambient_occlusion.samples` or
+    /// `ambient_occlusion.distance`.
+    pub fn check(&self) -> Result<()> {
+        if !(1..=MAX_LIGHT_SAMPLES).contains(&self.samples) {
+            return Err(Error::invalid(format!(
+                "ambient_occlusion.samples = {} must be in 1..={MAX_LIGHT_SAMPLES}",
+                self.samples
+            )));
+        }
+        crate::scene::check::length("ambient_occlusion.distance", self.distance).map_err(Error::InvalidInput)?;
+        Ok(())
+    }
+}
+
+fn ao_samples_in_range<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    let samples = u32::deserialize(d)?;
+    AmbientOcclusion { samples, distance: 1.0 }.check().map_err(serde::de::Error::custom)?;
+    Ok(samples)
+}
+
+fn ao_distance_in_range<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    let distance = f64::deserialize(d)?;
+    AmbientOcclusion { samples: 1, distance }.check().map_err(serde::de::Error::custom)?;
+    Ok(distance)
+}
+
 /// Render settings; as `[render]` in a scene file, every key is optional.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -121,6 +192,14 @@ pub struct RenderSettings {
     pub skip_empty: bool,
     /// Shorten fast shadow rays with a light-space depth bound.
     pub shadow_bound: ShadowBound,
+    /// Shadow rays per area light (a point light with `radius`, a
+    /// directional one with `angle`) per shaded point, stratified over the
+    /// light; 1..=[`MAX_LIGHT_SAMPLES`], default 16. Point and directional
+    /// lights cast one whatever this is.
+    #[serde(deserialize_with = "light_samples_in_range")]
+    pub light_samples: u32,
+    /// Ambient occlusion (default off).
+    pub ambient_occlusion: Option<AmbientOcclusion>,
 }
 
 impl Default for RenderSettings {
@@ -132,7 +211,25 @@ impl Default for RenderSettings {
             max_depth: 10,
             skip_empty: true,
             shadow_bound: ShadowBound::default(),
+            light_samples: 16,
+            ambient_occlusion: None,
         }
+    }
+}
+
+impl RenderSettings {
+    /// Checks the keys whose range the type does not hold (for settings
+    /// built in code; a scene file's are checked as they are parsed).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the key.
+    pub fn check(&self) -> Result<()> {
+        check_max_depth(self.max_depth)?;
+        check_light_samples(self.light_samples)?;
+        if let Some(ao) = &self.ambient_occlusion {
+            ao.check()?;
+        }
+        Ok(())
     }
 }
 
@@ -174,9 +271,38 @@ mod tests {
             max_depth: 2,
             skip_empty: false,
             shadow_bound: ShadowBound::On,
+            light_samples: 16,
+            ambient_occlusion: None,
         };
         assert_eq!(s, want);
         assert!(toml::from_str::<RenderSettings>("shadow = \"fast\"\n").is_err());
+    }
+
+    #[test]
+    fn soft_shadow_and_ao_keys_are_read_and_checked_naming_the_key() {
+        let s: RenderSettings =
+            toml::from_str("light_samples = 4\nambient_occlusion = { samples = 8, distance = 2.5 }\n").unwrap();
+        assert_eq!(s.light_samples, 4);
+        assert_eq!(s.ambient_occlusion, Some(AmbientOcclusion { samples: 8, distance: 2.5 }));
+        let s: RenderSettings = toml::from_str("ambient_occlusion = { distance = 1 }\n").unwrap();
+        assert_eq!(s.ambient_occlusion.unwrap().samples, 16);
+        let e = |t: &str| toml::from_str::<RenderSettings>(t).unwrap_err().message().to_string();
+        assert_eq!(e("light_samples = 0\n"), "light_samples = 0 must be in 1..=1024");
+        assert_eq!(e("light_samples = 5000\n"), "light_samples = 5000 must be in 1..=1024");
+        assert!(e("light_samples = -1\n").contains("invalid value"), "{}", e("light_samples = -1\n"));
+        assert_eq!(
+            e("ambient_occlusion = { samples = 0, distance = 1 }\n"),
+            "ambient_occlusion.samples = 0 must be in 1..=1024"
+        );
+        for d in ["0", "-1", "nan", "inf", "1e31"] {
+            let m = e(&format!("ambient_occlusion = {{ distance = {d} }}\n"));
+            assert!(m.starts_with("ambient_occlusion.distance "), "{d}: {m}");
+            assert!(m.ends_with("must be positive and at most 1e30"), "{d}: {m}");
+        }
+        assert!(e("ambient_occlusion = { samples = 4 }\n").contains("missing field `distance`"));
+        assert!(e("ambient_occlusion = { distance = 1, radius = 2 }\n").contains("unknown field `radius`"));
+        let bad = RenderSettings { light_samples: 0, ..RenderSettings::default() };
+        assert_eq!(bad.check().unwrap_err().to_string(), "light_samples = 0 must be in 1..=1024");
     }
 
     #[test]

@@ -35,6 +35,10 @@
 //!   most 1e30; `fov` is in (0, 180) degrees; `iso` and `texture.range` finite;
 //! * `width` and `height` are at least 1, `samples` in 1..=64, `max_depth`
 //!   at most 100 ([`MAX_DEPTH_LIMIT`](crate::scene::MAX_DEPTH_LIMIT));
+//!   `light_samples` and `ambient_occlusion.samples` in 1..=1024,
+//!   `ambient_occlusion.distance` positive and at most 1e30;
+//! * light `radius` (point lights only) finite, non-negative and at most
+//!   1e30; light `angle` (directional lights only) in [0, 180) degrees;
 //! * `labels.value` and `labels.values` are integers within ±2^24 (exact in
 //!   `f32` samples).
 //!
@@ -68,12 +72,18 @@
 //! max_depth = 10              # mirror bounces (0 turns reflections off; at most 100)
 //! skip_empty = true           # empty-space skipping with min/max blocks (default on)
 //! shadow_bound = "auto"       # shorten fast shadow rays with a light-space depth bound: "auto" (default), "on", "off"
+//!                             # (area lights get none)
+//! light_samples = 16          # shadow rays per area light per shaded point, stratified (1..=1024, default 16)
+//! ambient_occlusion = { samples = 16, distance = 10.0 }   # optional (default off): cosine-weighted rays
+//!                             # up to distance (world units) scale the ambient term by the light they bring back
 //!
 //! [[lights]]                  # optional: without lights, a point light sits at the eye
 //! type = "point"              # or "directional" with direction = [x, y, z]
 //! position = [400.0, -300.0, 500.0]
 //! color = [1.0, 1.0, 1.0]     # default white
 //! intensity = 1.0             # multiplies color (default 1)
+//! radius = 0.0                # point lights: a sphere light of this radius, soft shadows (default 0: hard)
+//! # angle = 0.53              # directional lights: the disc's angular diameter, degrees, in [0, 180)
 //!
 //! [volumes.hydrogen]
 //! file = "hydrogen.raw"       # .raw, .raw.gz, .nrrd, .nhdr, .nii, .nii.gz, .npy
@@ -356,6 +366,13 @@ pub struct LightDesc {
     /// Multiplies `color`.
     #[serde(default = "one")]
     pub intensity: f64,
+    /// Point lights: a radius (world units, default 0) makes a sphere
+    /// light with soft shadows.
+    pub radius: Option<f64>,
+    /// Directional lights: the angular diameter of the light's disc in
+    /// degrees, in [0, 180) (default 0; the sun is about 0.53), for soft
+    /// shadows.
+    pub angle: Option<f64>,
 }
 
 fn white() -> [f64; 3] {
