@@ -32,6 +32,11 @@ fn render(dir: &Path, text: &str, args: &[&str]) -> (Option<i32>, String, bool) 
     (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned(), out.exists())
 }
 
+/// A `[[lights]]` table of `kind` with `keys`.
+fn light(kind: &str, keys: &str) -> String {
+    format!("[[lights]]\ntype = \"{kind}\"\n{keys}\n")
+}
+
 /// (name, scene text, what the one error line must contain).
 fn bad_scenes() -> Vec<(&'static str, String, Vec<&'static str>)> {
     let two_mirrors = "[render]\nmax_depth = 4000000000\n[[planes]]\npoint = [0, 0, -2]\nnormal = [0, 0, 1]\n\
@@ -130,6 +135,77 @@ fn bad_scenes() -> Vec<(&'static str, String, Vec<&'static str>)> {
             "samples out of range",
             scene("", "").replace("height = 12", "height = 12\nsamples = 100"),
             vec!["line 4, column 11", "samples", "1..=64"],
+        ),
+        // issue 17: soft shadows and ambient occlusion
+        (
+            "negative light radius",
+            scene("", &light("point", "position = [3, 3, 3]\nradius = -1")),
+            vec!["line 13", "lights[0].radius"],
+        ),
+        (
+            "NaN light radius",
+            scene("", &light("point", "position = [3, 3, 3]\nradius = nan")),
+            vec!["line 13", "lights[0].radius"],
+        ),
+        (
+            "sun angle 180",
+            scene("", &light("directional", "direction = [0, 0, -1]\nangle = 180")),
+            vec!["line 13", "lights[0].angle", "[0, 180)"],
+        ),
+        (
+            "negative sun angle",
+            scene("", &light("directional", "direction = [0, 0, -1]\nangle = -1")),
+            vec!["line 13", "lights[0].angle"],
+        ),
+        (
+            "radius on a directional light",
+            scene("", &light("directional", "direction = [0, 0, -1]\nradius = 1")),
+            vec!["line 13", "lights[0].radius", "angle"],
+        ),
+        (
+            "light_samples zero",
+            scene("", "[render]\nlight_samples = 0\n"),
+            vec!["line 14, column 17", "light_samples = 0", "1..=1024"],
+        ),
+        (
+            "light_samples huge",
+            scene("", "[render]\nlight_samples = 1000000\n"),
+            vec!["line 14", "light_samples = 1000000", "1..=1024"],
+        ),
+        (
+            "AO samples zero",
+            scene("", "[render]\nambient_occlusion = { samples = 0, distance = 1 }\n"),
+            vec!["line 14", "ambient_occlusion.samples = 0"],
+        ),
+        (
+            "AO distance zero",
+            scene("", "[render]\nambient_occlusion = { distance = 0 }\n"),
+            vec!["line 14", "ambient_occlusion.distance 0"],
+        ),
+        (
+            "AO distance negative",
+            scene("", "[render]\nambient_occlusion = { distance = -2 }\n"),
+            vec!["line 14", "ambient_occlusion.distance -2"],
+        ),
+        (
+            "AO distance NaN",
+            scene("", "[render]\nambient_occlusion = { distance = nan }\n"),
+            vec!["line 14", "ambient_occlusion.distance NaN"],
+        ),
+        (
+            "AO distance infinite",
+            scene("", "[render]\nambient_occlusion = { distance = inf }\n"),
+            vec!["line 14", "ambient_occlusion.distance inf"],
+        ),
+        (
+            "AO unknown key",
+            scene("", "[render]\nambient_occlusion = { distance = 1, rays = 4 }\n"),
+            vec!["line 14", "rays", "samples", "distance"],
+        ),
+        (
+            "unknown light key",
+            scene("", &light("point", "position = [3, 3, 3]\nradios = 1")),
+            vec!["line 16", "radios", "radius", "angle"],
         ),
         (
             "too large implicit resolution",

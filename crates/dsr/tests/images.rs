@@ -130,13 +130,13 @@ fn max_depth_zero_equals_no_reflectivity() {
     assert_eq!(a.stats.reflection_rays, 0);
 }
 
-fn load_example(name: &str) -> dsr::Scene {
+pub(crate) fn load_example(name: &str) -> dsr::Scene {
     dsr::scene::desc::load_scene(&repo_root().join("examples").join(name)).unwrap()
 }
 
 /// Fast shadows, with the light-space bound and without, against naive
 /// ones; returns the statistics of the fast render with the bound.
-fn assert_fast_equals_naive(mut s: dsr::Scene, label: &str) -> dsr::RenderStats {
+pub(crate) fn assert_fast_equals_naive(mut s: dsr::Scene, label: &str) -> dsr::RenderStats {
     s.settings.shadows = ShadowMode::Naive;
     let naive = render_scene(&s, &Control::default()).unwrap();
     s.settings.shadows = ShadowMode::Fast;

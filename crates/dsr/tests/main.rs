@@ -14,4 +14,5 @@ mod normals;
 mod orientation;
 mod properties;
 mod shadow_bound;
+mod soft_shadows;
 mod thirdparty;
