@@ -266,3 +266,48 @@ def test_nan_half_sphere_renders_cleanly_and_empty_renders_warn():
     assert len(said) == 2, said
     assert "isovalue 5 is at or above the largest finite sample" in said[0], said
     assert said[1] == "no camera ray hit a surface or plane: the image is background only", said
+
+
+def test_soft_shadows_and_ambient_occlusion(blob):
+    common = dict(iso=0.5, width=40, height=40)
+    light = {"type": "point", "position": (60, -40, 80)}
+    hard = dsr.render(blob, lights=[light], **common)
+    # radius 0 and angle 0 are the hard lights, pixel for pixel
+    np.testing.assert_array_equal(hard, dsr.render(blob, lights=[{**light, "radius": 0.0}], light_samples=9, **common))
+    sun = {"direction": (-1, 1, -1)}
+    np.testing.assert_array_equal(
+        dsr.render(blob, lights=[sun], **common), dsr.render(blob, lights=[{**sun, "angle": 0}], **common)
+    )
+    soft_kw = dict(lights=[{**light, "radius": 25.0}, {**sun, "angle": 10.0, "intensity": 0.3}], light_samples=4)
+    fast = dsr.render(blob, shadows="fast", **soft_kw, **common)
+    naive = dsr.render(blob, shadows="naive", **soft_kw, **common)
+    np.testing.assert_array_equal(fast, naive)
+    np.testing.assert_array_equal(fast, dsr.render(blob, **soft_kw, **common))
+    ao = dsr.render(
+        blob, lights=[], ambient_occlusion={"samples": 8, "distance": 20.0}, return_result=True, **common
+    )
+    no_ao = dsr.render(blob, lights=[], return_result=True, **common)
+    assert ao.stats["ao_rays"] > 0 and no_ao.stats["ao_rays"] == 0
+    assert ao.stats["shadow_rays"] == 0
+    img, ref = ao.image.astype(int), no_ao.image.astype(int)
+    assert (img <= ref).all() and (img < ref).any()
+
+
+@pytest.mark.parametrize(
+    "kw, key",
+    [
+        (dict(lights=[{"position": (1, 2, 3), "radius": -1}]), "lights[0].radius"),
+        (dict(lights=[{"direction": (0, 0, -1), "angle": 180}]), "lights[0].angle"),
+        (dict(lights=[{"direction": (0, 0, -1), "radius": 1}]), "lights[0].radius"),
+        (dict(light_samples=0), "light_samples"),
+        (dict(light_samples=5000), "light_samples"),
+        (dict(ambient_occlusion={"samples": 0, "distance": 1}), "ambient_occlusion.samples"),
+        (dict(ambient_occlusion={"distance": 0}), "ambient_occlusion.distance"),
+        (dict(ambient_occlusion={"distance": float("nan")}), "ambient_occlusion.distance"),
+        (dict(ambient_occlusion={"samples": 4}), "distance"),
+        (dict(ambient_occlusion={"distance": 1, "rays": 2}), "rays"),
+    ],
+)
+def test_bad_soft_shadow_and_ao_values_are_refused_naming_the_key(sphere, kw, key):
+    with pytest.raises(ValueError, match=key.replace("[", r"\[").replace("]", r"\]").replace(".", r"\.")):
+        dsr.render(sphere, iso=0.0, width=8, height=8, **kw)

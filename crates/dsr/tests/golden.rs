@@ -46,3 +46,8 @@ fn golden_blobs() {
 fn golden_head_and_queen() {
     golden("head_and_queen", "head_and_queen.toml", 128, 80);
 }
+
+#[test]
+fn golden_soft_shadows() {
+    golden("soft_shadows", "soft_shadows.toml", 80, 60);
+}
