@@ -283,10 +283,14 @@ def test_soft_shadows_and_ambient_occlusion(blob):
     naive = dsr.render(blob, shadows="naive", **soft_kw, **common)
     np.testing.assert_array_equal(fast, naive)
     np.testing.assert_array_equal(fast, dsr.render(blob, **soft_kw, **common))
-    ao = dsr.render(
-        blob, lights=[], ambient_occlusion={"samples": 8, "distance": 20.0}, return_result=True, **common
-    )
-    no_ao = dsr.render(blob, lights=[], return_result=True, **common)
+    # two overlapping balls: AO darkens the crease between them
+    z, y, x = np.mgrid[-1:1:32j, -1:1:32j, -1:1:32j]
+    balls = np.maximum(
+        0.45 - np.sqrt((x - 0.35) ** 2 + y**2 + z**2), 0.45 - np.sqrt((x + 0.35) ** 2 + y**2 + z**2)
+    ).astype(np.float32)
+    ao_kw = dict(iso=0.0, width=40, height=40, lights=[], return_result=True)
+    ao = dsr.render(balls, ambient_occlusion={"samples": 8, "distance": 20.0}, **ao_kw)
+    no_ao = dsr.render(balls, **ao_kw)
     assert ao.stats["ao_rays"] > 0 and no_ao.stats["ao_rays"] == 0
     assert ao.stats["shadow_rays"] == 0
     img, ref = ao.image.astype(int), no_ao.image.astype(int)
