@@ -14,7 +14,7 @@
 //! the mean transmittance of cosine-weighted rays about the shading normal
 //! up to the AO distance, through the same test. Their sample points are
 //! hashed from the camera ray's seed ([`Tracer::seed_ray`], see
-//! [`sampling`](super::sampling)).
+//! [`sampling`]).
 //!
 //! Clip planes cut the surfaces of the volumes they name (the search of
 //! each runs over the part of the ray its clips keep, and caps close the cut,
