@@ -14,5 +14,6 @@ mod normals;
 mod orientation;
 mod properties;
 mod shadow_bound;
+mod soft_shadows;
 mod terminator;
 mod thirdparty;

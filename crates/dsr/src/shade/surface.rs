@@ -85,8 +85,9 @@ pub struct SurfacePoint {
     pub color: DVec3,
     /// Where reflection rays start.
     pub spawn: DVec3,
-    /// Where shadow rays start: `spawn`, moved off a volume surface by the
-    /// shadow-terminator offset ([`super::terminator`]) where it applies.
+    /// Where shadow and ambient-occlusion rays start: `spawn`, moved off a
+    /// volume surface by the shadow-terminator offset
+    /// ([`super::terminator`]) where it applies.
     pub shadow_spawn: DVec3,
 }
 
@@ -101,10 +102,11 @@ impl SurfacePoint {
         let g_interp = trilinear_gradient(&corners, hit.local);
         let settings = &scene.settings;
         // the corners' gradients: the paper's normals and the terminator's planes
+        // (shadow rays, and occlusion rays, which run with shadows off too)
         let terminator = settings.terminator_offset
             && settings.normals != NormalMethod::Trilinear
-            && settings.shadows != crate::scene::ShadowMode::Off
-            && !scene.lights.is_empty();
+            && ((settings.shadows != crate::scene::ShadowMode::Off && !scene.lights.is_empty())
+                || settings.ambient_occlusion.is_some());
         let grads = (settings.normals == NormalMethod::Central || terminator)
             .then(|| corner_gradients(volume.grid(), hit.cell));
         let g_index = match (settings.normals, &grads) {
