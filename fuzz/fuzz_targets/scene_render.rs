@@ -32,6 +32,8 @@ struct Input {
     skip_empty: bool,
     terminator_offset: bool,
     adaptive: bool,
+    light_samples: u8,
+    ambient_occlusion: Option<(u8, f32)>,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -49,6 +51,8 @@ struct LightIn {
     at: [f32; 3],
     color: [f32; 3],
     intensity: f32,
+    /// `radius` of a point light or `angle` of a directional one.
+    size: Option<f32>,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -156,6 +160,12 @@ fn toml(input: &Input) -> String {
         input.skip_empty,
         input.terminator_offset
     );
+    // few samples: the render must stay small
+    let _ = writeln!(s, "light_samples = {}", input.light_samples % 5);
+    if let Some((n, d)) = input.ambient_occlusion {
+        let _ = writeln!(s, "ambient_occlusion = {{ samples = {}, distance = {} }}", n % 5, num(d));
+    }
+    s.push('\n');
     for l in input.lights.iter().take(3) {
         let (kind, key) = if l.point { ("point", "position") } else { ("directional", "direction") };
         let _ = writeln!(
@@ -165,6 +175,9 @@ fn toml(input: &Input) -> String {
             vec3(l.color),
             num(l.intensity)
         );
+        if let Some(size) = l.size {
+            let _ = writeln!(s, "{} = {}\n", if l.point { "radius" } else { "angle" }, num(size));
+        }
     }
     let volumes: Vec<&VolumeIn> = input.volumes.iter().take(2).collect();
     for (i, v) in volumes.iter().enumerate() {

@@ -18,7 +18,7 @@
 //!
 //! Clip planes cut the surfaces of the volumes they name (the search of
 //! each runs over the part of the ray its clips keep, and caps close the cut,
-//! see [`clipping`](super::clipping)); slices are planes of data; with any
+//! see `render::clipping`); slices are planes of data; with any
 //! translucent surface or slice, camera and mirror rays composite every
 //! layer they cross ([`composite`](super::composite)).
 //!

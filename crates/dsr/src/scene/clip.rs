@@ -8,7 +8,7 @@
 //! keep, a convex region, so a ray meets it in one interval
 //! ([`kept_interval`]). The tracer searches each surface only over its
 //! interval, and adds the cap where the ray enters (or leaves) the interval
-//! inside the solid (see [`crate::render::clipping`]).
+//! inside the solid (see `render::clipping`).
 
 use crate::math::{DVec3, Ray};
 use crate::scene::check;

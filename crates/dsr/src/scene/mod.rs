@@ -68,7 +68,7 @@ pub struct Scene {
     pub planes: Vec<Plane>,
     /// Clip planes and boxes (see [`clip`]).
     pub clips: Vec<Clip>,
-    /// Slice planes (see [`slice`]).
+    /// Slice planes (see [`mod@slice`]).
     pub slices: Vec<Slice>,
 }
 

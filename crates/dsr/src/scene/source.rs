@@ -61,7 +61,7 @@ pub enum VolumeSource<'a> {
     },
     /// The voxels of label map `volume` (another volume of the scene) that
     /// carry one of `labels`, as a 0/1 field on its samples
-    /// ([`label_field`](crate::volume::labels::label_field)).
+    /// ([`crate::volume::labels::label_field`]).
     Labels {
         /// The label map.
         volume: &'a str,
