@@ -195,3 +195,49 @@ fn a_translucent_label_over_an_adjacent_opaque_one_composites_its_outer_face_onl
     }
     assert!(checked > 100, "{checked} pixels checked");
 }
+
+/// `smooth = true` on a label volume: the stair-stepped surface of a 0/1
+/// ball follows the B-spline of the samples, so the hit points' distance
+/// from the centre varies far less than without it.
+#[test]
+fn a_smoothed_label_mask_renders_a_rounder_ball() {
+    let spread = |smooth: bool| {
+        let dir = tempfile::tempdir().unwrap();
+        write_label_map(dir.path(), |_, d| u8::from(d <= 6.5));
+        let text = format!(
+            "[image]\nwidth = 48\nheight = 48\n\n[camera]\nprojection = \"orthographic\"\neye = [9.5, -40.0, 9.5]\n\
+             look_at = [9.5, 9.5, 9.5]\nup = [0.0, 0.0, 1.0]\northo_height = 16.0\n\n\
+             [volumes.seg]\nfile = \"seg.raw\"\ndims = [20, 20, 20]\ndtype = \"u8\"\n\n\
+             [volumes.ball]\nlabels = {{ volume = \"seg\", value = 1 }}\nsmooth = {smooth}\n\n\
+             [[surfaces]]\nvolume = \"ball\"\niso = 0.5\n"
+        );
+        let p = dir.path().join("s.toml");
+        std::fs::write(&p, text).unwrap();
+        let (s, _) = load(&p).unwrap();
+        let out = render_scene(&s, &Control::default()).unwrap();
+        // the front of the ball within 4 units of the view's centre (away
+        // from the silhouette): its distance from the centre
+        let mut r = Vec::new();
+        for y in 0..48u32 {
+            for x in 0..48u32 {
+                let (dx, dz) = ((x as f64 + 0.5) / 3.0 - 8.0, (y as f64 + 0.5) / 3.0 - 8.0);
+                let t = out.depth[(y * 48 + x) as usize] as f64;
+                if dx.hypot(dz) <= 4.0 && t.is_finite() {
+                    let dy = -40.0 + t - 9.5;
+                    r.push((dx * dx + dy * dy + dz * dz).sqrt());
+                }
+            }
+        }
+        let mean = r.iter().sum::<f64>() / r.len() as f64;
+        let sd = (r.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / r.len() as f64).sqrt();
+        (sd, mean, r.len())
+    };
+    let (rough, mean_rough, n) = spread(false);
+    let (smooth, mean_smooth, _) = spread(true);
+    eprintln!("radius spread {rough:.4} (mean {mean_rough:.3}) stepped, {smooth:.4} (mean {mean_smooth:.3}) smoothed, {n} pixels");
+    assert!(n > 300, "{n} pixels");
+    // measured: 0.160 stepped, 0.102 smoothed
+    assert!(smooth < 0.75 * rough, "spread {smooth} smoothed against {rough} stepped");
+    // the smoothed ball stays where the mask is (radius 6.5, within a voxel)
+    assert!((mean_smooth - 6.5).abs() < 0.75, "mean radius {mean_smooth}");
+}

@@ -246,6 +246,9 @@ pub fn make_volume(
     if let Some(o) = d.origin {
         grid.set_origin(o)?;
     }
+    if d.smooth {
+        grid = crate::volume::smooth::bspline_prefilter(&grid)?;
+    }
     Ok(grid)
 }
 

@@ -26,6 +26,7 @@
 mod grid;
 pub mod labels;
 pub mod sample;
+pub mod smooth;
 pub mod stats;
 
 pub(crate) use grid::validate_affine;

@@ -123,6 +123,7 @@
 //! # elsewhere, NaN where seg is NaN; its surface is at iso = 0.5. seg must hold integers (or
 //! # NaN); a label absent from seg is a warning (an empty surface); a chain of label volumes
 //! # that comes back to itself is refused. `dsr info --labels` lists a volume's labels.
+//! smooth = true               # the surface follows the cubic B-spline of the samples: no stair steps
 //!
 //! [[surfaces]]
 //! volume = "hydrogen"

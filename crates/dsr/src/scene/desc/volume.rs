@@ -65,6 +65,11 @@ pub struct VolumeDesc {
     /// The voxels of a label map carrying some labels, as a field (1 inside,
     /// 0 outside; its surface at `iso = 0.5`).
     pub labels: Option<LabelsDesc>,
+    /// Let the surface follow the cubic B-spline of the samples (the
+    /// [1 4 1]/6 prefilter, [`crate::volume::smooth`]): stair-stepped masks
+    /// render smooth. Default false.
+    #[serde(default)]
+    pub smooth: bool,
 }
 
 /// `labels = { volume = "seg", value = 17 }` or `values = [17, 53]`.
