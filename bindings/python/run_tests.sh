@@ -28,7 +28,25 @@ echo "==> building and installing the package (release build of bindings/python)
 # pytest, hypothesis, pytest-timeout, mypy (for stubtest)
 "$vpy" -m pip install --quiet "$here[test]"
 
-echo "==> building the CLI (for the pixel-identity tests)"
+echo "==> a browser for the viewer tests (tests/test_viewer.py)"
+# Playwright for Python drives the system's Chromium (its own browser
+# download is not used); Debian's `chromium` is installed where this runs as
+# root with apt-get. Where either cannot be had, those tests are skipped and
+# say why.
+if ! "$vpy" -m pip install --quiet "playwright>=1.40"; then
+    echo "    (pip could not install playwright: the viewer tests will be skipped)"
+fi
+if ! command -v chromium >/dev/null 2>&1 && ! command -v chromium-browser >/dev/null 2>&1 && [ -z "${DSR_CHROMIUM:-}" ]; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+        echo "    installing Debian's chromium with apt-get"
+        (apt-get install -y -q chromium >/dev/null 2>&1 || { apt-get update -q >/dev/null 2>&1 && apt-get install -y -q chromium >/dev/null 2>&1; }) \
+            || echo "    (apt-get could not install chromium: the viewer tests will be skipped)"
+    else
+        echo "    (no chromium and no root apt-get: the viewer tests will be skipped)"
+    fi
+fi
+
+echo "==> building the CLI (for the pixel-identity and viewer tests)"
 # only the CLI package, in the release profile so that it shares the core's
 # compiled dependencies with the extension just built
 (cd "$root" && cargo build --quiet --release -p dsr-cli)

@@ -24,6 +24,8 @@ pub enum Command {
     /// Voxelise a triangle mesh into a signed distance volume (positive inside).
     #[command(alias = "voxelize")]
     Voxelise(crate::voxelise::VoxeliseArgs),
+    /// Look around a scene in the browser: orbit, zoom, move isovalues, turn the light.
+    View(crate::view::ViewArgs),
 }
 
 /// `dsr render`.

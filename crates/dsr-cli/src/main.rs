@@ -13,6 +13,7 @@ mod args;
 mod info;
 mod progress;
 mod render;
+mod view;
 mod voxelise;
 
 use clap::Parser;
@@ -68,5 +69,6 @@ fn run(cli: args::Cli, cancel: &AtomicBool) -> anyhow::Result<()> {
         args::Command::Render(a) => render::run(&a, cancel),
         args::Command::Info(a) => info::run(&a, cancel),
         args::Command::Voxelise(a) => voxelise::run(&a, cancel),
+        args::Command::View(a) => view::run(&a, cancel),
     }
 }

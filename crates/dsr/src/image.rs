@@ -67,17 +67,32 @@ impl Image {
         // the renderer writes no NaN or infinity (see `scene::check`)
         debug_assert!(self.pixels.iter().flatten().all(|c| c.is_finite()), "a non-finite pixel reached the PNG writer");
         output::check_output(path, &[".png"], &[])?;
+        out.stage(path, |w| self.encode_png(w).map_err(|e| png_error(path, e)))
+    }
+
+    /// The image as an 8-bit sRGB PNG in memory, encoded as
+    /// [`write_png`](Self::write_png) encodes files (for the viewer and the
+    /// Python bindings).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for an image the PNG format cannot hold (zero
+    /// width or height).
+    pub fn to_png(&self) -> Result<Vec<u8>> {
+        let mut buf = Vec::new();
+        self.encode_png(&mut buf).map_err(|e| Error::invalid(format!("PNG encoding: {e}")))?;
+        Ok(buf)
+    }
+
+    fn encode_png(&self, w: impl std::io::Write) -> std::result::Result<(), png::EncodingError> {
         let bytes = self.to_srgb8();
-        out.stage(path, |w| {
-            let mut enc = png::Encoder::new(w, self.width, self.height);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-            enc.set_compression(png::Compression::Fast);
-            let mut wr = enc.write_header().map_err(|e| png_error(path, e))?;
-            wr.write_image_data(&bytes).map_err(|e| png_error(path, e))?;
-            wr.finish().map_err(|e| png_error(path, e))
-        })
+        let mut enc = png::Encoder::new(w, self.width, self.height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        enc.set_compression(png::Compression::Fast);
+        let mut wr = enc.write_header()?;
+        wr.write_image_data(&bytes)?;
+        wr.finish()
     }
 }
 

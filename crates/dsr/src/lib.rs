@@ -69,6 +69,6 @@ pub mod voxelise;
 
 pub use error::{Error, Result};
 pub use image::Image;
-pub use render::{render, render_scene, Control, Prepared, RenderOutput, RenderStats};
+pub use render::{render, render_scene, Control, PrepCache, Prepared, RenderOutput, RenderStats};
 pub use scene::Scene;
 pub use volume::Grid;

@@ -12,6 +12,7 @@ mod labels;
 mod nan;
 mod normals;
 mod orientation;
+mod prep_cache;
 mod properties;
 mod shadow_bound;
 mod soft_shadows;

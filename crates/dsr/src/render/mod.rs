@@ -31,7 +31,7 @@ pub mod shadow;
 pub mod stats;
 pub mod tracer;
 
-pub use prepared::Prepared;
+pub use prepared::{PrepCache, Prepared};
 pub use query::SceneHit;
 pub use stats::RenderStats;
 

@@ -22,7 +22,7 @@ use std::sync::Arc;
 pub struct Prepared<'s> {
     scene: &'s Scene,
     classes: Vec<Arc<CellClasses>>,
-    blocks: Vec<Option<MinMaxBlocks>>,
+    blocks: Vec<Option<Arc<MinMaxBlocks>>>,
     active: Vec<Option<[DVec3; 2]>>,
     plane_offset: f64,
 }
@@ -34,33 +34,72 @@ impl<'s> Prepared<'s> {
     /// # Errors
     /// [`Error::InvalidInput`](crate::Error::InvalidInput) if the scene does not validate.
     pub fn new(scene: &'s Scene) -> Result<Self> {
+        Self::with_cache(scene, &mut PrepCache::default())
+    }
+
+    /// As [`new`](Self::new), reusing the cell classes and blocks `cache`
+    /// holds from an earlier scene with the same volumes: a new camera,
+    /// light or setting costs no classification, a new isovalue classifies
+    /// only its own surface (the interactive viewer's case). The cache then
+    /// holds what this scene uses and nothing else.
+    ///
+    /// The cache is keyed by volume index and isovalue, for scenes that
+    /// share their `volumes` (clones of one scene). It holds the grids it
+    /// was built from and compares them by identity, so a scene with other
+    /// volumes empties it rather than getting wrong classes.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn with_cache(scene: &'s Scene, cache: &mut PrepCache) -> Result<Self> {
         scene.validate()?;
-        let mut classes: Vec<Arc<CellClasses>> = Vec::with_capacity(scene.surfaces.len());
-        for (i, s) in scene.surfaces.iter().enumerate() {
-            let shared = scene.surfaces[..i]
-                .iter()
-                .position(|o| o.volume == s.volume && o.iso == s.iso)
-                .map(|j| classes[j].clone());
-            let own = || CellClasses::try_new(scene.volumes[s.volume].grid(), s.iso).map(Arc::new);
-            classes.push(match shared {
-                Some(c) => c,
-                None => own()?,
-            });
+        let same = cache.grids.len() == scene.volumes.len()
+            && cache.grids.iter().zip(&scene.volumes).all(|(g, v)| Arc::ptr_eq(g, v.grid_arc()));
+        if !same || cache.skip_empty != scene.settings.skip_empty {
+            let grids = scene.volumes.iter().map(|v| v.grid_arc().clone()).collect();
+            *cache = PrepCache { grids, skip_empty: scene.settings.skip_empty, ..PrepCache::default() };
         }
-        let blocks: Vec<Option<MinMaxBlocks>> = scene
+        let mut classes: Vec<Arc<CellClasses>> = Vec::with_capacity(scene.surfaces.len());
+        let mut kept: Vec<((usize, u64), Arc<CellClasses>)> = Vec::new();
+        for s in &scene.surfaces {
+            let key = (s.volume, s.iso.to_bits());
+            let found = kept.iter().chain(cache.classes.iter()).find(|(k, _)| *k == key).map(|(_, c)| c.clone());
+            let c = match found {
+                Some(c) => c,
+                None => Arc::new(CellClasses::try_new(scene.volumes[s.volume].grid(), s.iso)?),
+            };
+            if !kept.iter().any(|(k, _)| *k == key) {
+                kept.push((key, c.clone()));
+            }
+            classes.push(c);
+        }
+        cache.classes = kept;
+        if cache.blocks.len() != scene.volumes.len() {
+            cache.blocks = vec![None; scene.volumes.len()];
+        }
+        for (vi, v) in scene.volumes.iter().enumerate() {
+            let wanted = scene.settings.skip_empty && scene.surfaces.iter().any(|s| s.volume == vi);
+            if wanted && cache.blocks[vi].is_none() {
+                cache.blocks[vi] = Some(Arc::new(MinMaxBlocks::new(v.grid())));
+            }
+        }
+        let blocks: Vec<Option<Arc<MinMaxBlocks>>> = scene
             .volumes
             .iter()
             .enumerate()
-            .map(|(vi, v)| {
-                (scene.settings.skip_empty && scene.surfaces.iter().any(|s| s.volume == vi))
-                    .then(|| MinMaxBlocks::new(v.grid()))
+            .map(|(vi, _)| {
+                let wanted = scene.settings.skip_empty && scene.surfaces.iter().any(|s| s.volume == vi);
+                if wanted {
+                    cache.blocks[vi].clone()
+                } else {
+                    None
+                }
             })
             .collect();
         let active = scene
             .surfaces
             .iter()
             .map(|s| {
-                let b: &Option<MinMaxBlocks> = &blocks[s.volume];
+                let b = &blocks[s.volume];
                 b.as_ref().and_then(|b| b.active_bounds(s.iso, scene.volumes[s.volume].grid().cell_dims()))
             })
             .collect();
@@ -82,7 +121,7 @@ impl<'s> Prepared<'s> {
         Field {
             grid: self.scene.volumes[v].grid(),
             classes: &self.classes[si],
-            blocks: self.blocks[v].as_ref(),
+            blocks: self.blocks[v].as_deref(),
             active: self.active[si],
         }
     }
@@ -163,4 +202,15 @@ impl<'s> Prepared<'s> {
             None => self.plane_offset,
         }
     }
+}
+
+/// The pre-processing of earlier scenes, for [`Prepared::with_cache`]: the
+/// cell classes of each (volume, isovalue) the last scene used and the
+/// min/max blocks of its volumes.
+#[derive(Default)]
+pub struct PrepCache {
+    grids: Vec<Arc<crate::Grid>>,
+    skip_empty: bool,
+    classes: Vec<((usize, u64), Arc<CellClasses>)>,
+    blocks: Vec<Option<Arc<MinMaxBlocks>>>,
 }

@@ -99,6 +99,12 @@ impl Camera {
         self.forward
     }
 
+    /// Unit up direction of the image (the up hint made perpendicular to
+    /// the view direction).
+    pub fn up(&self) -> DVec3 {
+        self.up
+    }
+
     /// The projection.
     pub fn projection(&self) -> Projection {
         self.projection

@@ -1,0 +1,256 @@
+//! The view the page controls, applied to a scene: its camera, isovalues,
+//! opacities, shadows, intersection method and light rotation; and the
+//! same view written back as a scene file ("copy scene").
+
+use crate::protocol::{CameraState, Input, SurfaceState};
+use dsr::intersect::Method;
+use dsr::math::{DMat3, DVec3};
+use dsr::scene::{Camera, Light, Projection, ShadowMode};
+use dsr::setting::parse_setting;
+use dsr::Scene;
+
+/// What the viewer shows: the scene as loaded and its scene-file table.
+#[derive(Clone, Debug)]
+pub struct Source {
+    /// The scene, with the size frames are rendered at.
+    pub scene: Scene,
+    /// The scene file as a TOML table (paths absolute), or a table that
+    /// builds the same scene; "copy scene" patches it with the view.
+    pub table: toml::Table,
+    /// The point the camera orbits about at first.
+    pub look_at: DVec3,
+}
+
+impl Source {
+    /// A source for `scene` described by `table`. The first orbit centre is
+    /// the table's `[camera] look_at` if it has one, else the point of the
+    /// camera's axis nearest the centre of the scene's volumes.
+    pub fn new(scene: Scene, table: toml::Table) -> Self {
+        let from_table =
+            table.get("camera").and_then(|c| c.get("look_at")).and_then(|v| v.as_array()).and_then(|a| vec3_of(a));
+        let look_at = from_table.unwrap_or_else(|| {
+            let (lo, hi) = scene.world_bounds();
+            let c = 0.5 * (lo + hi);
+            let (eye, fwd) = (scene.camera.eye(), scene.camera.forward());
+            let d = (c - eye).dot(fwd);
+            eye + fwd * if d.is_finite() && d > 0.0 { d } else { (hi - lo).length().max(1.0) }
+        });
+        Self { scene, table, look_at }
+    }
+
+    /// The view as the scene has it: the page's first input.
+    pub fn initial_input(&self) -> Input {
+        let s = &self.scene;
+        let cam = &s.camera;
+        let (fov, ortho_height) = match cam.projection() {
+            Projection::Perspective { fov_y_radians } => (fov_y_radians.to_degrees(), None),
+            Projection::Orthographic { ortho_height } => (40.0, Some(ortho_height)),
+        };
+        Input {
+            drag: false,
+            camera: CameraState {
+                eye: cam.eye().to_array(),
+                look_at: self.look_at.to_array(),
+                up: cam.up().to_array(),
+                fov,
+                ortho_height,
+            },
+            surfaces: s.surfaces.iter().map(|x| SurfaceState { iso: x.iso, opacity: x.opacity }).collect(),
+            shadows: s.settings.shadows != ShadowMode::Off,
+            intersection: name_of(&s.settings.intersection),
+            light_rotation: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        }
+    }
+
+    /// The scene the page's `input` asks for, at full size.
+    ///
+    /// # Errors
+    /// A sentence naming the bad field: a camera the scene rules refuse, a
+    /// wrong number of surfaces, a non-finite isovalue, an opacity outside
+    /// [0, 1], an unknown intersection method, a light rotation that is not
+    /// a rotation.
+    pub fn scene_for(&self, input: &Input) -> Result<Scene, String> {
+        let mut s = self.scene.clone();
+        let c = &input.camera;
+        let projection = match (self.scene.camera.projection(), c.ortho_height) {
+            (Projection::Orthographic { .. }, Some(h)) => Projection::Orthographic { ortho_height: h },
+            (Projection::Orthographic { .. }, None) => return Err("camera: ortho_height is missing".into()),
+            (Projection::Perspective { .. }, _) => Projection::Perspective { fov_y_radians: c.fov.to_radians() },
+        };
+        s.camera = Camera::new(DVec3::from(c.eye), DVec3::from(c.look_at), DVec3::from(c.up), projection)
+            .map_err(|e| e.to_string())?;
+        if input.surfaces.len() != s.surfaces.len() {
+            return Err(format!("surfaces: {} given, the scene has {}", input.surfaces.len(), s.surfaces.len()));
+        }
+        for (i, (surf, st)) in s.surfaces.iter_mut().zip(&input.surfaces).enumerate() {
+            if !st.iso.is_finite() {
+                return Err(format!("surface {i}: isovalue {} is not finite", st.iso));
+            }
+            if !(0.0..=1.0).contains(&st.opacity) {
+                return Err(format!("surface {i}: opacity {} is not in [0, 1]", st.opacity));
+            }
+            surf.iso = st.iso;
+            surf.opacity = st.opacity;
+        }
+        s.settings.shadows = self.shadow_mode(input.shadows);
+        s.settings.intersection =
+            parse_setting::<Method>(&input.intersection, "intersection method").map_err(|e| e.to_string())?;
+        let r = rotation(&input.light_rotation)?;
+        let centre = self.centre();
+        for l in &mut s.lights {
+            *l = rotate_light(l, r, centre);
+        }
+        Ok(s)
+    }
+
+    /// The view as a scene file for `dsr render`: the source's table with
+    /// the camera, image size, isovalues, opacities, shadows, intersection
+    /// and light directions and positions of `input`.
+    ///
+    /// # Errors
+    /// As [`scene_for`](Self::scene_for).
+    pub fn toml_for(&self, input: &Input) -> Result<String, String> {
+        let s = self.scene_for(input)?;
+        let mut t = self.table.clone();
+        let image = table_at(&mut t, "image");
+        image.insert("width".into(), i64::from(s.width).into());
+        image.insert("height".into(), i64::from(s.height).into());
+        let c = &input.camera;
+        let mut cam = toml::Table::new();
+        cam.insert("eye".into(), array(c.eye));
+        cam.insert("look_at".into(), array(c.look_at));
+        cam.insert("up".into(), array(c.up));
+        match c.ortho_height {
+            Some(h) if matches!(s.camera.projection(), Projection::Orthographic { .. }) => {
+                cam.insert("projection".into(), "orthographic".into());
+                cam.insert("ortho_height".into(), h.into());
+            }
+            _ => {
+                cam.insert("fov".into(), c.fov.into());
+            }
+        }
+        t.insert("camera".into(), cam.into());
+        let render = table_at(&mut t, "render");
+        render.insert("shadows".into(), name_of(&s.settings.shadows).into());
+        render.insert("intersection".into(), name_of(&s.settings.intersection).into());
+        if let Some(toml::Value::Array(surfaces)) = t.get_mut("surfaces") {
+            for (desc, st) in surfaces.iter_mut().zip(&input.surfaces) {
+                if let Some(d) = desc.as_table_mut() {
+                    d.insert("iso".into(), st.iso.into());
+                    d.insert("opacity".into(), st.opacity.into());
+                }
+            }
+        }
+        if let Some(toml::Value::Array(lights)) = t.get_mut("lights") {
+            for (desc, light) in lights.iter_mut().zip(&s.lights) {
+                let Some(d) = desc.as_table_mut() else { continue };
+                match light {
+                    Light::Directional { direction, .. } | Light::Sun { direction, .. } => {
+                        d.insert("direction".into(), array(direction.to_array()));
+                    }
+                    Light::Point { position, .. } | Light::Sphere { position, .. } => {
+                        d.insert("position".into(), array(position.to_array()));
+                    }
+                }
+            }
+        }
+        toml::to_string(&t).map_err(|e| format!("writing the scene: {e}"))
+    }
+
+    /// Shadows on: the scene's mode, or `fast` if the scene had them off.
+    fn shadow_mode(&self, on: bool) -> ShadowMode {
+        match (on, self.scene.settings.shadows) {
+            (false, _) => ShadowMode::Off,
+            (true, ShadowMode::Off) => ShadowMode::Fast,
+            (true, m) => m,
+        }
+    }
+
+    /// The centre of the scene's volumes: point lights rotate about it.
+    pub fn centre(&self) -> DVec3 {
+        let (lo, hi) = self.scene.world_bounds();
+        0.5 * (lo + hi)
+    }
+}
+
+/// A setting's scene-file name (its serde name).
+fn name_of<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_value(v).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+}
+
+fn vec3_of(a: &[toml::Value]) -> Option<DVec3> {
+    let f = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    match a {
+        [x, y, z] => Some(DVec3::new(f(x)?, f(y)?, f(z)?)),
+        _ => None,
+    }
+}
+
+fn array(v: [f64; 3]) -> toml::Value {
+    toml::Value::Array(v.iter().map(|&x| x.into()).collect())
+}
+
+/// The sub-table `key` of `t`, made (or replaced, if not a table) if need be.
+fn table_at<'t>(t: &'t mut toml::Table, key: &str) -> &'t mut toml::Table {
+    if !t.get(key).is_some_and(toml::Value::is_table) {
+        t.insert(key.into(), toml::Table::new().into());
+    }
+    match t.get_mut(key) {
+        Some(toml::Value::Table(x)) => x,
+        // just inserted
+        _ => unreachable!("{key} is a table"),
+    }
+}
+
+/// The row-major `m` as a rotation matrix.
+///
+/// # Errors
+/// If it is not finite, orthonormal (within 1e-6) and of determinant +1.
+fn rotation(m: &[f64; 9]) -> Result<DMat3, String> {
+    let r = DMat3::from_cols_array(m).transpose();
+    let err = (r * r.transpose() - DMat3::IDENTITY).to_cols_array().iter().fold(0f64, |a, b| a.max(b.abs()));
+    if !m.iter().all(|x| x.is_finite()) || err.is_nan() || err > 1e-6 || (r.determinant() - 1.0).abs() > 1e-6 {
+        return Err(format!("light_rotation {m:?} is not a rotation matrix"));
+    }
+    Ok(r)
+}
+
+/// `l` turned by `r`: directions rotated, positions rotated about `centre`.
+fn rotate_light(l: &Light, r: DMat3, centre: DVec3) -> Light {
+    let dir = |d: DVec3| (r * d).normalize();
+    let pos = |p: DVec3| centre + r * (p - centre);
+    match *l {
+        Light::Point { position, color } => Light::Point { position: pos(position), color },
+        Light::Directional { direction, color } => Light::Directional { direction: dir(direction), color },
+        Light::Sphere { position, radius, color } => Light::Sphere { position: pos(position), radius, color },
+        Light::Sun { direction, cos_half_angle, color } => {
+            Light::Sun { direction: dir(direction), cos_half_angle, color }
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_refuses_what_is_not_one() {
+        assert!(rotation(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]).is_ok());
+        assert!(rotation(&[0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]).is_ok());
+        assert!(rotation(&[2.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]).is_err());
+        assert!(rotation(&[-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]).is_err(), "a mirror is not a rotation");
+        assert!(rotation(&[f64::NAN, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]).is_err());
+    }
+
+    #[test]
+    fn row_major_rotation_turns_x_into_y() {
+        // rows: (0 -1 0), (1 0 0), (0 0 1): 90° about z
+        let r = rotation(&[0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]).unwrap();
+        let l = Light::Directional { direction: DVec3::X, color: DVec3::ONE };
+        match rotate_light(&l, r, DVec3::ZERO) {
+            Light::Directional { direction, .. } => assert!((direction - DVec3::Y).length() < 1e-12),
+            other => panic!("{other:?}"),
+        }
+    }
+}
