@@ -106,7 +106,7 @@ fn work(scene: &Scene, cancel: &AtomicBool) -> dsr::Result<Rendered> {
     let prep = dsr::Prepared::new(scene)?;
     let preprocess_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let out = dsr::render(&prep, &dsr::Control { cancel: Some(cancel), progress: None })?;
+    let out = dsr::render(&prep, &dsr::Control { cancel: Some(cancel), progress: None, first_pass: None })?;
     let render_s = t1.elapsed().as_secs_f64();
     let (transverse_cells, interior_cells) =
         (0..scene.surfaces.len()).map(|s| prep.classes(s).counts()).fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));

@@ -57,7 +57,7 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     let tiles = (scene.width.div_ceil(dsr::render::TILE) * scene.height.div_ceil(dsr::render::TILE)) as u64;
     let pb = progress::bar(tiles, a.quiet, "rendering");
     let progress = |done: u64, _total: u64| pb.set_position(done);
-    let out = dsr::render(&prep, &dsr::Control { cancel: Some(cancel), progress: Some(&progress) })?;
+    let out = dsr::render(&prep, &dsr::Control { cancel: Some(cancel), progress: Some(&progress), first_pass: None })?;
     pb.finish_and_clear();
     let render_s = t2.elapsed().as_secs_f64();
     // an empty image is written all the same (exit 0), with a word why

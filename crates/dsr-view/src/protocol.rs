@@ -120,8 +120,9 @@ pub struct FrameHeader {
     pub ms: f64,
     /// Primary rays cast.
     pub rays: u64,
-    /// Primary rays that hit.
-    pub hits: u64,
+    /// Primary rays that hit (`None` for the first pass of adaptive
+    /// anti-aliasing, which does not count them apart).
+    pub hits: Option<u64>,
 }
 
 /// A frame as one binary message: the header's length (u32, little

@@ -20,7 +20,7 @@ use crate::protocol::{frame_message, FrameHeader, Input};
 use crate::state::Source;
 use dsr::scene::Antialias;
 use dsr::{Control, PrepCache, Prepared, Scene};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::time::Instant;
 use tokio::sync::mpsc;
@@ -83,9 +83,9 @@ impl Session {
         let shared =
             Arc::new(Shared { pending: Mutex::default(), wake: Condvar::new(), cancel: AtomicBool::new(false) });
         let s = shared.clone();
-        std::thread::Builder::new()
-            .name("dsr-view render".into())
-            .spawn(move || Renderer { source, shared: s, out, cache: PrepCache::default(), frame: 0 }.run())?;
+        std::thread::Builder::new().name("dsr-view render".into()).spawn(move || {
+            Renderer { source, shared: s, out, cache: PrepCache::default(), frame: AtomicU64::new(0) }.run()
+        })?;
         Ok(Self { shared })
     }
 
@@ -135,19 +135,23 @@ impl Stage {
 
 /// The stages for an input: while dragging, previews; else full
 /// resolution then anti-aliasing (one of them if the scene has one ray per
-/// pixel). The connection's first view starts with a quarter frame.
-fn stages(drag: bool, first: bool, samples: u32) -> Vec<Stage> {
+/// pixel). Adaptive anti-aliasing renders the full-resolution frame as its
+/// own first pass, so it is one stage that sends two frames. The
+/// connection's first view starts with a quarter frame.
+fn stages(drag: bool, first: bool, samples: u32, antialias: Antialias) -> Vec<Stage> {
     let mut v = Vec::new();
     if drag || first {
         v.push(Stage::Quarter);
     }
     if drag {
         v.push(Stage::Half);
-    } else {
+    } else if samples == 1 {
         v.push(Stage::Full);
-        if samples > 1 {
-            v.push(Stage::AntiAliased);
+    } else {
+        if antialias == Antialias::Grid {
+            v.push(Stage::Full);
         }
+        v.push(Stage::AntiAliased);
     }
     v
 }
@@ -182,7 +186,7 @@ struct Renderer {
     shared: Arc<Shared>,
     out: mpsc::Sender<Outgoing>,
     cache: PrepCache,
-    frame: u64,
+    frame: AtomicU64,
 }
 
 impl Renderer {
@@ -226,7 +230,7 @@ impl Renderer {
                 }
             }
             if fresh {
-                for stage in stages(input.drag, first, scene.samples) {
+                for stage in stages(input.drag, first, scene.samples, scene.antialias) {
                     if self.shared.lock().generation != done {
                         break;
                     }
@@ -250,22 +254,50 @@ impl Renderer {
         let scene = stage_scene(full, stage);
         let t = Instant::now();
         let prep = Prepared::with_cache(&scene, &mut self.cache)?;
-        let out = dsr::render(&prep, &Control { cancel: Some(&self.shared.cancel), progress: None })?;
-        let ms = t.elapsed().as_secs_f64() * 1e3;
+        // adaptive anti-aliasing: its first pass is the full-resolution frame
+        let sent = AtomicBool::new(true);
+        let first_pass = |img: &dsr::Image| {
+            let rays = u64::from(img.width) * u64::from(img.height);
+            let header = self.header(Stage::Full, false, img, t, rays, None);
+            let ok = img.to_png().is_ok_and(|png| self.send(Outgoing::Frame(frame_message(&header, &png))));
+            sent.store(ok, Ordering::Relaxed);
+        };
+        let control = Control { cancel: Some(&self.shared.cancel), progress: None, first_pass: Some(&first_pass) };
+        let out = dsr::render(&prep, &control)?;
+        if !sent.load(Ordering::Relaxed) {
+            return Ok(false);
+        }
         let png = out.image.to_png()?;
-        self.frame += 1;
         let last = stage == Stage::AntiAliased || (stage == Stage::Full && full.samples == 1);
-        let header = FrameHeader {
-            frame: self.frame,
+        let header = self.header(stage, last, &out.image, t, out.stats.primary_rays, Some(out.stats.primary_hits));
+        Ok(self.send(Outgoing::Frame(frame_message(&header, &png))))
+    }
+
+    /// The header of the next frame.
+    fn header(
+        &self,
+        stage: Stage,
+        last: bool,
+        img: &dsr::Image,
+        t: Instant,
+        rays: u64,
+        hits: Option<u64>,
+    ) -> FrameHeader {
+        FrameHeader {
+            frame: self.frame.fetch_add(1, Ordering::Relaxed) + 1,
             quality: if last { "final" } else { "preview" },
             stage: stage.name(),
-            width: scene.width,
-            height: scene.height,
-            ms,
-            rays: out.stats.primary_rays,
-            hits: out.stats.primary_hits,
-        };
-        Ok(self.out.blocking_send(Outgoing::Frame(frame_message(&header, &png))).is_ok())
+            width: img.width,
+            height: img.height,
+            ms: t.elapsed().as_secs_f64() * 1e3,
+            rays,
+            hits,
+        }
+    }
+
+    /// Sends `o`; false: the connection is gone.
+    fn send(&self, o: Outgoing) -> bool {
+        self.out.blocking_send(o).is_ok()
     }
 
     /// Answers `r`; false: the connection is gone.
@@ -280,7 +312,7 @@ impl Renderer {
                 Err(e) => serde_json::json!({ "type": "error", "message": e.to_string() }),
             },
         };
-        self.out.blocking_send(Outgoing::Text(reply.to_string())).is_ok()
+        self.send(Outgoing::Text(reply.to_string()))
     }
 
     /// The world point first hit under (x, y) of the full-size image.
@@ -309,9 +341,14 @@ mod tests {
 
     #[test]
     fn stages_preview_while_dragging_and_end_final() {
-        assert_eq!(stages(true, false, 3), [Stage::Quarter, Stage::Half]);
-        assert_eq!(stages(false, false, 3), [Stage::Full, Stage::AntiAliased]);
-        assert_eq!(stages(false, true, 3), [Stage::Quarter, Stage::Full, Stage::AntiAliased]);
-        assert_eq!(stages(false, false, 1), [Stage::Full]);
+        let (grid, adaptive) = (Antialias::Grid, Antialias::Adaptive);
+        assert_eq!(stages(true, false, 3, grid), [Stage::Quarter, Stage::Half]);
+        assert_eq!(stages(false, false, 3, grid), [Stage::Full, Stage::AntiAliased]);
+        assert_eq!(stages(false, true, 3, grid), [Stage::Quarter, Stage::Full, Stage::AntiAliased]);
+        assert_eq!(stages(false, false, 1, grid), [Stage::Full]);
+        assert_eq!(stages(false, false, 1, adaptive), [Stage::Full]);
+        // the adaptive pass sends its first pass as the full frame
+        assert_eq!(stages(false, false, 3, adaptive), [Stage::AntiAliased]);
+        assert_eq!(stages(true, false, 3, adaptive), [Stage::Quarter, Stage::Half]);
     }
 }

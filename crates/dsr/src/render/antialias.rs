@@ -157,6 +157,11 @@ pub(super) fn render(
             Ok(tracer.stats)
         })
         .collect();
+    if let Some(f) = control.first_pass {
+        if s > 1 && stats1.iter().all(Result::is_ok) {
+            f(&crate::Image { width: w, height: h, pixels: first.clone() });
+        }
+    }
 
     // Pass 2: refine where a pixel differs from a neighbour
     let mut pixels = first.clone();

@@ -76,6 +76,11 @@ pub struct Control<'a> {
     pub cancel: Option<&'a AtomicBool>,
     /// Called with (tiles done, tiles in all) after each tile, from worker threads.
     pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
+    /// Adaptive anti-aliasing with `samples > 1` only: called once, on the
+    /// calling thread, with the image of the first pass (one ray per pixel
+    /// centre) before the refinement starts; the viewer shows it as a
+    /// preview.
+    pub first_pass: Option<&'a (dyn Fn(&Image) + Sync)>,
 }
 
 /// Renders the prepared scene.
