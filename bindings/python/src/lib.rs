@@ -10,6 +10,7 @@ mod errors;
 mod inside;
 mod render;
 mod scene;
+mod view;
 mod volume;
 mod voxelise;
 
@@ -46,11 +47,13 @@ fn _dsr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<camera::Camera>()?;
     m.add_class::<scene::Scene>()?;
     m.add_class::<render::RenderResult>()?;
+    m.add_class::<view::Viewer>()?;
     m.add_function(wrap_pyfunction!(volume::load_volume, m)?)?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(set_max_memory, m)?)?;
     m.add_function(wrap_pyfunction!(max_memory, m)?)?;
     m.add_function(wrap_pyfunction!(voxelise::voxelise, m)?)?;
+    m.add_function(wrap_pyfunction!(view::view, m)?)?;
     m.add("FormatError", py.get_type::<errors::FormatError>())?;
     m.add("SceneError", py.get_type::<errors::SceneError>())?;
     Ok(())

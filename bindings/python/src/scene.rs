@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use dsr::setting::parse_setting;
+use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
@@ -17,8 +18,10 @@ const PREVIEW_SIDE: u32 = 256;
 /// file documentation of the ``dsr`` crate (``scene/desc/mod.rs``) for the keys.
 #[pyclass(frozen, module = "dsr", name = "Scene")]
 pub struct Scene {
-    inner: dsr::Scene,
+    pub inner: dsr::Scene,
     path: PathBuf,
+    /// The scene file's table (paths absolute), for the viewer's "copy scene".
+    pub table: toml::Table,
 }
 
 #[pymethods]
@@ -40,7 +43,10 @@ impl Scene {
                 .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
             PyErr::warn(py, category.as_any(), &msg, 1)?;
         }
-        Ok(Self { inner, path })
+        let text = std::fs::read_to_string(&path).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))?;
+        let base = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+        let table = dsr_view::scene_file_table(&text, &base).map_err(PyValueError::new_err)?;
+        Ok(Self { inner, path, table })
     }
 
     /// A scene from TOML ``text`` (the scene file's keys); data files are
@@ -57,7 +63,8 @@ impl Scene {
                 dsr::scene::build_scene(desc, text, &path, &base)
             })
             .py()?;
-        Ok(Self { inner, path })
+        let table = dsr_view::scene_file_table(text, &base).map_err(PyValueError::new_err)?;
+        Ok(Self { inner, path, table })
     }
 
     /// The scene file (for ``from_toml``, ``base / "<text>"``).

@@ -7,7 +7,7 @@ use dsr::scene::desc::load_scene_with_warnings;
 use dsr_view::{Source, ViewOptions, Viewer};
 use std::io::Write;
 use std::net::IpAddr;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
@@ -46,7 +46,7 @@ pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         scene.height = h;
     }
     scene.validate()?;
-    let table = scene_table(&a.scene)?;
+    let source = Source::from_scene_file(scene, &a.scene).map_err(anyhow::Error::msg)?;
     if !a.host.is_loopback() {
         eprintln!(
             "warning: listening on {}, not on this machine only: anyone who can reach it and has the URL can \
@@ -54,7 +54,7 @@ pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
             a.host
         );
     }
-    let viewer = Viewer::start(Source::new(scene, table), &ViewOptions { host: a.host, port: a.port })?;
+    let viewer = Viewer::start(source, &ViewOptions { host: a.host, port: a.port })?;
     // the first line on stdout is the URL, for scripts and tests
     let mut out = std::io::stdout().lock();
     writeln!(out, "{}", viewer.url()).and_then(|()| out.flush()).context("writing the URL")?;
@@ -71,26 +71,4 @@ pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     viewer.stop();
     eprintln!("dsr view: stopped");
     Ok(())
-}
-
-/// The scene file as a TOML table with its volume and mesh paths made
-/// absolute, so that "copy scene" gives a file that works from anywhere.
-fn scene_table(path: &Path) -> anyhow::Result<toml::Table> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut t: toml::Table = text.parse().with_context(|| format!("{}: not a TOML table", path.display()))?;
-    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let base = base.canonicalize().unwrap_or(base);
-    if let Some(toml::Value::Table(vols)) = t.get_mut("volumes") {
-        for (_, v) in vols.iter_mut() {
-            let Some(v) = v.as_table_mut() else { continue };
-            for key in ["file", "mesh"] {
-                if let Some(toml::Value::String(p)) = v.get_mut(key) {
-                    if Path::new(p.as_str()).is_relative() {
-                        *p = base.join(p.as_str()).to_string_lossy().into_owned();
-                    }
-                }
-            }
-        }
-    }
-    Ok(t)
 }

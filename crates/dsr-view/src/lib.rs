@@ -23,4 +23,4 @@ pub mod session;
 pub mod state;
 
 pub use server::{ViewError, ViewOptions, Viewer, PAGE};
-pub use state::Source;
+pub use state::{scene_file_table, Source};

@@ -38,6 +38,18 @@ impl Source {
         Self { scene, table, look_at }
     }
 
+    /// A source for `scene`, loaded from the scene file at `path` (read
+    /// again for its table, paths made absolute: [`scene_file_table`]).
+    ///
+    /// # Errors
+    /// A sentence naming the file if it cannot be read or parsed.
+    pub fn from_scene_file(scene: Scene, path: &std::path::Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let base = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+        let table = scene_file_table(&text, &base).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(Self::new(scene, table))
+    }
+
     /// The view as the scene has it: the page's first input.
     pub fn initial_input(&self) -> Input {
         let s = &self.scene;
@@ -171,6 +183,30 @@ impl Source {
         let (lo, hi) = self.scene.world_bounds();
         0.5 * (lo + hi)
     }
+}
+
+/// A scene file's text as a TOML table with its volume `file` and `mesh`
+/// paths made absolute against `base` (the scene file's folder), so that
+/// "copy scene" gives a file that works from any folder.
+///
+/// # Errors
+/// The TOML parser's message if `text` is not a TOML table.
+pub fn scene_file_table(text: &str, base: &std::path::Path) -> Result<toml::Table, String> {
+    let mut t: toml::Table = text.parse().map_err(|e: toml::de::Error| e.message().to_owned())?;
+    let base = base.canonicalize().unwrap_or_else(|_| base.to_path_buf());
+    if let Some(toml::Value::Table(vols)) = t.get_mut("volumes") {
+        for (_, v) in vols.iter_mut() {
+            let Some(v) = v.as_table_mut() else { continue };
+            for key in ["file", "mesh"] {
+                if let Some(toml::Value::String(p)) = v.get_mut(key) {
+                    if std::path::Path::new(p.as_str()).is_relative() {
+                        *p = base.join(p.as_str()).to_string_lossy().into_owned();
+                    }
+                }
+            }
+        }
+    }
+    Ok(t)
 }
 
 /// A setting's scene-file name (its serde name).
