@@ -28,10 +28,49 @@ pub enum Projection {
     },
 }
 
+/// Parts of a camera to replace, each `None` to keep it
+/// ([`Camera::with_change`]): the command line's `--eye`, `--look-at`,
+/// `--up` and `--fov` over a scene's camera.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CameraChange {
+    /// A new eye position.
+    pub eye: Option<DVec3>,
+    /// A new point to look at.
+    pub look_at: Option<DVec3>,
+    /// A new up vector.
+    pub up: Option<DVec3>,
+    /// A new vertical field of view, degrees: the camera becomes a
+    /// perspective one (an orthographic camera too).
+    pub fov_degrees: Option<f64>,
+}
+
+impl CameraChange {
+    /// Whether no part is replaced.
+    pub fn is_empty(&self) -> bool {
+        *self == CameraChange::default()
+    }
+}
+
+/// The parts given, as `eye = [1.0, 2.0, 3.0], fov = 20` (for messages).
+impl std::fmt::Display for CameraChange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let vectors = [("eye", self.eye), ("look_at", self.look_at), ("up", self.up)];
+        let mut parts: Vec<String> =
+            vectors.iter().filter_map(|(k, v)| v.map(|v| format!("{k} = {:?}", v.to_array()))).collect();
+        parts.extend(self.fov_degrees.map(|d| format!("fov = {d}")));
+        f.write_str(&parts.join(", "))
+    }
+}
+
 /// A camera: position, orientation and projection.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     eye: DVec3,
+    /// The point looked at, as given (for callers that change one part of
+    /// a camera and keep the rest).
+    look_at: DVec3,
+    /// The up vector as given (before it is made orthogonal to `forward`).
+    up_hint: DVec3,
     forward: DVec3,
     right: DVec3,
     up: DVec3,
@@ -86,7 +125,7 @@ impl Camera {
             Projection::Perspective { fov_y_radians } => (0.5 * fov_y_radians).tan(),
             Projection::Orthographic { .. } => 0.0,
         };
-        Ok(Self { eye, forward, right, up: true_up, projection, tan_half_fov })
+        Ok(Self { eye, look_at, up_hint: up, forward, right, up: true_up, projection, tan_half_fov })
     }
 
     /// The eye position.
@@ -94,9 +133,52 @@ impl Camera {
         self.eye
     }
 
+    /// The point looked at, as given to [`Camera::new`].
+    pub fn look_at(&self) -> DVec3 {
+        self.look_at
+    }
+
+    /// The up vector as given to [`Camera::new`] (not made orthogonal to
+    /// the view direction).
+    pub fn up_hint(&self) -> DVec3 {
+        self.up_hint
+    }
+
     /// Unit view direction.
     pub fn forward(&self) -> DVec3 {
         self.forward
+    }
+
+    /// The unit direction to the image's right, `forward × up` normalised.
+    pub fn right(&self) -> DVec3 {
+        self.right
+    }
+
+    /// The unit direction to the image's top: `right × forward`, the up
+    /// vector made orthogonal to the view direction.
+    pub fn up(&self) -> DVec3 {
+        self.up
+    }
+
+    /// The camera with some of its parts replaced (see [`CameraChange`]);
+    /// the parts not given are kept: eye, look-at point, up vector as
+    /// given and projection.
+    ///
+    /// # Errors
+    /// As [`Camera::new`] for the camera that results (an eye moved onto
+    /// the look-at point, an up vector along the new view direction, a
+    /// field of view outside (0, 180) degrees).
+    pub fn with_change(&self, change: &CameraChange) -> Result<Self> {
+        let projection = match change.fov_degrees {
+            Some(fov) => Projection::Perspective { fov_y_radians: fov.to_radians() },
+            None => self.projection,
+        };
+        Camera::new(
+            change.eye.unwrap_or(self.eye),
+            change.look_at.unwrap_or(self.look_at),
+            change.up.unwrap_or(self.up_hint),
+            projection,
+        )
     }
 
     /// The projection.
@@ -136,6 +218,54 @@ impl Camera {
             }
         }
     }
+}
+
+/// A perspective camera looking at the centre of the box `[lo, hi]` from
+/// the unit direction `toward_eye`, `up` roughly upwards, with vertical
+/// field of view `fov_y_radians`, at the distance where the box's bounding
+/// sphere fits the view's height with 5% to spare (the automatic camera and
+/// the named views, [`crate::scene::auto_camera`] and
+/// `crate::scene::quick::view_camera`). `subject` names the box in
+/// messages ("the volumes' box").
+///
+/// # Errors
+/// A message (for the caller to give context) for a box that is not
+/// finite or not within the world limit, one too small to frame at its
+/// distance from the world origin (below about 1e-10 of that distance,
+/// `f64` cannot place an eye that sees it whole), and as [`Camera::new`].
+pub(crate) fn frame_box(
+    lo: DVec3,
+    hi: DVec3,
+    toward_eye: DVec3,
+    up: DVec3,
+    fov_y_radians: f64,
+    subject: &str,
+) -> std::result::Result<Camera, String> {
+    for p in [lo, hi] {
+        check::position("the box to frame", p)?;
+    }
+    let c = 0.5 * (lo + hi);
+    // the half diagonal; scaled before squaring where that under- or overflows
+    let r = match 0.5 * (hi - lo).length() {
+        r if r.is_normal() => r,
+        _ => {
+            let half = 0.5 * (hi - lo);
+            let m = half.abs().max_element();
+            if m > 0.0 {
+                (half / m).length() * m
+            } else {
+                0.0
+            }
+        }
+    };
+    if r.is_nan() || r <= 1e-10 * c.abs().max_element() || r < check::MIN_VOXEL {
+        return Err(format!(
+            "{subject} (half diagonal {r:e}, centre {:?}) is too small to frame at its distance from the world origin",
+            c.to_array()
+        ));
+    }
+    let dist = r / (0.5 * fov_y_radians).sin() * 1.05;
+    Camera::new(c + toward_eye * dist, c, up, Projection::Perspective { fov_y_radians }).map_err(|e| e.to_string())
 }
 
 impl Camera {
@@ -252,6 +382,29 @@ mod tests {
             }
         }
         assert!(inside > 1000, "{inside}");
+    }
+
+    /// A change replaces the parts it gives and keeps the rest as given
+    /// (the up vector before it was made orthogonal); no change is the
+    /// same camera, bit for bit.
+    #[test]
+    fn a_changed_camera_keeps_the_parts_not_given() {
+        let o = Projection::Orthographic { ortho_height: 3.0 };
+        let cam =
+            Camera::new(DVec3::new(1.0, -5.0, 2.0), DVec3::new(0.5, 0.0, 0.0), DVec3::new(0.0, 0.3, 2.0), o).unwrap();
+        assert_eq!((cam.look_at(), cam.up_hint()), (DVec3::new(0.5, 0.0, 0.0), DVec3::new(0.0, 0.3, 2.0)));
+        assert_eq!(cam.with_change(&CameraChange::default()).unwrap(), cam);
+        let change = CameraChange { eye: Some(DVec3::new(0.0, -9.0, 0.0)), ..CameraChange::default() };
+        let moved = cam.with_change(&change).unwrap();
+        assert_eq!(moved, Camera::new(DVec3::new(0.0, -9.0, 0.0), cam.look_at(), cam.up_hint(), o).unwrap());
+        let change = CameraChange { up: Some(DVec3::X), fov_degrees: Some(20.0), ..change };
+        let p = Projection::Perspective { fov_y_radians: 20f64.to_radians() };
+        let turned = cam.with_change(&change).unwrap();
+        assert_eq!(turned, Camera::new(DVec3::new(0.0, -9.0, 0.0), cam.look_at(), DVec3::X, p).unwrap());
+        assert_eq!(change.to_string(), "eye = [0.0, -9.0, 0.0], up = [1.0, 0.0, 0.0], fov = 20");
+        let onto = CameraChange { look_at: Some(cam.eye()), ..CameraChange::default() };
+        assert!(cam.with_change(&onto).is_err());
+        assert!((cam.right().dot(cam.forward())).abs() < 1e-15 && (cam.up().dot(cam.forward())).abs() < 1e-15);
     }
 
     #[test]

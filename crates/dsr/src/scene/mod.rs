@@ -25,7 +25,7 @@ pub mod surface;
 
 pub use crate::shade::NormalMethod;
 pub use build::{build_scene, load_scene, load_scene_with_warnings, SceneParts};
-pub use camera::{Camera, Projection};
+pub use camera::{Camera, CameraChange, Projection};
 pub use clip::{Clip, HalfSpace};
 pub use light::{Light, LightError, LightFocus, LightSample};
 pub use placement::{Transform, Volume};
@@ -172,36 +172,9 @@ pub fn volumes_bounds(volumes: &[Volume]) -> (DVec3, DVec3) {
 /// about 1e-10 of that distance, `f64` cannot place an eye that sees it
 /// whole (give a `[camera]`, or move the volume nearer the origin).
 pub fn auto_camera(lo: DVec3, hi: DVec3) -> Result<Camera> {
-    for p in [lo, hi] {
-        check::position("the box to frame", p)
-            .map_err(|e| Error::invalid(format!("automatic camera: {e}; give a [camera]")))?;
-    }
-    let c = 0.5 * (lo + hi);
-    // the half diagonal; scaled before squaring where that under- or overflows
-    let r = match 0.5 * (hi - lo).length() {
-        r if r.is_normal() => r,
-        _ => {
-            let half = 0.5 * (hi - lo);
-            let m = half.abs().max_element();
-            if m > 0.0 {
-                (half / m).length() * m
-            } else {
-                0.0
-            }
-        }
-    };
-    if r.is_nan() || r <= 1e-10 * c.abs().max_element() || r < check::MIN_VOXEL {
-        return Err(Error::invalid(format!(
-            "automatic camera: the volumes' box (half diagonal {r:e}, centre {:?}) is too small to frame at its \
-             distance from the world origin; give a [camera]",
-            c.to_array()
-        )));
-    }
-    let fov = 30f64.to_radians();
-    let dist = r / (0.5 * fov).sin() * 1.05;
-    let dir = DVec3::new(1.0, -1.5, 1.0).normalize();
-    // the direction is never parallel to z; the box is finite and within the world limit
-    Camera::new(c + dir * dist, c, DVec3::Z, Projection::Perspective { fov_y_radians: fov })
+    let toward_eye = DVec3::new(1.0, -1.5, 1.0).normalize();
+    // the direction is never parallel to z
+    camera::frame_box(lo, hi, toward_eye, DVec3::Z, 30f64.to_radians(), "the volumes' box")
         .map_err(|e| Error::invalid(format!("automatic camera: {e}; give a [camera]")))
 }
 
