@@ -225,7 +225,7 @@ impl Camera {
 /// field of view `fov_y_radians`, at the distance where the box's bounding
 /// sphere fits the view's height with 5% to spare (the automatic camera and
 /// the named views, [`crate::scene::auto_camera`] and
-/// `crate::scene::quick::view_camera`). `subject` names the box in
+/// [`crate::scene::quick::view_camera`]). `subject` names the box in
 /// messages ("the volumes' box").
 ///
 /// # Errors

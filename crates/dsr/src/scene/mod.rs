@@ -1,6 +1,8 @@
 //! The in-memory scene: placed volumes, isosurfaces on them, planes, lights,
 //! a camera and render settings. [`desc`] is the TOML scene file's schema,
-//! [`build`] turns it (or the Python bindings' arguments) into a [`Scene`].
+//! [`build`] turns it (or the Python bindings' arguments) into a [`Scene`];
+//! [`quick`] makes one from a single volume file (a quick look) and holds
+//! the named views of the world frame.
 //!
 //! # Placement
 //! A volume's samples are mapped to world space by
@@ -18,6 +20,7 @@ pub mod desc;
 pub mod light;
 pub mod placement;
 pub mod plane;
+pub mod quick;
 mod settings;
 pub mod slice;
 pub mod source;
@@ -30,6 +33,7 @@ pub use clip::{Clip, HalfSpace};
 pub use light::{Light, LightError, LightFocus, LightSample};
 pub use placement::{Transform, Volume};
 pub use plane::{Checker, Plane};
+pub use quick::{change_camera, load_quick_scene, scene_surface_bounds, surface_bounds, view_camera, QuickLook, View};
 pub use settings::{
     check_light_samples, check_max_depth, AmbientOcclusion, Antialias, RenderSettings, ShadowBound, ShadowMode,
     MAX_DEPTH_LIMIT, MAX_LIGHT_SAMPLES,
