@@ -1,6 +1,8 @@
 //! Command-line arguments (clap derive).
 
+use anyhow::bail;
 use clap::{Args, Parser, Subcommand};
+use dsr::io::{DType, Endian, RawDesc};
 use std::path::PathBuf;
 
 /// Direct surface rendering of volume isosurfaces (Jones 1997).
@@ -17,8 +19,8 @@ pub struct Cli {
 /// Subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Render a scene file to a PNG.
-    Render(RenderArgs),
+    /// Render a scene file (.toml), or one volume file as a quick look, to a PNG.
+    Render(Box<RenderArgs>),
     /// Print a volume's dims, type, spacing, value range, histogram and a suggested isovalue.
     Info(InfoArgs),
     /// Voxelise a triangle mesh into a signed distance volume (positive inside).
@@ -28,12 +30,44 @@ pub enum Command {
 
 /// `dsr render`.
 #[derive(Args, Debug)]
+#[command(after_help = "A quick look (a volume file, not .toml): one surface at --iso (default: Otsu's threshold, \
+as `dsr info` suggests), the --view camera (default iso) framing that surface, a light from the camera's upper \
+left, smooth normals, no shadows, 800x800 pixels, adaptive 3x3 anti-aliasing. Views follow the world frame, RAS+ \
+for medical data: front looks from anterior (+y), left from the subject's left (-x), top from superior (+z).")]
 pub struct RenderArgs {
-    /// The TOML scene file.
-    pub scene: PathBuf,
+    /// A TOML scene file (.toml), or a volume file for a quick look (any other extension: .nrrd, .nhdr,
+    /// .nii, .nii.gz, .npy; .raw and others with --dims and --dtype).
+    #[arg(value_name = "SCENE|VOLUME")]
+    pub input: PathBuf,
     /// Output PNG.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Quick look: the isovalue (inside is above it) [default: Otsu's threshold].
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub iso: Option<String>,
+    /// Quick look: the surface colour, linear RGB components in [0, 1].
+    #[arg(long, value_name = "R,G,B")]
+    pub color: Option<String>,
+    /// The camera: a named view framing the surfaces (front, back, left, right, top, bottom, iso;
+    /// RAS+ world), replacing a scene's camera [quick look default: iso].
+    #[arg(long, value_name = "NAME")]
+    pub view: Option<String>,
+    /// The camera's eye position (replaces the scene's or the view's).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub eye: Option<String>,
+    /// The point the camera looks at (replaces the scene's or the view's).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub look_at: Option<String>,
+    /// The camera's up vector (replaces the scene's or the view's).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub up: Option<String>,
+    /// The camera's vertical field of view in degrees, (0, 180); makes it a perspective camera
+    /// [quick look default: 30].
+    #[arg(long, value_name = "DEGREES")]
+    pub fov: Option<String>,
+    /// Quick look of a raw volume file: its layout.
+    #[command(flatten)]
+    pub raw: RawArgs,
     /// Override [image] width.
     #[arg(long)]
     pub width: Option<u32>,
@@ -50,7 +84,7 @@ pub struct RenderArgs {
     /// Override [render] intersection: linear or exact.
     #[arg(long)]
     pub intersection: Option<String>,
-    /// Override [render] shadows: fast, naive or off.
+    /// Override [render] shadows: fast, naive or off (a quick look's default: off).
     #[arg(long)]
     pub shadows: Option<String>,
     /// Override [render] shadow_bound: auto, on or off (the light-space
@@ -83,18 +117,48 @@ pub struct InfoArgs {
     /// sample counts instead; non-integer data is refused.
     #[arg(long)]
     pub labels: bool,
+    /// Raw files: the layout.
+    #[command(flatten)]
+    pub raw: RawArgs,
+    /// Histogram bins.
+    #[arg(long, default_value_t = 16)]
+    pub bins: usize,
+}
+
+/// The layout of a headerless raw volume file (`--dims`, `--dtype`, `--endian`).
+#[derive(Args, Debug)]
+pub struct RawArgs {
     /// Raw files: dims as NX,NY,NZ.
     #[arg(long, value_delimiter = ',')]
     pub dims: Option<Vec<usize>>,
     /// Raw files: sample type (u8 i8 u16 i16 u32 i32 f32 f64).
     #[arg(long)]
     pub dtype: Option<String>,
-    /// Raw files: byte order (little or big).
-    #[arg(long, default_value = "little")]
-    pub endian: String,
-    /// Histogram bins.
-    #[arg(long, default_value_t = 16)]
-    pub bins: usize,
+    /// Raw files: byte order (little or big) [default: little].
+    #[arg(long)]
+    pub endian: Option<String>,
+}
+
+impl RawArgs {
+    /// Whether any of the flags is given.
+    pub fn given(&self) -> bool {
+        self.dims.is_some() || self.dtype.is_some() || self.endian.is_some()
+    }
+
+    /// The layout the flags give: `None` without `--dims` and `--dtype`.
+    pub fn layout(&self) -> anyhow::Result<Option<RawDesc>> {
+        match (&self.dims, &self.dtype) {
+            (Some(d), Some(_)) if d.len() != 3 => bail!("--dims needs three numbers NX,NY,NZ, got {}", d.len()),
+            (Some(d), Some(t)) => Ok(Some(RawDesc {
+                dims: [d[0], d[1], d[2]],
+                dtype: t.parse::<DType>()?,
+                endian: self.endian.as_deref().unwrap_or("little").parse::<Endian>()?,
+                header_bytes: 0,
+            })),
+            (None, None) => Ok(None),
+            _ => bail!("raw volumes need both --dims and --dtype"),
+        }
+    }
 }
 
 /// The most worker threads `--threads` accepts, per core the process may

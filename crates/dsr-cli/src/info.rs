@@ -2,23 +2,13 @@
 
 use crate::args::InfoArgs;
 use anyhow::bail;
-use dsr::io::{DType, Endian, RawDesc};
+use dsr::io::RawDesc;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 pub fn run(a: &InfoArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
-    let raw = match (&a.dims, &a.dtype) {
-        (Some(d), Some(_)) if d.len() != 3 => bail!("--dims needs three numbers NX,NY,NZ, got {}", d.len()),
-        (Some(d), Some(t)) => Some(RawDesc {
-            dims: [d[0], d[1], d[2]],
-            dtype: t.parse::<DType>()?,
-            endian: a.endian.parse::<Endian>()?,
-            header_bytes: 0,
-        }),
-        (None, None) => None,
-        _ => bail!("raw volumes need both --dims and --dtype"),
-    };
+    let raw = a.raw.layout()?;
     if a.bins == 0 {
         bail!("--bins must be at least 1");
     }

@@ -1,17 +1,20 @@
-//! `dsr render SCENE -o OUT.png`.
+//! `dsr render SCENE -o OUT.png`, and `dsr render VOLUME -o OUT.png` (a
+//! quick look, [`dsr::scene::quick`]).
 
 use crate::args::RenderArgs;
 use crate::progress;
 use anyhow::{bail, Context};
+use dsr::math::DVec3;
 use dsr::output::{check_distinct, check_output, StagedOutputs};
 use dsr::scene::desc::load_scene_with_warnings;
+use dsr::scene::{change_camera, check, load_quick_scene, CameraChange, QuickLook, Scene, View};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     let outputs = outputs(a);
-    check_outputs(&outputs, &[&a.scene])?;
+    check_outputs(&outputs, &[&a.input])?;
     if let Some(n) = a.threads {
         if n == 0 {
             bail!("--threads must be at least 1");
@@ -19,7 +22,7 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("setting up the thread pool")?;
     }
     let t0 = Instant::now();
-    let (mut scene, warnings) = load_scene_with_warnings(&a.scene, cancel)?;
+    let (mut scene, warnings) = load(a, cancel)?;
     // Now that the scene's volumes and meshes are known: none is an output.
     let read = dsr::input::files_read();
     check_outputs(&outputs, &read.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
@@ -95,6 +98,93 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     }
     staged.commit()?;
     Ok(())
+}
+
+/// The scene file, or the quick look of the volume file, with the camera
+/// flags applied.
+fn load(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<(Scene, Vec<String>)> {
+    let view = a.view.as_deref().map(|v| v.parse::<View>().context("--view")).transpose()?;
+    let change = CameraChange {
+        eye: a.eye.as_deref().map(|s| position("--eye", s)).transpose()?,
+        look_at: a.look_at.as_deref().map(|s| position("--look-at", s)).transpose()?,
+        up: a.up.as_deref().map(|s| direction("--up", s)).transpose()?,
+        fov_degrees: a.fov.as_deref().map(fov).transpose()?,
+    };
+    let is_scene = a.input.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if !is_scene {
+        let q = QuickLook {
+            iso: a.iso.as_deref().map(iso).transpose()?,
+            color: a.color.as_deref().map(color).transpose()?,
+            view,
+            camera: change,
+            raw: a.raw.layout()?,
+        };
+        return Ok(load_quick_scene(&a.input, &q, cancel)?);
+    }
+    if a.iso.is_some() || a.color.is_some() {
+        bail!(
+            "--iso and --color apply to a quick look of a volume file, not to the scene {} (it sets them in [[surfaces]])",
+            a.input.display()
+        );
+    }
+    if a.raw.given() {
+        bail!("--dims, --dtype and --endian apply to raw volume files, not to the scene {}", a.input.display());
+    }
+    let (mut scene, mut warnings) = load_scene_with_warnings(&a.input, cancel)?;
+    if view.is_some() || !change.is_empty() {
+        warnings.extend(change_camera(&mut scene, view, &change)?);
+    }
+    Ok((scene, warnings))
+}
+
+/// `X,Y,Z` of the flag `flag`: three finite numbers.
+fn vector(flag: &str, s: &str) -> anyhow::Result<DVec3> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let numbers: Option<Vec<f64>> = parts.iter().map(|p| p.parse::<f64>().ok().filter(|v| v.is_finite())).collect();
+    match numbers.as_deref() {
+        Some(&[x, y, z]) => Ok(DVec3::new(x, y, z)),
+        _ => bail!("{flag}: expected X,Y,Z (three finite numbers separated by commas), got {s:?}"),
+    }
+}
+
+/// A position flag: within the world limit.
+fn position(flag: &str, s: &str) -> anyhow::Result<DVec3> {
+    let p = vector(flag, s)?;
+    check::position(flag, p).map_err(anyhow::Error::msg)
+}
+
+/// A direction flag: not zero.
+fn direction(flag: &str, s: &str) -> anyhow::Result<DVec3> {
+    let d = vector(flag, s)?;
+    check::direction(flag, d).map_err(anyhow::Error::msg)?;
+    Ok(d)
+}
+
+/// `--fov DEGREES`: in (0, 180).
+fn fov(s: &str) -> anyhow::Result<f64> {
+    match s.trim().parse::<f64>() {
+        Ok(d) if d > 0.0 && d < 180.0 => Ok(d),
+        _ => bail!("--fov: expected degrees in (0, 180), got {s:?}"),
+    }
+}
+
+/// `--iso V`: a finite number.
+fn iso(s: &str) -> anyhow::Result<f64> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => bail!("--iso: expected a finite number, got {s:?}"),
+    }
+}
+
+/// `--color R,G,B`: linear RGB components in [0, 1].
+fn color(s: &str) -> anyhow::Result<[f64; 3]> {
+    let bad = || anyhow::anyhow!("--color: expected R,G,B (three numbers in [0, 1]), got {s:?}");
+    let c = vector("--color", s).map_err(|_| bad())?;
+    if c.cmpge(DVec3::ZERO).all() && c.cmple(DVec3::ONE).all() {
+        Ok(c.to_array())
+    } else {
+        Err(bad())
+    }
 }
 
 /// Every output path with the extension its writer produces.
