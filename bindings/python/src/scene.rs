@@ -43,7 +43,8 @@ impl Scene {
                 .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
             PyErr::warn(py, category.as_any(), &msg, 1)?;
         }
-        let text = std::fs::read_to_string(&path).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))?;
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))?;
         let base = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
         let table = dsr_view::scene_file_table(&text, &base).map_err(PyValueError::new_err)?;
         Ok(Self { inner, path, table })

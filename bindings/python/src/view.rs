@@ -4,8 +4,8 @@
 
 use std::sync::{Arc, Mutex};
 
-use dsr::scene::{RenderSettings, SceneParts, Surface, Transform};
 use dsr::scene::desc::ImageDesc;
+use dsr::scene::{RenderSettings, SceneParts, Surface, Transform};
 use dsr::shade::{Material, NormalMethod};
 use dsr_view::{Source, ViewOptions};
 use pyo3::exceptions::{PyOSError, PyValueError};
@@ -135,7 +135,8 @@ pub fn view(
         )?;
     }
     let size = (source.scene.width, source.scene.height);
-    let v = dsr_view::Viewer::start(source, &ViewOptions { host, port }).map_err(|e| PyOSError::new_err(e.to_string()))?;
+    let v =
+        dsr_view::Viewer::start(source, &ViewOptions { host, port }).map_err(|e| PyOSError::new_err(e.to_string()))?;
     let url = v.url().to_owned();
     if open_browser {
         py.import("webbrowser")?.call_method1("open", (url.as_str(),))?;
@@ -152,7 +153,13 @@ fn volume_source(volume: &Bound<'_, PyAny>, iso: f64) -> PyResult<Source> {
         Ok(v) => v.get().grid.clone(),
         Err(_) => Arc::new(crate::convert::grid_from_array(volume, [1.0; 3], [0.0; 3])?),
     };
-    let image = ImageDesc { width: 512, height: 512, samples: 3, antialias: dsr::scene::Antialias::Adaptive, ..ImageDesc::default() };
+    let image = ImageDesc {
+        width: 512,
+        height: 512,
+        samples: 3,
+        antialias: dsr::scene::Antialias::Adaptive,
+        ..ImageDesc::default()
+    };
     let settings = RenderSettings { normals: NormalMethod::Smooth, ..RenderSettings::default() };
     let volumes = vec![dsr::scene::Volume::new("volume", grid, &Transform::default()).py()?];
     let surfaces = vec![Surface { volume: 0, iso, material: Material::default(), texture: None, opacity: 1.0 }];

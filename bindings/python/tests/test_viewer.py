@@ -54,9 +54,9 @@ def browser():
         b.close()
 
 
-def start_viewer(cli: Path, *extra: str) -> tuple[subprocess.Popen, str]:
+def start_viewer(cli: Path, *extra: str, input: Path = SCENE) -> tuple[subprocess.Popen, str]:
     proc = subprocess.Popen(
-        [str(cli), "view", str(SCENE), "--port", "0", "--no-browser", "--width", str(SIZE[0]), "--height", str(SIZE[1]), *extra],
+        [str(cli), "view", str(input), "--port", "0", "--no-browser", "--width", str(SIZE[0]), "--height", str(SIZE[1]), *extra],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -206,6 +206,34 @@ def test_copy_scene_renders_the_same_frame_with_dsr_render(page, cli, tmp_path):
     assert np.array_equal(rendered, shown), "dsr render of the copied scene differs from the viewer's final frame"
 
 
+def copy_and_render(page, cli, tmp_path) -> np.ndarray:
+    """'copy scene', then `dsr render` of the text: the decoded image."""
+    page.click("#copy")
+    page.wait_for_function("() => !document.getElementById('toml').hidden")
+    scene = tmp_path / "copied.toml"
+    scene.write_text(page.input_value("#toml"))
+    out = tmp_path / "copied.png"
+    subprocess.run([str(cli), "render", str(scene), "-o", str(out), "--quiet"], check=True)
+    return decode_png(out.read_bytes())
+
+
+def test_quick_look_of_a_volume_file_and_its_copied_scene(browser, cli, tmp_path):
+    raw = REPO / "examples" / "data" / "hydrogen_atom_128x128x128_uint8.raw"
+    proc, url = start_viewer(cli, "--iso", "20", "--dims", "128,128,128", "--dtype", "u8", "--view", "left", input=raw)
+    try:
+        page = browser.new_page()
+        page.goto(url)
+        wait_final(page)
+        shown = final_png(page)
+        bg = shown[0, 0, :3].astype(int)
+        assert (np.abs(shown[..., :3].astype(int) - bg).sum(axis=2) > 30).mean() > 0.05, "the surface is shown"
+        assert np.array_equal(copy_and_render(page, cli, tmp_path), shown)
+        page.close()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=20)
+
+
 def test_save_png_downloads_the_final_frame(page, tmp_path):
     wait_final(page)
     with page.expect_download() as d:
@@ -233,3 +261,54 @@ def test_a_non_local_host_warns(cli):
     assert proc.returncode == 0
     assert "warning: listening on 0.0.0.0" in err
     assert url.startswith("http://0.0.0.0:")
+
+
+def test_python_view_serves_a_scene_and_stops(browser):
+    import dsr
+
+    scene = dsr.Scene.load(SCENE)
+    with dsr.view(scene, width=SIZE[0], height=SIZE[1], open_browser=False) as v:
+        assert v.running and v.url.startswith("http://127.0.0.1:")
+        page = browser.new_page()
+        page.goto(v.url)
+        wait_final(page)
+        shown = final_png(page)
+        page.close()
+    assert not v.running
+    expected = scene.render(width=SIZE[0], height=SIZE[1]).image
+    assert np.array_equal(shown[..., :3], expected), "the viewer's final frame is the scene's render"
+    with pytest.raises(urllib.error.URLError):
+        urllib.request.urlopen(v.url, timeout=5)
+
+
+def test_python_view_of_a_volume_shows_it_inline(browser):
+    import dsr
+    from conftest import sphere_field
+
+    v = dsr.view(dsr.Volume(sphere_field(32)), iso=0.0, width=128, height=128, open_browser=False)
+    try:
+        html = v._repr_html_()
+        assert html.startswith("<iframe") and v.url in html
+        page = browser.new_page()
+        page.goto(v.url)
+        wait_final(page)
+        img = final_png(page)
+        page.close()
+        bg = img[0, 0, :3].astype(int)
+        assert (np.abs(img[..., :3].astype(int) - bg).sum(axis=2) > 30).mean() > 0.1
+    finally:
+        v.stop()
+        v.stop()  # twice: nothing happens
+
+
+def test_python_view_refuses_bad_arguments():
+    import dsr
+    from conftest import sphere_field
+
+    vol = dsr.Volume(sphere_field(16))
+    with pytest.raises(ValueError, match="iso"):
+        dsr.view(vol, open_browser=False)
+    with pytest.raises(ValueError, match="iso is for volumes"):
+        dsr.view(dsr.Scene.load(SCENE), iso=3.0, open_browser=False)
+    with pytest.raises(ValueError, match="not an IP address"):
+        dsr.view(vol, iso=0.0, host="localhost:80", open_browser=False)

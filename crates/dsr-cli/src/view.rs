@@ -1,9 +1,10 @@
 //! `dsr view SCENE`: the interactive viewer in the browser (the `dsr-view`
 //! crate), started from the command line.
 
-use anyhow::Context;
+use anyhow::{bail, Context};
 use clap::Args;
 use dsr::scene::desc::load_scene_with_warnings;
+use dsr::scene::{change_camera, load_quick_scene, CameraChange, QuickLook, View};
 use dsr_view::{Source, ViewOptions, Viewer};
 use std::io::Write;
 use std::net::IpAddr;
@@ -14,8 +15,24 @@ use std::time::Duration;
 /// `dsr view`.
 #[derive(Args, Debug)]
 pub struct ViewArgs {
-    /// The TOML scene file.
+    /// A TOML scene file (.toml), or a volume file for a quick look (as `dsr render VOLUME`).
+    #[arg(value_name = "SCENE|VOLUME")]
     pub scene: PathBuf,
+    /// Quick look: the isovalue (inside is above it) [default: Otsu's threshold].
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub iso: Option<String>,
+    /// Quick look: the surface colour, linear RGB components in [0, 1].
+    #[arg(long, value_name = "R,G,B")]
+    pub color: Option<String>,
+    /// The first view: a named view framing the surfaces (front, back, left, right, top, bottom, iso).
+    #[arg(long, value_name = "NAME")]
+    pub view: Option<String>,
+    /// Shadows at first: fast, naive or off (the page's checkbox turns them on and off).
+    #[arg(long)]
+    pub shadows: Option<String>,
+    /// Quick look of a raw volume file: its layout.
+    #[command(flatten)]
+    pub raw: crate::args::RawArgs,
     /// The port to listen on (0: any free port).
     #[arg(long, default_value_t = 8765)]
     pub port: u16,
@@ -35,9 +52,38 @@ pub struct ViewArgs {
 }
 
 pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
-    let (mut scene, warnings) = load_scene_with_warnings(&a.scene, cancel)?;
+    let view = a.view.as_deref().map(|v| v.parse::<View>().context("--view")).transpose()?;
+    let is_scene = a.scene.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    let (mut scene, warnings, quick) = if is_scene {
+        if a.iso.is_some() || a.color.is_some() || a.raw.given() {
+            bail!(
+                "--iso, --color, --dims, --dtype and --endian apply to a quick look of a volume file, not to the \
+                 scene {}",
+                a.scene.display()
+            );
+        }
+        let (mut scene, mut warnings) = load_scene_with_warnings(&a.scene, cancel)?;
+        if view.is_some() {
+            warnings.extend(change_camera(&mut scene, view, &CameraChange::default())?);
+        }
+        (scene, warnings, None)
+    } else {
+        let raw = a.raw.layout()?;
+        let q = QuickLook {
+            iso: a.iso.as_deref().map(crate::render::iso).transpose()?,
+            color: a.color.as_deref().map(crate::render::color).transpose()?,
+            view,
+            camera: CameraChange::default(),
+            raw,
+        };
+        let (scene, warnings) = load_quick_scene(&a.scene, &q, cancel)?;
+        (scene, warnings, Some(raw))
+    };
     for w in warnings {
         eprintln!("warning: {w}");
+    }
+    if let Some(s) = &a.shadows {
+        scene.settings.shadows = s.parse().context("--shadows")?;
     }
     if let Some(w) = a.width {
         scene.width = w;
@@ -46,7 +92,10 @@ pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         scene.height = h;
     }
     scene.validate()?;
-    let source = Source::from_scene_file(scene, &a.scene).map_err(anyhow::Error::msg)?;
+    let source = match quick {
+        None => Source::from_scene_file(scene, &a.scene).map_err(anyhow::Error::msg)?,
+        Some(raw) => Source::for_volume_file(scene, &a.scene, raw.as_ref()),
+    };
     if !a.host.is_loopback() {
         eprintln!(
             "warning: listening on {}, not on this machine only: anyone who can reach it and has the URL can \

@@ -22,19 +22,10 @@ pub struct Source {
 }
 
 impl Source {
-    /// A source for `scene` described by `table`. The first orbit centre is
-    /// the table's `[camera] look_at` if it has one, else the point of the
-    /// camera's axis nearest the centre of the scene's volumes.
+    /// A source for `scene` described by `table`; the camera orbits about
+    /// the scene camera's look-at point.
     pub fn new(scene: Scene, table: toml::Table) -> Self {
-        let from_table =
-            table.get("camera").and_then(|c| c.get("look_at")).and_then(|v| v.as_array()).and_then(|a| vec3_of(a));
-        let look_at = from_table.unwrap_or_else(|| {
-            let (lo, hi) = scene.world_bounds();
-            let c = 0.5 * (lo + hi);
-            let (eye, fwd) = (scene.camera.eye(), scene.camera.forward());
-            let d = (c - eye).dot(fwd);
-            eye + fwd * if d.is_finite() && d > 0.0 { d } else { (hi - lo).length().max(1.0) }
-        });
+        let look_at = scene.camera.look_at();
         Self { scene, table, look_at }
     }
 
@@ -50,6 +41,82 @@ impl Source {
         Ok(Self::new(scene, table))
     }
 
+    /// A source for a quick look (`dsr view VOLUME`): `scene` shows the
+    /// volume file at `path` (raw files with their `raw` layout), and its
+    /// table is a scene file that builds the same scene (image, render
+    /// settings, the volume, its surfaces' isovalues and materials, the
+    /// lights); "copy scene" adds the view.
+    pub fn for_volume_file(scene: Scene, path: &std::path::Path, raw: Option<&dsr::io::RawDesc>) -> Self {
+        let mut t = toml::Table::new();
+        let mut image = toml::Table::new();
+        image.insert("background".into(), array(scene.background.to_array()));
+        image.insert("samples".into(), i64::from(scene.samples).into());
+        image.insert("antialias".into(), name_of(&scene.antialias).into());
+        t.insert("image".into(), image.into());
+        let mut render = toml::Table::new();
+        render.insert("normals".into(), name_of(&scene.settings.normals).into());
+        t.insert("render".into(), render.into());
+        let abs = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        let mut vols = toml::Table::new();
+        for v in &scene.volumes {
+            let mut d = toml::Table::new();
+            d.insert("file".into(), abs.to_string_lossy().into_owned().into());
+            if let Some(r) = raw {
+                d.insert("dims".into(), toml::Value::Array(r.dims.iter().map(|&n| (n as i64).into()).collect()));
+                d.insert("dtype".into(), r.dtype.name().into());
+                d.insert("endian".into(), r.endian.to_string().into());
+                d.insert("header_bytes".into(), (r.header_bytes as i64).into());
+            }
+            vols.insert(v.name.clone(), d.into());
+        }
+        t.insert("volumes".into(), vols.into());
+        let surfaces = scene
+            .surfaces
+            .iter()
+            .map(|s| {
+                let m = &s.material;
+                let mut d = toml::Table::new();
+                d.insert("volume".into(), scene.volumes[s.volume].name.clone().into());
+                d.insert("iso".into(), s.iso.into());
+                d.insert("color".into(), array(m.color.to_array()));
+                for (k, v) in [
+                    ("ambient", m.ambient),
+                    ("diffuse", m.diffuse),
+                    ("specular", m.specular),
+                    ("shininess", m.shininess),
+                ] {
+                    d.insert(k.into(), v.into());
+                }
+                toml::Value::Table(d)
+            })
+            .collect();
+        t.insert("surfaces".into(), toml::Value::Array(surfaces));
+        let lights = scene
+            .lights
+            .iter()
+            .filter_map(|l| {
+                let mut d = toml::Table::new();
+                match *l {
+                    Light::Directional { direction, color } => {
+                        d.insert("type".into(), "directional".into());
+                        d.insert("direction".into(), array(direction.to_array()));
+                        d.insert("color".into(), array(color.to_array()));
+                    }
+                    Light::Point { position, color } => {
+                        d.insert("type".into(), "point".into());
+                        d.insert("position".into(), array(position.to_array()));
+                        d.insert("color".into(), array(color.to_array()));
+                    }
+                    // a quick look has hard lights only
+                    Light::Sphere { .. } | Light::Sun { .. } => return None,
+                }
+                Some(toml::Value::Table(d))
+            })
+            .collect();
+        t.insert("lights".into(), toml::Value::Array(lights));
+        Self::new(scene, t)
+    }
+
     /// The view as the scene has it: the page's first input.
     pub fn initial_input(&self) -> Input {
         let s = &self.scene;
@@ -63,7 +130,7 @@ impl Source {
             camera: CameraState {
                 eye: cam.eye().to_array(),
                 look_at: self.look_at.to_array(),
-                up: cam.up().to_array(),
+                up: cam.up_hint().to_array(),
                 fov,
                 ortho_height,
             },
@@ -212,14 +279,6 @@ pub fn scene_file_table(text: &str, base: &std::path::Path) -> Result<toml::Tabl
 /// A setting's scene-file name (its serde name).
 fn name_of<T: serde::Serialize>(v: &T) -> String {
     serde_json::to_value(v).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
-}
-
-fn vec3_of(a: &[toml::Value]) -> Option<DVec3> {
-    let f = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
-    match a {
-        [x, y, z] => Some(DVec3::new(f(x)?, f(y)?, f(z)?)),
-        _ => None,
-    }
 }
 
 fn array(v: [f64; 3]) -> toml::Value {

@@ -27,12 +27,14 @@ from ._dsr import (
     RenderResult,
     Scene,
     SceneError,
+    Viewer,
     Volume,
     __version__,
     load_volume,
     max_memory,
     render,
     set_max_memory,
+    view,
     voxelise,
 )
 
@@ -42,11 +44,13 @@ __all__ = [
     "RenderResult",
     "Scene",
     "SceneError",
+    "Viewer",
     "Volume",
     "__version__",
     "load_volume",
     "max_memory",
     "render",
     "set_max_memory",
+    "view",
     "voxelise",
 ]

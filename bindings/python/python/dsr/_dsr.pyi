@@ -280,3 +280,30 @@ def voxelise(
 ) -> Volume:
     """Voxelises a triangle mesh ((N, 3) vertices, (M, 3) faces) into a signed
     distance volume: positive inside, world units, surface at iso 0."""
+
+@final
+class Viewer:
+    """A running browser viewer (``dsr.view``): a local web server showing a scene."""
+
+    @property
+    def url(self) -> str:
+        """The page's URL, token included."""
+    @property
+    def running(self) -> bool: ...
+    def stop(self) -> None:
+        """Stops the server (again: nothing happens)."""
+    def __enter__(self) -> Self: ...
+    def __exit__(self, *args: object) -> bool: ...
+    def _repr_html_(self) -> str: ...
+
+def view(
+    scene: Scene | Volume | npt.ArrayLike,
+    iso: float | None = None,
+    *,
+    width: int | None = None,
+    height: int | None = None,
+    host: str = "127.0.0.1",
+    port: int = 0,
+    open_browser: bool = True,
+) -> Viewer:
+    """Starts the browser viewer on a scene, or on a volume's isosurface ``iso``."""

@@ -1,6 +1,8 @@
 //! The in-memory scene: placed volumes, isosurfaces on them, planes, lights,
 //! a camera and render settings. [`desc`] is the TOML scene file's schema,
-//! [`build`] turns it (or the Python bindings' arguments) into a [`Scene`].
+//! [`build`] turns it (or the Python bindings' arguments) into a [`Scene`];
+//! [`quick`] makes one from a single volume file (a quick look) and holds
+//! the named views of the world frame.
 //!
 //! # Placement
 //! A volume's samples are mapped to world space by
@@ -18,6 +20,7 @@ pub mod desc;
 pub mod light;
 pub mod placement;
 pub mod plane;
+pub mod quick;
 mod settings;
 pub mod slice;
 pub mod source;
@@ -25,11 +28,12 @@ pub mod surface;
 
 pub use crate::shade::NormalMethod;
 pub use build::{build_scene, load_scene, load_scene_with_warnings, SceneParts};
-pub use camera::{Camera, Projection};
+pub use camera::{Camera, CameraChange, Projection};
 pub use clip::{Clip, HalfSpace};
 pub use light::{Light, LightError, LightFocus, LightSample};
 pub use placement::{Transform, Volume};
 pub use plane::{Checker, Plane};
+pub use quick::{change_camera, load_quick_scene, scene_surface_bounds, surface_bounds, view_camera, QuickLook, View};
 pub use settings::{
     check_light_samples, check_max_depth, AmbientOcclusion, Antialias, RenderSettings, ShadowBound, ShadowMode,
     MAX_DEPTH_LIMIT, MAX_LIGHT_SAMPLES,
@@ -172,36 +176,9 @@ pub fn volumes_bounds(volumes: &[Volume]) -> (DVec3, DVec3) {
 /// about 1e-10 of that distance, `f64` cannot place an eye that sees it
 /// whole (give a `[camera]`, or move the volume nearer the origin).
 pub fn auto_camera(lo: DVec3, hi: DVec3) -> Result<Camera> {
-    for p in [lo, hi] {
-        check::position("the box to frame", p)
-            .map_err(|e| Error::invalid(format!("automatic camera: {e}; give a [camera]")))?;
-    }
-    let c = 0.5 * (lo + hi);
-    // the half diagonal; scaled before squaring where that under- or overflows
-    let r = match 0.5 * (hi - lo).length() {
-        r if r.is_normal() => r,
-        _ => {
-            let half = 0.5 * (hi - lo);
-            let m = half.abs().max_element();
-            if m > 0.0 {
-                (half / m).length() * m
-            } else {
-                0.0
-            }
-        }
-    };
-    if r.is_nan() || r <= 1e-10 * c.abs().max_element() || r < check::MIN_VOXEL {
-        return Err(Error::invalid(format!(
-            "automatic camera: the volumes' box (half diagonal {r:e}, centre {:?}) is too small to frame at its \
-             distance from the world origin; give a [camera]",
-            c.to_array()
-        )));
-    }
-    let fov = 30f64.to_radians();
-    let dist = r / (0.5 * fov).sin() * 1.05;
-    let dir = DVec3::new(1.0, -1.5, 1.0).normalize();
-    // the direction is never parallel to z; the box is finite and within the world limit
-    Camera::new(c + dir * dist, c, DVec3::Z, Projection::Perspective { fov_y_radians: fov })
+    let toward_eye = DVec3::new(1.0, -1.5, 1.0).normalize();
+    // the direction is never parallel to z
+    camera::frame_box(lo, hi, toward_eye, DVec3::Z, 30f64.to_radians(), "the volumes' box")
         .map_err(|e| Error::invalid(format!("automatic camera: {e}; give a [camera]")))
 }
 
