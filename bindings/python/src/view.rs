@@ -78,8 +78,8 @@ impl Viewer {
 
 /// Starts the browser viewer (``dsr view``) on ``scene``: a ``dsr.Scene``,
 /// or a ``dsr.Volume`` (or 3-D array) with ``iso``, shown with smooth
-/// normals, adaptive 3×3 anti-aliasing and a light at the eye, framed by
-/// the automatic camera. ``width`` and ``height`` are the frame size
+/// normals, adaptive 3×3 anti-aliasing and a light at the eye, framed as
+/// ``dsr view VOLUME`` frames it (the surface's box, the ``iso`` view). ``width`` and ``height`` are the frame size
 /// (default: the scene's, or 512² for a volume). The server binds ``host``
 /// (default 127.0.0.1: this machine only) on ``port`` (0: a free one);
 /// ``open_browser`` opens the page with Python's ``webbrowser``. Returns a
@@ -176,6 +176,11 @@ fn volume_source(volume: &Bound<'_, PyAny>, iso: f64) -> PyResult<Source> {
     }
     .into_scene()
     .py()?;
+    // framed as a quick look is: the surface's box, from the oblique view,
+    // the default light following the camera
+    let mut scene = scene;
+    let warnings = dsr::scene::change_camera(&mut scene, Some(dsr::scene::View::Iso), &Default::default()).py()?;
+    crate::render::warn_all(volume.py(), &warnings)?;
     let text = format!(
         "[image]\nsamples = 3\nantialias = \"adaptive\"\n\n[render]\nnormals = \"smooth\"\n\n[volumes.volume]\n\
          file = \"VOLUME.nrrd (a volume from Python: write it with Volume.save and put its path here)\"\n\n\

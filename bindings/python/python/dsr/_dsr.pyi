@@ -15,12 +15,14 @@ __all__ = [
     "Camera",
     "Scene",
     "RenderResult",
+    "Viewer",
     "load_volume",
     "render",
     "set_max_memory",
     "max_memory",
     "FormatError",
     "SceneError",
+    "view",
     "voxelise",
 ]
 
