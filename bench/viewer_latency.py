@@ -6,7 +6,9 @@ Measures, on `examples/hydrogen.toml` at 512² (or --scene/--size):
   (a move every 16 ms, as a 60 Hz pointer sends them);
 * the time from releasing the mouse to the final (anti-aliased) frame being
   shown in the page, and to the full-resolution one-ray-per-pixel frame;
-* the time from an isovalue change to its first preview frame.
+* the time from an isovalue slider move (an `input` event, as while the
+  slider is dragged) to its first (quarter-resolution) frame being shown;
+  the cell classes of the new isovalue are computed in that time.
 
 Needs `pip install playwright` and a Chromium (`apt-get install chromium`);
 not part of the test suite (no timings in tests). Prints medians over
@@ -28,6 +30,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 OBSERVE = """() => {
   window.shown = [];
+  if (window.observing) return;
+  window.observing = true;
   const v = document.getElementById('view');
   new MutationObserver(() => window.shown.push({ t: performance.now(), q: v.dataset.quality, s: v.dataset.stage,
     ms: +(document.getElementById('stats').textContent.match(/([0-9.]+) ms/) || [0, 0])[1] }))
@@ -90,7 +94,12 @@ def main() -> None:
                 n = int(page.get_attribute("#view", "data-frame"))
                 page.evaluate(OBSERVE)
                 t2 = page.evaluate("performance.now()")
-                page.locator("#iso-0").fill(str(20 + 5 * ((run % 2) + 1)))
+                # as while the slider is dragged: an `input` event only (a preview), then `change`
+                page.evaluate(
+                    "v => { const s = document.getElementById('iso-0'); s.value = v;"
+                    " s.dispatchEvent(new Event('input')); setTimeout(() => s.dispatchEvent(new Event('change')), 300); }",
+                    str(20 + 5 * ((run % 2) + 1)),
+                )
                 page.wait_for_function(final, arg=n, timeout=60_000)
                 shown = page.evaluate("window.shown")
                 iso_first.append(shown[0]["t"] - t2)
@@ -103,7 +112,7 @@ def main() -> None:
     print(f"  preview frames shown while dragging: {med(fps):.1f} per second")
     print(f"  mouse up -> full-resolution frame shown: {med(to_full):.0f} ms (render {med(full_ms):.0f} ms)" if to_full else "")
     print(f"  mouse up -> final frame shown: {med(to_final):.0f} ms (render of the last stage {med(final_ms):.0f} ms)")
-    print(f"  isovalue change -> first frame shown: {med(iso_first):.0f} ms")
+    print(f"  isovalue slider move -> first (1/4) frame shown: {med(iso_first):.0f} ms")
 
 
 if __name__ == "__main__":
