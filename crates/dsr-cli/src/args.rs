@@ -44,12 +44,9 @@ pub struct RenderArgs {
     /// Output PNG.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Quick look: the isovalue (inside is above it) [default: Otsu's threshold].
-    #[arg(long, value_name = "V", allow_hyphen_values = true)]
-    pub iso: Option<String>,
-    /// Quick look: the surface colour, linear RGB components in [0, 1].
-    #[arg(long, value_name = "R,G,B")]
-    pub color: Option<String>,
+    /// Quick look: the surface's isovalue and colour.
+    #[command(flatten)]
+    pub surface: QuickSurfaceArgs,
     /// The camera: a named view framing the surfaces (front, back, left, right, top, bottom, iso;
     /// RAS+ world), replacing a scene's camera [quick look default: iso].
     #[arg(long, value_name = "NAME")]
@@ -125,6 +122,24 @@ pub struct InfoArgs {
     /// Histogram bins.
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
+}
+
+/// A quick look's surface (`--iso`, `--color`), for `dsr render` and `dsr view`.
+#[derive(Args, Debug)]
+pub struct QuickSurfaceArgs {
+    /// Quick look: the isovalue (inside is above it) [default: Otsu's threshold].
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub iso: Option<String>,
+    /// Quick look: the surface colour, linear RGB components in [0, 1].
+    #[arg(long, value_name = "R,G,B")]
+    pub color: Option<String>,
+}
+
+impl QuickSurfaceArgs {
+    /// Whether either flag is given.
+    pub fn given(&self) -> bool {
+        self.iso.is_some() || self.color.is_some()
+    }
 }
 
 /// The layout of a headerless raw volume file (`--dims`, `--dtype`, `--endian`).

@@ -113,15 +113,15 @@ fn load(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<(Scene, Vec<Strin
     let is_scene = a.input.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
     if !is_scene {
         let q = QuickLook {
-            iso: a.iso.as_deref().map(iso).transpose()?,
-            color: a.color.as_deref().map(color).transpose()?,
+            iso: a.surface.iso.as_deref().map(iso).transpose()?,
+            color: a.surface.color.as_deref().map(color).transpose()?,
             view,
             camera: change,
             raw: a.raw.layout()?,
         };
         return Ok(load_quick_scene(&a.input, &q, cancel)?);
     }
-    if a.iso.is_some() || a.color.is_some() {
+    if a.surface.given() {
         bail!(
             "--iso and --color apply to a quick look of a volume file, not to the scene {} (it sets them in [[surfaces]])",
             a.input.display()

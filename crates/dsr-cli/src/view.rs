@@ -18,12 +18,9 @@ pub struct ViewArgs {
     /// A TOML scene file (.toml), or a volume file for a quick look (as `dsr render VOLUME`).
     #[arg(value_name = "SCENE|VOLUME")]
     pub scene: PathBuf,
-    /// Quick look: the isovalue (inside is above it) [default: Otsu's threshold].
-    #[arg(long, value_name = "V", allow_hyphen_values = true)]
-    pub iso: Option<String>,
-    /// Quick look: the surface colour, linear RGB components in [0, 1].
-    #[arg(long, value_name = "R,G,B")]
-    pub color: Option<String>,
+    /// Quick look: the surface's isovalue and colour.
+    #[command(flatten)]
+    pub surface: crate::args::QuickSurfaceArgs,
     /// The first view: a named view framing the surfaces (front, back, left, right, top, bottom, iso).
     #[arg(long, value_name = "NAME")]
     pub view: Option<String>,
@@ -55,7 +52,7 @@ pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     let view = a.view.as_deref().map(|v| v.parse::<View>().context("--view")).transpose()?;
     let is_scene = a.scene.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
     let (mut scene, warnings, quick) = if is_scene {
-        if a.iso.is_some() || a.color.is_some() || a.raw.given() {
+        if a.surface.given() || a.raw.given() {
             bail!(
                 "--iso, --color, --dims, --dtype and --endian apply to a quick look of a volume file, not to the \
                  scene {}",
@@ -70,8 +67,8 @@ pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     } else {
         let raw = a.raw.layout()?;
         let q = QuickLook {
-            iso: a.iso.as_deref().map(crate::render::iso).transpose()?,
-            color: a.color.as_deref().map(crate::render::color).transpose()?,
+            iso: a.surface.iso.as_deref().map(crate::render::iso).transpose()?,
+            color: a.surface.color.as_deref().map(crate::render::color).transpose()?,
             view,
             camera: CameraChange::default(),
             raw,

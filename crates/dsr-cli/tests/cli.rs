@@ -5,33 +5,10 @@
 
 mod common;
 
-use common::{dsr, repo, write_ball};
+use common::{dsr, repo, write_ball, BALL_SCENE as GOOD_SCENE};
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-const GOOD_SCENE: &str = r#"
-[image]
-width = 40
-height = 30
-
-[camera]
-eye = [40.0, -30.0, 30.0]
-look_at = [7.5, 7.5, 7.5]
-
-[[lights]]
-type = "point"
-position = [50.0, -40.0, 60.0]
-
-[volumes.ball]
-file = "ball.raw"
-dims = [16, 16, 16]
-dtype = "u8"
-
-[[surfaces]]
-volume = "ball"
-iso = 100.0
-"#;
 
 #[test]
 fn render_writes_png_stats_depth_and_normals() {

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{dsr, write_ball};
+use common::{dsr, write_ball, BALL_SCENE as SCENE};
 
 use dsr::math::{DAffine3, DMat3, DVec3};
 use dsr::Grid;
@@ -151,29 +151,6 @@ fn the_named_views_follow_the_ras_world() {
         assert_eq!((col > 48.0, row < 48.0), (right_half, top_half), "{view}: block at column {col}, row {row}");
     }
 }
-
-const SCENE: &str = r#"
-[image]
-width = 48
-height = 40
-
-[camera]
-eye = [40.0, -30.0, 30.0]
-look_at = [7.5, 7.5, 7.5]
-
-[[lights]]
-type = "point"
-position = [50.0, -40.0, 60.0]
-
-[volumes.ball]
-file = "ball.raw"
-dims = [16, 16, 16]
-dtype = "u8"
-
-[[surfaces]]
-volume = "ball"
-iso = 100.0
-"#;
 
 #[test]
 fn camera_flags_override_a_scene_files_camera() {

@@ -16,6 +16,31 @@ pub fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
 }
 
+/// A scene of the [`write_ball`] ball (`ball.raw`), 40×30, with a camera
+/// and a point light.
+pub const BALL_SCENE: &str = r#"
+[image]
+width = 40
+height = 30
+
+[camera]
+eye = [40.0, -30.0, 30.0]
+look_at = [7.5, 7.5, 7.5]
+
+[[lights]]
+type = "point"
+position = [50.0, -40.0, 60.0]
+
+[volumes.ball]
+file = "ball.raw"
+dims = [16, 16, 16]
+dtype = "u8"
+
+[[surfaces]]
+volume = "ball"
+iso = 100.0
+"#;
+
 /// A 16³ u8 ball, `200 - 25 · distance from (7.5, 7.5, 7.5)` clamped to
 /// 0..255 (largest sample 178), as `ball.raw` in `dir`.
 pub fn write_ball(dir: &Path) -> PathBuf {
