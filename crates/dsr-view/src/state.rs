@@ -329,6 +329,91 @@ fn rotate_light(l: &Light, r: DMat3, centre: DVec3) -> Light {
 mod tests {
     use super::*;
 
+    /// A ball of radius 10 on a 32³ grid, with a directional light.
+    fn ball() -> Source {
+        use dsr::scene::{auto_camera, Antialias, RenderSettings, Surface, Transform, Volume};
+        let grid = dsr::Grid::from_fn([32; 3], [1.0; 3], [0.0; 3], |i, j, k| {
+            (10.0 - (DVec3::new(i as f64, j as f64, k as f64) - DVec3::splat(15.5)).length()) as f32
+        })
+        .unwrap();
+        let volume = Volume::new("ball", std::sync::Arc::new(grid), &Transform::default()).unwrap();
+        let (lo, hi) = volume.world_bounds();
+        let scene = Scene {
+            width: 32,
+            height: 24,
+            samples: 1,
+            antialias: Antialias::Grid,
+            background: DVec3::splat(0.1),
+            camera: auto_camera(lo, hi).unwrap(),
+            lights: vec![Light::Directional { direction: DVec3::new(-1.0, 1.0, -1.0).normalize(), color: DVec3::ONE }],
+            settings: RenderSettings::default(),
+            volumes: vec![volume],
+            surfaces: vec![Surface {
+                volume: 0,
+                iso: 0.0,
+                material: dsr::shade::Material::default(),
+                texture: None,
+                opacity: 1.0,
+            }],
+            planes: vec![],
+            clips: vec![],
+            slices: vec![],
+        };
+        let table = "[[surfaces]]\nvolume = \"ball\"\niso = 0.0\n\n[[lights]]\ntype = \"directional\"\ndirection = [-1.0, 1.0, -1.0]\n"
+            .parse()
+            .unwrap();
+        Source::new(scene, table)
+    }
+
+    #[test]
+    fn the_initial_input_gives_back_the_scene() {
+        let src = ball();
+        let s = src.scene_for(&src.initial_input()).unwrap();
+        assert_eq!(s.camera, src.scene.camera);
+        assert_eq!(s.surfaces[0].iso, 0.0);
+        assert_eq!(s.settings.shadows, src.scene.settings.shadows);
+        assert_eq!(s.lights, src.scene.lights);
+    }
+
+    #[test]
+    fn bad_input_is_refused_naming_the_field() {
+        let src = ball();
+        let bad = |f: &dyn Fn(&mut Input)| {
+            let mut i = src.initial_input();
+            f(&mut i);
+            src.scene_for(&i).unwrap_err()
+        };
+        assert!(bad(&|i| i.surfaces.clear()).contains("surfaces: 0 given, the scene has 1"));
+        assert!(bad(&|i| i.surfaces[0].opacity = 1.5).contains("opacity 1.5 is not in [0, 1]"));
+        assert!(bad(&|i| i.surfaces[0].iso = f64::NAN).contains("isovalue NaN is not finite"));
+        assert!(bad(&|i| i.intersection = "cubic".into()).contains("unknown intersection method \"cubic\""));
+        assert!(bad(&|i| i.camera.eye = i.camera.look_at).contains("same point"));
+        assert!(bad(&|i| i.light_rotation[0] = 3.0).contains("not a rotation matrix"));
+    }
+
+    #[test]
+    fn copied_scene_carries_the_view() {
+        let src = ball();
+        let mut i = src.initial_input();
+        i.camera.eye = [60.0, -20.0, 15.5];
+        i.surfaces[0].iso = 2.5;
+        i.shadows = false;
+        // 90° about z: the light's direction (-1, 1, -1) turns to (-1, -1, -1)
+        i.light_rotation = [0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+        let t: toml::Table = src.toml_for(&i).unwrap().parse().unwrap();
+        assert_eq!(
+            t["camera"]["eye"].as_array().unwrap().iter().map(|v| v.as_float().unwrap()).collect::<Vec<_>>(),
+            [60.0, -20.0, 15.5]
+        );
+        assert_eq!(t["surfaces"][0]["iso"].as_float(), Some(2.5));
+        assert_eq!(t["render"]["shadows"].as_str(), Some("off"));
+        assert_eq!(t["image"]["width"].as_integer(), Some(32));
+        let d: Vec<f64> =
+            t["lights"][0]["direction"].as_array().unwrap().iter().map(|v| v.as_float().unwrap()).collect();
+        let want = DVec3::new(-1.0, -1.0, -1.0).normalize();
+        assert!((DVec3::from_slice(&d) - want).length() < 1e-12, "{d:?}");
+    }
+
     #[test]
     fn rotation_refuses_what_is_not_one() {
         assert!(rotation(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]).is_ok());
