@@ -17,16 +17,13 @@ pub struct Source {
     /// The scene file as a TOML table (paths absolute), or a table that
     /// builds the same scene; "copy scene" patches it with the view.
     pub table: toml::Table,
-    /// The point the camera orbits about at first.
-    pub look_at: DVec3,
 }
 
 impl Source {
     /// A source for `scene` described by `table`; the camera orbits about
     /// the scene camera's look-at point.
     pub fn new(scene: Scene, table: toml::Table) -> Self {
-        let look_at = scene.camera.look_at();
-        Self { scene, table, look_at }
+        Self { scene, table }
     }
 
     /// A source for `scene`, loaded from the scene file at `path` (read
@@ -129,7 +126,7 @@ impl Source {
             drag: false,
             camera: CameraState {
                 eye: cam.eye().to_array(),
-                look_at: self.look_at.to_array(),
+                look_at: cam.look_at().to_array(),
                 up: cam.up_hint().to_array(),
                 fov,
                 ortho_height,
