@@ -65,9 +65,43 @@ pub enum VolumeFormat {
     Npy,
 }
 
-/// Reads a file of a format; `raw` is the caller's description of headerless
-/// files, and the flag says whether the name had the `.gz` form.
-type ReadFn = fn(&Path, Option<&RawDesc>, bool) -> Result<Grid>;
+/// How to read one file beyond what its name says: the layout of a
+/// headerless file and the choices some formats offer (which series of a
+/// DICOM folder, which level of a multiscale image, which array of a file
+/// with several). A format refuses the choices it has no use for
+/// ([`Format::options`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    /// The layout of a headerless raw file.
+    pub raw: Option<RawDesc>,
+    /// The series to read from a folder holding several (DICOM
+    /// SeriesInstanceUID).
+    pub series: Option<String>,
+    /// The level of a multiscale image (0 is the finest).
+    pub level: Option<usize>,
+    /// The named array of a file holding several (VTK point data).
+    pub array: Option<String>,
+}
+
+impl LoadOptions {
+    /// Options with only a raw layout (or none).
+    pub fn raw(raw: Option<RawDesc>) -> Self {
+        Self { raw, ..Self::default() }
+    }
+
+    /// The names of the choices given (`series`, `level`, `array`), as the
+    /// scene file spells them.
+    fn chosen(&self) -> Vec<&'static str> {
+        let given =
+            [("series", self.series.is_some()), ("level", self.level.is_some()), ("array", self.array.is_some())];
+        given.into_iter().filter(|&(_, g)| g).map(|(n, _)| n).collect()
+    }
+}
+
+/// Reads a file of a format with the caller's options; the flag says
+/// whether the name had the `.gz` form. Warnings a user should see (a
+/// missing voxel size, say) are appended to the vector.
+type ReadFn = fn(&Path, &LoadOptions, bool, &mut Vec<String>) -> Result<Grid>;
 
 /// Writes a grid's file into a writer (a staged temporary file), `path`
 /// naming it in errors; the flag asks for the gzip-compressed form.
@@ -87,6 +121,9 @@ pub struct Format {
     pub gzip: Option<VolumeFormat>,
     /// Said after the format's extensions in the supported list.
     pub note: Option<&'static str>,
+    /// The [`LoadOptions`] choices (`series`, `level`, `array`) the format
+    /// uses; [`load_volume_with`] refuses the others by name.
+    pub options: &'static [&'static str],
     read: ReadFn,
     write: Option<Writer>,
 }
@@ -113,7 +150,8 @@ pub const FORMATS: &[Format] = &[
         ],
         gzip: Some(VolumeFormat::RawGz),
         note: Some("headerless, need dims and dtype"),
-        read: raw::load,
+        options: &[],
+        read: |path, o, gz, _| raw::load(path, o.raw.as_ref(), gz),
         write: Some(Writer { write: raw::encode, listed: 3 }),
     },
     Format {
@@ -121,7 +159,8 @@ pub const FORMATS: &[Format] = &[
         extensions: &[(".nrrd", VolumeFormat::Nrrd), (".nhdr", VolumeFormat::Nhdr)],
         gzip: None,
         note: None,
-        read: |path, _, _| nrrd::read_file(path),
+        options: &[],
+        read: |path, _, _, _| nrrd::read_file(path),
         write: Some(Writer { write: |w, path, grid, _| nrrd::encode(w, path, grid), listed: 1 }),
     },
     Format {
@@ -129,7 +168,8 @@ pub const FORMATS: &[Format] = &[
         extensions: &[(".nii", VolumeFormat::Nifti)],
         gzip: Some(VolumeFormat::NiftiGz),
         note: None,
-        read: |path, _, _| nifti::read_file(path),
+        options: &[],
+        read: |path, _, _, _| nifti::read_file(path),
         write: Some(Writer { write: nifti::encode, listed: 2 }),
     },
     Format {
@@ -137,7 +177,8 @@ pub const FORMATS: &[Format] = &[
         extensions: &[(".npy", VolumeFormat::Npy)],
         gzip: None,
         note: None,
-        read: |path, _, _| npy::read_file(path),
+        options: &[],
+        read: |path, _, _, _| npy::read_file(path),
         write: Some(Writer { write: |w, path, grid, _| npy::encode(w, path, grid), listed: 0 }),
     },
 ];
@@ -207,7 +248,8 @@ fn main_names(row: &Format) -> Vec<String> {
 /// (gzip-compressed if it starts with the gzip magic) when `raw` is given.
 ///
 /// The grid carries the file's spacing and origin where the format has them,
-/// else spacing 1 and origin 0.
+/// else spacing 1 and origin 0. [`load_volume_with`] takes the other
+/// choices and gives the loaders' warnings.
 ///
 /// # Errors
 /// [`Error::Format`] naming the file for a missing raw description, an unknown
@@ -215,12 +257,30 @@ fn main_names(row: &Format) -> Vec<String> {
 /// [`Error::Io`] if it cannot be read; [`Error::TooLarge`] if the volume
 /// exceeds the memory limit.
 pub fn load_volume(path: &Path, raw: Option<&RawDesc>) -> Result<Grid> {
-    match (lookup(path), raw) {
-        (Some((row, _, gz)), _) => (row.read)(path, raw, gz),
-        (None, Some(desc)) => raw::read_file(path, desc, is_gzip(path)?),
-        (None, None) => {
-            Err(Error::format(path, format!("unknown volume file extension; supported: {}", supported_extensions())))
+    load_volume_with(path, &LoadOptions::raw(raw.cloned()), &mut Vec::new())
+}
+
+/// As [`load_volume`], with all of [`LoadOptions`]; warnings the loader
+/// has for the user are appended to `warnings`.
+///
+/// # Errors
+/// As [`load_volume`], and [`Error::Format`] for a choice (`series`,
+/// `level`, `array`) the file's format does not use.
+pub fn load_volume_with(path: &Path, options: &LoadOptions, warnings: &mut Vec<String>) -> Result<Grid> {
+    match lookup(path) {
+        Some((row, _, gz)) => {
+            if let Some(bad) = options.chosen().into_iter().find(|c| !row.options.contains(c)) {
+                return Err(Error::format(path, format!("`{bad}` does not apply to {} files", row.name)));
+            }
+            (row.read)(path, options, gz, warnings)
         }
+        None => match &options.raw {
+            Some(desc) => raw::read_file(path, desc, is_gzip(path)?),
+            None => Err(Error::format(
+                path,
+                format!("unknown volume file extension; supported: {}", supported_extensions()),
+            )),
+        },
     }
 }
 
@@ -353,6 +413,17 @@ mod tests {
         std::fs::write(&p, enc.finish().unwrap()).unwrap();
         let g = load_volume(&p, Some(&RawDesc::new([2, 2, 2], DType::U8))).unwrap();
         assert_eq!(g.data(), &[9.0; 8]);
+    }
+
+    #[test]
+    fn a_choice_the_format_does_not_use_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("v.npy");
+        write_volume(&p, &Grid::new([1, 1, 1], vec![1.0], [1.0; 3], [0.0; 3]).unwrap()).unwrap();
+        let o = LoadOptions { level: Some(1), ..LoadOptions::default() };
+        let e = load_volume_with(&p, &o, &mut Vec::new()).unwrap_err().to_string();
+        assert!(e.contains("v.npy") && e.contains("`level` does not apply to NumPy files"), "{e}");
+        assert_eq!(load_volume_with(&p, &LoadOptions::default(), &mut Vec::new()).unwrap().data(), &[1.0]);
     }
 
     #[test]

@@ -18,7 +18,7 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use crate::io::{self, DType, Endian, RawDesc};
+use crate::io::{self, DType, Endian, LoadOptions, RawDesc};
 use crate::math::DVec3;
 use crate::scene::desc::{CsgOpName, ImplicitDesc, Orientation, VolumeDesc};
 use crate::volume::labels::label_field;
@@ -39,8 +39,8 @@ pub enum VolumeSource<'a> {
     File {
         /// The data file.
         path: &'a Path,
-        /// The layout of a headerless raw file.
-        raw: Option<RawDesc>,
+        /// The layout of a headerless raw file and the format's choices.
+        options: LoadOptions,
     },
     /// A triangle mesh, voxelised into a signed distance (positive inside).
     Mesh {
@@ -95,7 +95,13 @@ impl VolumeDesc {
             return Err(Error::invalid("needs exactly one of file, mesh, blobs, implicit, csg or labels"));
         }
         if let Some(path) = &self.file {
-            return Ok(VolumeSource::File { path, raw: self.raw_layout()? });
+            let options = LoadOptions {
+                raw: self.raw_layout()?,
+                series: self.series.clone(),
+                level: self.level,
+                array: self.array.clone(),
+            };
+            return Ok(VolumeSource::File { path, options });
         }
         let source = if let Some(path) = &self.mesh {
             let d = VoxeliseOptions::default();
@@ -146,6 +152,9 @@ impl VolumeDesc {
         if self.dims.is_some() || self.dtype.is_some() {
             return Err(Error::invalid("dims and dtype only apply to raw files"));
         }
+        if self.series.is_some() || self.level.is_some() || self.array.is_some() {
+            return Err(Error::invalid("series, level and array only apply to volume files"));
+        }
         Ok(source)
     }
 
@@ -188,7 +197,7 @@ impl VolumeSource<'_> {
         warnings: &mut Vec<String>,
     ) -> Result<Grid> {
         match self {
-            VolumeSource::File { path, raw } => io::load_volume(&base.join(path), raw.as_ref()),
+            VolumeSource::File { path, options } => io::load_volume_with(&base.join(path), options, warnings),
             VolumeSource::Mesh { path, options } => {
                 let mesh_path = base.join(path);
                 let m = crate::mesh::load_mesh(&mesh_path)?;
@@ -267,9 +276,14 @@ mod tests {
     #[test]
     fn each_source_key_gives_its_source() {
         let d = desc("file = \"v.raw\"\ndims = [2, 3, 4]\ndtype = \"u16\"\nendian = \"big\"\n");
-        let VolumeSource::File { path, raw: Some(raw) } = d.source().unwrap() else { panic!("not a raw file") };
+        let VolumeSource::File { path, options: LoadOptions { raw: Some(raw), .. } } = d.source().unwrap() else {
+            panic!("not a raw file")
+        };
         assert_eq!((path, raw.dims, raw.dtype, raw.endian), (Path::new("v.raw"), [2, 3, 4], DType::U16, Endian::Big));
-        assert!(matches!(desc("file = \"v.nrrd\"\n").source().unwrap(), VolumeSource::File { raw: None, .. }));
+        assert!(matches!(
+            desc("file = \"v.nrrd\"\n").source().unwrap(),
+            VolumeSource::File { options: LoadOptions { raw: None, .. }, .. }
+        ));
         let d = desc("mesh = \"m.obj\"\nresolution = 64\n");
         let VolumeSource::Mesh { options, .. } = d.source().unwrap() else { panic!("not a mesh") };
         assert_eq!((options.resolution, options.padding), (64, VoxeliseOptions::default().padding));

@@ -34,6 +34,12 @@ pub struct VolumeDesc {
     pub endian: Option<String>,
     /// Raw files: bytes to skip.
     pub header_bytes: Option<u64>,
+    /// Files holding several series (a DICOM folder): the one to read.
+    pub series: Option<String>,
+    /// Multiscale images (OME-Zarr): the level to read, 0 the finest.
+    pub level: Option<usize>,
+    /// Files holding several arrays (VTK point data): the one to read.
+    pub array: Option<String>,
     /// Voxel spacing (overrides the file's axis lengths; the orientation is kept).
     pub spacing: Option<[f64; 3]>,
     /// World position of sample (0, 0, 0) (overrides the file's translation).
