@@ -138,5 +138,7 @@ fn an_adaptive_render_writes_its_image_and_counts_refined_pixels() {
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
     let refined = s["refined_pixels"].as_u64().unwrap();
     assert!(refined > 0 && refined < 64 * 64);
-    assert_eq!(s["primary_rays"].as_u64().unwrap(), 64 * 64 + 8 * refined);
+    let full = s["fully_refined_pixels"].as_u64().unwrap();
+    assert!(full <= refined);
+    assert_eq!(s["primary_rays"].as_u64().unwrap(), 64 * 64 + 4 * refined + 4 * full);
 }

@@ -191,20 +191,7 @@ impl Source {
         let image = table_at(&mut t, "image");
         image.insert("width".into(), i64::from(s.width).into());
         image.insert("height".into(), i64::from(s.height).into());
-        let c = &input.camera;
-        let mut cam = toml::Table::new();
-        cam.insert("eye".into(), array(c.eye));
-        cam.insert("look_at".into(), array(c.look_at));
-        cam.insert("up".into(), array(c.up));
-        match c.ortho_height {
-            Some(h) if matches!(s.camera.projection(), Projection::Orthographic { .. }) => {
-                cam.insert("projection".into(), "orthographic".into());
-                cam.insert("ortho_height".into(), h.into());
-            }
-            _ => {
-                cam.insert("fov".into(), c.fov.into());
-            }
-        }
+        let cam = dsr::scene::desc::camera_table(&s.camera);
         t.insert("camera".into(), cam.into());
         let render = table_at(&mut t, "render");
         render.insert("shadows".into(), name_of(&s.settings.shadows).into());

@@ -58,8 +58,11 @@ fn adaptive_is_close_to_the_full_grid_for_fewer_rays() {
     assert!(ma < 0.5 * m1, "adaptive {ma:.3} levels from the 3×3 grid, one ray {m1:.3}");
     let pixels = 96 * 96;
     assert!(adaptive.stats.refined_pixels > 0 && adaptive.stats.refined_pixels < pixels / 2);
-    // the centre ray is reused: 8 more rays per refined pixel
-    assert_eq!(adaptive.stats.primary_rays, pixels + 8 * adaptive.stats.refined_pixels);
+    // the centre ray is reused: 4 more rays (the corners) per refined
+    // pixel, and 4 more (the edges' middles) where the corners disagree
+    let st = adaptive.stats;
+    assert!(st.fully_refined_pixels > 0 && st.fully_refined_pixels < st.refined_pixels, "{st:?}");
+    assert_eq!(st.primary_rays, pixels + 4 * st.refined_pixels + 4 * st.fully_refined_pixels);
     assert!(adaptive.stats.primary_rays < grid3.stats.primary_rays / 2);
     // depth and normals are the centre ray's, as in grid mode
     assert_eq!(adaptive.depth, grid3.depth);
@@ -67,8 +70,9 @@ fn adaptive_is_close_to_the_full_grid_for_fewer_rays() {
     assert_eq!(grid3.stats.refined_pixels, 0);
 }
 
-/// Without planes nothing is filtered, so a refined pixel is the grid's
-/// pixel and an unrefined one the one-ray pixel.
+/// Without planes nothing is filtered, so a fully refined pixel is the
+/// grid's pixel, one refined at its corners only the mean of those four
+/// rays and the centre ray, and an unrefined one the one-ray pixel.
 #[test]
 fn without_planes_each_pixel_is_the_grid_pixel_or_the_one_ray_pixel() {
     let mut scenes = [(1, Antialias::Grid), (3, Antialias::Grid), (3, Antialias::Adaptive)]
@@ -77,18 +81,25 @@ fn without_planes_each_pixel_is_the_grid_pixel_or_the_one_ray_pixel() {
         s.planes.clear();
     }
     let [g1, g3, ad] = scenes.map(|s| render_scene(&s, &Control::default()).unwrap());
-    let (mut refined, mut kept) = (0, 0);
+    let (mut full, mut corners, mut kept) = (0, 0, 0);
     for i in 0..g1.image.pixels.len() {
         let a = ad.image.pixels[i];
         let close = |b: [f32; 3]| (0..3).all(|c| (a[c] - b[c]).abs() <= 1e-6);
         if a == g1.image.pixels[i] {
             kept += 1;
+        } else if close(g3.image.pixels[i]) {
+            full += 1;
         } else {
-            assert!(close(g3.image.pixels[i]), "pixel {i}: {a:?} is neither grid image's");
-            refined += 1;
+            // within the corners' agreement (12 levels) of the centre ray, and rounding
+            let (x, y) = (ad.image.to_srgb8(), g1.image.to_srgb8());
+            assert!((0..3).all(|c| x[3 * i + c].abs_diff(y[3 * i + c]) <= 13), "pixel {i}: {a:?}");
+            corners += 1;
         }
     }
-    assert!(refined > 0 && kept > refined, "{refined} refined, {kept} kept");
+    // (a pixel refined at its corners that all saw the background keeps its value)
+    assert_eq!(full, ad.stats.fully_refined_pixels);
+    assert!(corners <= ad.stats.refined_pixels - full, "{corners} {:?}", ad.stats);
+    assert!(full > 0 && corners > 0 && kept > full + corners, "{full} full, {corners} at the corners, {kept} kept");
     // with one sample per pixel there is nothing to refine or filter
     let mut one = ball_over_checker(1, Antialias::Adaptive, 48);
     one.planes.clear();

@@ -74,9 +74,16 @@ pub(super) fn render(
     let n_tiles = (tiles_x * h.div_ceil(TILE)) as u64;
     let done = AtomicU64::new(0);
     let (w0, spread) = scene.camera.pixel_cone(h);
-    let n_surfaces = scene.surfaces.len() as u32;
-    let n_planes = scene.planes.len() as u32;
+    let (n_surfaces, n_planes) = (scene.surfaces.len() as u32, scene.planes.len() as u32);
     let n_slices = scene.slices.len() as u32;
+    // 0: nothing hit; then surfaces, planes, slices and the caps of each surface
+    let target_id = |target: Option<Target>| match target {
+        None => 0,
+        Some(Target::Surface(si, _)) => 1 + si as u32,
+        Some(Target::Plane(pi)) => 1 + n_surfaces + pi as u32,
+        Some(Target::Slice(k, _)) => 1 + n_surfaces + n_planes + k as u32,
+        Some(Target::Cap { surface, .. }) => 1 + n_surfaces + n_planes + n_slices + surface as u32,
+    };
     let no_planes = scene.planes.is_empty();
     // the centre ray's seed: that of the grid's middle sub-sample (odd
     // `samples`, where pass 2 reuses it), else one of its own
@@ -138,18 +145,8 @@ pub(super) fn render(
                         rgb[i] = c;
                         dep[i] = t as f32;
                         nor[i] = normal.as_vec3().to_array();
-                        key[i] = Key {
-                            code: light.as_vec3().to_array().map(linear_to_srgb8),
-                            target: match target {
-                                None => 0,
-                                Some(Target::Surface(si, _)) => 1 + si as u32,
-                                Some(Target::Plane(pi)) => 1 + n_surfaces + pi as u32,
-                                Some(Target::Slice(k, _)) => 1 + n_surfaces + n_planes + k as u32,
-                                Some(Target::Cap { surface, .. }) => {
-                                    1 + n_surfaces + n_planes + n_slices + surface as u32
-                                }
-                            },
-                        };
+                        key[i] =
+                            Key { code: light.as_vec3().to_array().map(linear_to_srgb8), target: target_id(target) };
                     }
                 }
                 tick(control)?;
@@ -181,20 +178,45 @@ pub(super) fn render(
                             continue;
                         }
                         tracer.stats.refined_pixels += 1;
-                        let centre = first[(y * w + x) as usize];
-                        let mut sum = DVec3::ZERO;
+                        let i = (y * w + x) as usize;
+                        let centre = DVec3::from(first[i].map(f64::from));
+                        let mut sample = |sx: u32, sy: u32| -> (DVec3, u32) {
+                            if centre_reused && sx == s / 2 && sy == s / 2 {
+                                return (centre, keys[i].target);
+                            }
+                            let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
+                            let r = scene.camera.ray(x, y, ox, oy, w, h);
+                            tracer.seed_ray(sampling::ray_seed(x, y, sy * s + sx));
+                            let (c, _, _, target) =
+                                tracer.primary_target(&r, visible.mask(x as f64 + ox, y as f64 + oy));
+                            (c, target_id(target))
+                        };
+                        // stage 1: the grid's corners (and its centre, odd
+                        // `samples`); stage 2, only where those disagree:
+                        // the rest of the grid
+                        let corners = [(0, 0), (s - 1, 0), (0, s - 1), (s - 1, s - 1)];
+                        let mut stage: Vec<(DVec3, u32)> = corners.iter().map(|&(sx, sy)| sample(sx, sy)).collect();
+                        if centre_reused {
+                            stage.push((centre, keys[i].target));
+                        }
+                        let mut sum: DVec3 = stage.iter().map(|(c, _)| *c).sum();
+                        if s == 2 || agree(&stage) {
+                            sum /= stage.len() as f64;
+                            rgb[((y - y0) * w + x) as usize] = sum.as_vec3().to_array();
+                            continue;
+                        }
+                        let mut full = 0;
                         for sy in 0..s {
                             for sx in 0..s {
-                                if centre_reused && sx == s / 2 && sy == s / 2 {
-                                    sum += DVec3::from(centre.map(f64::from));
+                                let corner = corners.contains(&(sx, sy));
+                                if corner || (centre_reused && sx == s / 2 && sy == s / 2) {
                                     continue;
                                 }
-                                let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
-                                let r = scene.camera.ray(x, y, ox, oy, w, h);
-                                tracer.seed_ray(sampling::ray_seed(x, y, sy * s + sx));
-                                sum += tracer.primary(&r, visible.mask(x as f64 + ox, y as f64 + oy)).0;
+                                sum += sample(sx, sy).0;
+                                full = 1;
                             }
                         }
+                        tracer.stats.fully_refined_pixels += full;
                         sum /= (s * s) as f64;
                         debug_assert!(sum.as_vec3().is_finite(), "pixel ({x}, {y}): colour {sum:?} is not finite");
                         rgb[((y - y0) * w + x) as usize] = sum.as_vec3().to_array();
@@ -210,6 +232,17 @@ pub(super) fn render(
         stats += r?;
     }
     Ok((pixels, depth, normals, stats))
+}
+
+/// Whether the first stage's samples of a refined pixel agree: one target,
+/// and no channel's sRGB codes more than [`THRESHOLD`] levels apart.
+fn agree(samples: &[(DVec3, u32)]) -> bool {
+    let codes: Vec<[u8; 3]> = samples.iter().map(|(c, _)| c.as_vec3().to_array().map(linear_to_srgb8)).collect();
+    samples.iter().all(|&(_, t)| t == samples[0].1)
+        && (0..3).all(|ch| {
+            let (lo, hi) = codes.iter().fold((u8::MAX, 0), |(lo, hi), c| (lo.min(c[ch]), hi.max(c[ch])));
+            hi - lo <= THRESHOLD
+        })
 }
 
 /// Whether pixel `(x, y)` differs from one of its four edge neighbours:

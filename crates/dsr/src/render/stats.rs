@@ -30,9 +30,13 @@ render_stats! {
     primary_rays,
     /// Primary rays that hit a surface or plane.
     primary_hits,
-    /// Pixels whose `samples²` rays were cast by adaptive anti-aliasing
-    /// after the first ray per pixel (0 with `antialias = "grid"`).
+    /// Pixels that adaptive anti-aliasing refined after the first ray per
+    /// pixel: the corners of their `samples²` grid, at least (0 with
+    /// `antialias = "grid"`).
     refined_pixels,
+    /// Refined pixels whose corners disagreed, so all `samples²` rays of
+    /// their grid were cast.
+    fully_refined_pixels,
     /// Cells stepped through by every DDA walk (primary, shadow, reflection).
     cells_visited,
     /// Transverse cells in which the surface test ran.

@@ -25,7 +25,7 @@ use crate::scene::desc::{
     line_col, scene_error, CameraDesc, ClipDesc, ImageDesc, LightDesc, LightKind, MaterialDesc, PlaneDesc,
     ProjectionName, SceneDesc, SliceDesc, SurfaceDesc, TextureDesc, VolumeDesc,
 };
-use crate::scene::source::make_volume;
+use crate::scene::source::{make_volume, place_volume};
 use crate::scene::{
     auto_camera, check, validate_material, volumes_bounds, Camera, Checker, Clip, HalfSpace, Light, Plane, Projection,
     RenderSettings, Scene, Slice, Surface, Texture, Transform, Volume,
@@ -54,7 +54,7 @@ pub fn load_scene_with_warnings(path: &Path, cancel: &AtomicBool) -> Result<(Sce
     let desc = SceneDesc::parse(&text, path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut warnings = Vec::new();
-    let scene = build(desc, &File { text: &text, path }, &base, cancel, &mut warnings)?;
+    let scene = build(desc, &File { text: &text, path }, &base, &Preloaded::new(), cancel, &mut warnings)?;
     Ok((scene, warnings))
 }
 
@@ -63,7 +63,32 @@ pub fn load_scene_with_warnings(path: &Path, cancel: &AtomicBool) -> Result<(Sce
 /// # Errors
 /// As [`load_scene`].
 pub fn build_scene(desc: SceneDesc, text: &str, path: &Path, base: &Path) -> Result<Scene> {
-    build(desc, &File { text, path }, base, &AtomicBool::new(false), &mut Vec::new())
+    build(desc, &File { text, path }, base, &Preloaded::new(), &AtomicBool::new(false), &mut Vec::new())
+}
+
+/// Grids already in memory, by volume name: each stands for the `file` its
+/// `[volumes.NAME]` table names (which need not exist yet), and gets the
+/// same placement (`orientation`, `spacing`, `origin`, `smooth`,
+/// `transform`) a loaded file would.
+pub type Preloaded = BTreeMap<String, Arc<Grid>>;
+
+/// As [`build_scene`], with the volumes of `preloaded` taken from memory
+/// instead of their files (a scene built in Python from arrays), and the
+/// loaders' warnings returned.
+///
+/// # Errors
+/// As [`load_scene`], and [`Error::Scene`] for a preloaded volume whose
+/// table has no `file` key.
+pub fn build_scene_preloaded(
+    desc: SceneDesc,
+    text: &str,
+    path: &Path,
+    base: &Path,
+    preloaded: &Preloaded,
+) -> Result<(Scene, Vec<String>)> {
+    let mut warnings = Vec::new();
+    let scene = build(desc, &File { text, path }, base, preloaded, &AtomicBool::new(false), &mut warnings)?;
+    Ok((scene, warnings))
 }
 
 /// The parts of a scene, before the defaults that depend on the rest are
@@ -241,10 +266,11 @@ fn build(
     desc: SceneDesc,
     file: &File<'_>,
     base: &Path,
+    preloaded: &Preloaded,
     cancel: &AtomicBool,
     warnings: &mut Vec<String>,
 ) -> Result<Scene> {
-    let volumes = volumes(&desc.volumes, file, base, cancel, warnings)?;
+    let volumes = volumes(&desc.volumes, file, base, preloaded, cancel, warnings)?;
     let names: Vec<&str> = volumes.iter().map(|v| v.name.as_str()).collect();
     let surfaces =
         desc.surfaces.iter().enumerate().map(|(i, s)| surface(i, s, &names, &volumes, file)).collect::<Result<_>>()?;
@@ -311,6 +337,7 @@ fn volumes(
     descs: &BTreeMap<String, Spanned<VolumeDesc>>,
     file: &File<'_>,
     base: &Path,
+    preloaded: &Preloaded,
     cancel: &AtomicBool,
     warnings: &mut Vec<String>,
 ) -> Result<Vec<Volume>> {
@@ -320,7 +347,11 @@ fn volumes(
     for (name, v) in volume_order(descs, file)? {
         let (span, d) = (v.span(), v.get_ref());
         let warned = warnings.len();
-        let made = make_volume(d, base, &grids, cancel, warnings);
+        let made = match preloaded.get(name.as_str()) {
+            Some(g) if d.file.is_some() => d.source().and_then(|_| place_volume(d, Grid::clone(g))),
+            Some(_) => Err(Error::invalid("a volume given in memory needs a `file` key (where it is saved)")),
+            None => make_volume(d, base, &grids, cancel, warnings),
+        };
         if d.labels.is_some() {
             for w in &mut warnings[warned..] {
                 *w = format!("{}: volumes.{name}: {w}", file.path.display());

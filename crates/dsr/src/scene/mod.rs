@@ -27,13 +27,15 @@ pub mod source;
 pub mod surface;
 
 pub use crate::shade::NormalMethod;
-pub use build::{build_scene, load_scene, load_scene_with_warnings, SceneParts};
+pub use build::{build_scene, build_scene_preloaded, load_scene, load_scene_with_warnings, Preloaded, SceneParts};
 pub use camera::{Camera, CameraChange, Projection};
 pub use clip::{Clip, HalfSpace};
 pub use light::{Light, LightError, LightFocus, LightSample};
 pub use placement::{Transform, Volume};
 pub use plane::{Checker, Plane};
-pub use quick::{change_camera, load_quick_scene, scene_surface_bounds, surface_bounds, view_camera, QuickLook, View};
+pub use quick::{
+    change_camera, load_quick_scene, orbit_camera, scene_surface_bounds, surface_bounds, view_camera, QuickLook, View,
+};
 pub use settings::{
     check_light_samples, check_max_depth, AmbientOcclusion, Antialias, RenderSettings, ShadowBound, ShadowMode,
     MAX_DEPTH_LIMIT, MAX_LIGHT_SAMPLES,

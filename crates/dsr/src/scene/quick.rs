@@ -156,6 +156,39 @@ pub fn view_camera(view: View, lo: DVec3, hi: DVec3, fov_degrees: f64) -> Result
         .map_err(|e| Error::invalid(format!("view {view}: {e}; give the camera's eye and look_at instead")))
 }
 
+/// A perspective camera on an orbit about the centre of the world box
+/// `[lo, hi]`, framed as [`view_camera`] frames it, with z up:
+/// `azimuth_degrees` turns the eye about +z from the [`View::Front`]
+/// position (0°: on +y) counter-clockwise seen from above, so 90° is
+/// [`View::Left`] and −90° [`View::Right`]; `elevation_degrees` raises it
+/// toward +z (0° level, up to but not including ±90°). The direction
+/// toward the eye is (−sin a cos e, cos a cos e, sin e).
+///
+/// # Errors
+/// [`Error::InvalidInput`] for an angle that is not finite, an elevation
+/// of ±90° or beyond, and as [`view_camera`].
+pub fn orbit_camera(
+    lo: DVec3,
+    hi: DVec3,
+    azimuth_degrees: f64,
+    elevation_degrees: f64,
+    fov_degrees: f64,
+) -> Result<Camera> {
+    let what = format!("orbit (azimuth {azimuth_degrees}, elevation {elevation_degrees})");
+    if !azimuth_degrees.is_finite() || !(elevation_degrees.abs() < 90.0) {
+        return Err(Error::invalid(format!(
+            "{what}: the azimuth must be finite and the elevation within (-90, 90) degrees (use the top or bottom view)"
+        )));
+    }
+    if !(fov_degrees > 0.0 && fov_degrees < 180.0) {
+        return Err(Error::invalid(format!("{what}: fov {fov_degrees} degrees must be in (0, 180)")));
+    }
+    let (a, e) = (azimuth_degrees.to_radians(), elevation_degrees.to_radians());
+    let toward_eye = DVec3::new(-a.sin() * e.cos(), a.cos() * e.cos(), e.sin());
+    frame_box(lo, hi, toward_eye, DVec3::Z, fov_degrees.to_radians(), "the surfaces' box")
+        .map_err(|e| Error::invalid(format!("{what}: {e}")))
+}
+
 /// The world box around the surfaces of a prepared scene that can be seen
 /// (those with a transverse cell), as in the [module docs](self): the
 /// samples are scanned within each surface's
@@ -617,5 +650,24 @@ mod tests {
         assert_eq!(bad(QuickLook { color: Some([0.5, 1.5, 0.0]), ..q }), "color 1.5 must be in [0, 1]");
         cancel.store(true, Ordering::Relaxed);
         assert!(matches!(load_quick_scene(&path, &q, &cancel), Err(Error::Cancelled)));
+    }
+
+    #[test]
+    fn orbit_camera_matches_the_named_views_it_passes() {
+        let (lo, hi) = (DVec3::new(-1.0, -2.0, 0.0), DVec3::new(3.0, 2.0, 1.0));
+        for (az, view) in [(0.0, View::Front), (90.0, View::Left), (-90.0, View::Right), (180.0, View::Back)] {
+            let o = orbit_camera(lo, hi, az, 0.0, 30.0).unwrap();
+            let v = view_camera(view, lo, hi, 30.0).unwrap();
+            assert!((o.eye() - v.eye()).length() < 1e-9, "{az}: {} vs {}", o.eye(), v.eye());
+            assert_eq!(o.look_at(), v.look_at());
+        }
+        let up = orbit_camera(lo, hi, 30.0, 40.0, 30.0).unwrap();
+        let d = (up.eye() - up.look_at()).normalize();
+        assert!((d.z - 40f64.to_radians().sin()).abs() < 1e-12, "{d}");
+        assert!((d.x + 30f64.to_radians().sin() * 40f64.to_radians().cos()).abs() < 1e-12, "{d}");
+        for (az, el) in [(0.0, 90.0), (f64::NAN, 0.0), (0.0, -95.0)] {
+            let e = orbit_camera(lo, hi, az, el, 30.0).unwrap_err().to_string();
+            assert!(e.contains("elevation within (-90, 90)"), "{e}");
+        }
     }
 }

@@ -245,7 +245,15 @@ pub fn make_volume(
     cancel: &AtomicBool,
     warnings: &mut Vec<String>,
 ) -> Result<Grid> {
-    let mut grid = d.source()?.make(base, done, cancel, warnings)?;
+    place_volume(d, d.source()?.make(base, done, cancel, warnings)?)
+}
+
+/// The placement rule of [`make_volume`] applied to a grid made (or given)
+/// for `d`: `orientation`, `spacing`, `origin`, then `smooth`.
+///
+/// # Errors
+/// [`Error::InvalidInput`] for a bad spacing or origin.
+pub fn place_volume(d: &VolumeDesc, mut grid: Grid) -> Result<Grid> {
     if d.orientation == Orientation::Ignore {
         grid.axis_aligned();
     }

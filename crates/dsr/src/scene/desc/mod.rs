@@ -203,11 +203,14 @@ use crate::{Error, Result};
 
 mod inside;
 mod volume;
+mod write;
 
 pub use inside::{AxisName, BoxDesc, ClipDesc, SliceDesc};
 pub use volume::{BlobDesc, CsgDesc, CsgOpName, ImplicitDesc, Orientation, TransformDesc, VolumeDesc};
 
-pub use crate::scene::build::{build_scene, load_scene, load_scene_with_warnings};
+pub use write::{array as toml_array, camera_table};
+
+pub use crate::scene::build::{build_scene, build_scene_preloaded, load_scene, load_scene_with_warnings, Preloaded};
 
 /// The scene file as parsed, before volumes are loaded.
 #[derive(Debug, Deserialize)]
