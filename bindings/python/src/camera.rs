@@ -2,7 +2,9 @@
 
 use dsr::math::DVec3;
 use dsr::scene::desc::{default_fov, default_up, CameraDesc, LightDesc, LightKind, ProjectionName};
-use dsr::scene::{auto_camera, AmbientOcclusion, Light, Projection};
+use dsr::scene::{
+    auto_camera, orbit_camera, scene_surface_bounds, view_camera, AmbientOcclusion, Light, Projection, View,
+};
 use dsr::setting::parse_setting;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -10,6 +12,7 @@ use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::convert::{self, number, vec3};
 use crate::errors::IntoPyResult as _;
+use crate::scene::Scene;
 use crate::volume::Volume;
 
 /// A pinhole (``projection="perspective"``, vertical ``fov`` in degrees) or
@@ -53,6 +56,31 @@ impl Camera {
     fn framing(volume: &Volume) -> PyResult<Self> {
         let (lo, hi) = volume.grid.world_bounds();
         Self::auto(lo, hi)
+    }
+
+    /// A camera on an orbit about the centre of ``scene``'s surfaces (the
+    /// box of the cells they cross; the volumes' box when none is seen),
+    /// framed so that box fits the view: ``azimuth`` degrees about the
+    /// world's +z from the front view (0: the eye on +y, anterior for
+    /// medical data; 90: from the left, i.e. -x; -90: from the right),
+    /// ``elevation`` degrees above the horizontal (within (-90, 90)), z up.
+    #[staticmethod]
+    #[pyo3(signature = (scene, azimuth = 30.0, elevation = 20.0, *, fov = 30.0))]
+    fn orbit(py: Python<'_>, scene: &Bound<'_, Scene>, azimuth: f64, elevation: f64, fov: f64) -> PyResult<Self> {
+        let (lo, hi) = framed_box(py, scene)?;
+        Ok(Self::from_core(orbit_camera(lo, hi, azimuth, elevation, fov).py()?))
+    }
+
+    /// The camera of a named view of ``scene``'s surfaces, as ``dsr render
+    /// --view``: ``"front"`` (from anterior, +y), ``"back"``, ``"left"``
+    /// (from the subject's left, -x), ``"right"``, ``"top"``, ``"bottom"``
+    /// or ``"iso"``, in the world's RAS+ frame, framed as ``orbit`` frames.
+    #[staticmethod]
+    #[pyo3(signature = (name, scene, *, fov = 30.0))]
+    fn view(py: Python<'_>, name: &str, scene: &Bound<'_, Scene>, fov: f64) -> PyResult<Self> {
+        let view: View = name.parse().py()?;
+        let (lo, hi) = framed_box(py, scene)?;
+        Ok(Self::from_core(view_camera(view, lo, hi, fov).py()?))
     }
 
     /// Eye position.
@@ -131,6 +159,11 @@ impl Camera {
         Ok(Self { inner, eye, look_at, up })
     }
 
+    /// The Python camera of a core camera.
+    pub fn from_core(inner: dsr::scene::Camera) -> Self {
+        Self { inner, eye: inner.eye().to_array(), look_at: inner.look_at().to_array(), up: inner.up_hint().to_array() }
+    }
+
     /// The core's automatic camera for the box `[lo, hi]`.
     pub fn auto(lo: DVec3, hi: DVec3) -> PyResult<Self> {
         let inner = auto_camera(lo, hi).py()?;
@@ -165,6 +198,13 @@ impl Camera {
         let ortho_height = d.get_item("ortho_height")?.map(|h| number(&h)).transpose()?;
         Self::build(need("eye")?, need("look_at")?, up, fov, &projection, ortho_height)
     }
+}
+
+/// The box a camera of `scene` frames: its surfaces', else its volumes'.
+fn framed_box(py: Python<'_>, scene: &Bound<'_, Scene>) -> PyResult<(DVec3, DVec3)> {
+    let mut s = scene.borrow_mut();
+    let built = s.built(py)?;
+    Ok(scene_surface_bounds(built).unwrap_or_else(|| built.world_bounds()))
 }
 
 const LIGHT_KEYS: [&str; 7] = ["type", "position", "direction", "color", "intensity", "radius", "angle"];

@@ -106,8 +106,9 @@ pub fn view(
             if iso.is_some() {
                 return Err(PyValueError::new_err("iso is for volumes; a Scene has its surfaces' isovalues"));
             }
-            let s = s.get();
-            Source::new(s.inner.clone(), s.table.clone())
+            let mut s = s.borrow_mut();
+            let built = s.built(py)?.clone();
+            Source::new(built, s.table().clone())
         }
         Err(_) => {
             let Some(iso) = iso else {

@@ -8,11 +8,15 @@
 //!    what it hit first (surface, plane or nothing), depth and normal;
 //! 2. every pixel whose code differs from one of its four edge neighbours by
 //!    more than [`THRESHOLD`] levels in a channel, or whose first hit is a
-//!    different surface or plane (or a hit beside a miss), gets the
-//!    `samples²` rays of [`Antialias::Grid`](crate::scene::Antialias), in the
-//!    same order; the centre ray is reused where a sub-sample falls on it (odd
-//!    `samples`). Depth and normals stay those of the centre ray, as in grid
-//!    mode.
+//!    different surface or plane (or a hit beside a miss), is refined with
+//!    the sub-samples of [`Antialias::Grid`](crate::scene::Antialias) (same
+//!    positions and seeds; the centre ray is reused where a sub-sample
+//!    falls on it, odd `samples`) in two stages, as in Whitted's (1980)
+//!    adaptive supersampling: first the grid's four corners; if those and
+//!    the centre agree (one target, every channel within [`THRESHOLD`]
+//!    levels) the pixel is their mean, else the rest of the grid is cast and
+//!    the pixel is the grid's pixel. Depth and normals stay those of the
+//!    centre ray, as in grid mode.
 //!
 //! Pass 2 reads only pass 1's buffers, so no tile sees a neighbour that
 //! another thread is still changing: the image and the counters are bit for
