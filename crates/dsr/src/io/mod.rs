@@ -29,12 +29,15 @@
 //!   back into an identical [`Grid`] (for raw files, given the same dims).
 
 mod dtype;
+pub mod mrc;
 pub mod nifti;
 pub mod npy;
 pub mod nrrd;
 pub mod raw;
 mod samples;
 mod stream;
+pub mod tiff;
+pub mod vtk;
 
 use std::path::Path;
 
@@ -63,6 +66,14 @@ pub enum VolumeFormat {
     NiftiGz,
     /// NumPy array (`.npy`).
     Npy,
+    /// MRC2014 / CCP4 map (`.mrc`, `.map`, `.ccp4`, `.rec`).
+    Mrc,
+    /// VTK XML image data (`.vti`).
+    Vti,
+    /// Legacy VTK `STRUCTURED_POINTS` (`.vtk`).
+    VtkLegacy,
+    /// TIFF stack, one z slice per page (`.tif`, `.tiff`, `.ome.tif`).
+    Tiff,
 }
 
 /// How to read one file beyond what its name says: the layout of a
@@ -152,7 +163,7 @@ pub const FORMATS: &[Format] = &[
         note: Some("headerless, need dims and dtype"),
         options: &[],
         read: |path, o, gz, _| raw::load(path, o.raw.as_ref(), gz),
-        write: Some(Writer { write: raw::encode, listed: 3 }),
+        write: Some(Writer { write: raw::encode, listed: 9 }),
     },
     Format {
         name: "NRRD",
@@ -180,6 +191,41 @@ pub const FORMATS: &[Format] = &[
         options: &[],
         read: |path, _, _, _| npy::read_file(path),
         write: Some(Writer { write: |w, path, grid, _| npy::encode(w, path, grid), listed: 0 }),
+    },
+    Format {
+        name: "MRC",
+        extensions: &[
+            (".mrc", VolumeFormat::Mrc),
+            (".map", VolumeFormat::Mrc),
+            (".ccp4", VolumeFormat::Mrc),
+            (".rec", VolumeFormat::Mrc),
+        ],
+        gzip: None,
+        note: None,
+        options: &[],
+        read: |path, _, _, warnings| mrc::read_file(path, warnings),
+        write: Some(Writer { write: mrc::encode, listed: 3 }),
+    },
+    Format {
+        name: "VTK",
+        extensions: &[(".vti", VolumeFormat::Vti), (".vtk", VolumeFormat::VtkLegacy)],
+        gzip: None,
+        note: None,
+        options: &["array"],
+        read: |path, o, _, _| match VolumeFormat::from_path(path) {
+            Some(VolumeFormat::VtkLegacy) => vtk::legacy::read_file(path, o.array.as_deref()),
+            _ => vtk::xml::read_file(path, o.array.as_deref()),
+        },
+        write: Some(Writer { write: vtk::encode, listed: 4 }),
+    },
+    Format {
+        name: "TIFF",
+        extensions: &[(".tif", VolumeFormat::Tiff), (".tiff", VolumeFormat::Tiff)],
+        gzip: None,
+        note: Some("pages are z slices; also \"folder/*.tif\""),
+        options: &[],
+        read: |path, _, _, warnings| tiff::read_file(path, warnings),
+        write: None,
     },
 ];
 
@@ -261,12 +307,20 @@ pub fn load_volume(path: &Path, raw: Option<&RawDesc>) -> Result<Grid> {
 }
 
 /// As [`load_volume`], with all of [`LoadOptions`]; warnings the loader
-/// has for the user are appended to `warnings`.
+/// has for the user are appended to `warnings`. A path whose file name
+/// holds `*` is a pattern of single-page TIFF files, read as z slices in
+/// natural order ([`tiff::read_pattern`]).
 ///
 /// # Errors
 /// As [`load_volume`], and [`Error::Format`] for a choice (`series`,
 /// `level`, `array`) the file's format does not use.
 pub fn load_volume_with(path: &Path, options: &LoadOptions, warnings: &mut Vec<String>) -> Result<Grid> {
+    if path.file_name().is_some_and(|n| n.to_string_lossy().contains('*')) {
+        if let Some(bad) = options.chosen().first() {
+            return Err(Error::format(path, format!("`{bad}` does not apply to a pattern of TIFF files")));
+        }
+        return tiff::read_pattern(path, warnings);
+    }
     match lookup(path) {
         Some((row, _, gz)) => {
             if let Some(bad) = options.chosen().into_iter().find(|c| !row.options.contains(c)) {
@@ -450,9 +504,10 @@ mod tests {
     fn extension_lists_derive_from_the_table() {
         assert_eq!(
             supported_extensions(),
-            ".raw, .raw.gz, .dat, .bin, .vol (headerless, need dims and dtype), .nrrd, .nhdr, .nii, .nii.gz, .npy"
+            ".raw, .raw.gz, .dat, .bin, .vol (headerless, need dims and dtype), .nrrd, .nhdr, .nii, .nii.gz, .npy, \
+             .mrc, .map, .ccp4, .rec, .vti, .vtk, .tif, .tiff (pages are z slices; also \"folder/*.tif\")"
         );
-        assert_eq!(writable_extensions(), ".npy, .nrrd, .nii, .nii.gz, .raw, .raw.gz");
+        assert_eq!(writable_extensions(), ".npy, .nrrd, .nii, .nii.gz, .mrc, .vti, .raw, .raw.gz");
         for row in FORMATS {
             assert!(!row.extensions.is_empty(), "{}", row.name);
             for (ext, _) in row.extensions {
