@@ -15,7 +15,11 @@ pub fn run(a: &InfoArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     if a.labels {
         return labels(a, raw.as_ref(), cancel);
     }
-    let grid = dsr::io::load_volume(&a.volume, raw.as_ref())?;
+    let mut warnings = Vec::new();
+    let grid = dsr::io::load_volume_with(&a.volume, &dsr::io::LoadOptions::raw(raw), &mut warnings)?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
     // loading does not look at the flag: a signal during it stops here
     if cancel.load(Ordering::Relaxed) {
         return Err(dsr::Error::Cancelled.into());

@@ -14,6 +14,11 @@
 //! | `.nrrd`, `.nhdr`               | [`nrrd`]  | `spacings` / `space directions`, `space origin` |
 //! | `.nii`, `.nii.gz`              | [`nifti`] | `pixdim[1..4]`, `qoffset` (or the sform translation) |
 //! | `.npy`                         | [`npy`]   | none                                      |
+//! | `.mrc`, `.map`, `.ccp4`, `.rec` | [`mrc`]  | `cella / mx..`, `origin` (else `nxstart..`); `mapc/mapr/maps` axis order |
+//! | `.vti`, `.vtk`                 | [`vtk`]   | `Spacing`, `Origin`, `Direction` (`.vti`); `SPACING`, `ORIGIN` (`.vtk`) |
+//! | `.tif`, `.tiff`, `folder/*.tif` | [`tiff`] | OME-XML `PhysicalSizeX/Y/Z` (µm), else 1 with a warning |
+//!
+//! `docs/formats.md` says what the MRC, VTK and TIFF readers accept and refuse.
 //!
 //! # Conventions
 //! * Samples of every type (8/16/32-bit signed and unsigned integers, `f32`,
@@ -341,6 +346,8 @@ pub fn load_volume_with(path: &Path, options: &LoadOptions, warnings: &mut Vec<S
 /// Writes `grid` as `f32`, choosing the format by extension:
 /// `.npy` (shape `(nz, ny, nx)`, C order), `.nrrd` (gzip encoding, with the
 /// spacing and origin), `.nii` / `.nii.gz` (with pixdim and qoffset),
+/// `.mrc` (mode 2; a rotated grid is refused), `.vti` (zlib appended, the
+/// whole affine),
 /// `.raw` / `.raw.gz` (little endian, no header; also `.dat`, `.bin`, `.vol`).
 ///
 /// # Errors

@@ -36,11 +36,12 @@
 //! * The extended header (`nsymbt` bytes after the 1024) is skipped. The
 //!   file must hold at least `1024 + nsymbt + samples`; bytes after the
 //!   samples are ignored with a warning.
-//! * [`encode`] writes mode 2, little endian, MRC2014 (`nversion` 20140),
-//!   `mapc/mapr/maps` 1, 2, 3, `mx = nx` and so on, `cella` = dims ×
-//!   spacing, `origin` = the grid's origin and `nxstart`.. 0. MRC cannot
-//!   hold a rotation or a flip: a grid whose affine is not a positive
-//!   diagonal is refused. The header's numbers are `f32`.
+//! * The writer (`.mrc` and the other extensions) writes mode 2, little
+//!   endian, MRC2014 (`nversion` 20140), `mapc/mapr/maps` 1, 2, 3,
+//!   `mx = nx` and so on, `cella` = dims × spacing, `origin` = the grid's
+//!   origin and `nxstart`.. 0. MRC cannot hold a rotation or a flip: a grid
+//!   whose affine is not a positive diagonal is refused. The header's
+//!   numbers are `f32`.
 
 use std::io::BufReader;
 use std::path::Path;
