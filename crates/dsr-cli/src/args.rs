@@ -38,7 +38,7 @@ left, smooth normals, no shadows, 800x800 pixels, adaptive 3x3 anti-aliasing. Vi
 for medical data: front looks from anterior (+y), left from the subject's left (-x), top from superior (+z).")]
 pub struct RenderArgs {
     /// A TOML scene file (.toml), or a volume file for a quick look (any other extension: .nrrd, .nhdr,
-    /// .nii, .nii.gz, .npy; .raw and others with --dims and --dtype).
+    /// .nii, .nii.gz, .npy, .mrc, .vti, .vtk, .tif; .raw and others with --dims and --dtype).
     #[arg(value_name = "SCENE|VOLUME")]
     pub input: PathBuf,
     /// Output PNG.

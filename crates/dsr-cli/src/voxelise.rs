@@ -22,7 +22,7 @@ use dsr::voxelise::{voxelise, VoxeliseOptions};
 pub struct VoxeliseArgs {
     /// The mesh to voxelise (.obj, .stl, .ply or .off).
     pub mesh: PathBuf,
-    /// Output volume (.nrrd, .nii, .nii.gz, .npy, .raw or .raw.gz).
+    /// Output volume (.nrrd, .nii, .nii.gz, .npy, .mrc, .vti, .raw or .raw.gz).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Samples along the longest axis of the mesh bounds, padding included.

@@ -87,7 +87,7 @@
 //! # angle = 0.53              # directional lights: the disc's angular diameter, degrees, in [0, 180)
 //!
 //! [volumes.hydrogen]
-//! file = "hydrogen.raw"       # .raw, .raw.gz, .nrrd, .nhdr, .nii, .nii.gz, .npy
+//! file = "hydrogen.raw"       # .raw, .raw.gz, .nrrd, .nhdr, .nii, .nii.gz, .npy, .mrc, .vti, .vtk, .tif
 //! dims = [128, 128, 128]      # raw only
 //! dtype = "u8"                # raw only: u8 i8 u16 i16 u32 i32 f32 f64
 //! endian = "little"           # raw only (default little)
