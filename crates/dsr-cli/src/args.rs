@@ -122,6 +122,13 @@ pub struct InfoArgs {
     /// Histogram bins.
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
+    /// DICOM folders: the series to describe (SeriesInstanceUID).
+    #[arg(long, value_name = "UID")]
+    pub series: Option<String>,
+    /// OME-Zarr images: the level to describe (0 is the finest) [default:
+    /// the finest that fits the memory limit].
+    #[arg(long, value_name = "N")]
+    pub level: Option<usize>,
 }
 
 /// A quick look's surface (`--iso`, `--color`), for `dsr render` and `dsr view`.

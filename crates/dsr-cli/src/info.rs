@@ -1,8 +1,10 @@
 //! `dsr info VOLUME`: what is in a volume file, and an isovalue to try.
+//! For a DICOM folder it first lists the series, for a Zarr folder the
+//! levels.
 
 use crate::args::InfoArgs;
 use anyhow::bail;
-use dsr::io::RawDesc;
+use dsr::io::{LoadOptions, RawDesc};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -15,7 +17,16 @@ pub fn run(a: &InfoArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     if a.labels {
         return labels(a, raw.as_ref(), cancel);
     }
-    let grid = dsr::io::load_volume(&a.volume, raw.as_ref())?;
+    let mut out = String::new();
+    if !contents(a, &mut out)? {
+        return print(&out);
+    }
+    let options = LoadOptions { raw, series: a.series.clone(), level: a.level, ..LoadOptions::default() };
+    let mut warnings = Vec::new();
+    let grid = dsr::io::load_volume_with(&a.volume, &options, &mut warnings)?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
     // loading does not look at the flag: a signal during it stops here
     if cancel.load(Ordering::Relaxed) {
         return Err(dsr::Error::Cancelled.into());
@@ -26,7 +37,6 @@ pub fn run(a: &InfoArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     let affine = grid.physical_from_index();
     let (wlo, whi) = grid.world_bounds();
     let (lo, hi) = grid.value_range();
-    let mut out = String::new();
     writeln!(out, "file:     {}", a.volume.display())?;
     writeln!(out, "dims:     {nx} x {ny} x {nz} ({} samples)", nx * ny * nz)?;
     writeln!(out, "spacing:  {} x {} x {}", s.x, s.y, s.z)?;
@@ -54,6 +64,56 @@ pub fn run(a: &InfoArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     }
     writeln!(out, "suggested iso: {} (Otsu's threshold)", st.suggested_iso)?;
     print(&out)
+}
+
+/// What a DICOM folder or Zarr image holds (its series or levels), written
+/// to `out` before the volume's own info; false when there is no one volume
+/// to describe (several series and no `--series`).
+fn contents(a: &InfoArgs, out: &mut String) -> anyhow::Result<bool> {
+    let path = &a.volume;
+    if dsr::io::zarr::is_zarr(path) {
+        let z = dsr::io::zarr::list_levels(path)?;
+        let kind = match &z.ome_version {
+            Some(v) if v.is_empty() => "OME-Zarr image".to_string(),
+            Some(v) => format!("OME-Zarr {v} image"),
+            None => "Zarr array".to_string(),
+        };
+        let name = if z.name.is_empty() { String::new() } else { format!(" \"{}\"", z.name) };
+        writeln!(out, "{kind}{name} (Zarr v{}), {} level(s)", z.zarr_format, z.levels.len())?;
+        let axes: Vec<String> = z
+            .axes
+            .iter()
+            .map(|x| if x.unit.is_empty() { x.name.clone() } else { format!("{} ({})", x.name, x.unit) })
+            .collect();
+        writeln!(out, "axes:     {}", axes.join(", "))?;
+        for (n, l) in z.levels.iter().enumerate() {
+            let [x, y, zz] = l.dims;
+            let [sx, sy, sz] = l.voxel_size;
+            let path = if l.path.is_empty() { String::new() } else { format!(" `{}`", l.path) };
+            writeln!(out, "  level {n}{path}: {x} x {y} x {zz} {}, voxel {sx} x {sy} x {sz}", l.data_type)?;
+        }
+        return Ok(true);
+    }
+    if path.is_dir() || dsr::io::dicom::is_dicom_file(path) {
+        let series = dsr::io::dicom::list_series(path)?;
+        writeln!(out, "DICOM folder, {} series:", series.len())?;
+        for s in &series {
+            let [c, r] = s.image;
+            writeln!(
+                out,
+                "  {}  \"{}\" {}, {} slices of {c} x {r}",
+                s.uid,
+                s.description,
+                if s.modality.is_empty() { "?" } else { &s.modality },
+                s.slices
+            )?;
+        }
+        if series.len() > 1 && a.series.is_none() && path.is_dir() {
+            writeln!(out, "choose one with --series UID for its details")?;
+            return Ok(false);
+        }
+    }
+    Ok(true)
 }
 
 /// Writes `out` to stdout; a closed pipe (`dsr info ... | head`) is not an error.

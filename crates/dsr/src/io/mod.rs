@@ -14,6 +14,12 @@
 //! | `.nrrd`, `.nhdr`               | [`nrrd`]  | `spacings` / `space directions`, `space origin` |
 //! | `.nii`, `.nii.gz`              | [`nifti`] | `pixdim[1..4]`, `qoffset` (or the sform translation) |
 //! | `.npy`                         | [`npy`]   | none                                      |
+//! | a folder, `.dcm` (or any file with `DICM` at byte 128) | [`dicom`] | ImageOrientationPatient, PixelSpacing, the slices' ImagePositionPatient (LPS → RAS) |
+//! | `.zarr` folders (or one holding `.zarray`, `.zgroup`, `zarr.json`) | [`zarr`] | OME-Zarr `coordinateTransformations` (scale, translation) |
+//!
+//! A folder is a Zarr array or image if [`zarr::is_zarr`] says so, else a
+//! DICOM series. Choices ([`LoadOptions`]): `series` for DICOM, `level`
+//! for OME-Zarr.
 //!
 //! # Conventions
 //! * Samples of every type (8/16/32-bit signed and unsigned integers, `f32`,
@@ -28,6 +34,7 @@
 //!   ([`crate::output::write_atomic`]) and store `f32`; what they write loads
 //!   back into an identical [`Grid`] (for raw files, given the same dims).
 
+pub mod dicom;
 mod dtype;
 pub mod nifti;
 pub mod npy;
@@ -35,6 +42,7 @@ pub mod nrrd;
 pub mod raw;
 mod samples;
 mod stream;
+pub mod zarr;
 
 use std::path::Path;
 
@@ -63,6 +71,10 @@ pub enum VolumeFormat {
     NiftiGz,
     /// NumPy array (`.npy`).
     Npy,
+    /// A DICOM series: a folder of slices or one slice file (`.dcm`).
+    Dicom,
+    /// A Zarr array or OME-Zarr image (a `.zarr` folder).
+    Zarr,
 }
 
 /// How to read one file beyond what its name says: the layout of a
@@ -181,6 +193,24 @@ pub const FORMATS: &[Format] = &[
         read: |path, _, _, _| npy::read_file(path),
         write: Some(Writer { write: |w, path, grid, _| npy::encode(w, path, grid), listed: 0 }),
     },
+    Format {
+        name: "DICOM",
+        extensions: &[(".dcm", VolumeFormat::Dicom)],
+        gzip: None,
+        note: Some("or a folder of slices"),
+        options: &["series"],
+        read: |path, o, _, w| dicom::read(path, o.series.as_deref(), w),
+        write: None,
+    },
+    Format {
+        name: "Zarr",
+        extensions: &[(".zarr", VolumeFormat::Zarr)],
+        gzip: None,
+        note: Some("a folder, v2 or v3, OME-Zarr"),
+        options: &["level"],
+        read: |path, o, _, w| zarr::read(path, o.level, w),
+        write: None,
+    },
 ];
 
 /// What a file name says: its table row, the kind and whether it had the
@@ -199,6 +229,21 @@ fn lookup(path: &Path) -> Option<(&'static Format, VolumeFormat, bool)> {
     } else {
         Some((row, kind, false))
     }
+}
+
+/// What a path's content says, before its name: a Zarr folder, another
+/// folder (a DICOM series), or a file of unknown extension with the DICOM
+/// preamble.
+fn by_content(path: &Path) -> Option<(&'static Format, VolumeFormat, bool)> {
+    let kind = if zarr::is_zarr(path) {
+        VolumeFormat::Zarr
+    } else if path.is_dir() || (lookup(path).is_none() && dicom::is_dicom_file(path)) {
+        VolumeFormat::Dicom
+    } else {
+        return None;
+    };
+    let row = FORMATS.iter().find(|row| row.extensions.iter().any(|&(_, k)| k == kind))?;
+    Some((row, kind, false))
 }
 
 impl VolumeFormat {
@@ -267,7 +312,7 @@ pub fn load_volume(path: &Path, raw: Option<&RawDesc>) -> Result<Grid> {
 /// As [`load_volume`], and [`Error::Format`] for a choice (`series`,
 /// `level`, `array`) the file's format does not use.
 pub fn load_volume_with(path: &Path, options: &LoadOptions, warnings: &mut Vec<String>) -> Result<Grid> {
-    match lookup(path) {
+    match by_content(path).or_else(|| lookup(path)) {
         Some((row, _, gz)) => {
             if let Some(bad) = options.chosen().into_iter().find(|c| !row.options.contains(c)) {
                 return Err(Error::format(path, format!("`{bad}` does not apply to {} files", row.name)));
@@ -375,6 +420,8 @@ mod tests {
             ("a.nii.gz", Some(NiftiGz)),
             ("a.npy", Some(Npy)),
             ("a.npy.gz", None),
+            ("a.DCM", Some(Dicom)),
+            ("a.zarr", Some(Zarr)),
             ("a.txt", None),
             ("raw", None),
         ];
@@ -450,7 +497,8 @@ mod tests {
     fn extension_lists_derive_from_the_table() {
         assert_eq!(
             supported_extensions(),
-            ".raw, .raw.gz, .dat, .bin, .vol (headerless, need dims and dtype), .nrrd, .nhdr, .nii, .nii.gz, .npy"
+            ".raw, .raw.gz, .dat, .bin, .vol (headerless, need dims and dtype), .nrrd, .nhdr, .nii, .nii.gz, .npy, \
+             .dcm (or a folder of slices), .zarr (a folder, v2 or v3, OME-Zarr)"
         );
         assert_eq!(writable_extensions(), ".npy, .nrrd, .nii, .nii.gz, .raw, .raw.gz");
         for row in FORMATS {

@@ -146,7 +146,9 @@ impl<'p, 's> Tracer<'p, 's> {
         let surfaces = (0..scene.surfaces.len())
             .map(|si| (prep.field(si), *scene.volumes[scene.surfaces[si].volume].index_from_world()))
             .collect();
-        let clips_of = scene
+        // typed: `.zip(&clips_of)` below cannot infer it once dicom-object's
+        // `IntoIterator for &FileDicomObject<_>` is in the crate graph
+        let clips_of: Vec<Vec<usize>> = scene
             .surfaces
             .iter()
             .map(|s| (0..scene.clips.len()).filter(|&ci| scene.clips[ci].cuts(s.volume)).collect())

@@ -1,0 +1,140 @@
+#!/usr/bin/env python3
+"""Writes the small DICOM series under testdata/volumes/dicom/ that dsr's
+DICOM reader is tested on, with pydicom (an independent writer).
+
+Provenance: written by this script with pydicom 3.0 and numpy 2; rerun with
+    python3 -m venv /tmp/venv && /tmp/venv/bin/pip install pydicom numpy
+    /tmp/venv/bin/python testdata/volumes/make_dicom_fixtures.py
+The output is deterministic (fixed UIDs, dates and shuffles).
+
+Geometry of every series (the numbers the tests check by hand):
+  ImageOrientationPatient = row direction r, column direction c (below);
+  PixelSpacing = [row spacing 0.8 (along c), column spacing 0.5 (along r)];
+  slice k sits at origin + k * 1.5 * (r x c); pixel (column i, row j) of
+  slice k is at origin + i*0.5*r + j*0.8*c + k*1.5*n in LPS millimetres.
+  Stored value 1000 + i + 10*j + 100*k (uint16), RescaleSlope 2,
+  RescaleIntercept -1024, so the modality value is 2*stored - 1024.
+"""
+
+import math
+import random
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pydicom
+from pydicom.dataset import Dataset, FileMetaDataset
+from pydicom.uid import ExplicitVRLittleEndian, RLELossless, JPEG2000Lossless, CTImageStorage
+
+OUT = Path(__file__).resolve().parent / "dicom"
+ROOT = "1.2.826.0.1.3680043.8.498.19"
+
+# an oblique orientation: rotate 30 degrees about z, then 20 about x
+a, b = math.radians(30), math.radians(20)
+Rz = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+Rx = np.array([[1, 0, 0], [0, math.cos(b), -math.sin(b)], [0, math.sin(b), math.cos(b)]])
+R = Rx @ Rz
+ROW = R[:, 0]
+COL = R[:, 1]
+NORMAL = np.cross(ROW, COL)
+ORIGIN = np.array([-12.5, 30.25, 7.0])
+SPACING = 1.5
+
+
+def slice_file(path, series_uid, desc, k, pos, pixels, *, number, orient=(ROW, COL), syntax=ExplicitVRLittleEndian,
+               encapsulated=None, spacing=(0.8, 0.5)):
+    meta = FileMetaDataset()
+    meta.MediaStorageSOPClassUID = CTImageStorage
+    meta.MediaStorageSOPInstanceUID = f"{series_uid}.{k + 1}"
+    meta.TransferSyntaxUID = syntax
+    meta.ImplementationClassUID = f"{ROOT}.0"
+    ds = Dataset()
+    ds.file_meta = meta
+    ds.SOPClassUID = CTImageStorage
+    ds.SOPInstanceUID = meta.MediaStorageSOPInstanceUID
+    ds.StudyInstanceUID = f"{ROOT}.1"
+    ds.SeriesInstanceUID = series_uid
+    ds.SeriesDescription = desc
+    ds.Modality = "CT"
+    ds.PatientName = "Test^Fixture"
+    ds.PatientID = "dsr-19"
+    ds.StudyDate = "20260101"
+    ds.InstanceNumber = number
+    ds.ImagePositionPatient = [round(float(v), 6) for v in pos]
+    ds.ImageOrientationPatient = [round(float(v), 8) for v in list(orient[0]) + list(orient[1])]
+    ds.PixelSpacing = list(spacing)
+    ds.SliceThickness = SPACING
+    ds.Rows, ds.Columns = pixels.shape
+    ds.SamplesPerPixel = 1
+    ds.PhotometricInterpretation = "MONOCHROME2"
+    ds.BitsAllocated = 16
+    ds.BitsStored = 16
+    ds.HighBit = 15
+    ds.PixelRepresentation = 0
+    ds.RescaleSlope = 2
+    ds.RescaleIntercept = -1024
+    if encapsulated is not None:
+        ds.PixelData = encapsulated
+        ds["PixelData"].VR = "OB"
+    else:
+        ds.PixelData = pixels.astype("<u2").tobytes()
+        if syntax == RLELossless:
+            ds.compress(RLELossless, pixels.astype("<u2"), encoding_plugin="pydicom")
+    ds.save_as(path, enforce_file_format=True)
+
+
+def pixels(k, rows=3, cols=4):
+    j, i = np.mgrid[0:rows, 0:cols]
+    return (1000 + i + 10 * j + 100 * k).astype(np.uint16)
+
+
+def series(folder, uid, desc, positions, *, names=None, shuffle_seed=1, **kw):
+    folder.mkdir(parents=True, exist_ok=True)
+    order = list(range(len(positions)))
+    random.Random(shuffle_seed).shuffle(order)
+    for n, k in enumerate(order):
+        name = names(n) if names else f"IM{n:04d}.dcm"
+        # InstanceNumber deliberately disagrees with the position order
+        slice_file(folder / name, uid, desc, k, positions[k], pixels(k),
+                   number=len(positions) - k, **kw)
+
+
+def main():
+    if OUT.exists():
+        shutil.rmtree(OUT)
+    even = [ORIGIN + k * SPACING * NORMAL for k in range(5)]
+    # oblique: 4x3 pixels x 5 slices, shuffled names, some without an extension
+    series(OUT / "oblique", f"{ROOT}.2", "oblique 4x3x5", even,
+           names=lambda n: f"slice{n}.dcm" if n % 2 else f"IMG{n:03d}")
+    # the same series RLE-compressed
+    series(OUT / "rle", f"{ROOT}.3", "oblique RLE", even, syntax=RLELossless)
+    # two series in one folder
+    series(OUT / "two_series", f"{ROOT}.4", "first, 5 slices", even, names=lambda n: f"a{n}.dcm")
+    series(OUT / "two_series", f"{ROOT}.5", "second, 3 slices", even[:3], names=lambda n: f"b{n}.dcm")
+    # uneven spacing: the last gap is 1.2x the others
+    uneven = even[:3] + [ORIGIN + 3.2 * SPACING * NORMAL]
+    series(OUT / "uneven", f"{ROOT}.6", "uneven", uneven)
+    # a missing slice: positions 0, 1, 3, 4 (slice 2 left out)
+    series(OUT / "missing", f"{ROOT}.7", "missing", [even[k] for k in (0, 1, 3, 4)])
+    # mixed orientation: one slice turned
+    folder = OUT / "mixed_orientation"
+    series(folder, f"{ROOT}.8", "mixed", even[:3])
+    slice_file(folder / "turned.dcm", f"{ROOT}.8", "mixed", 3, even[3], pixels(3), number=9, orient=(COL, -ROW))
+    # mixed sizes: one slice of 4x4
+    folder = OUT / "mixed_size"
+    series(folder, f"{ROOT}.9", "sizes", even[:3])
+    slice_file(folder / "bigger.dcm", f"{ROOT}.9", "sizes", 3, even[3], pixels(3, rows=4), number=9)
+    # a transfer syntax dsr does not decode: JPEG 2000 (the frame is not real JPEG 2000 data)
+    folder = OUT / "jpeg2000"
+    folder.mkdir(parents=True)
+    from pydicom.encaps import encapsulate
+    frame = encapsulate([b"\xff\x4f\xff\x51" + bytes(20)])
+    slice_file(folder / "j2k.dcm", f"{ROOT}.10", "j2k", 0, even[0], pixels(0), number=1, syntax=JPEG2000Lossless,
+               encapsulated=frame)
+    total = sum(p.stat().st_size for p in OUT.rglob("*") if p.is_file())
+    print(f"wrote {OUT} ({total} bytes)")
+    print("row", ROW.tolist(), "col", COL.tolist(), "normal", NORMAL.tolist(), "origin", ORIGIN.tolist())
+
+
+if __name__ == "__main__":
+    main()
