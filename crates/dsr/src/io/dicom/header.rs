@@ -52,7 +52,9 @@ pub(super) fn is_dicom_file(path: &Path) -> bool {
 
 /// Opens a whole file (with its pixel data).
 pub(super) fn open_full(path: &Path) -> Result<DefaultDicomObject> {
-    OpenFileOptions::new().open_file(path).map_err(|e| Error::format(path, format!("not a readable DICOM file: {}", crate::error::first_line(&e))))
+    OpenFileOptions::new()
+        .open_file(path)
+        .map_err(|e| Error::format(path, format!("not a readable DICOM file: {}", crate::error::first_line(&e))))
 }
 
 /// Reads the header of one slice file.
@@ -71,14 +73,14 @@ pub(super) fn read(path: &Path) -> Result<SliceHeader> {
 /// The header fields of an opened object.
 pub(super) fn from_object(path: &Path, obj: &DefaultDicomObject) -> Result<SliceHeader> {
     let text = |tag: Tag| -> Option<String> {
-        obj.element_opt(tag).ok().flatten().and_then(|e| e.to_str().ok()).map(|s| s.trim().trim_end_matches('\0').to_string())
-    };
-    let floats = |tag: Tag, name: &str, n: usize| -> Result<Vec<f64>> {
-        let e = obj
-            .element_opt(tag)
+        obj.element_opt(tag)
             .ok()
             .flatten()
-            .ok_or_else(|| Error::format(path, format!("{name} is missing")))?;
+            .and_then(|e| e.to_str().ok())
+            .map(|s| s.trim().trim_end_matches('\0').to_string())
+    };
+    let floats = |tag: Tag, name: &str, n: usize| -> Result<Vec<f64>> {
+        let e = obj.element_opt(tag).ok().flatten().ok_or_else(|| Error::format(path, format!("{name} is missing")))?;
         let v = e.to_multi_float64().map_err(|_| Error::format(path, format!("{name} is not a list of numbers")))?;
         if v.len() != n || v.iter().any(|x| !x.is_finite()) {
             return Err(Error::format(path, format!("{name} must be {n} finite numbers, not {v:?}")));
@@ -134,7 +136,10 @@ pub(super) fn from_object(path: &Path, obj: &DefaultDicomObject) -> Result<Slice
         pixel_spacing: [s[0], s[1]],
         thickness: number(tags::SPACING_BETWEEN_SLICES).or_else(|| number(tags::SLICE_THICKNESS)),
         transfer_syntax: obj.meta().transfer_syntax().to_string(),
-        rescale: [rescale(tags::RESCALE_SLOPE, "RescaleSlope", 1.0)?, rescale(tags::RESCALE_INTERCEPT, "RescaleIntercept", 0.0)?],
+        rescale: [
+            rescale(tags::RESCALE_SLOPE, "RescaleSlope", 1.0)?,
+            rescale(tags::RESCALE_INTERCEPT, "RescaleIntercept", 0.0)?,
+        ],
         samples: int(tags::SAMPLES_PER_PIXEL, "SamplesPerPixel")?.unwrap_or(1),
     })
 }

@@ -53,7 +53,10 @@ pub(super) fn stack(folder: &Path, mut slices: Vec<SliceHeader>) -> Result<Stack
             ));
         }
         if h.samples != 1 {
-            return Err(Error::format(&h.path, format!("SamplesPerPixel is {}: colour images are not volumes", h.samples)));
+            return Err(Error::format(
+                &h.path,
+                format!("SamplesPerPixel is {}: colour images are not volumes", h.samples),
+            ));
         }
         if (h.rows, h.columns) != (first.rows, first.columns) {
             return Err(Error::format(

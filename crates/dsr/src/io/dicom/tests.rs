@@ -70,8 +70,15 @@ fn rle_series_decodes_as_the_uncompressed_one() {
 #[test]
 fn several_series_need_a_choice_and_the_refusal_lists_them() {
     let e = err("two_series", None);
-    for want in ["two_series", "2 DICOM series", "series = ", "1.2.826.0.1.3680043.8.498.19.4", "\"first, 5 slices\" (5 slices)",
-        "1.2.826.0.1.3680043.8.498.19.5", "(3 slices)"] {
+    for want in [
+        "two_series",
+        "2 DICOM series",
+        "series = ",
+        "1.2.826.0.1.3680043.8.498.19.4",
+        "\"first, 5 slices\" (5 slices)",
+        "1.2.826.0.1.3680043.8.498.19.5",
+        "(3 slices)",
+    ] {
         assert!(e.contains(want), "{want}: {e}");
     }
     let g = load("two_series", Some("1.2.826.0.1.3680043.8.498.19.5")).unwrap();
@@ -88,7 +95,10 @@ fn list_series_gives_uid_description_modality_and_counts() {
     let s = list_series(&fixture("two_series")).unwrap();
     assert_eq!(s.len(), 2);
     assert_eq!(s[0].uid, "1.2.826.0.1.3680043.8.498.19.4");
-    assert_eq!((s[0].description.as_str(), s[0].modality.as_str(), s[0].slices, s[0].image), ("first, 5 slices", "CT", 5, [4, 3]));
+    assert_eq!(
+        (s[0].description.as_str(), s[0].modality.as_str(), s[0].slices, s[0].image),
+        ("first, 5 slices", "CT", 5, [4, 3])
+    );
     assert_eq!((s[1].slices, s[1].files.len()), (3, 3));
 }
 
@@ -108,7 +118,10 @@ fn a_missing_slice_is_refused_naming_its_neighbours() {
 #[test]
 fn mixed_orientations_and_sizes_are_refused() {
     let e = err("mixed_orientation", None);
-    assert!(e.contains("mixed orientations") && e.contains("turned.dcm") && e.contains("ImageOrientationPatient"), "{e}");
+    assert!(
+        e.contains("mixed orientations") && e.contains("turned.dcm") && e.contains("ImageOrientationPatient"),
+        "{e}"
+    );
     let e = err("mixed_size", None);
     assert!(e.contains("different sizes") && e.contains("bigger.dcm is 4x4") && e.contains("4x3"), "{e}");
 }

@@ -124,10 +124,15 @@ fn locate(path: &Path, warnings: &mut Vec<String>) -> Result<(ZarrInfo, Vec<Leve
         if shape.len() < 3 || shape[..shape.len() - 3].iter().any(|&s| s != 1) {
             return Err(Error::format(
                 path,
-                format!("the Zarr array has shape {shape:?}; dsr reads 3-D arrays (z, y, x), with leading axes of length 1"),
+                format!(
+                    "the Zarr array has shape {shape:?}; dsr reads 3-D arrays (z, y, x), with leading axes of length 1"
+                ),
             ));
         }
-        let axes = ["z", "y", "x"].iter().map(|n| Axis { name: n.to_string(), kind: "space".into(), unit: String::new() }).collect();
+        let axes = ["z", "y", "x"]
+            .iter()
+            .map(|n| Axis { name: n.to_string(), kind: "space".into(), unit: String::new() })
+            .collect();
         let info = LevelInfo {
             path: String::new(),
             dims: shape_dims(&shape),
@@ -273,15 +278,15 @@ pub fn read(path: &Path, level: Option<usize>, warnings: &mut Vec<String>) -> Re
     }
     let l = &levels[index];
     let data = retrieve(&l.array, s).map_err(|e| {
-        let what = if l.info.path.is_empty() { "the Zarr array".to_string() } else { format!("Zarr array `{}`", l.info.path) };
+        let what =
+            if l.info.path.is_empty() { "the Zarr array".to_string() } else { format!("Zarr array `{}`", l.info.path) };
         Error::format(path, format!("cannot read {what}: {}", crate::error::first_line(&e)))
     })?;
     let mut grid = super::make_grid(path, l.info.dims, data, [1.0; 3], [0.0; 3])?;
     let affine = DAffine3::from_scale(DVec3::from(l.info.voxel_size));
     let affine = DAffine3 { translation: DVec3::from(l.info.origin), ..affine };
-    grid.set_physical_from_index(affine).map_err(|e| {
-        Error::format(path, format!("OME-Zarr coordinateTransformations of level {index}: {e}"))
-    })?;
+    grid.set_physical_from_index(affine)
+        .map_err(|e| Error::format(path, format!("OME-Zarr coordinateTransformations of level {index}: {e}")))?;
     Ok(grid)
 }
 

@@ -84,7 +84,10 @@ pub(super) fn parse(attrs: &Value, file: &Path, warnings: &mut Vec<String>) -> R
     let version = outer_version.or_else(|| ms.get("version").and_then(Value::as_str)).unwrap_or("").to_string();
     let axes = match ms.get("axes") {
         // before 0.4: no axes means z, y, x (0.1, 0.2) ...
-        None => ["z", "y", "x"].iter().map(|n| Axis { name: n.to_string(), kind: "space".into(), unit: String::new() }).collect(),
+        None => ["z", "y", "x"]
+            .iter()
+            .map(|n| Axis { name: n.to_string(), kind: "space".into(), unit: String::new() })
+            .collect(),
         Some(a) => {
             let a = a.as_array().ok_or_else(|| bad("axes", "is not a list"))?;
             a.iter()
@@ -113,14 +116,17 @@ pub(super) fn parse(attrs: &Value, file: &Path, warnings: &mut Vec<String>) -> R
         }
     };
     let n = axes.len();
-    let (ms_scale, ms_translation) = transforms(ms.get("coordinateTransformations"), n, "multiscales[0].coordinateTransformations", file)?;
-    let datasets = ms.get("datasets").and_then(Value::as_array).ok_or_else(|| bad("datasets", "is missing or not a list"))?;
+    let (ms_scale, ms_translation) =
+        transforms(ms.get("coordinateTransformations"), n, "multiscales[0].coordinateTransformations", file)?;
+    let datasets =
+        ms.get("datasets").and_then(Value::as_array).ok_or_else(|| bad("datasets", "is missing or not a list"))?;
     if datasets.is_empty() {
         return Err(bad("datasets", "is empty"));
     }
     let mut out = Vec::new();
     for (i, d) in datasets.iter().enumerate() {
-        let path = d.get("path").and_then(Value::as_str).ok_or_else(|| bad(&format!("datasets[{i}].path"), "is missing"))?;
+        let path =
+            d.get("path").and_then(Value::as_str).ok_or_else(|| bad(&format!("datasets[{i}].path"), "is missing"))?;
         let field = format!("datasets[{i}].coordinateTransformations");
         let (s, t) = transforms(d.get("coordinateTransformations"), n, &field, file)?;
         let scale = (0..n).map(|a| ms_scale[a] * s[a]).collect();
@@ -168,7 +174,9 @@ fn transforms(list: Option<&Value>, n: usize, field: &str, file: &Path) -> Resul
                     translation[a] += v[a];
                 }
             }
-            other => return Err(bad(format!("has a transformation of type `{other}`; dsr reads scale and translation"))),
+            other => {
+                return Err(bad(format!("has a transformation of type `{other}`; dsr reads scale and translation")))
+            }
         }
     }
     Ok((scale, translation))

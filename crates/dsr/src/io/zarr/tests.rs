@@ -127,10 +127,14 @@ fn bad_metadata_is_refused_naming_the_file_and_field() {
     attrs(r#"{"axes": ["y", "x"], "datasets": [{"path": "0"}]}"#);
     let e = read(&g, None, &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains(".zattrs") && e.contains("`axes`"), "{e}");
-    attrs(r#"{"axes": ["z", "y", "x"], "datasets": [{"path": "0", "coordinateTransformations": [{"type": "scale", "scale": [1, 2]}]}]}"#);
+    attrs(
+        r#"{"axes": ["z", "y", "x"], "datasets": [{"path": "0", "coordinateTransformations": [{"type": "scale", "scale": [1, 2]}]}]}"#,
+    );
     let e = read(&g, None, &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains("datasets[0].coordinateTransformations") && e.contains("3 finite numbers"), "{e}");
-    attrs(r#"{"axes": ["z", "y", "x"], "datasets": [{"path": "0", "coordinateTransformations": [{"type": "affine"}]}]}"#);
+    attrs(
+        r#"{"axes": ["z", "y", "x"], "datasets": [{"path": "0", "coordinateTransformations": [{"type": "affine"}]}]}"#,
+    );
     let e = read(&g, None, &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains("type `affine`"), "{e}");
     attrs(r#"{"axes": ["z", "y", "x"], "datasets": [{"path": "0"}]}"#);
