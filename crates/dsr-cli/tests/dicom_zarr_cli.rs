@@ -28,7 +28,7 @@ fn info_on_a_dicom_folder_lists_its_series() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("DICOM folder, 2 series") && out.contains("dims:     4 x 3 x 3"), "{out}");
     // values 2 * (1000 + i + 10 j + 100 k) - 1024
-    assert!(out.contains("range:    976 .. 1426"), "{out}");
+    assert!(out.contains("range:    976 .. 1422"), "{out}");
 }
 
 #[test]

@@ -90,15 +90,19 @@ pub fn is_dicom_file(path: &Path) -> bool {
 }
 
 /// The folder a path names: itself, or a slice file's parent.
-fn folder_of(path: &Path) -> PathBuf {
-    if path.is_dir() {
+///
+/// # Errors
+/// [`Error::Io`] if `path` does not exist (its folder is not read instead).
+fn folder_of(path: &Path) -> Result<PathBuf> {
+    std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    Ok(if path.is_dir() {
         path.to_path_buf()
     } else {
         match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         }
-    }
+    })
 }
 
 /// The headers of every DICOM file in `folder`, grouped by series, files
@@ -147,7 +151,7 @@ fn info(uid: &str, slices: &[SliceHeader]) -> SeriesInfo {
 /// [`Error::Io`] if the folder cannot be listed, [`Error::Format`] if it
 /// holds no DICOM image slices.
 pub fn list_series(path: &Path) -> Result<Vec<SeriesInfo>> {
-    let folder = folder_of(path);
+    let folder = folder_of(path)?;
     Ok(scan(&folder, &mut Vec::new())?.iter().map(|(uid, s)| info(uid, s)).collect())
 }
 
@@ -168,7 +172,7 @@ fn describe(series: &BTreeMap<String, Vec<SliceHeader>>) -> String {
 /// module docs, a missing or malformed tag, an unknown `series`, several
 /// series and no `series`; [`Error::TooLarge`] past the memory limit.
 pub fn read(path: &Path, series: Option<&str>, warnings: &mut Vec<String>) -> Result<Grid> {
-    let folder = folder_of(path);
+    let folder = folder_of(path)?;
     if path.is_file() && !header::is_dicom_file(path) {
         return Err(Error::format(path, "not a DICOM file (no `DICM` at byte 128)"));
     }

@@ -138,6 +138,9 @@ fn non_dicom_inputs_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let e = read(dir.path(), None, &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains("no DICOM image slices"), "{e}");
+    // a missing slice file is not read as its folder
+    let gone = fixture("oblique/gone.dcm");
+    assert!(matches!(read(&gone, None, &mut Vec::new()), Err(Error::Io { .. })));
     let p = dir.path().join("x.dcm");
     std::fs::write(&p, b"not dicom").unwrap();
     let e = read(&p, None, &mut Vec::new()).unwrap_err().to_string();

@@ -163,15 +163,15 @@ fn transforms(list: Option<&Value>, n: usize, field: &str, file: &Path) -> Resul
             // a scale after a translation would scale it too; the spec puts the scale first
             "scale" => {
                 let s = values("scale")?;
-                for a in 0..n {
-                    scale[a] *= s[a];
-                    translation[a] *= s[a];
+                for ((sc, t), v) in scale.iter_mut().zip(translation.iter_mut()).zip(&s) {
+                    *sc *= v;
+                    *t *= v;
                 }
             }
             "translation" => {
                 let v = values("translation")?;
-                for a in 0..n {
-                    translation[a] += v[a];
+                for (t, v) in translation.iter_mut().zip(&v) {
+                    *t += v;
                 }
             }
             other => {
