@@ -19,6 +19,12 @@
 //! | `.tif`, `.tiff`, `folder/*.tif` | [`tiff`] | OME-XML `PhysicalSizeX/Y/Z` (µm), else 1 with a warning |
 //!
 //! `docs/formats.md` says what the MRC, VTK and TIFF readers accept and refuse.
+//! | a folder, `.dcm` (or any file with `DICM` at byte 128) | [`dicom`] | ImageOrientationPatient, PixelSpacing, the slices' ImagePositionPatient (LPS → RAS) |
+//! | `.zarr` folders (or one holding `.zarray`, `.zgroup`, `zarr.json`) | [`zarr`] | OME-Zarr `coordinateTransformations` (scale, translation) |
+//!
+//! A folder is a Zarr array or image if [`zarr::is_zarr`] says so, else a
+//! DICOM series. Choices ([`LoadOptions`]): `series` for DICOM, `level`
+//! for OME-Zarr.
 //!
 //! # Conventions
 //! * Samples of every type (8/16/32-bit signed and unsigned integers, `f32`,
@@ -33,6 +39,7 @@
 //!   ([`crate::output::write_atomic`]) and store `f32`; what they write loads
 //!   back into an identical [`Grid`] (for raw files, given the same dims).
 
+pub mod dicom;
 mod dtype;
 pub mod mrc;
 pub mod nifti;
@@ -43,6 +50,7 @@ mod samples;
 mod stream;
 pub mod tiff;
 pub mod vtk;
+pub mod zarr;
 
 use std::path::Path;
 
@@ -79,6 +87,10 @@ pub enum VolumeFormat {
     VtkLegacy,
     /// TIFF stack, one z slice per page (`.tif`, `.tiff`, `.ome.tif`).
     Tiff,
+    /// A DICOM series: a folder of slices or one slice file (`.dcm`).
+    Dicom,
+    /// A Zarr array or OME-Zarr image (a `.zarr` folder).
+    Zarr,
 }
 
 /// How to read one file beyond what its name says: the layout of a
@@ -232,6 +244,24 @@ pub const FORMATS: &[Format] = &[
         read: |path, _, _, warnings| tiff::read_file(path, warnings),
         write: None,
     },
+    Format {
+        name: "DICOM",
+        extensions: &[(".dcm", VolumeFormat::Dicom)],
+        gzip: None,
+        note: Some("or a folder of slices"),
+        options: &["series"],
+        read: |path, o, _, w| dicom::read(path, o.series.as_deref(), w),
+        write: None,
+    },
+    Format {
+        name: "Zarr",
+        extensions: &[(".zarr", VolumeFormat::Zarr)],
+        gzip: None,
+        note: Some("a folder, v2 or v3, OME-Zarr"),
+        options: &["level"],
+        read: |path, o, _, w| zarr::read(path, o.level, w),
+        write: None,
+    },
 ];
 
 /// What a file name says: its table row, the kind and whether it had the
@@ -250,6 +280,21 @@ fn lookup(path: &Path) -> Option<(&'static Format, VolumeFormat, bool)> {
     } else {
         Some((row, kind, false))
     }
+}
+
+/// What a path's content says, before its name: a Zarr folder, another
+/// folder (a DICOM series), or a file of unknown extension with the DICOM
+/// preamble.
+fn by_content(path: &Path) -> Option<(&'static Format, VolumeFormat, bool)> {
+    let kind = if zarr::is_zarr(path) {
+        VolumeFormat::Zarr
+    } else if path.is_dir() || (lookup(path).is_none() && dicom::is_dicom_file(path)) {
+        VolumeFormat::Dicom
+    } else {
+        return None;
+    };
+    let row = FORMATS.iter().find(|row| row.extensions.iter().any(|&(_, k)| k == kind))?;
+    Some((row, kind, false))
 }
 
 impl VolumeFormat {
@@ -326,7 +371,7 @@ pub fn load_volume_with(path: &Path, options: &LoadOptions, warnings: &mut Vec<S
         }
         return tiff::read_pattern(path, warnings);
     }
-    match lookup(path) {
+    match by_content(path).or_else(|| lookup(path)) {
         Some((row, _, gz)) => {
             if let Some(bad) = options.chosen().into_iter().find(|c| !row.options.contains(c)) {
                 return Err(Error::format(path, format!("`{bad}` does not apply to {} files", row.name)));
@@ -436,6 +481,8 @@ mod tests {
             ("a.nii.gz", Some(NiftiGz)),
             ("a.npy", Some(Npy)),
             ("a.npy.gz", None),
+            ("a.DCM", Some(Dicom)),
+            ("a.zarr", Some(Zarr)),
             ("a.txt", None),
             ("raw", None),
         ];
@@ -512,7 +559,8 @@ mod tests {
         assert_eq!(
             supported_extensions(),
             ".raw, .raw.gz, .dat, .bin, .vol (headerless, need dims and dtype), .nrrd, .nhdr, .nii, .nii.gz, .npy, \
-             .mrc, .map, .ccp4, .rec, .vti, .vtk, .tif, .tiff (pages are z slices; also \"folder/*.tif\")"
+             .mrc, .map, .ccp4, .rec, .vti, .vtk, .tif, .tiff (pages are z slices; also \"folder/*.tif\"), \
+             .dcm (or a folder of slices), .zarr (a folder, v2 or v3, OME-Zarr)"
         );
         assert_eq!(writable_extensions(), ".npy, .nrrd, .nii, .nii.gz, .mrc, .vti, .raw, .raw.gz");
         for row in FORMATS {
