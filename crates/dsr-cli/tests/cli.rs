@@ -191,7 +191,7 @@ fn nrrd(dir: &Path, fields: &str) {
 /// Writes `v.npy` (format 1.0) with the given header dict and data.
 fn npy(dir: &Path, header: &str, data: &[u8]) {
     let mut h = header.to_string();
-    while (10 + h.len() + 1) % 64 != 0 {
+    while !(10 + h.len() + 1).is_multiple_of(64) {
         h.push(' ');
     }
     h.push('\n');

@@ -1,6 +1,7 @@
 //! `dsr info` on a DICOM folder and an OME-Zarr image, and a render of a
 //! DICOM series chosen with `series` in a scene (fixtures of
 //! `testdata/volumes/dicom` and `testdata/volumes/zarr`).
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

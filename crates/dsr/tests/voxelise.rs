@@ -186,7 +186,8 @@ fn truncated_and_corrupted_files_never_panic() {
                 let specials = [b'-', b'9', b'\n', b' ', 0xff, 0, b'e', b'.'];
                 for _ in 0..1 + rng.next() % 4 {
                     let at = rng.next() as usize % b.len();
-                    b[at] = if rng.next() % 2 == 0 { rng.next() as u8 } else { specials[rng.next() as usize % 8] };
+                    b[at] =
+                        if rng.next().is_multiple_of(2) { rng.next() as u8 } else { specials[rng.next() as usize % 8] };
                 }
             }
             std::fs::write(&path, &b).unwrap();

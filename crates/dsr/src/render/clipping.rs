@@ -63,7 +63,7 @@ impl Tracer<'_, '_> {
     /// range, or a capped clip plane.
     #[inline]
     fn closed(&self, end: ClipEnd) -> bool {
-        end.by.map_or(true, |(ci, _)| self.prep.scene().clips[ci].cap)
+        end.by.is_none_or(|(ci, _)| self.prep.scene().clips[ci].cap)
     }
 
     /// The first visible hit on clipped surface `si` along world `ray` in

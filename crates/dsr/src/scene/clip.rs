@@ -54,7 +54,7 @@ pub struct Clip {
 impl Clip {
     /// Whether this clip cuts volume `v`.
     pub fn cuts(&self, v: usize) -> bool {
-        self.volumes.as_ref().map_or(true, |vs| vs.contains(&v))
+        self.volumes.as_ref().is_none_or(|vs| vs.contains(&v))
     }
 
     /// The six half-spaces that keep the inside of the box `[lo, hi]`.

@@ -175,7 +175,7 @@ pub fn orbit_camera(
     fov_degrees: f64,
 ) -> Result<Camera> {
     let what = format!("orbit (azimuth {azimuth_degrees}, elevation {elevation_degrees})");
-    if !azimuth_degrees.is_finite() || !(elevation_degrees.abs() < 90.0) {
+    if !azimuth_degrees.is_finite() || elevation_degrees.is_nan() || elevation_degrees.abs() >= 90.0 {
         return Err(Error::invalid(format!(
             "{what}: the azimuth must be finite and the elevation within (-90, 90) degrees (use the top or bottom view)"
         )));

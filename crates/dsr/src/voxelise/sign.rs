@@ -112,7 +112,7 @@ pub(crate) fn label_regions(
         stack.push(seed as u32);
         while let Some(s) = stack.pop() {
             visited += 1;
-            if visited % (1 << 20) == 0 && cancel.load(Ordering::Relaxed) {
+            if visited.is_multiple_of(1 << 20) && cancel.load(Ordering::Relaxed) {
                 return Err(Error::Cancelled);
             }
             let s = s as usize;
@@ -193,7 +193,7 @@ pub(crate) fn label_certified(
         stack.push(seed as u32);
         while let Some(s) = stack.pop() {
             visited += 1;
-            if visited % (1 << 20) == 0 && cancel.load(Ordering::Relaxed) {
+            if visited.is_multiple_of(1 << 20) && cancel.load(Ordering::Relaxed) {
                 return Err(Error::Cancelled);
             }
             let s = s as usize;

@@ -256,7 +256,7 @@ fn binary_garbage_is_refused_cleanly() {
     let e = load_volume(&p, None).unwrap_err().to_string();
     assert!(e.contains("junk.nrrd") && e.contains("line 1"), "{e}");
     let mut long = b"NRRD0004\n".to_vec();
-    long.extend(std::iter::repeat(b'a').take(100_000));
+    long.extend(std::iter::repeat_n(b'a', 100_000));
     let p = write_file(dir.path(), "long.nrrd", "", &long);
     let e = load_volume(&p, None).unwrap_err().to_string();
     assert!(e.contains("line 2") && e.contains("longer than"), "{e}");

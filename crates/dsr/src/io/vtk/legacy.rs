@@ -155,7 +155,7 @@ pub fn read(bytes: &[u8], path: &Path, array: Option<&str>) -> Result<Grid> {
                 if !table.to_ascii_uppercase().starts_with("LOOKUP_TABLE") {
                     return Err(bad(format!("SCALARS {name} is not followed by a LOOKUP_TABLE line")));
                 }
-                let wanted = array.map_or(true, |a| a == name);
+                let wanted = array.is_none_or(|a| a == name);
                 let what = format!("SCALARS {name}");
                 if wanted {
                     check_volume_size(path, d, scalar, 1)?;

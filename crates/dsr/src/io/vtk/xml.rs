@@ -216,7 +216,7 @@ fn rfind(hay: &[u8], needle: &[u8]) -> Option<usize> {
 /// whole encoding both decode to the same byte stream.
 fn decode_base64(text: &[u8], path: &Path, what: &str) -> Result<Vec<u8>> {
     let clean: Vec<u8> = text.iter().copied().filter(|b| !b.is_ascii_whitespace()).collect();
-    if clean.len() % 4 != 0 {
+    if !clean.len().is_multiple_of(4) {
         return Err(Error::format(path, format!("{what}: base64 data of {} characters is cut short", clean.len())));
     }
     let mut out = Vec::with_capacity(clean.len() / 4 * 3);
