@@ -26,10 +26,10 @@ def test_missing_files_are_file_not_found(tmp_path):
         dsr.Scene.load(tmp_path / "nope.toml")
 
 
-def test_a_directory_is_an_os_error(tmp_path):
+def test_a_folder_is_read_as_a_dicom_series_and_an_empty_one_is_refused(tmp_path):
     d = tmp_path / "dir.npy"
     d.mkdir()
-    with pytest.raises(OSError):
+    with pytest.raises(dsr.FormatError, match="dir.npy: no DICOM image slices in this folder"):
         dsr.load_volume(d)
 
 
