@@ -3,7 +3,7 @@
 DICOM reader is tested on, with pydicom (an independent writer).
 
 Provenance: written by this script with pydicom 3.0 and numpy 2; rerun with
-    python3 -m venv /tmp/venv && /tmp/venv/bin/pip install pydicom numpy
+    python3 -m venv /tmp/venv && /tmp/venv/bin/pip install pydicom numpy nibabel
     /tmp/venv/bin/python testdata/volumes/make_dicom_fixtures.py
 The output is deterministic (fixed UIDs, dates and shuffles).
 
@@ -99,6 +99,114 @@ def series(folder, uid, desc, positions, *, names=None, shuffle_seed=1, **kw):
                    number=len(positions) - k, **kw)
 
 
+# The phantom: a bigger series that renders, the same volume as a NIfTI
+# file (nibabel) and as one enhanced multi-frame file. Its geometry is
+# dyadic (multiples of 1/64 mm) so the DICOM decimal strings, the f64 dsr
+# computes and the f32 of the NIfTI sform are all the same numbers:
+#   r = (55, 30, 11)/64, c = (-32, 52, 19)/64 (the oblique frame above,
+#   rounded; unit and orthogonal within 1%), PixelSpacing [0.75, 0.5],
+#   slice step s = (0, -33, 90)/64 (about 1.5 mm along r x c), first
+#   position (-12.5, 30.25, 7.0), 20 columns x 16 rows x 12 slices.
+PH_ROW = np.array([55, 30, 11]) / 64
+PH_COL = np.array([-32, 52, 19]) / 64
+PH_STEP = np.array([0, -33, 90]) / 64
+PH_ORIGIN = np.array([-12.5, 30.25, 7.0])
+PH_SPACING = (0.75, 0.5)
+PH_DIMS = (20, 16, 12)  # columns (i), rows (j), slices (k)
+
+
+def phantom_stored():
+    """Stored uint16 values [k, j, i]: two blobs of different sizes, off
+    centre, so a mirrored or transposed volume looks different."""
+    k, j, i = np.mgrid[0:PH_DIMS[2], 0:PH_DIMS[1], 0:PH_DIMS[0]].astype(float)
+    big = np.exp(-(((i - 7) / 4.5) ** 2 + ((j - 8) / 4.0) ** 2 + ((k - 5) / 3.5) ** 2))
+    small = np.exp(-(((i - 14) / 2.5) ** 2 + ((j - 5) / 2.5) ** 2 + ((k - 8) / 2.0) ** 2))
+    return np.round(1000 + 1500 * big + 1200 * small).astype(np.uint16)
+
+
+def phantom_series(folder, uid):
+    stored = phantom_stored()
+    folder.mkdir(parents=True, exist_ok=True)
+    order = list(range(PH_DIMS[2]))
+    random.Random(7).shuffle(order)
+    for n, k in enumerate(order):
+        slice_file(folder / f"ph{n:02d}", uid, "phantom 20x16x12", k, PH_ORIGIN + k * PH_STEP, stored[k],
+                   number=n + 1, orient=(PH_ROW, PH_COL), spacing=PH_SPACING)
+
+
+def phantom_nifti(path):
+    import nibabel as nib
+    # RAS affine = diag(-1, -1, 1) x the LPS one; data indexed [i, j, k]
+    lps = np.eye(4)
+    lps[:3, 0] = PH_ROW * PH_SPACING[1]
+    lps[:3, 1] = PH_COL * PH_SPACING[0]
+    lps[:3, 2] = PH_STEP
+    lps[:3, 3] = PH_ORIGIN
+    ras = np.diag([-1.0, -1.0, 1.0, 1.0]) @ lps
+    values = (2.0 * phantom_stored().astype(np.float32) - 1024.0).transpose(2, 1, 0)
+    img = nib.Nifti1Image(values.astype(np.float32), ras)
+    img.set_qform(None, code=0)
+    img.set_sform(ras, code=1)
+    nib.save(img, str(path))
+
+
+def enhanced_file(path, uid, *, per_frame_groups=True):
+    """The phantom as one Enhanced CT Image file: frames in a shuffled
+    order, each placed by its PlanePositionSequence; orientation, pixel
+    measures and rescale in the shared functional groups."""
+    from pydicom.sequence import Sequence
+    stored = phantom_stored()
+    order = list(range(PH_DIMS[2]))
+    random.Random(11).shuffle(order)
+    enhanced_ct = "1.2.840.10008.5.1.4.1.1.2.1"
+    meta = FileMetaDataset()
+    meta.MediaStorageSOPClassUID = enhanced_ct
+    meta.MediaStorageSOPInstanceUID = f"{uid}.1"
+    meta.TransferSyntaxUID = ExplicitVRLittleEndian
+    meta.ImplementationClassUID = f"{ROOT}.0"
+    ds = Dataset()
+    ds.file_meta = meta
+    ds.SOPClassUID = enhanced_ct
+    ds.SOPInstanceUID = meta.MediaStorageSOPInstanceUID
+    ds.StudyInstanceUID = f"{ROOT}.1"
+    ds.SeriesInstanceUID = uid
+    ds.SeriesDescription = "phantom, enhanced multi-frame"
+    ds.Modality = "CT"
+    ds.PatientName = "Test^Fixture"
+    ds.PatientID = "dsr-19"
+    ds.StudyDate = "20260101"
+    ds.InstanceNumber = 1
+    ds.NumberOfFrames = len(order)
+    ds.Rows, ds.Columns = PH_DIMS[1], PH_DIMS[0]
+    ds.SamplesPerPixel = 1
+    ds.PhotometricInterpretation = "MONOCHROME2"
+    ds.BitsAllocated = 16
+    ds.BitsStored = 16
+    ds.HighBit = 15
+    ds.PixelRepresentation = 0
+
+    def item(**tags):
+        d = Dataset()
+        for k, v in tags.items():
+            setattr(d, k, v)
+        return d
+
+    shared = item(
+        PixelMeasuresSequence=Sequence([item(PixelSpacing=list(PH_SPACING), SliceThickness=1.5)]),
+        PlaneOrientationSequence=Sequence([item(ImageOrientationPatient=list(PH_ROW) + list(PH_COL))]),
+        PixelValueTransformationSequence=Sequence([item(RescaleSlope=2, RescaleIntercept=-1024,
+                                                        RescaleType="HU")]),
+    )
+    ds.SharedFunctionalGroupsSequence = Sequence([shared])
+    if per_frame_groups:
+        ds.PerFrameFunctionalGroupsSequence = Sequence([
+            item(PlanePositionSequence=Sequence([item(ImagePositionPatient=list(PH_ORIGIN + k * PH_STEP))]))
+            for k in order
+        ])
+    ds.PixelData = b"".join(stored[k].astype("<u2").tobytes() for k in order)
+    ds.save_as(path, enforce_file_format=True)
+
+
 def main():
     if OUT.exists():
         shutil.rmtree(OUT)
@@ -131,6 +239,14 @@ def main():
     frame = encapsulate([b"\xff\x4f\xff\x51" + bytes(20)])
     slice_file(folder / "j2k.dcm", f"{ROOT}.10", "j2k", 0, even[0], pixels(0), number=1, syntax=JPEG2000Lossless,
                encapsulated=frame)
+    # the phantom, three ways
+    phantom_series(OUT / "phantom", f"{ROOT}.11")
+    phantom_nifti(OUT / "phantom_ras.nii")
+    (OUT / "enhanced").mkdir(parents=True)
+    enhanced_file(OUT / "enhanced" / "phantom_enhanced.dcm", f"{ROOT}.12")
+    # a legacy multi-frame file (no per-frame positions): refused
+    (OUT / "legacy_multiframe").mkdir(parents=True)
+    enhanced_file(OUT / "legacy_multiframe" / "frames.dcm", f"{ROOT}.13", per_frame_groups=False)
     total = sum(p.stat().st_size for p in OUT.rglob("*") if p.is_file())
     print(f"wrote {OUT} ({total} bytes)")
     print("row", ROW.tolist(), "col", COL.tolist(), "normal", NORMAL.tolist(), "origin", ORIGIN.tolist())

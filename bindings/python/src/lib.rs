@@ -49,6 +49,8 @@ fn _dsr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<render::RenderResult>()?;
     m.add_class::<view::Viewer>()?;
     m.add_function(wrap_pyfunction!(volume::load_volume, m)?)?;
+    m.add_function(wrap_pyfunction!(volume::list_series, m)?)?;
+    m.add_function(wrap_pyfunction!(volume::list_levels, m)?)?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(set_max_memory, m)?)?;
     m.add_function(wrap_pyfunction!(max_memory, m)?)?;

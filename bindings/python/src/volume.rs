@@ -3,12 +3,13 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use dsr::io::{DType, Endian, RawDesc};
+use dsr::io::{DType, Endian, LoadOptions, RawDesc};
 use dsr::scene::desc::Orientation;
 use dsr::setting::parse_setting;
 use numpy::{PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::convert;
 use crate::errors::IntoPyResult as _;
@@ -172,25 +173,37 @@ impl Volume {
     }
 }
 
-/// Loads a volume file, choosing the format by extension.
+/// Loads a volume file (or folder), choosing the format by its name and
+/// content.
 ///
 /// Self-describing formats: ``.nrrd``, ``.nhdr``, ``.nii``, ``.nii.gz``,
-/// ``.npy`` (a 3-D array of shape ``(nz, ny, nx)``). Headerless raw files
-/// (``.raw``, ``.raw.gz``, ``.dat``, ``.bin``, ``.vol``, or any other name)
-/// need ``dims=(nx, ny, nz)`` (x fastest in the file) and ``dtype`` (``"u8"``,
-/// ``"uint16"``, ``numpy.int16``, ...: u8 i8 u16 i16 u32 i32 f32 f64), and may
-/// give ``endian`` (``"little"`` or ``"big"``) and ``header_bytes`` to skip;
-/// these are ignored for self-describing formats. ``orientation="ignore"``
-/// drops the file's rotation, flips and shear (axis-aligned, same spacing
-/// and origin; the default ``"file"`` keeps them). ``spacing`` and ``origin``
-/// override the file's: the lengths of the index axes (their directions are
-/// kept) and the world position of sample ``(0, 0, 0)``.
+/// ``.npy`` (a 3-D array of shape ``(nz, ny, nx)``), MRC / CCP4 (``.mrc``,
+/// ``.map``, ``.ccp4``, ``.rec``, and their ``.gz`` forms), VTK (``.vti``,
+/// legacy ``.vtk``; ``array`` names the point-data array, default the
+/// first), TIFF stacks (``.tif``, ``.tiff``, ``.ome.tif``, or a pattern
+/// ``"folder/*.tif"``), DICOM (a folder of slices, one slice file, or an
+/// enhanced multi-frame file; ``series`` chooses a folder's series by
+/// SeriesInstanceUID, see :func:`list_series`) and Zarr / OME-Zarr (a
+/// ``.zarr`` folder; ``level`` chooses a multiscale level, 0 the finest,
+/// see :func:`list_levels`). Headerless raw files (``.raw``, ``.raw.gz``,
+/// ``.dat``, ``.bin``, ``.vol``, or any other name) need ``dims=(nx, ny,
+/// nz)`` (x fastest in the file) and ``dtype`` (``"u8"``, ``"uint16"``,
+/// ``numpy.int16``, ...: u8 i8 u16 i16 u32 i32 f32 f64), and may give
+/// ``endian`` (``"little"`` or ``"big"``) and ``header_bytes`` to skip; these
+/// are ignored for self-describing formats. A format refuses a choice
+/// (``series``, ``level``, ``array``) it has no use for.
+/// ``orientation="ignore"`` drops the file's rotation, flips and shear
+/// (axis-aligned, same spacing and origin; the default ``"file"`` keeps
+/// them). ``spacing`` and ``origin`` override the file's: the lengths of the
+/// index axes (their directions are kept) and the world position of sample
+/// ``(0, 0, 0)``. What a reader warns of (a TIFF without a voxel size, a
+/// skipped file of a DICOM folder) is issued as a ``UserWarning``.
 ///
 /// Raises ``FileNotFoundError`` / ``OSError`` if the file cannot be read,
 /// ``dsr.FormatError`` if it is malformed, ``ValueError`` for bad arguments
 /// and ``MemoryError`` if it exceeds the memory limit.
 #[pyfunction]
-#[pyo3(signature = (path, *, dims = None, dtype = None, endian = "little", header_bytes = 0, spacing = None, origin = None, orientation = "file"))]
+#[pyo3(signature = (path, *, dims = None, dtype = None, endian = "little", header_bytes = 0, spacing = None, origin = None, orientation = "file", series = None, level = None, array = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn load_volume(
     py: Python<'_>,
@@ -202,6 +215,9 @@ pub fn load_volume(
     spacing: Option<&Bound<'_, PyAny>>,
     origin: Option<&Bound<'_, PyAny>>,
     orientation: &str,
+    series: Option<String>,
+    level: Option<i64>,
+    array: Option<String>,
 ) -> PyResult<Volume> {
     let endian: Endian = endian.parse().py()?;
     let orientation: Orientation = parse_setting(orientation, "orientation").py()?;
@@ -218,9 +234,22 @@ pub fn load_volume(
             return Err(PyValueError::new_err("dtype needs dims=(nx, ny, nz) too (raw files carry neither)"))
         }
     };
+    let level = match level {
+        Some(l) if l < 0 => return Err(PyValueError::new_err(format!("level = {l} must not be negative"))),
+        l => l.map(|l| l as usize),
+    };
     let spacing = spacing.map(convert::spacing).transpose()?;
     let origin = origin.map(|o| convert::vec3(o, "origin")).transpose()?;
-    let mut grid = py.detach(|| dsr::io::load_volume(&path, raw.as_ref())).py()?;
+    let options = LoadOptions { raw, series, level, array };
+    let (mut grid, warnings) = py
+        .detach(|| {
+            let mut warnings = Vec::new();
+            dsr::io::load_volume_with(&path, &options, &mut warnings).map(|g| (g, warnings))
+        })
+        .py()?;
+    for w in warnings {
+        PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &std::ffi::CString::new(w)?, 1)?;
+    }
     if orientation == Orientation::Ignore {
         grid.axis_aligned();
     }
@@ -231,6 +260,58 @@ pub fn load_volume(
         grid.set_origin(o).py()?;
     }
     Ok(Volume { grid: Arc::new(grid) })
+}
+
+/// The DICOM series of a folder (or of the folder of one slice file), one
+/// dict per series sorted by UID: ``uid`` (what ``load_volume(...,
+/// series=)`` takes), ``description``, ``modality``, ``slices`` (frames of an
+/// enhanced file count one each), ``image`` (columns, rows) and ``files``.
+///
+/// Raises ``OSError`` if the folder cannot be read and ``dsr.FormatError``
+/// if it holds no DICOM image slices.
+#[pyfunction]
+pub fn list_series(py: Python<'_>, path: PathBuf) -> PyResult<Vec<Py<PyDict>>> {
+    let series = py.detach(|| dsr::io::dicom::list_series(&path)).py()?;
+    series
+        .into_iter()
+        .map(|s| {
+            let d = PyDict::new(py);
+            d.set_item("uid", s.uid)?;
+            d.set_item("description", s.description)?;
+            d.set_item("modality", s.modality)?;
+            d.set_item("slices", s.slices)?;
+            d.set_item("image", (s.image[0], s.image[1]))?;
+            d.set_item("files", s.files)?;
+            Ok(d.unbind())
+        })
+        .collect()
+}
+
+/// The levels of a Zarr array or OME-Zarr image, finest first, one dict
+/// each: ``level`` (what ``load_volume(..., level=)`` takes), ``path`` (the
+/// array in the group), ``dims`` (x, y, z), ``voxel_size``, ``origin``,
+/// ``data_type`` and ``shape`` (in the array's own axis order).
+///
+/// Raises ``OSError`` if the folder cannot be read and ``dsr.FormatError``
+/// for what ``load_volume`` refuses (other than the memory limit).
+#[pyfunction]
+pub fn list_levels(py: Python<'_>, path: PathBuf) -> PyResult<Vec<Py<PyDict>>> {
+    let info = py.detach(|| dsr::io::zarr::list_levels(&path)).py()?;
+    info.levels
+        .into_iter()
+        .enumerate()
+        .map(|(n, l)| {
+            let d = PyDict::new(py);
+            d.set_item("level", n)?;
+            d.set_item("path", l.path)?;
+            d.set_item("dims", (l.dims[0], l.dims[1], l.dims[2]))?;
+            d.set_item("voxel_size", (l.voxel_size[0], l.voxel_size[1], l.voxel_size[2]))?;
+            d.set_item("origin", (l.origin[0], l.origin[1], l.origin[2]))?;
+            d.set_item("data_type", l.data_type)?;
+            d.set_item("shape", l.shape)?;
+            Ok(d.unbind())
+        })
+        .collect()
 }
 
 fn raw_dims(obj: &Bound<'_, PyAny>) -> PyResult<[usize; 3]> {

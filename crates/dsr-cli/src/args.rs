@@ -37,8 +37,9 @@ as `dsr info` suggests), the --view camera (default iso) framing that surface, a
 left, smooth normals, no shadows, 800x800 pixels, adaptive 3x3 anti-aliasing. Views follow the world frame, RAS+ \
 for medical data: front looks from anterior (+y), left from the subject's left (-x), top from superior (+z).")]
 pub struct RenderArgs {
-    /// A TOML scene file (.toml), or a volume file for a quick look (any other extension: .nrrd, .nhdr,
-    /// .nii, .nii.gz, .npy, .mrc, .vti, .vtk, .tif; .raw and others with --dims and --dtype).
+    /// A TOML scene file (.toml), or a volume for a quick look (any other extension: .nrrd, .nhdr,
+    /// .nii, .nii.gz, .npy, .mrc, .mrc.gz, .vti, .vtk, .tif, a DICOM folder or .dcm slice, a .zarr folder;
+    /// .raw and others with --dims and --dtype).
     #[arg(value_name = "SCENE|VOLUME")]
     pub input: PathBuf,
     /// Output PNG.

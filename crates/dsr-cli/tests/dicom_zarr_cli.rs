@@ -85,3 +85,32 @@ fn a_scene_renders_the_dicom_series_it_chooses() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains(FIRST) && err.contains(SECOND) && err.contains("series = "), "{err}");
 }
+
+/// The check: a phantom written slice by slice (shuffled names, an
+/// oblique orientation) renders exactly like the same phantom stored as
+/// NIfTI with the equivalent RAS affine, and so does its enhanced
+/// multi-frame copy, in a framed view and from the subject's left.
+#[test]
+fn the_dicom_phantom_renders_exactly_like_its_nifti_copy() {
+    let dir = tempfile::tempdir().unwrap();
+    for view in ["iso", "left"] {
+        let render = |input: &str, name: &str| {
+            let out = dir.path().join(format!("{name}-{view}.png"));
+            let o = dsr()
+                .args(["render", &fixture(input), "--iso", "1500", "--view", view, "--shadows", "fast"])
+                .args(["--width", "96", "--height", "80", "--quiet", "-o", out.to_str().unwrap()])
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{input}: {}", String::from_utf8_lossy(&o.stderr));
+            dsr::image::read_png_srgb8(&out).unwrap()
+        };
+        let nifti = render("dicom/phantom_ras.nii", "nifti");
+        let series = render("dicom/phantom", "series");
+        let enhanced = render("dicom/enhanced/phantom_enhanced.dcm", "enhanced");
+        let background = &nifti.2[0..3];
+        let hit = nifti.2.chunks(3).filter(|p| p != &background).count();
+        assert!(hit > 96 * 80 / 20, "{view}: the phantom covers only {hit} pixels");
+        assert!(series == nifti, "{view}: the DICOM series renders differently from the NIfTI copy");
+        assert!(enhanced == nifti, "{view}: the enhanced file renders differently from the NIfTI copy");
+    }
+}

@@ -14,13 +14,13 @@
 //! | `.nrrd`, `.nhdr`               | [`nrrd`]  | `spacings` / `space directions`, `space origin` |
 //! | `.nii`, `.nii.gz`              | [`nifti`] | `pixdim[1..4]`, `qoffset` (or the sform translation) |
 //! | `.npy`                         | [`npy`]   | none                                      |
-//! | `.mrc`, `.map`, `.ccp4`, `.rec` | [`mrc`]  | `cella / mx..`, `origin` (else `nxstart..`); `mapc/mapr/maps` axis order |
+//! | `.mrc`, `.map`, `.ccp4`, `.rec` (and `.gz`) | [`mrc`] | `cella / mx..`, `origin` (else `nxstart..`); `mapc/mapr/maps` axis order |
 //! | `.vti`, `.vtk`                 | [`vtk`]   | `Spacing`, `Origin`, `Direction` (`.vti`); `SPACING`, `ORIGIN` (`.vtk`) |
 //! | `.tif`, `.tiff`, `folder/*.tif` | [`tiff`] | OME-XML `PhysicalSizeX/Y/Z` (µm), else 1 with a warning |
-//!
-//! `docs/formats.md` says what the MRC, VTK and TIFF readers accept and refuse.
 //! | a folder, `.dcm` (or any file with `DICM` at byte 128) | [`dicom`] | ImageOrientationPatient, PixelSpacing, the slices' ImagePositionPatient (LPS → RAS) |
 //! | `.zarr` folders (or one holding `.zarray`, `.zgroup`, `zarr.json`) | [`zarr`] | OME-Zarr `coordinateTransformations` (scale, translation) |
+//!
+//! `docs/formats.md` says what each of these readers accepts and refuses.
 //!
 //! A folder is a Zarr array or image if [`zarr::is_zarr`] says so, else a
 //! DICOM series. Choices ([`LoadOptions`]): `series` for DICOM, `level`
@@ -41,6 +41,8 @@
 
 pub mod dicom;
 mod dtype;
+#[cfg(test)]
+mod fixtures;
 pub mod mrc;
 pub mod nifti;
 pub mod npy;
@@ -81,6 +83,9 @@ pub enum VolumeFormat {
     Npy,
     /// MRC2014 / CCP4 map (`.mrc`, `.map`, `.ccp4`, `.rec`).
     Mrc,
+    /// Gzip-compressed MRC / CCP4 map (`.mrc.gz`, `.map.gz`, ...), as EMDB
+    /// distributes its maps.
+    MrcGz,
     /// VTK XML image data (`.vti`).
     Vti,
     /// Legacy VTK `STRUCTURED_POINTS` (`.vtk`).
@@ -217,7 +222,7 @@ pub const FORMATS: &[Format] = &[
             (".ccp4", VolumeFormat::Mrc),
             (".rec", VolumeFormat::Mrc),
         ],
-        gzip: None,
+        gzip: Some(VolumeFormat::MrcGz),
         note: None,
         options: &[],
         read: |path, _, _, warnings| mrc::read_file(path, warnings),
@@ -559,10 +564,10 @@ mod tests {
         assert_eq!(
             supported_extensions(),
             ".raw, .raw.gz, .dat, .bin, .vol (headerless, need dims and dtype), .nrrd, .nhdr, .nii, .nii.gz, .npy, \
-             .mrc, .map, .ccp4, .rec, .vti, .vtk, .tif, .tiff (pages are z slices; also \"folder/*.tif\"), \
+             .mrc, .mrc.gz, .map, .ccp4, .rec, .vti, .vtk, .tif, .tiff (pages are z slices; also \"folder/*.tif\"), \
              .dcm (or a folder of slices), .zarr (a folder, v2 or v3, OME-Zarr)"
         );
-        assert_eq!(writable_extensions(), ".npy, .nrrd, .nii, .nii.gz, .mrc, .vti, .raw, .raw.gz");
+        assert_eq!(writable_extensions(), ".npy, .nrrd, .nii, .nii.gz, .mrc, .mrc.gz, .vti, .raw, .raw.gz");
         for row in FORMATS {
             assert!(!row.extensions.is_empty(), "{}", row.name);
             for (ext, _) in row.extensions {

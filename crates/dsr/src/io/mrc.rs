@@ -43,7 +43,7 @@
 //!   whose affine is not a positive diagonal is refused. The header's
 //!   numbers are `f32`.
 
-use std::io::BufReader;
+use std::io::{BufReader, Read};
 use std::path::Path;
 
 use super::{check_volume_size, make_grid, read_samples, skip_bytes, Endian, Scalar};
@@ -101,8 +101,9 @@ impl Words<'_> {
     }
 }
 
-/// Reads an MRC / CCP4 file; warnings (a guessed byte order, a missing
-/// voxel size, trailing bytes) are appended to `warnings`.
+/// Reads an MRC / CCP4 file, or its gzip-compressed form (`.mrc.gz`,
+/// `.map.gz`, recognised by its magic bytes); warnings (a guessed byte
+/// order, a missing voxel size, trailing bytes) are appended to `warnings`.
 ///
 /// # Errors
 /// [`Error::Format`] naming the file and the header field for a bad map ID,
@@ -110,32 +111,58 @@ impl Words<'_> {
 /// samples; [`Error::Io`] if it cannot be read; [`Error::TooLarge`] past
 /// the memory limit.
 pub fn read_file(path: &Path, warnings: &mut Vec<String>) -> Result<Grid> {
+    let gzip = super::is_gzip(path)?;
     let file = super::open(path)?;
     let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
-    let mut r = BufReader::new(file);
+    if gzip {
+        read(
+            &mut BufReader::new(flate2::read::MultiGzDecoder::new(BufReader::new(file))),
+            Size::Gzip(len),
+            path,
+            warnings,
+        )
+    } else {
+        read(&mut BufReader::new(file), Size::Plain(len), path, warnings)
+    }
+}
+
+/// What is known of the size of the data behind a reader.
+#[derive(Clone, Copy)]
+enum Size {
+    /// An uncompressed file of this many bytes.
+    Plain(u64),
+    /// A gzip file of this many (compressed) bytes.
+    Gzip(u64),
+}
+
+fn read(r: &mut impl Read, size: Size, path: &Path, warnings: &mut Vec<String>) -> Result<Grid> {
     let mut header = [0u8; HEADER_BYTES];
-    let got = super::stream::read_full(&mut r, &mut header, path)?;
+    let got = super::stream::read_full(r, &mut header, path)?;
     if got < HEADER_BYTES {
         return Err(Error::format(path, format!("file ends after {got} bytes, inside the 1024-byte MRC header")));
     }
     let info = parse_header(&header, path, warnings)?;
     let bytes = check_volume_size(path, info.dims, info.scalar, if info.axes == [0, 1, 2] { 1 } else { 2 })?;
     let needed = HEADER_BYTES as u64 + info.nsymbt + bytes;
-    if len < needed {
-        return Err(Error::format(
-            path,
-            format!(
-                "file is {len} bytes, but nx, ny, nz = {:?}, mode {} and nsymbt {} need {needed}",
-                info.file_dims, info.mode, info.nsymbt
-            ),
-        ));
+    match size {
+        Size::Plain(len) if len < needed => {
+            return Err(Error::format(
+                path,
+                format!(
+                    "file is {len} bytes, but nx, ny, nz = {:?}, mode {} and nsymbt {} need {needed}",
+                    info.file_dims, info.mode, info.nsymbt
+                ),
+            ))
+        }
+        Size::Plain(len) if len > needed => {
+            warnings.push(format!("{}: {} bytes after the samples are ignored", path.display(), len - needed));
+        }
+        Size::Plain(_) => {}
+        Size::Gzip(len) => super::check_gzip_holds(path, len, needed.into(), "the MRC header and samples")?,
     }
-    if len > needed {
-        warnings.push(format!("{}: {} bytes after the samples are ignored", path.display(), len - needed));
-    }
-    skip_bytes(&mut r, info.nsymbt, path, "extended header (nsymbt)")?;
+    skip_bytes(r, info.nsymbt, path, "extended header (nsymbt)")?;
     let count = info.file_dims.iter().product();
-    let mut data = read_samples(&mut r, count, info.scalar, info.endian, path)?;
+    let mut data = read_samples(r, count, info.scalar, info.endian, path)?;
     if info.mode == 12 {
         for v in &mut data {
             *v = half::f16::from_bits(*v as u16).to_f32();
@@ -334,7 +361,7 @@ fn ascii(b: &[u8]) -> String {
 /// # Errors
 /// [`Error::Format`] for a grid with a rotation, flip or shear, or a
 /// dimension past `i32`; [`Error::Io`] if it cannot be written.
-pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, _gzip: bool) -> Result<()> {
+pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
     let affine = grid.physical_from_index();
     let m = affine.matrix3;
     let diagonal = [m.x_axis, m.y_axis, m.z_axis]
@@ -384,37 +411,30 @@ pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, _gzip
     put(220, 1i32.to_le_bytes());
     let label = b"written by dsr";
     h[224..224 + label.len()].copy_from_slice(label);
-    w.write_all(&h).map_err(|e| Error::io(path, e))?;
-    super::write_f32_le(w, grid.data(), path)
+    let body = |w: &mut dyn std::io::Write| -> Result<()> {
+        w.write_all(&h).map_err(|e| Error::io(path, e))?;
+        super::write_f32_le(w, grid.data(), path)
+    };
+    if gzip {
+        let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
+        body(&mut enc)?;
+        enc.finish().map_err(|e| Error::io(path, e))?;
+        Ok(())
+    } else {
+        body(w)
+    }
 }
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use std::path::PathBuf;
-
-    fn fixture(name: &str) -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/volumes").join(name)
-    }
+    use crate::io::fixtures::{check_field, fixture};
 
     fn load(name: &str) -> (Grid, Vec<String>) {
         let mut warnings = Vec::new();
         let g = read_file(&fixture(name), &mut warnings).unwrap();
         (g, warnings)
-    }
-
-    /// The fixtures' field (see `make_format_fixtures.py`).
-    fn check_field(g: &Grid, offset: f32, scale: f32) {
-        assert_eq!(g.dims(), [5, 4, 3]);
-        for k in 0..3 {
-            for j in 0..4 {
-                for i in 0..5 {
-                    let want = (i + 10 * j + 100 * k) as f32 * scale + offset;
-                    assert_eq!(g.get(i, j, k), want, "({i}, {j}, {k})");
-                }
-            }
-        }
     }
 
     fn affine(spacing: [f64; 3], origin: [f64; 3]) -> DAffine3 {
@@ -546,6 +566,30 @@ mod tests {
         let back = read_file(&p, &mut Vec::new()).unwrap();
         assert_eq!(back, g);
         assert_eq!(back.physical_from_index(), g.physical_from_index());
+    }
+
+    #[test]
+    fn a_gzip_compressed_map_reads_and_writes_like_the_plain_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let (plain, _) = load("mrc_mode1.mrc");
+        // as EMDB serves its maps: the whole file gzipped
+        let gz = dir.path().join("emd_1.map.gz");
+        let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        std::io::Write::write_all(&mut enc, &std::fs::read(fixture("mrc_mode1.mrc")).unwrap()).unwrap();
+        std::fs::write(&gz, enc.finish().unwrap()).unwrap();
+        let back = crate::io::load_volume(&gz, None).unwrap();
+        assert_eq!(back, plain);
+        assert_eq!(back.physical_from_index(), plain.physical_from_index());
+        // written as .mrc.gz it is gzip and reads back the same
+        let out = dir.path().join("out.mrc.gz");
+        crate::io::write_volume(&out, &plain).unwrap();
+        assert_eq!(&std::fs::read(&out).unwrap()[..2], &[0x1f, 0x8b]);
+        assert_eq!(crate::io::load_volume(&out, None).unwrap(), plain);
+        // a truncated gzip map is a format error naming the file
+        let bytes = std::fs::read(&gz).unwrap();
+        std::fs::write(&gz, &bytes[..bytes.len() / 2]).unwrap();
+        let e = crate::io::load_volume(&gz, None).unwrap_err().to_string();
+        assert!(e.contains("emd_1.map.gz"), "{e}");
     }
 
     #[test]

@@ -344,27 +344,13 @@ fn voxel_size(path: &Path, description: Option<&str>, warnings: &mut Vec<String>
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use crate::io::fixtures::{check_field, fixture};
     use crate::io::{load_volume_with, LoadOptions};
-
-    fn fixture(name: &str) -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/volumes").join(name)
-    }
 
     fn load(p: &Path) -> (crate::Result<Grid>, Vec<String>) {
         let mut w = Vec::new();
         let g = load_volume_with(p, &LoadOptions::default(), &mut w);
         (g, w)
-    }
-
-    fn check_field(g: &Grid, offset: f32, scale: f32) {
-        assert_eq!(g.dims(), [5, 4, 3]);
-        for k in 0..3 {
-            for j in 0..4 {
-                for i in 0..5 {
-                    assert_eq!(g.get(i, j, k), (i + 10 * j + 100 * k) as f32 * scale + offset, "({i}, {j}, {k})");
-                }
-            }
-        }
     }
 
     #[test]

@@ -372,22 +372,25 @@ pub const QUICK_LOOK_SIZE: u32 = 800;
 /// be seen).
 ///
 /// # Errors
-/// [`Error::Io`] naming the file if it is missing or not a regular file
-/// ([`crate::input::open`]), the loader's errors ([`crate::io::load_volume`]:
+/// [`Error::Io`] naming the file if it is missing or neither a regular
+/// file nor a folder ([`crate::input::open`]), the loader's errors ([`crate::io::load_volume`]:
 /// naming the file),
 /// [`Error::InvalidInput`] for an isovalue that is not finite, a colour
 /// out of range, a volume without a finite sample (and no isovalue given),
 /// a camera that cannot be made ([`view_camera`], [`Camera::with_change`]),
 /// and [`Error::Cancelled`] when `cancel` is set once the file is read.
 pub fn load_quick_scene(path: &Path, q: &QuickLook, cancel: &AtomicBool) -> Result<(Scene, Vec<String>)> {
-    // a FIFO, device or folder is refused as such before its name is read
-    drop(crate::input::open(path)?);
-    let grid = crate::io::load_volume(path, q.raw.as_ref())?;
+    // a FIFO or device is refused as such before its name is read; a
+    // folder is a volume too (a DICOM series, a Zarr image)
+    if !path.is_dir() {
+        drop(crate::input::open(path)?);
+    }
+    let mut warnings = Vec::new();
+    let grid = crate::io::load_volume_with(path, &crate::io::LoadOptions::raw(q.raw), &mut warnings)?;
     // loading does not look at the flag: a signal during it stops here
     if cancel.load(Ordering::Relaxed) {
         return Err(Error::Cancelled);
     }
-    let mut warnings = Vec::new();
     let iso = match q.iso {
         Some(v) if v.is_finite() => v,
         Some(v) => return Err(Error::invalid(format!("iso {v} must be finite"))),

@@ -1,5 +1,6 @@
-//! DICOM series: a folder of single-frame slices (CT, MR, PET, ...) read
-//! as one volume, with the [`dicom_object`] and [`dicom_pixeldata`] crates.
+//! DICOM series: a folder of single-frame slices (CT, MR, PET, ...), or an
+//! enhanced multi-frame file with a position per frame, read as one volume
+//! with the [`dicom_object`] and [`dicom_pixeldata`] crates.
 //!
 //! * **What is read.** `path` is a folder or any one slice file in it
 //!   (`.dcm` or any name: a file is DICOM if it has `DICM` at byte 128).
@@ -16,8 +17,8 @@
 //!   per slice, as `f32`.
 //! * **Refused**, naming the files: uneven slice spacing (more than 1% of
 //!   the spacing), missing slices, mixed sizes, orientations or pixel
-//!   spacings, two slices at one position, colour images, multi-frame files
-//!   (enhanced DICOM is not read yet) and the transfer syntaxes not in
+//!   spacings, two slices at one position, colour images, legacy multi-frame
+//!   files (no per-frame functional groups) and the transfer syntaxes not in
 //!   [`SUPPORTED_TRANSFER_SYNTAXES`] (named in the message).
 
 mod header;
@@ -26,6 +27,7 @@ pub mod series;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use dicom_object::DefaultDicomObject;
 use dicom_pixeldata::{ConvertOptions, ModalityLutOption, PixelDecoder};
 
 use header::SliceHeader;
@@ -76,11 +78,11 @@ pub struct SeriesInfo {
     pub description: String,
     /// Modality (CT, MR, ...; empty when absent).
     pub modality: String,
-    /// The number of slice files.
+    /// The number of slices (frames of a multi-frame file count one each).
     pub slices: usize,
     /// Columns and Rows of the first slice.
     pub image: [usize; 2],
-    /// The slice files, in the folder's (name) order.
+    /// The files, in the folder's (name) order, each once.
     pub files: Vec<PathBuf>,
 }
 
@@ -120,15 +122,30 @@ fn scan(folder: &Path, warnings: &mut Vec<String>) -> Result<BTreeMap<String, Ve
     }
     files.sort();
     let mut by_series: BTreeMap<String, Vec<SliceHeader>> = BTreeMap::new();
+    let mut skipped = Vec::new();
     for path in files {
         match header::read(&path) {
-            Ok(h) => by_series.entry(h.series.clone()).or_default().push(h),
-            Err(e) => warnings.push(format!("skipped {e}")),
+            Ok(frames) => {
+                for h in frames {
+                    by_series.entry(h.series.clone()).or_default().push(h);
+                }
+            }
+            Err(e) => skipped.push(e.to_string()),
         }
     }
     if by_series.is_empty() {
-        return Err(Error::format(folder, "no DICOM image slices in this folder (files with `DICM` at byte 128)"));
+        // every DICOM file was refused: say why, rather than only that none is left
+        let why = match skipped.as_slice() {
+            [] => String::new(),
+            [one] => format!("; the one DICOM file is refused: {one}"),
+            [first, rest @ ..] => format!("; {} DICOM files are refused, the first: {first}", rest.len() + 1),
+        };
+        return Err(Error::format(
+            folder,
+            format!("no DICOM image slices in this folder (files with `DICM` at byte 128){why}"),
+        ));
     }
+    warnings.extend(skipped.into_iter().map(|e| format!("skipped {e}")));
     Ok(by_series)
 }
 
@@ -140,7 +157,11 @@ fn info(uid: &str, slices: &[SliceHeader]) -> SeriesInfo {
         modality: first.modality.clone(),
         slices: slices.len(),
         image: [first.columns, first.rows],
-        files: slices.iter().map(|h| h.path.clone()).collect(),
+        files: {
+            let mut files: Vec<PathBuf> = slices.iter().map(|h| h.path.clone()).collect();
+            files.dedup();
+            files
+        },
     }
 }
 
@@ -179,7 +200,7 @@ pub fn read(path: &Path, series: Option<&str>, warnings: &mut Vec<String>) -> Re
     let mut all = scan(&folder, warnings)?;
     let uid = match series {
         Some(uid) => uid.trim().to_string(),
-        None if path.is_file() => header::read(path)?.series,
+        None if path.is_file() => header::read(path)?.swap_remove(0).series,
         None if all.len() == 1 => all.keys().next().cloned().unwrap_or_default(),
         None => {
             return Err(Error::format(
@@ -207,8 +228,18 @@ pub fn read(path: &Path, series: Option<&str>, warnings: &mut Vec<String>) -> Re
     let mut data = Vec::new();
     data.try_reserve_exact(per_slice * dims[2])
         .map_err(|_| Error::format(&folder, format!("cannot allocate a {}x{}x{} volume", dims[0], dims[1], dims[2])))?;
+    // a multi-frame file is opened once for all its frames in a row
+    let mut open: Option<(&Path, DefaultDicomObject)> = None;
     for h in &stack.slices {
-        data.extend(slice_values(h, per_slice)?);
+        let obj = match open.take() {
+            Some((p, obj)) if p == h.path => obj,
+            _ => {
+                check_transfer_syntax(h)?;
+                header::open_full(&h.path)?
+            }
+        };
+        data.extend(slice_values(h, &obj, per_slice)?);
+        open = Some((&h.path, obj));
     }
     let mut grid = make_grid(&folder, dims, data, [1.0; 3], [0.0; 3])?;
     grid.set_physical_from_index(stack.physical_from_index).map_err(|e| Error::format(&folder, e.to_string()))?;
@@ -220,22 +251,34 @@ fn syntax_name(uid: &str) -> Option<&'static str> {
     SUPPORTED_TRANSFER_SYNTAXES.iter().chain(OTHER_TRANSFER_SYNTAXES).find(|(u, _)| *u == uid).map(|(_, n)| *n)
 }
 
-/// One slice's pixel values, rescaled, row by row (x fastest).
-fn slice_values(h: &SliceHeader, expected: usize) -> Result<Vec<f32>> {
+/// Refuses, naming it, a transfer syntax dsr does not decode.
+fn check_transfer_syntax(h: &SliceHeader) -> Result<()> {
     let ts = h.transfer_syntax.as_str();
-    if !SUPPORTED_TRANSFER_SYNTAXES.iter().any(|(u, _)| *u == ts) {
-        let named = syntax_name(ts).map(|n| format!("{ts} ({n})")).unwrap_or_else(|| ts.to_string());
-        let supported: Vec<&str> = SUPPORTED_TRANSFER_SYNTAXES.iter().map(|(_, n)| *n).collect();
-        return Err(Error::format(
-            &h.path,
-            format!("transfer syntax {named} is not supported; dsr decodes: {}", supported.join(", ")),
-        ));
+    if SUPPORTED_TRANSFER_SYNTAXES.iter().any(|(u, _)| *u == ts) {
+        return Ok(());
     }
-    let obj = header::open_full(&h.path)?;
+    let named = syntax_name(ts).map(|n| format!("{ts} ({n})")).unwrap_or_else(|| ts.to_string());
+    let supported: Vec<&str> = SUPPORTED_TRANSFER_SYNTAXES.iter().map(|(_, n)| *n).collect();
+    Err(Error::format(
+        &h.path,
+        format!("transfer syntax {named} is not supported; dsr decodes: {}", supported.join(", ")),
+    ))
+}
+
+/// One slice's (or frame's) pixel values, rescaled, row by row (x fastest).
+fn slice_values(h: &SliceHeader, obj: &DefaultDicomObject, expected: usize) -> Result<Vec<f32>> {
     let cannot = |e: &dyn std::fmt::Display| {
-        Error::format(&h.path, format!("cannot decode the pixel data: {}", crate::error::first_line(&e)))
+        let what = match h.frame {
+            Some(f) => format!("frame {}", f + 1),
+            None => "the pixel data".to_string(),
+        };
+        Error::format(&h.path, format!("cannot decode {what}: {}", crate::error::first_line(&e)))
     };
-    let decoded = obj.decode_pixel_data().map_err(|e| cannot(&e))?;
+    let decoded = match h.frame {
+        Some(f) => obj.decode_pixel_data_frame(f),
+        None => obj.decode_pixel_data(),
+    }
+    .map_err(|e| cannot(&e))?;
     let options = ConvertOptions::new().with_modality_lut(ModalityLutOption::None);
     let raw: Vec<f64> = decoded.to_vec_with_options(&options).map_err(|e| cannot(&e))?;
     if raw.len() != expected {

@@ -1,4 +1,5 @@
-//! A DICOM series as a volume: its slices grouped by SeriesInstanceUID,
+//! A DICOM series as a volume: its slices (single-frame files, or the
+//! frames of enhanced multi-frame files) grouped by SeriesInstanceUID,
 //! checked for one size and orientation, sorted along the slice normal and
 //! placed by one affine map in RAS+.
 //!
@@ -31,8 +32,14 @@ pub(super) struct Stack {
     pub warnings: Vec<String>,
 }
 
+/// The slice's file name, and its frame in a multi-frame file.
 fn name(h: &SliceHeader) -> String {
-    h.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| h.path.display().to_string())
+    let file =
+        h.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| h.path.display().to_string());
+    match h.frame {
+        Some(f) => format!("{file} frame {}", f + 1),
+        None => file,
+    }
 }
 
 /// Checks and sorts the slices of one series (`folder` names it in errors).
@@ -43,15 +50,6 @@ fn name(h: &SliceHeader) -> String {
 pub(super) fn stack(folder: &Path, mut slices: Vec<SliceHeader>) -> Result<Stack> {
     let first = slices.first().ok_or_else(|| Error::format(folder, "no DICOM slices"))?.clone();
     for h in &slices {
-        if h.frames > 1 {
-            return Err(Error::format(
-                &h.path,
-                format!(
-                    "multi-frame DICOM (NumberOfFrames {}) is not supported yet; dsr reads series of single-frame slices",
-                    h.frames
-                ),
-            ));
-        }
         if h.samples != 1 {
             return Err(Error::format(
                 &h.path,

@@ -145,12 +145,57 @@ fn non_dicom_inputs_are_refused() {
     std::fs::write(&p, b"not dicom").unwrap();
     let e = read(&p, None, &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains("x.dcm") && e.contains("DICM"), "{e}");
-    // a file with the magic but no data set is skipped with a warning
+    // a file with the magic but no data set: the refusal says why it was skipped
     let mut bytes = vec![0u8; 128];
     bytes.extend(b"DICM");
     std::fs::write(&p, &bytes).unwrap();
+    let e = read(dir.path(), None, &mut Vec::new()).unwrap_err().to_string();
+    assert!(e.contains("no DICOM image slices") && e.contains("x.dcm") && e.contains("refused"), "{e}");
+    // next to a good series it is skipped with a warning
+    let good = tempfile::tempdir().unwrap();
+    for f in std::fs::read_dir(fixture("oblique")).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, good.path().join(f.file_name().unwrap())).unwrap();
+    }
+    std::fs::write(good.path().join("x.dcm"), &bytes).unwrap();
     let mut w = Vec::new();
-    let e = read(dir.path(), None, &mut w).unwrap_err().to_string();
-    assert!(e.contains("no DICOM image slices"), "{e}");
+    assert_eq!(read(good.path(), None, &mut w).unwrap().dims(), [4, 3, 5]);
     assert!(w.len() == 1 && w[0].contains("x.dcm"), "{w:?}");
+}
+
+/// The phantom of the fixtures: written as a shuffled oblique series, as
+/// one enhanced multi-frame file and (by nibabel) as a RAS NIfTI file.
+#[test]
+fn the_phantom_series_equals_its_nifti_copy_value_for_value_and_affine_for_affine() {
+    let series = load("phantom", None).unwrap();
+    assert_eq!(series.dims(), [20, 16, 12]);
+    let nifti = crate::io::load_volume(&fixture("phantom_ras.nii"), None).unwrap();
+    assert_eq!(series.dims(), nifti.dims());
+    assert_eq!(series.data(), nifti.data());
+    // the geometry is dyadic, so the two affines are the same numbers
+    assert_eq!(series.physical_from_index(), nifti.physical_from_index());
+}
+
+#[test]
+fn an_enhanced_multi_frame_file_is_placed_by_its_per_frame_positions() {
+    let series = load("phantom", None).unwrap();
+    let enhanced = load("enhanced/phantom_enhanced.dcm", None).unwrap();
+    // the frames are stored in a shuffled order and sorted along the normal
+    assert_eq!(enhanced.dims(), series.dims());
+    assert_eq!(enhanced.data(), series.data());
+    assert_eq!(enhanced.physical_from_index(), series.physical_from_index());
+    // the folder reads the same, and lists one series of 12 frames in one file
+    assert_eq!(load("enhanced", None).unwrap(), enhanced);
+    let s = list_series(&fixture("enhanced")).unwrap();
+    assert_eq!((s.len(), s[0].slices, s[0].files.len()), (1, 12, 1));
+    assert_eq!(s[0].description, "phantom, enhanced multi-frame");
+}
+
+#[test]
+fn a_legacy_multi_frame_file_is_refused_by_name() {
+    let e = err("legacy_multiframe", None);
+    assert!(
+        e.contains("frames.dcm") && e.contains("12 frames") && e.contains("PerFrameFunctionalGroupsSequence"),
+        "{e}"
+    );
 }

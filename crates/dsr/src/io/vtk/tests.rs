@@ -4,28 +4,14 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::io::fixtures::{check_field, fixture};
 use crate::io::{load_volume_with, write_volume, LoadOptions};
 use crate::math::{DAffine3, DMat3, DVec3};
 use crate::{Error, Grid};
 
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/volumes").join(name)
-}
-
 fn load(name: &str, array: Option<&str>) -> crate::Result<Grid> {
     let o = LoadOptions { array: array.map(String::from), ..LoadOptions::default() };
     load_volume_with(&fixture(name), &o, &mut Vec::new())
-}
-
-fn check_field(g: &Grid, offset: f32, scale: f32) {
-    assert_eq!(g.dims(), [5, 4, 3]);
-    for k in 0..3 {
-        for j in 0..4 {
-            for i in 0..5 {
-                assert_eq!(g.get(i, j, k), (i + 10 * j + 100 * k) as f32 * scale + offset, "({i}, {j}, {k})");
-            }
-        }
-    }
 }
 
 fn diag(spacing: [f64; 3], origin: [f64; 3]) -> DAffine3 {
