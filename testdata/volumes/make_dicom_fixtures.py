@@ -3,7 +3,7 @@
 DICOM reader is tested on, with pydicom (an independent writer).
 
 Provenance: written by this script with pydicom 3.0 and numpy 2; rerun with
-    python3 -m venv /tmp/venv && /tmp/venv/bin/pip install pydicom numpy nibabel
+    python3 -m venv /tmp/venv && /tmp/venv/bin/pip install pydicom numpy nibabel pylibjpeg pylibjpeg-openjpeg
     /tmp/venv/bin/python testdata/volumes/make_dicom_fixtures.py
 The output is deterministic (fixed UIDs, dates and shuffles).
 
@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pydicom
 from pydicom.dataset import Dataset, FileMetaDataset
-from pydicom.uid import ExplicitVRLittleEndian, RLELossless, JPEG2000Lossless, CTImageStorage
+from pydicom.uid import ExplicitVRLittleEndian, RLELossless, JPEG2000Lossless, JPEGLSLossless, CTImageStorage
 
 OUT = Path(__file__).resolve().parent / "dicom"
 ROOT = "1.2.826.0.1.3680043.8.498.19"
@@ -80,6 +80,8 @@ def slice_file(path, series_uid, desc, k, pos, pixels, *, number, orient=(ROW, C
         ds.PixelData = pixels.astype("<u2").tobytes()
         if syntax == RLELossless:
             ds.compress(RLELossless, pixels.astype("<u2"), encoding_plugin="pydicom")
+        elif syntax == JPEG2000Lossless:
+            ds.compress(JPEG2000Lossless, pixels.astype("<u2"), encoding_plugin="pylibjpeg")
     ds.save_as(path, enforce_file_format=True)
 
 
@@ -88,14 +90,14 @@ def pixels(k, rows=3, cols=4):
     return (1000 + i + 10 * j + 100 * k).astype(np.uint16)
 
 
-def series(folder, uid, desc, positions, *, names=None, shuffle_seed=1, **kw):
+def series(folder, uid, desc, positions, *, names=None, shuffle_seed=1, size=(3, 4), **kw):
     folder.mkdir(parents=True, exist_ok=True)
     order = list(range(len(positions)))
     random.Random(shuffle_seed).shuffle(order)
     for n, k in enumerate(order):
         name = names(n) if names else f"IM{n:04d}.dcm"
         # InstanceNumber deliberately disagrees with the position order
-        slice_file(folder / name, uid, desc, k, positions[k], pixels(k),
+        slice_file(folder / name, uid, desc, k, positions[k], pixels(k, *size),
                    number=len(positions) - k, **kw)
 
 
@@ -232,16 +234,25 @@ def main():
     folder = OUT / "mixed_size"
     series(folder, f"{ROOT}.9", "sizes", even[:3])
     slice_file(folder / "bigger.dcm", f"{ROOT}.9", "sizes", 3, even[3], pixels(3, rows=4), number=9)
-    # a transfer syntax dsr does not decode: JPEG 2000 (the frame is not real JPEG 2000 data)
-    folder = OUT / "jpeg2000"
-    folder.mkdir(parents=True)
+    # a transfer syntax dsr does not decode: JPEG-LS (the frame is not real JPEG-LS data)
     from pydicom.encaps import encapsulate
+    folder = OUT / "jpegls"
+    folder.mkdir(parents=True)
+    frame = encapsulate([b"\xff\xd8\xff\xf7" + bytes(20)])
+    slice_file(folder / "jls.dcm", f"{ROOT}.10", "jls", 0, even[0], pixels(0), number=1, syntax=JPEGLSLossless,
+               encapsulated=frame)
+    # a JPEG 2000 file whose frame is not JPEG 2000 data
+    folder = OUT / "jpeg2000_corrupt"
+    folder.mkdir(parents=True)
     frame = encapsulate([b"\xff\x4f\xff\x51" + bytes(20)])
-    slice_file(folder / "j2k.dcm", f"{ROOT}.10", "j2k", 0, even[0], pixels(0), number=1, syntax=JPEG2000Lossless,
+    slice_file(folder / "j2k.dcm", f"{ROOT}.14", "j2k", 0, even[0], pixels(0), number=1, syntax=JPEG2000Lossless,
                encapsulated=frame)
     # the phantom, three ways
     phantom_series(OUT / "phantom", f"{ROOT}.11")
     phantom_nifti(OUT / "phantom_ras.nii")
+    # JPEG 2000 lossless (OpenJPEG through pylibjpeg-openjpeg, which needs 32x32 or more):
+    # 32x32 pixels x 4 slices of the oblique geometry, value 1000 + i + 10 j + 100 k
+    series(OUT / "jpeg2000", f"{ROOT}.15", "oblique JPEG 2000", even[:4], syntax=JPEG2000Lossless, size=(32, 32))
     (OUT / "enhanced").mkdir(parents=True)
     enhanced_file(OUT / "enhanced" / "phantom_enhanced.dcm", f"{ROOT}.12")
     # a legacy multi-frame file (no per-frame positions): refused

@@ -66,7 +66,8 @@ def test_mrc_vtk_and_tiff_read_the_fixture_field():
     k, j, i = np.mgrid[0:3, 0:4, 0:5]
     field = (i + 10 * j + 100 * k).astype(np.float32)
     np.testing.assert_array_equal(dsr.load_volume(DATA / "mrc_mode2_big.map").to_numpy(), field * 0.5)
-    np.testing.assert_array_equal(dsr.load_volume(DATA / "tiff_u8.tif").to_numpy(), field)
+    with pytest.warns(UserWarning, match="no voxel size"):
+        np.testing.assert_array_equal(dsr.load_volume(DATA / "tiff_u8.tif").to_numpy(), field)
     np.testing.assert_array_equal(dsr.load_volume(DATA / "vtk_ascii.vti").to_numpy(), field - 50.0)
 
 

@@ -36,9 +36,11 @@ use super::{check_volume_size, make_grid, Scalar};
 use crate::{Error, Grid, Result};
 
 /// The transfer syntaxes whose pixel data dsr decodes (UID, name): the
-/// uncompressed ones, deflate, RLE and JPEG (baseline, extended and
-/// lossless, decoded by the pure-Rust `jpeg-decoder`). JPEG 2000, JPEG-LS
-/// and JPEG XL need C libraries and are refused by name.
+/// uncompressed ones, deflate, RLE, JPEG (baseline, extended and lossless,
+/// decoded by the pure-Rust `jpeg-decoder`) and JPEG 2000 (lossless and
+/// lossy, by `openjp2`, a pure-Rust port of OpenJPEG). JPEG-LS and JPEG XL
+/// need C libraries, and High-Throughput JPEG 2000 is not tested here: they
+/// are refused by name.
 pub const SUPPORTED_TRANSFER_SYNTAXES: &[(&str, &str)] = &[
     ("1.2.840.10008.1.2", "Implicit VR Little Endian"),
     ("1.2.840.10008.1.2.1", "Explicit VR Little Endian"),
@@ -52,14 +54,14 @@ pub const SUPPORTED_TRANSFER_SYNTAXES: &[(&str, &str)] = &[
         "1.2.840.10008.1.2.4.70",
         "JPEG Lossless, Non-Hierarchical, First-Order Prediction (Process 14 [Selection Value 1])",
     ),
+    ("1.2.840.10008.1.2.4.90", "JPEG 2000 Image Compression (Lossless Only)"),
+    ("1.2.840.10008.1.2.4.91", "JPEG 2000 Image Compression"),
 ];
 
 /// Names of transfer syntaxes dsr does not decode, for messages.
 const OTHER_TRANSFER_SYNTAXES: &[(&str, &str)] = &[
     ("1.2.840.10008.1.2.4.80", "JPEG-LS Lossless"),
     ("1.2.840.10008.1.2.4.81", "JPEG-LS Near-Lossless"),
-    ("1.2.840.10008.1.2.4.90", "JPEG 2000 Image Compression (Lossless Only)"),
-    ("1.2.840.10008.1.2.4.91", "JPEG 2000 Image Compression"),
     ("1.2.840.10008.1.2.4.201", "High-Throughput JPEG 2000 (Lossless Only)"),
     ("1.2.840.10008.1.2.4.202", "High-Throughput JPEG 2000 with RPCL Options (Lossless Only)"),
     ("1.2.840.10008.1.2.4.203", "High-Throughput JPEG 2000"),

@@ -128,9 +128,29 @@ fn mixed_orientations_and_sizes_are_refused() {
 
 #[test]
 fn an_unsupported_transfer_syntax_is_named() {
-    let e = err("jpeg2000", None);
-    assert!(e.contains("j2k.dcm") && e.contains("1.2.840.10008.1.2.4.90") && e.contains("JPEG 2000"), "{e}");
-    assert!(e.contains("RLE Lossless"), "{e}");
+    let e = err("jpegls", None);
+    assert!(e.contains("jls.dcm") && e.contains("1.2.840.10008.1.2.4.80") && e.contains("JPEG-LS"), "{e}");
+    assert!(e.contains("RLE Lossless") && e.contains("JPEG 2000 Image Compression"), "{e}");
+}
+
+#[test]
+fn a_jpeg_2000_series_decodes_to_its_stored_values() {
+    // written by pydicom with OpenJPEG (pylibjpeg-openjpeg), lossless
+    let g = load("jpeg2000", None).unwrap();
+    assert_eq!(g.dims(), [32, 32, 4]);
+    for k in 0..4 {
+        for j in 0..32 {
+            for i in 0..32 {
+                let stored = 1000 + i + 10 * j + 100 * k;
+                assert_eq!(g.get(i, j, k), (2 * stored) as f32 - 1024.0, "({i}, {j}, {k})");
+            }
+        }
+    }
+    let p = g.physical_from_index().transform_point3(DVec3::new(3.0, 2.0, 3.0));
+    assert!((p - by_hand(3.0, 2.0, 3.0)).length() < 1e-5, "{p}");
+    // a frame that is not JPEG 2000 data is refused naming the file
+    let e = err("jpeg2000_corrupt", None);
+    assert!(e.contains("j2k.dcm") && e.contains("cannot decode"), "{e}");
 }
 
 #[test]
