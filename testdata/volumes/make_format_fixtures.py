@@ -145,6 +145,12 @@ def tiff():
     tifffile.imwrite(path("tiff_ome_u16.ome.tif"), field(np.uint16, offset=3), ome=True, compression="zlib",
                      metadata={"axes": "ZYX", "PhysicalSizeX": 0.5, "PhysicalSizeY": 0.25, "PhysicalSizeZ": 2.0,
                                "PhysicalSizeZUnit": "nm"})
+    # ImageJ (Fiji) metadata: x, y from the resolution (pixels per micron), z from spacing
+    tifffile.imwrite(path("tiff_imagej_u16.tif"), field(np.uint16, offset=5), imagej=True, resolution=(1 / 0.5, 1 / 0.25),
+                     metadata={"spacing": 2.0, "unit": "um", "axes": "ZYX"})
+    # an ImageJ hyperstack of two channels: refused
+    tifffile.imwrite(path("tiff_imagej_2ch.tif"), np.stack([field(np.uint8)] * 2, axis=1), imagej=True,
+                     metadata={"axes": "ZCYX"})
     tifffile.imwrite(path("tiff_f32_tiled.tif"), field(np.float32, scale=0.5), tile=(16, 16), compression="zlib", **gray)
     tifffile.imwrite(path("tiff_i16_lzw.tiff"), field(np.int16, offset=-300), compression="lzw", **gray)
     tifffile.imwrite(path("tiff_i32_packbits.tif"), field(np.int32, offset=-7), compression="packbits", **gray)

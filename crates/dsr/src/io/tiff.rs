@@ -16,9 +16,12 @@
 //!   `PhysicalSizeX/Y/Z` of the first `Pixels`, converted to micrometres
 //!   from their `PhysicalSize*Unit` (µm when absent; nm, mm, cm, m, Å are
 //!   converted, another unit is refused). An OME image with `SizeC` or
-//!   `SizeT` above 1 is refused. Without OME-XML, or without one of the
-//!   sizes, that spacing is 1 and a warning says to set `spacing` in the
-//!   scene. The origin is 0.
+//!   `SizeT` above 1 is refused. Or, from an ImageJ (Fiji) description
+//!   (`ImageJ=...` lines): `unit=` (micron, nm, mm, ...), x and y as
+//!   `unit / XResolution` and `unit / YResolution`, z as `spacing=`; a
+//!   hyperstack with `channels=` or `frames=` above 1 is refused. Without
+//!   either, or without one of the sizes, that spacing is 1 and a warning
+//!   says to set `spacing` in the scene. The origin is 0.
 //! * A pattern: only the file name may hold `*` (each matches any run of
 //!   characters); the matching files of the folder are read in natural
 //!   order (runs of digits compare as numbers, so `slice_2` comes before
@@ -148,6 +151,7 @@ pub fn read_file(path: &Path, warnings: &mut Vec<String>) -> Result<Grid> {
     let mut d = open(path)?;
     let kind = page_kind(&mut d, path, 0)?;
     let description = d.get_tag_ascii_string(Tag::ImageDescription).ok();
+    let resolution = [Tag::XResolution, Tag::YResolution].map(|t| rational(d.find_tag(t).ok().flatten()));
     // Count the pages (their directories only) before decoding any.
     let mut pages = 1usize;
     while d.more_images() {
@@ -168,8 +172,70 @@ pub fn read_file(path: &Path, warnings: &mut Vec<String>) -> Result<Grid> {
         }
         read_page(&mut d, path, &mut data)?;
     }
-    let spacing = voxel_size(path, description.as_deref(), warnings)?;
+    let spacing = voxel_size(path, description.as_deref(), resolution, warnings)?;
     make_grid(path, dims, data, spacing, [0.0; 3])
+}
+
+/// A positive finite rational tag value (XResolution, YResolution).
+fn rational(v: Option<tiff::decoder::ifd::Value>) -> Option<f64> {
+    use tiff::decoder::ifd::Value;
+    let r = match v? {
+        Value::Rational(n, d) => n as f64 / d as f64,
+        Value::RationalBig(n, d) => n as f64 / d as f64,
+        Value::List(l) => return rational(l.into_iter().next()),
+        _ => return None,
+    };
+    (r.is_finite() && r > 0.0).then_some(r)
+}
+
+/// Micrometres per unit of an ImageJ `unit=` (as Fiji writes it), if dsr
+/// converts it.
+fn imagej_unit(unit: &str) -> Option<f64> {
+    match unit.trim() {
+        "micron" | "microns" | "um" | "\u{00B5}m" | "\u{03BC}m" | "\\u00B5m" => Some(1.0),
+        "nm" | "nanometer" | "nanometers" => Some(1e-3),
+        "mm" | "millimeter" | "millimeters" => Some(1e3),
+        "cm" => Some(1e4),
+        "m" | "meter" | "meters" => Some(1e6),
+        "A" | "\u{00C5}" | "angstrom" => Some(1e-4),
+        _ => None,
+    }
+}
+
+/// The voxel size in µm from an ImageJ `ImageDescription` (`ImageJ=...`
+/// lines `unit=`, `spacing=`, `channels=`, `frames=`) and the X/Y
+/// resolutions (pixels per unit); `None` per axis where it says nothing.
+fn imagej_voxel_size(path: &Path, text: &str, resolution: [Option<f64>; 2]) -> Result<[Option<f64>; 3]> {
+    let bad = |msg: String| Error::format(path, msg);
+    let value =
+        |key: &str| text.lines().find_map(|l| l.strip_prefix(key).and_then(|r| r.strip_prefix('='))).map(str::trim);
+    for key in ["channels", "frames"] {
+        if let Some(v) = value(key).filter(|v| *v != "1") {
+            return Err(bad(format!(
+                "ImageJ {key}={v}: a hyperstack of several {key}; only one channel and one time point are read \
+                 (save one {} from Fiji first)",
+                if key == "channels" { "channel" } else { "frame" }
+            )));
+        }
+    }
+    let unit = value("unit").unwrap_or("pixel");
+    let Some(scale) = imagej_unit(unit) else {
+        if unit == "pixel" || unit.is_empty() {
+            return Ok([None; 3]);
+        }
+        return Err(bad(format!("ImageJ unit={unit} is not a length unit dsr converts")));
+    };
+    let z = match value("spacing") {
+        None => None,
+        Some(t) => {
+            let v: f64 = t.parse().map_err(|_| bad(format!("ImageJ spacing={t} is not a number")))?;
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(format!("ImageJ spacing={t} is not a voxel size")));
+            }
+            Some(v * scale)
+        }
+    };
+    Ok([resolution[0].map(|r| scale / r), resolution[1].map(|r| scale / r), z])
 }
 
 /// Reads the single-page TIFFs a file-name pattern matches, in natural
@@ -186,6 +252,7 @@ pub fn read_pattern(pattern: &Path, warnings: &mut Vec<String>) -> Result<Grid> 
     let mut d = open(first)?;
     let kind = page_kind(&mut d, first, 0)?;
     let description = d.get_tag_ascii_string(Tag::ImageDescription).ok();
+    let resolution = [Tag::XResolution, Tag::YResolution].map(|t| rational(d.find_tag(t).ok().flatten()));
     let dims = [kind.width, kind.height, files.len()];
     check_volume_size(pattern, dims, kind.scalar, 1)?;
     let mut data = Vec::with_capacity(dims.iter().product());
@@ -203,7 +270,7 @@ pub fn read_pattern(pattern: &Path, warnings: &mut Vec<String>) -> Result<Grid> 
         }
         read_page(&mut d, file, &mut data)?;
     }
-    let spacing = voxel_size(first, description.as_deref(), warnings)?;
+    let spacing = voxel_size(first, description.as_deref(), resolution, warnings)?;
     make_grid(pattern, dims, data, spacing, [0.0; 3])
 }
 
@@ -288,11 +355,19 @@ fn natural(a: &str, b: &str) -> Ordering {
     }
 }
 
-/// The voxel size in µm from OME-XML, 1 (with a warning) where it has none.
-fn voxel_size(path: &Path, description: Option<&str>, warnings: &mut Vec<String>) -> Result<[f64; 3]> {
+/// The voxel size in µm from OME-XML or ImageJ metadata, 1 (with a
+/// warning) where it has none.
+fn voxel_size(
+    path: &Path,
+    description: Option<&str>,
+    resolution: [Option<f64>; 2],
+    warnings: &mut Vec<String>,
+) -> Result<[f64; 3]> {
     let bad = |msg: String| Error::format(path, msg);
     let mut spacing = [None; 3];
-    if let Some(text) = description.filter(|t| t.contains("<OME")) {
+    if let Some(text) = description.filter(|t| t.starts_with("ImageJ=")) {
+        spacing = imagej_voxel_size(path, text, resolution)?;
+    } else if let Some(text) = description.filter(|t| t.contains("<OME")) {
         let doc = roxmltree::Document::parse(text.trim_end_matches('\0'))
             .map_err(|e| bad(format!("ImageDescription: OME-XML is not well-formed: {e}")))?;
         if let Some(pixels) = doc.descendants().find(|n| n.has_tag_name("Pixels")) {
@@ -331,7 +406,7 @@ fn voxel_size(path: &Path, description: Option<&str>, warnings: &mut Vec<String>
         ["x", "y", "z"].into_iter().zip(spacing).filter(|(_, s)| s.is_none()).map(|(n, _)| n).collect();
     if !missing.is_empty() {
         warnings.push(format!(
-            "{}: the TIFF has no voxel size along {} (no OME-XML PhysicalSize); spacing 1 is used: \
+            "{}: the TIFF has no voxel size along {} (no OME-XML PhysicalSize or ImageJ unit and spacing); spacing 1 is used: \
              set `spacing` in the scene",
             path.display(),
             missing.join(", ")
@@ -372,6 +447,33 @@ mod tests {
         let s = g.spacing();
         assert_eq!([s.x, s.y], [0.5, 0.25]);
         assert!((s.z - 2.0e-3).abs() < 1e-15, "{s}"); // 2 nm
+    }
+
+    #[test]
+    fn imagej_voxel_size_from_resolution_and_spacing() {
+        // tifffile's imagej=True, as Fiji writes: unit=um, 2 pixels per
+        // micron along x, 4 along y, spacing=2.0
+        let (g, w) = load(&fixture("tiff_imagej_u16.tif"));
+        let g = g.unwrap();
+        check_field(&g, 5.0, 1.0);
+        assert!(w.is_empty(), "{w:?}");
+        let s = g.spacing();
+        assert_eq!([s.x, s.y, s.z], [0.5, 0.25, 2.0]);
+        let (g, _) = load(&fixture("tiff_imagej_2ch.tif"));
+        let e = g.unwrap_err().to_string();
+        assert!(e.contains("tiff_imagej_2ch.tif") && e.contains("channels=2"), "{e}");
+        // the units ImageJ writes
+        assert_eq!(imagej_unit("micron"), Some(1.0));
+        assert_eq!(imagej_unit("\\u00B5m"), Some(1.0));
+        assert_eq!(imagej_unit("mm"), Some(1000.0));
+        assert_eq!(imagej_unit("furlong"), None);
+        let p = Path::new("x.tif");
+        let e = imagej_voxel_size(p, "ImageJ=1.54f\nunit=furlong\nspacing=3", [None; 2]).unwrap_err().to_string();
+        assert!(e.contains("unit=furlong"), "{e}");
+        let e = imagej_voxel_size(p, "ImageJ=1.54f\nunit=nm\nspacing=-1", [None; 2]).unwrap_err().to_string();
+        assert!(e.contains("spacing=-1"), "{e}");
+        // no unit: pixels, no voxel size
+        assert_eq!(imagej_voxel_size(p, "ImageJ=1.54f\nspacing=3", [Some(2.0); 2]).unwrap(), [None; 3]);
     }
 
     #[test]
