@@ -21,7 +21,7 @@ Contents (every plain array holds value[z, y, x] = x + 10*y + 100*z):
                    multiscale-level translation (10, 20, 30)
   ome05.zarr       OME-NGFF 0.5 (Zarr v3): axes c, z, y, x, one channel, one level (1, 4, 6, 8),
                    scale (1, 2, 0.5, 0.25), translation (0, -1, -2, -3)
-  ome05_2ch.zarr   as ome05.zarr with two channels (refused without a channel choice)
+  ome05_2ch.zarr   as ome05.zarr with two channels, channel c = ramp + 1000 c (refused without a channel choice)
 """
 
 import shutil

@@ -185,13 +185,15 @@ impl Volume {
 /// enhanced multi-frame file; ``series`` chooses a folder's series by
 /// SeriesInstanceUID, see :func:`list_series`) and Zarr / OME-Zarr (a
 /// ``.zarr`` folder; ``level`` chooses a multiscale level, 0 the finest,
-/// see :func:`list_levels`). Headerless raw files (``.raw``, ``.raw.gz``,
+/// see :func:`list_levels`; ``channel`` and ``time`` choose one channel
+/// and time point of an image that has those axes). Headerless raw files (``.raw``, ``.raw.gz``,
 /// ``.dat``, ``.bin``, ``.vol``, or any other name) need ``dims=(nx, ny,
 /// nz)`` (x fastest in the file) and ``dtype`` (``"u8"``, ``"uint16"``,
 /// ``numpy.int16``, ...: u8 i8 u16 i16 u32 i32 f32 f64), and may give
 /// ``endian`` (``"little"`` or ``"big"``) and ``header_bytes`` to skip; these
 /// are ignored for self-describing formats. A format refuses a choice
-/// (``series``, ``level``, ``array``) it has no use for.
+/// (``series``, ``level``, ``array``, ``channel``, ``time``) it has no use
+/// for.
 /// ``orientation="ignore"`` drops the file's rotation, flips and shear
 /// (axis-aligned, same spacing and origin; the default ``"file"`` keeps
 /// them). ``spacing`` and ``origin`` override the file's: the lengths of the
@@ -203,7 +205,7 @@ impl Volume {
 /// ``dsr.FormatError`` if it is malformed, ``ValueError`` for bad arguments
 /// and ``MemoryError`` if it exceeds the memory limit.
 #[pyfunction]
-#[pyo3(signature = (path, *, dims = None, dtype = None, endian = "little", header_bytes = 0, spacing = None, origin = None, orientation = "file", series = None, level = None, array = None))]
+#[pyo3(signature = (path, *, dims = None, dtype = None, endian = "little", header_bytes = 0, spacing = None, origin = None, orientation = "file", series = None, level = None, array = None, channel = None, time = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn load_volume(
     py: Python<'_>,
@@ -218,6 +220,8 @@ pub fn load_volume(
     series: Option<String>,
     level: Option<i64>,
     array: Option<String>,
+    channel: Option<i64>,
+    time: Option<i64>,
 ) -> PyResult<Volume> {
     let endian: Endian = endian.parse().py()?;
     let orientation: Orientation = parse_setting(orientation, "orientation").py()?;
@@ -234,13 +238,14 @@ pub fn load_volume(
             return Err(PyValueError::new_err("dtype needs dims=(nx, ny, nz) too (raw files carry neither)"))
         }
     };
-    let level = match level {
-        Some(l) if l < 0 => return Err(PyValueError::new_err(format!("level = {l} must not be negative"))),
-        l => l.map(|l| l as usize),
+    let index = |v: Option<i64>, name: &str| match v {
+        Some(v) if v < 0 => Err(PyValueError::new_err(format!("{name} = {v} must not be negative"))),
+        v => Ok(v.map(|v| v as usize)),
     };
+    let (level, channel, time) = (index(level, "level")?, index(channel, "channel")?, index(time, "time")?);
     let spacing = spacing.map(convert::spacing).transpose()?;
     let origin = origin.map(|o| convert::vec3(o, "origin")).transpose()?;
-    let options = LoadOptions { raw, series, level, array };
+    let options = LoadOptions { raw, series, level, array, channel, time };
     let (mut grid, warnings) = py
         .detach(|| {
             let mut warnings = Vec::new();

@@ -57,6 +57,19 @@ def test_list_levels_and_the_level_choice():
         dsr.load_volume(DATA / "zarr" / "ome04.zarr", level=-1)
 
 
+def test_the_channel_choice_of_an_ome_zarr_image():
+    path = DATA / "zarr" / "ome05_2ch.zarr"
+    with pytest.raises(dsr.FormatError, match="channel = N"):
+        dsr.load_volume(path)
+    c0 = dsr.load_volume(path, channel=0).to_numpy()
+    c1 = dsr.load_volume(path, channel=1).to_numpy()
+    np.testing.assert_array_equal(c1, c0 + 1000)
+    with pytest.raises(dsr.FormatError, match="channel = 2"):
+        dsr.load_volume(path, channel=2)
+    with pytest.raises(ValueError, match="must not be negative"):
+        dsr.load_volume(path, channel=-1)
+
+
 def test_a_choice_the_format_has_no_use_for_is_refused_by_name():
     with pytest.raises(ValueError, match="series"):
         dsr.load_volume(DATA / "dicom" / "phantom_ras.nii", series="1.2.3")

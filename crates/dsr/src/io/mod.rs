@@ -23,8 +23,8 @@
 //! `docs/formats.md` says what each of these readers accepts and refuses.
 //!
 //! A folder is a Zarr array or image if [`zarr::is_zarr`] says so, else a
-//! DICOM series. Choices ([`LoadOptions`]): `series` for DICOM, `level`
-//! for OME-Zarr.
+//! DICOM series. Choices ([`LoadOptions`]): `series` for DICOM, `level`,
+//! `channel` and `time` for OME-Zarr, `array` for VTK.
 //!
 //! # Conventions
 //! * Samples of every type (8/16/32-bit signed and unsigned integers, `f32`,
@@ -114,6 +114,10 @@ pub struct LoadOptions {
     pub level: Option<usize>,
     /// The named array of a file holding several (VTK point data).
     pub array: Option<String>,
+    /// The channel of an image with a channel axis (OME-Zarr), from 0.
+    pub channel: Option<usize>,
+    /// The time point of an image with a time axis (OME-Zarr), from 0.
+    pub time: Option<usize>,
 }
 
 impl LoadOptions {
@@ -122,11 +126,16 @@ impl LoadOptions {
         Self { raw, ..Self::default() }
     }
 
-    /// The names of the choices given (`series`, `level`, `array`), as the
-    /// scene file spells them.
+    /// The names of the choices given (`series`, `level`, `array`,
+    /// `channel`, `time`), as the scene file spells them.
     fn chosen(&self) -> Vec<&'static str> {
-        let given =
-            [("series", self.series.is_some()), ("level", self.level.is_some()), ("array", self.array.is_some())];
+        let given = [
+            ("series", self.series.is_some()),
+            ("level", self.level.is_some()),
+            ("array", self.array.is_some()),
+            ("channel", self.channel.is_some()),
+            ("time", self.time.is_some()),
+        ];
         given.into_iter().filter(|&(_, g)| g).map(|(n, _)| n).collect()
     }
 }
@@ -263,8 +272,8 @@ pub const FORMATS: &[Format] = &[
         extensions: &[(".zarr", VolumeFormat::Zarr)],
         gzip: None,
         note: Some("a folder, v2 or v3, OME-Zarr"),
-        options: &["level"],
-        read: |path, o, _, w| zarr::read(path, o.level, w),
+        options: &["level", "channel", "time"],
+        read: |path, o, _, w| zarr::read(path, o.level, [o.channel, o.time], w),
         write: None,
     },
 ];

@@ -100,6 +100,8 @@ impl VolumeDesc {
                 series: self.series.clone(),
                 level: self.level,
                 array: self.array.clone(),
+                channel: self.channel,
+                time: self.time,
             };
             return Ok(VolumeSource::File { path, options });
         }
@@ -152,8 +154,13 @@ impl VolumeDesc {
         if self.dims.is_some() || self.dtype.is_some() {
             return Err(Error::invalid("dims and dtype only apply to raw files"));
         }
-        if self.series.is_some() || self.level.is_some() || self.array.is_some() {
-            return Err(Error::invalid("series, level and array only apply to volume files"));
+        if self.series.is_some()
+            || self.level.is_some()
+            || self.array.is_some()
+            || self.channel.is_some()
+            || self.time.is_some()
+        {
+            return Err(Error::invalid("series, level, array, channel and time only apply to volume files"));
         }
         Ok(source)
     }

@@ -19,7 +19,8 @@
 //!   Other codecs are refused with `zarrs`' message naming them.
 //! * **Refused**, naming the folder and field: a group without multiscales,
 //!   axes that are not `(..., z, y, x)`, a time or channel axis longer than
-//!   1 (no channel choice yet), 2-D images, coordinate transformations
+//!   1 without a choice ([`LoadOptions::channel`](super::LoadOptions::channel),
+//!   [`LoadOptions::time`](super::LoadOptions::time)), 2-D images, coordinate transformations
 //!   other than scale and translation, a level past the last.
 
 pub mod ome;
@@ -31,7 +32,7 @@ use zarrs::array::data_type::{
     Float32DataType, Float64DataType, Int16DataType, Int32DataType, Int64DataType, Int8DataType, UInt16DataType,
     UInt32DataType, UInt64DataType, UInt8DataType,
 };
-use zarrs::array::{Array, DataType};
+use zarrs::array::{Array, ArraySubset, DataType};
 use zarrs::filesystem::FilesystemStore;
 
 use super::{check_volume_size, Scalar};
@@ -175,20 +176,6 @@ fn locate(path: &Path, warnings: &mut Vec<String>) -> Result<(ZarrInfo, Vec<Leve
                 format!("Zarr array `{}` has {} axes but the OME-Zarr `axes` list {n}", d.path, shape.len()),
             ));
         }
-        for (a, &len) in ms.axes.iter().zip(&shape).take(n - 3) {
-            if len != 1 {
-                return Err(Error::format(
-                    path,
-                    format!(
-                        "Zarr array `{}` has {len} samples along its {} axis `{}`; dsr reads one {}: no channel or time choice yet",
-                        d.path,
-                        if a.kind.is_empty() { "non-spatial" } else { &a.kind },
-                        a.name,
-                        if a.kind == "time" { "time point" } else { "channel" }
-                    ),
-                ));
-            }
-        }
         let info = LevelInfo {
             path: d.path.clone(),
             dims: shape_dims(&shape),
@@ -256,8 +243,8 @@ fn scalar(t: &DataType) -> Option<Scalar> {
 /// [`Error::Format`] naming the folder or metadata file and the field for
 /// the refusals in the module docs, an unsupported data type or codec, a
 /// level past the last; [`Error::TooLarge`] past the memory limit.
-pub fn read(path: &Path, level: Option<usize>, warnings: &mut Vec<String>) -> Result<Grid> {
-    let (_, levels) = locate(path, warnings)?;
+pub fn read(path: &Path, level: Option<usize>, pick: [Option<usize>; 2], warnings: &mut Vec<String>) -> Result<Grid> {
+    let (z, levels) = locate(path, warnings)?;
     let fits = |l: &Level| -> Result<Scalar> {
         let t = l.array.data_type();
         let s = scalar(t).ok_or_else(|| {
@@ -277,7 +264,8 @@ pub fn read(path: &Path, level: Option<usize>, warnings: &mut Vec<String>) -> Re
         ));
     }
     let l = &levels[index];
-    let data = retrieve(&l.array, s).map_err(|e| {
+    let subset = subset(path, &z.axes, l, pick)?;
+    let data = retrieve(&l.array, &subset, s).map_err(|e| {
         let what =
             if l.info.path.is_empty() { "the Zarr array".to_string() } else { format!("Zarr array `{}`", l.info.path) };
         Error::format(path, format!("cannot read {what}: {}", crate::error::first_line(&e)))
@@ -313,12 +301,76 @@ fn choose<T>(path: &Path, count: usize, level: Option<usize>, fits: impl Fn(usiz
     }
 }
 
-/// All samples of an array as `f32`, C order (x fastest).
-fn retrieve(array: &Array<FilesystemStore>, s: Scalar) -> std::result::Result<Vec<f32>, zarrs::array::ArrayError> {
-    let all = array.subset_all();
+/// The part of a level to read: every z, y, x sample, at the chosen
+/// channel and time point (`pick`); any other leading axis must have one
+/// sample. A plain array has no axes listed: its leading axes must have
+/// one sample.
+///
+/// # Errors
+/// [`Error::Format`] naming the folder for a channel or time axis longer
+/// than 1 without a choice, a choice past its axis or for an axis the
+/// image does not have.
+fn subset(path: &Path, axes: &[Axis], l: &Level, pick: [Option<usize>; 2]) -> Result<ArraySubset> {
+    let shape = &l.info.shape;
+    let lead = shape.len() - 3;
+    // A plain array lists only its z, y, x axes: its leading ones are unnamed.
+    let axes = if axes.len() == shape.len() { axes } else { &[] };
+    let names = ["channel", "time"];
+    for (which, chosen) in names.iter().zip(pick) {
+        if chosen.is_some() && !axes.iter().take(lead).any(|a| a.kind == *which) {
+            return Err(Error::format(path, format!("`{which}` is given but the image has no {which} axis")));
+        }
+    }
+    let array =
+        if l.info.path.is_empty() { "the Zarr array".to_string() } else { format!("Zarr array `{}`", l.info.path) };
+    let mut ranges = Vec::with_capacity(shape.len());
+    for (a, &len) in shape.iter().enumerate().take(lead) {
+        let axis = axes.get(a);
+        let kind = axis.map_or("", |x| x.kind.as_str());
+        let name = axis.map_or(String::new(), |x| format!(" `{}`", x.name));
+        let chosen = names.iter().position(|w| *w == kind).and_then(|w| pick[w]);
+        let at = match chosen {
+            Some(c) if c as u64 >= len => {
+                return Err(Error::format(
+                    path,
+                    format!("`{kind} = {c}` but {array} has {len} along its {kind} axis{name} (0 to {})", len - 1),
+                ))
+            }
+            Some(c) => c as u64,
+            None if len == 1 => 0,
+            None if kind == "channel" || kind == "time" => {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "{array} has {len} samples along its {kind} axis{name}; dsr reads one: choose it with \
+                         `{kind} = N` (0 to {})",
+                        len - 1
+                    ),
+                ))
+            }
+            None => {
+                let what = if kind.is_empty() { "non-spatial" } else { kind };
+                return Err(Error::format(
+                    path,
+                    format!("{array} has {len} samples along its {what} axis{name}; dsr reads 3-D images"),
+                ));
+            }
+        };
+        ranges.push(at..at + 1);
+    }
+    ranges.extend(shape[lead..].iter().map(|&n| 0..n));
+    Ok(ArraySubset::new_with_ranges(&ranges))
+}
+
+/// The samples of `subset` of an array as `f32`, C order (x fastest).
+fn retrieve(
+    array: &Array<FilesystemStore>,
+    subset: &ArraySubset,
+    s: Scalar,
+) -> std::result::Result<Vec<f32>, zarrs::array::ArrayError> {
     macro_rules! get {
         ($t:ty) => {
-            array.retrieve_array_subset::<Vec<$t>>(&all)?.into_iter().map(|v| v as f32).collect()
+            array.retrieve_array_subset::<Vec<$t>>(subset)?.into_iter().map(|v| v as f32).collect()
         };
     }
     Ok(match s {

@@ -13,7 +13,11 @@ fn fixture(name: &str) -> PathBuf {
 }
 
 fn load(name: &str, level: Option<usize>) -> Result<Grid> {
-    read(&fixture(name), level, &mut Vec::new())
+    pick(name, level, [None, None])
+}
+
+fn pick(name: &str, level: Option<usize>, channel_time: [Option<usize>; 2]) -> Result<Grid> {
+    read(&fixture(name), level, channel_time, &mut Vec::new())
 }
 
 /// value[z, y, x] = x + 10 y + 100 z
@@ -99,6 +103,29 @@ fn ome_05_with_a_singleton_channel_reads_and_two_channels_are_refused() {
     assert_eq!(g.origin(), DVec3::new(-3.0, -2.0, -1.0));
     let e = load("ome05_2ch.zarr", None).unwrap_err().to_string();
     assert!(e.contains("ome05_2ch.zarr") && e.contains("2 samples along its channel axis `c`"), "{e}");
+    assert!(e.contains("choose it with `channel = N` (0 to 1)"), "{e}");
+}
+
+#[test]
+fn a_channel_choice_reads_that_channel_and_wrong_choices_are_refused() {
+    for c in 0..2 {
+        let g = pick("ome05_2ch.zarr", None, [Some(c), None]).unwrap();
+        assert_eq!(g.dims(), [8, 6, 4]);
+        assert_eq!(g.spacing(), DVec3::new(0.25, 0.5, 2.0));
+        let [nx, ny, nz] = g.dims();
+        for (i, j, k) in (0..nz).flat_map(|k| (0..ny).flat_map(move |j| (0..nx).map(move |i| (i, j, k)))) {
+            assert_eq!(g.get(i, j, k), (i + 10 * j + 100 * k + 1000 * c) as f32, "channel {c} ({i}, {j}, {k})");
+        }
+    }
+    // channel 0 of a one-channel image is that image
+    let g = pick("ome05.zarr", None, [Some(0), None]).unwrap();
+    check_ramp(&g, "ome05 channel 0");
+    let e = pick("ome05_2ch.zarr", None, [Some(2), None]).unwrap_err().to_string();
+    assert!(e.contains("ome05_2ch.zarr") && e.contains("`channel = 2`") && e.contains("(0 to 1)"), "{e}");
+    let e = pick("ome05_2ch.zarr", None, [Some(0), Some(0)]).unwrap_err().to_string();
+    assert!(e.contains("`time` is given but the image has no time axis"), "{e}");
+    let e = pick("v3_gzip.zarr", None, [Some(0), None]).unwrap_err().to_string();
+    assert!(e.contains("`channel` is given"), "{e}");
 }
 
 #[test]
@@ -121,26 +148,26 @@ fn bad_metadata_is_refused_naming_the_file_and_field() {
     let g = dir.path().join("g.zarr");
     std::fs::create_dir(&g).unwrap();
     std::fs::write(g.join(".zgroup"), r#"{"zarr_format": 2}"#).unwrap();
-    let e = read(&g, None, &mut Vec::new()).unwrap_err().to_string();
+    let e = read(&g, None, [None, None], &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains("g.zarr") && e.contains("without OME-Zarr `multiscales`"), "{e}");
     let attrs = |ms: &str| std::fs::write(g.join(".zattrs"), format!(r#"{{"multiscales": [{ms}]}}"#)).unwrap();
     attrs(r#"{"axes": ["y", "x"], "datasets": [{"path": "0"}]}"#);
-    let e = read(&g, None, &mut Vec::new()).unwrap_err().to_string();
+    let e = read(&g, None, [None, None], &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains(".zattrs") && e.contains("`axes`"), "{e}");
     attrs(
         r#"{"axes": ["z", "y", "x"], "datasets": [{"path": "0", "coordinateTransformations": [{"type": "scale", "scale": [1, 2]}]}]}"#,
     );
-    let e = read(&g, None, &mut Vec::new()).unwrap_err().to_string();
+    let e = read(&g, None, [None, None], &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains("datasets[0].coordinateTransformations") && e.contains("3 finite numbers"), "{e}");
     attrs(
         r#"{"axes": ["z", "y", "x"], "datasets": [{"path": "0", "coordinateTransformations": [{"type": "affine"}]}]}"#,
     );
-    let e = read(&g, None, &mut Vec::new()).unwrap_err().to_string();
+    let e = read(&g, None, [None, None], &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains("type `affine`"), "{e}");
     attrs(r#"{"axes": ["z", "y", "x"], "datasets": [{"path": "0"}]}"#);
-    let e = read(&g, None, &mut Vec::new()).unwrap_err().to_string();
+    let e = read(&g, None, [None, None], &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains("g.zarr") && e.contains("Zarr array `0`"), "{e}");
     std::fs::write(g.join(".zattrs"), "{not json").unwrap();
-    let e = read(&g, None, &mut Vec::new()).unwrap_err().to_string();
+    let e = read(&g, None, [None, None], &mut Vec::new()).unwrap_err().to_string();
     assert!(e.contains(".zattrs") && e.contains("not valid JSON"), "{e}");
 }

@@ -40,6 +40,10 @@ pub struct VolumeDesc {
     pub level: Option<usize>,
     /// Files holding several arrays (VTK point data): the one to read.
     pub array: Option<String>,
+    /// Images with a channel axis (OME-Zarr): the channel to read, from 0.
+    pub channel: Option<usize>,
+    /// Images with a time axis (OME-Zarr): the time point to read, from 0.
+    pub time: Option<usize>,
     /// Voxel spacing (overrides the file's axis lengths; the orientation is kept).
     pub spacing: Option<[f64; 3]>,
     /// World position of sample (0, 0, 0) (overrides the file's translation).
