@@ -251,17 +251,33 @@ impl CellClasses {
         self.row_cells(y, z, false)
     }
 
+    /// The `x` of every interior cell `(x, y, z)` in the row `(y, z)`, ascending.
+    pub fn interior_in_row(&self, y: usize, z: usize) -> impl Iterator<Item = usize> + '_ {
+        self.row_bits(&self.interior, None, y, z)
+    }
+
     fn row_cells(&self, y: usize, z: usize, transverse_only: bool) -> impl Iterator<Item = usize> + '_ {
+        let no_data = self.no_data.as_deref().filter(|_| transverse_only);
+        self.row_bits(&self.transverse, no_data, y, z)
+    }
+
+    /// The `x` of every cell of row `(y, z)` set in `set` and not in `minus`.
+    fn row_bits<'a>(
+        &'a self,
+        set: &'a [u64],
+        minus: Option<&'a [u64]>,
+        y: usize,
+        z: usize,
+    ) -> impl Iterator<Item = usize> + 'a {
         let start = self.cell_index([0, y, z]);
         let end = start + self.cell_dims[0];
-        let no_data = self.no_data.as_deref().filter(|_| transverse_only);
         (start / 64..end.div_ceil(64)).flat_map(move |w| {
             let base = w * 64;
             // the bits of this word inside [start, end)
             let lo = start.saturating_sub(base).min(64);
             let hi = (end - base).min(64);
             let mask = (u64::MAX >> (64 - (hi - lo))) << lo;
-            let mut bits = self.transverse[w] & !no_data.map_or(0, |n| n[w]) & mask;
+            let mut bits = set[w] & !minus.map_or(0, |n| n[w]) & mask;
             std::iter::from_fn(move || {
                 (bits != 0).then(|| {
                     let b = bits.trailing_zeros() as usize;

@@ -3,6 +3,7 @@
 
 mod analytic;
 mod antialias;
+mod camera_bound;
 mod common;
 mod golden;
 mod hostile;

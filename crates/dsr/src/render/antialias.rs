@@ -132,7 +132,7 @@ pub(super) fn render(
                         } else {
                             let ray = scene.camera.ray(x, y, 0.5, 0.5, w, h);
                             tracer.seed_ray(sampling::ray_seed(x, y, centre_sample));
-                            tracer.primary_target(&ray, mask)
+                            tracer.primary_target_in(&ray, mask, visible.span(x, y))
                         };
                         // on a checker plane, compare the light, not the
                         // (already filtered) pattern: the colour over the
@@ -191,8 +191,11 @@ pub(super) fn render(
                             let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
                             let r = scene.camera.ray(x, y, ox, oy, w, h);
                             tracer.seed_ray(sampling::ray_seed(x, y, sy * s + sx));
-                            let (c, _, _, target) =
-                                tracer.primary_target(&r, visible.mask(x as f64 + ox, y as f64 + oy));
+                            let (c, _, _, target) = tracer.primary_target_in(
+                                &r,
+                                visible.mask(x as f64 + ox, y as f64 + oy),
+                                visible.span(x, y),
+                            );
                             (c, target_id(target))
                         };
                         // stage 1: the grid's corners (and its centre, odd

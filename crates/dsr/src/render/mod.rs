@@ -21,6 +21,7 @@
 //! count.
 
 pub mod antialias;
+pub mod camera_bound;
 mod clipping;
 pub mod composite;
 pub mod light_depth;
@@ -39,6 +40,7 @@ use crate::image::Image;
 use crate::math::DVec3;
 use crate::scene::{Antialias, Scene, ShadowBound, ShadowMode};
 use crate::{Error, Result};
+use camera_bound::CameraBound;
 use light_depth::LightDepth;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -91,7 +93,15 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     let scene = prep.scene();
     let (w, h) = (scene.width, scene.height);
     let footprints: Vec<Option<[f64; 4]>> = (0..scene.surfaces.len()).map(|si| prep.footprint(si)).collect();
-    let visible = Visible { footprints };
+    // built per render, as the light bound below: part of the render time
+    let camera = match scene.settings.camera_bound {
+        ShadowBound::On => true,
+        ShadowBound::Off => false,
+        ShadowBound::Auto => camera_bound::worth_building(prep),
+    }
+    .then(|| CameraBound::build(prep))
+    .flatten();
+    let visible = Visible { footprints, camera };
     // built per render, so its cost is part of the render time
     let build = scene.settings.shadows == ShadowMode::Fast
         && match scene.settings.shadow_bound {
@@ -107,6 +117,7 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
         render_grid(prep, control, &visible, &light_depth)?
     };
     stats.shadow_bound_boxes = light_depth.iter().flatten().map(|b| b.boxes).sum();
+    stats.camera_bound_boxes = visible.camera.as_ref().map_or(0, |b| b.boxes);
     let mut warnings = prep.warnings();
     if stats.primary_hits == 0 {
         warnings.push(NO_HITS_WARNING.to_string());
@@ -115,17 +126,28 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
 }
 
 /// The surfaces a camera ray through a continuous pixel position can meet,
-/// from each surface's footprint on the image ([`Prepared::footprint`]).
+/// from each surface's footprint on the image ([`Prepared::footprint`]),
+/// and with the camera bound, where along the ray.
 pub(crate) struct Visible {
     footprints: Vec<Option<[f64; 4]>>,
+    camera: Option<CameraBound>,
 }
+
+/// The `t` interval of a camera ray's surface searches without a camera bound.
+pub(crate) const FULL_SPAN: (f64, f64) = (0.0, f64::INFINITY);
 
 impl Visible {
     /// The mask of the surfaces a camera ray through continuous pixel
     /// position (x, y) can meet; a mask holds 64 surfaces, so a scene with
-    /// more is not culled.
+    /// more is not culled (unless the camera bound says none is met).
     #[inline]
     fn mask(&self, x: f64, y: f64) -> u64 {
+        if let Some(b) = &self.camera {
+            // a position on the image (the positions are inside it)
+            if b.is_empty(x as u32, y as u32) {
+                return 0;
+            }
+        }
         if self.footprints.len() > 64 {
             return ALL_SURFACES;
         }
@@ -133,6 +155,13 @@ impl Visible {
             Some([fx0, fy0, fx1, fy1]) if !(x >= *fx0 && x <= *fx1 && y >= *fy0 && y <= *fy1) => m,
             _ => m | 1 << si,
         })
+    }
+
+    /// The `t` interval over which camera rays through pixel `(x, y)` may
+    /// meet a surface ([`CameraBound::span`]; all of it without the bound).
+    #[inline]
+    fn span(&self, x: u32, y: u32) -> (f64, f64) {
+        self.camera.as_ref().map_or(FULL_SPAN, |b| b.span(x, y))
     }
 }
 
@@ -215,10 +244,10 @@ fn render_tile(tracer: &mut Tracer, visible: &Visible, out: &mut Band, x0: u32, 
     let scene = tracer.scene();
     let s = scene.samples;
     let no_planes = scene.planes.is_empty() && scene.slices.is_empty();
-    let visible = |x: f64, y: f64| visible.mask(x, y);
+    let mask = |x: f64, y: f64| visible.mask(x, y);
     for y in out.y0..out.y0 + th {
         for x in x0..x0 + tw {
-            let centre_mask = visible(x as f64 + 0.5, y as f64 + 0.5);
+            let centre_mask = mask(x as f64 + 0.5, y as f64 + 0.5);
             if s == 1 {
                 if centre_mask == 0 && no_planes {
                     // nothing to meet: the ray need not even be made
@@ -227,7 +256,7 @@ fn render_tile(tracer: &mut Tracer, visible: &Visible, out: &mut Band, x0: u32, 
                 } else {
                     let centre = scene.camera.ray(x, y, 0.5, 0.5, scene.width, scene.height);
                     tracer.seed_ray(sampling::ray_seed(x, y, 0));
-                    let (c, (t, normal)) = tracer.primary(&centre, centre_mask);
+                    let (c, (t, normal)) = tracer.primary_in(&centre, centre_mask, visible.span(x, y));
                     out.set(x, y, c, t, normal);
                 }
             } else {
@@ -237,7 +266,8 @@ fn render_tile(tracer: &mut Tracer, visible: &Visible, out: &mut Band, x0: u32, 
                         let (ox, oy) = ((sx as f64 + 0.5) / s as f64, (sy as f64 + 0.5) / s as f64);
                         let r = scene.camera.ray(x, y, ox, oy, scene.width, scene.height);
                         tracer.seed_ray(sampling::ray_seed(x, y, sy * s + sx));
-                        sum += tracer.primary(&r, visible(x as f64 + ox, y as f64 + oy)).0;
+                        let m = mask(x as f64 + ox, y as f64 + oy);
+                        sum += tracer.primary_in(&r, m, visible.span(x, y)).0;
                     }
                 }
                 sum /= (s * s) as f64;

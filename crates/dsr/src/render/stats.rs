@@ -64,6 +64,8 @@ render_stats! {
     /// shorten fast shadow rays (0: no bound was built; see
     /// [`light_depth`](super::light_depth)).
     shadow_bound_boxes,
+    /// Boxes (groups of cells) rasterised into the camera bound.
+    camera_bound_boxes,
     /// Ambient-occlusion rays cast (`ambient_occlusion.samples` per shaded
     /// point); they are not counted among the shadow rays or their verdicts.
     ao_rays,

@@ -31,6 +31,7 @@ use super::prepared::Prepared;
 use super::sampling;
 use super::shadow::{self, FastShadow};
 use super::stats::RenderStats;
+use super::FULL_SPAN;
 use crate::intersect::{first_hit, Field, Hit, Search, TraversalStats};
 use crate::math::{DAffine3, DVec3, Ray};
 use crate::scene::slice::SliceHit;
@@ -205,8 +206,16 @@ impl<'p, 's> Tracer<'p, 's> {
 
     /// Colour of a camera ray, and (distance, normal) of its first hit.
     pub fn primary(&mut self, ray: &Ray, mask: u64) -> (DVec3, (f64, DVec3)) {
+        self.primary_in(ray, mask, FULL_SPAN)
+    }
+
+    /// As [`Tracer::primary`], searching the opaque unclipped surfaces over
+    /// `span` of `t` only (see [`camera_bound`](super::camera_bound)): the
+    /// camera bound's interval for the ray's pixel, outside of which it
+    /// meets no surface.
+    pub fn primary_in(&mut self, ray: &Ray, mask: u64, span: (f64, f64)) -> (DVec3, (f64, DVec3)) {
         self.stats.primary_rays += 1;
-        let shaded = if self.composite { self.composite(ray, 0, mask, 0.0) } else { self.trace(ray, 0, mask) };
+        let shaded = if self.composite { self.composite(ray, 0, mask, 0.0) } else { self.trace_in(ray, 0, mask, span) };
         match shaded {
             Some(s) => {
                 self.stats.primary_hits += 1;
@@ -218,8 +227,13 @@ impl<'p, 's> Tracer<'p, 's> {
 
     /// As [`Tracer::primary`], with what the ray hit first (`None`: nothing).
     pub fn primary_target(&mut self, ray: &Ray, mask: u64) -> (DVec3, f64, DVec3, Option<Target>) {
+        self.primary_target_in(ray, mask, FULL_SPAN)
+    }
+
+    /// As [`Tracer::primary_target`] over `span` (see [`Tracer::primary_in`]).
+    pub fn primary_target_in(&mut self, ray: &Ray, mask: u64, span: (f64, f64)) -> (DVec3, f64, DVec3, Option<Target>) {
         self.stats.primary_rays += 1;
-        let shaded = if self.composite { self.composite(ray, 0, mask, 0.0) } else { self.trace(ray, 0, mask) };
+        let shaded = if self.composite { self.composite(ray, 0, mask, 0.0) } else { self.trace_in(ray, 0, mask, span) };
         match shaded {
             Some(s) => {
                 self.stats.primary_hits += 1;
@@ -242,6 +256,13 @@ impl<'p, 's> Tracer<'p, 's> {
     /// searched (surfaces from the 65th on always are). Translucent slices
     /// are left to [`composite`](super::composite).
     pub fn nearest(&mut self, ray: &Ray, t_min: f64, t_max: f64, mask: u64) -> Option<(f64, Target)> {
+        self.nearest_in(ray, t_min, t_max, mask, FULL_SPAN)
+    }
+
+    /// As [`Tracer::nearest`], with the opaque unclipped surfaces searched
+    /// over `span` only (see [`Tracer::primary_in`]).
+    #[inline(always)]
+    fn nearest_in(&mut self, ray: &Ray, t_min: f64, t_max: f64, mask: u64, span: (f64, f64)) -> Option<(f64, Target)> {
         let scene = self.prep.scene();
         let method = scene.settings.intersection;
         let mut best: Option<(f64, Target)> = None;
@@ -253,7 +274,7 @@ impl<'p, 's> Tracer<'p, 's> {
             }
             if clips.is_empty() {
                 let r = ray.transformed(to_index);
-                if let Some(hit) = first_hit(field, &r, t_min, t_best, method, &mut trav) {
+                if let Some(hit) = first_hit(field, &r, t_min.max(span.0), t_best.min(span.1), method, &mut trav) {
                     t_best = hit.t;
                     best = Some((hit.t, Target::Surface(si, hit)));
                 }
@@ -330,7 +351,14 @@ impl<'p, 's> Tracer<'p, 's> {
     /// `local * (1 - r) + reflected * r`, the same arithmetic in the same
     /// order as a recursive tracer, so the image is bit for bit the same.
     pub fn trace(&mut self, ray: &Ray, depth: u32, mask: u64) -> Option<Shaded> {
-        let (t, target) = self.nearest(ray, 0.0, f64::INFINITY, mask)?;
+        self.trace_in(ray, depth, mask, FULL_SPAN)
+    }
+
+    /// As [`Tracer::trace`], with `ray`'s own search over `span` (see
+    /// [`Tracer::primary_in`]; its reflections search in full).
+    #[inline(always)]
+    fn trace_in(&mut self, ray: &Ray, depth: u32, mask: u64, span: (f64, f64)) -> Option<Shaded> {
+        let (t, target) = self.nearest_in(ray, 0.0, f64::INFINITY, mask, span)?;
         let max_depth = self.prep.scene().settings.max_depth;
         let first = self.shade(ray, t, &target, 0.0);
         if !(first.reflectivity > 0.0 && depth < max_depth) {

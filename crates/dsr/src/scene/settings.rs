@@ -192,6 +192,10 @@ pub struct RenderSettings {
     pub skip_empty: bool,
     /// Shorten fast shadow rays with a light-space depth bound.
     pub shadow_bound: ShadowBound,
+    /// Start and end camera rays' surface searches where a per-pixel bound
+    /// of the surfaces' cells says ([`crate::render::camera_bound`]; the
+    /// same auto, on and off as `shadow_bound`; the image is the same).
+    pub camera_bound: ShadowBound,
     /// Start shadow rays from volume surfaces at the shadow-terminator
     /// offset ([`crate::shade::terminator`]); off: at the spawn point, as
     /// before.
@@ -215,6 +219,7 @@ impl Default for RenderSettings {
             max_depth: 10,
             skip_empty: true,
             shadow_bound: ShadowBound::default(),
+            camera_bound: ShadowBound::default(),
             terminator_offset: true,
             light_samples: 16,
             ambient_occlusion: None,
@@ -266,7 +271,7 @@ mod tests {
         assert_eq!(s, RenderSettings::default());
         let s: RenderSettings = toml::from_str(
             "intersection = \"linear\"\nnormals = \"trilinear\"\nshadows = \"off\"\nmax_depth = 2\n\
-             skip_empty = false\nshadow_bound = \"on\"\nterminator_offset = false\n",
+             skip_empty = false\nshadow_bound = \"on\"\ncamera_bound = \"off\"\nterminator_offset = false\n",
         )
         .unwrap();
         let want = RenderSettings {
@@ -276,6 +281,7 @@ mod tests {
             max_depth: 2,
             skip_empty: false,
             shadow_bound: ShadowBound::On,
+            camera_bound: ShadowBound::Off,
             terminator_offset: false,
             light_samples: 16,
             ambient_occlusion: None,

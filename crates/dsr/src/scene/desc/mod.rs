@@ -73,6 +73,7 @@
 //! skip_empty = true           # empty-space skipping with min/max blocks (default on)
 //! shadow_bound = "auto"       # shorten fast shadow rays with a light-space depth bound: "auto" (default), "on", "off"
 //!                             # (area lights get none)
+//! camera_bound = "auto"       # start camera rays' searches at a per-pixel bound of the surfaces: "auto" (default), "on", "off"
 //! light_samples = 16          # shadow rays per area light per shaded point, stratified (1..=1024, default 16)
 //! ambient_occlusion = { samples = 16, distance = 10.0 }   # optional (default off): cosine-weighted rays
 //!                             # up to distance (world units) scale the ambient term by the light they bring back

@@ -1,0 +1,168 @@
+//! The camera bound (`render::camera_bound`): camera rays start and end
+//! their surface searches at a per-pixel bound of the cells that are not
+//! exterior, and the image (colour, depth, normals) is the same to the bit
+//! as without it, for eyes outside and inside the volume, orthographic
+//! cameras, clip planes, placed volumes, NaN, anti-aliasing and shadows.
+
+use crate::common::*;
+use dsr::math::{DVec3, Ray};
+use dsr::render::camera_bound::CameraBound;
+use dsr::render::RenderOutput;
+use dsr::scene::{Antialias, Camera, Clip, HalfSpace, Light, Projection, ShadowBound, ShadowMode, Transform};
+use dsr::traverse::Dda;
+use dsr::{render_scene, Control, Prepared};
+
+/// Four noisy balls, one cut by the grid's face at x = 3 (interior cells
+/// on the face), on a grid with uneven spacing and an offset origin;
+/// `nan`: a slab of samples is NaN (no-data cells).
+fn noisy_scene(camera: Camera, transform: Transform, nan: bool) -> dsr::Scene {
+    let balls = [
+        (DVec3::new(8.0, 3.0, 6.0), 3.5),
+        (DVec3::new(13.0, 11.0, 12.0), 4.0),
+        (DVec3::new(7.0, 12.0, 14.0), 2.5),
+        (DVec3::new(3.5, 9.0, 5.0), 3.0),
+    ];
+    let (spacing, origin) = (DVec3::new(0.7, 1.1, 0.9), DVec3::new(3.0, -2.0, 1.0));
+    let mut rng = Rng(7);
+    let grid = dsr::Grid::from_fn([22, 18, 20], spacing.to_array(), origin.to_array(), |i, j, k| {
+        let p = origin + DVec3::new(i as f64, j as f64, k as f64) * spacing;
+        let ball = balls.iter().map(|(c, r)| r - (p - *c).length()).fold(f64::NEG_INFINITY, f64::max);
+        if nan && (12..14).contains(&i) && j < 9 {
+            return f32::NAN;
+        }
+        (ball + 0.8 * (rng.next() - 0.5)) as f32
+    })
+    .unwrap();
+    let light = Light::Point { position: DVec3::new(45.0, -35.0, 50.0), color: DVec3::ONE };
+    one_surface_scene(grid, transform, 0.0, camera, vec![light], 40, 36)
+}
+
+/// Renders `s` with the camera bound on and off; asserts the images,
+/// depths and normals are identical and the bound was built; returns the
+/// two outputs (on, off).
+fn same_with_and_without(label: &str, s: &mut dsr::Scene) -> (RenderOutput, RenderOutput) {
+    s.settings.camera_bound = ShadowBound::On;
+    let on = render_scene(s, &Control::default()).unwrap();
+    s.settings.camera_bound = ShadowBound::Off;
+    let off = render_scene(s, &Control::default()).unwrap();
+    let differ = on.image.pixels.iter().zip(&off.image.pixels).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "{label}: {differ} pixels differ");
+    assert!(on.depth.iter().zip(&off.depth).all(|(a, b)| a.to_bits() == b.to_bits()), "{label}: depth differs");
+    assert_eq!(on.normals, off.normals, "{label}: normals differ");
+    assert!(on.stats.camera_bound_boxes > 0, "{label}: no bound built");
+    assert_eq!(off.stats.camera_bound_boxes, 0);
+    assert!(off.stats.primary_hits > 0, "{label}: nothing seen");
+    (on, off)
+}
+
+fn cameras() -> Vec<(&'static str, Camera)> {
+    let ortho = |eye: DVec3, look: DVec3, h: f64| {
+        Camera::new(eye, look, DVec3::Z, Projection::Orthographic { ortho_height: h }).unwrap()
+    };
+    let centre = DVec3::new(10.0, 8.0, 9.0);
+    vec![
+        ("outside", perspective(DVec3::new(60.0, -30.0, 40.0), centre, 35.0)),
+        ("outside, close", perspective(DVec3::new(25.0, -12.0, 20.0), centre, 70.0)),
+        // between the balls, inside the grid's box
+        ("eye inside the box", perspective(DVec3::new(12.0, 4.0, 4.0), DVec3::new(8.0, 14.0, 14.0), 80.0)),
+        // inside the ball at (13, 11, 12): camera rays start in the solid
+        ("eye inside a ball", perspective(DVec3::new(13.0, 11.0, 12.0), DVec3::new(3.0, 3.0, 3.0), 90.0)),
+        ("orthographic outside", ortho(DVec3::new(60.0, -30.0, 40.0), centre, 30.0)),
+        // the image plane cuts the grid
+        ("orthographic plane inside", ortho(DVec3::new(11.0, 6.0, 9.0), DVec3::new(0.0, 20.0, 10.0), 24.0)),
+    ]
+}
+
+#[test]
+fn images_are_bit_identical_with_and_without_the_camera_bound() {
+    for (name, cam) in cameras() {
+        for method in [dsr::intersect::Method::Exact, dsr::intersect::Method::Linear] {
+            let mut s = noisy_scene(cam, Transform::default(), false);
+            s.settings.intersection = method;
+            s.settings.shadows = ShadowMode::Off;
+            let (on, off) = same_with_and_without(&format!("{name}, {method:?}"), &mut s);
+            if name.starts_with("outside") {
+                // the bound must save work where the eye is outside
+                assert!(on.stats.cells_visited < off.stats.cells_visited, "{name}: {:?}", on.stats);
+            }
+        }
+    }
+}
+
+#[test]
+fn bit_identical_with_clips_placement_nan_shadows_and_antialiasing() {
+    let centre = DVec3::new(10.0, 8.0, 9.0);
+    let rotated =
+        Transform { rotate_degrees: DVec3::new(20.0, -35.0, 50.0), scale: 1.3, translate: DVec3::new(2.0, -1.0, 0.5) };
+    for (name, cam) in cameras() {
+        // a clip plane through the balls, capped
+        let mut s = noisy_scene(cam, Transform::default(), false);
+        s.clips.push(Clip {
+            keep: vec![HalfSpace::new("clips[0]", centre, DVec3::new(0.6, -0.7, 0.3)).unwrap()],
+            volumes: None,
+            cap: true,
+            cap_texture: None,
+        });
+        same_with_and_without(&format!("{name}, clip"), &mut s);
+        // a rotated, scaled volume
+        let mut s = noisy_scene(cam, rotated, false);
+        same_with_and_without(&format!("{name}, rotated"), &mut s);
+        // no-data cells
+        let mut s = noisy_scene(cam, Transform::default(), true);
+        same_with_and_without(&format!("{name}, NaN"), &mut s);
+        // fast shadows, a floor, 2x2 samples on the grid, then adaptive
+        let mut s = noisy_scene(cam, Transform::default(), false);
+        s.settings.shadows = ShadowMode::Fast;
+        let floor = dsr::scene::Plane::new(DVec3::new(0.0, 0.0, 0.5), DVec3::Z, None, Default::default(), None);
+        s.planes.push(floor.unwrap());
+        s.samples = 2;
+        same_with_and_without(&format!("{name}, shadows, floor, 2x2"), &mut s);
+        s.samples = 3;
+        s.antialias = Antialias::Adaptive;
+        same_with_and_without(&format!("{name}, adaptive"), &mut s);
+    }
+}
+
+/// The bound's own promise, ray by ray: before `lo` and after `hi` a
+/// camera ray through the pixel (anywhere in it) meets only exterior cells.
+#[test]
+fn before_and_after_the_bound_a_camera_ray_meets_only_exterior_cells() {
+    for (name, cam) in cameras() {
+        let mut s = noisy_scene(cam, Transform::default(), false);
+        s.settings.camera_bound = ShadowBound::On;
+        let prep = Prepared::new(&s).unwrap();
+        let bound = CameraBound::build(&prep).unwrap();
+        let (classes, to_index) = (prep.classes(0), *s.volumes[0].index_from_world());
+        let cd = classes.cell_dims();
+        let mut rng = Rng(5);
+        let (mut checked, mut empty) = (0, 0);
+        for y in 0..s.height {
+            for x in 0..s.width {
+                let (lo, hi) = bound.span(x, y);
+                empty += usize::from(bound.is_empty(x, y));
+                for _ in 0..3 {
+                    let ray: Ray = s.camera.ray(x, y, rng.next(), rng.next(), s.width, s.height);
+                    let r = ray.transformed(&to_index);
+                    let parts = if lo > hi { vec![(0.0, f64::INFINITY)] } else { vec![(0.0, lo), (hi, f64::INFINITY)] };
+                    for (t0, t1) in parts.into_iter().filter(|(t0, t1)| t1 > t0) {
+                        let Some(dda) = Dda::new(&r, cd, t0, t1) else { continue };
+                        for span in dda {
+                            let idx = classes.cell_index(span.cell);
+                            assert!(
+                                !classes.is_transverse_or_no_data(idx) && !classes.is_interior(idx),
+                                "{name}: pixel ({x}, {y}) cell {:?} at t {} outside [{lo}, {hi}]",
+                                span.cell,
+                                span.t_enter
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 1000, "{name}: {checked} cells checked");
+        if name.starts_with("outside") {
+            assert!(empty > 100, "{name}: {empty} empty pixels");
+        }
+    }
+}
