@@ -119,12 +119,13 @@ mod tests {
             refined_pixels: 15,
             fully_refined_pixels: 17,
             ao_rays: 16,
+            camera_bound_boxes: 18,
         };
         let mut sum = one;
         sum += one;
         let (one, sum) = (serde_json::to_value(one).unwrap(), serde_json::to_value(sum).unwrap());
         let fields = sum.as_object().unwrap();
-        assert_eq!(fields.len(), 17);
+        assert_eq!(fields.len(), 18);
         for (name, v) in fields {
             assert_eq!(v.as_u64().unwrap(), 2 * one[name].as_u64().unwrap(), "{name}");
         }
