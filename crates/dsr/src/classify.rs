@@ -96,19 +96,28 @@ impl CellClasses {
         let [nx, ny, nz] = grid.dims();
         let data = grid.data();
         let row_words = nx.div_ceil(64);
-        // "above iso" bits of every sample row (j, k), at row_words * (j + ny * k)
+        // "above iso" bits of every sample row (j, k), at row_words * (j + ny * k),
+        // compared in f32 against the greatest f32 at most iso (the same
+        // verdict as comparing in f64, see `f32_at_most`), in rows of slabs
+        // of samples so that each task is large
+        let below = f32_at_most(iso);
+        let rows_per_task = (ny * nz).div_ceil(8 * rayon::current_num_threads()).clamp(1, 4096);
         let mut bits = vec![0u64; row_words * ny * nz];
-        bits.par_chunks_mut(row_words).zip(data.par_chunks(nx)).for_each(|(out, row)| {
-            for (w, chunk) in out.iter_mut().zip(row.chunks(64)) {
-                *w = chunk.iter().enumerate().fold(0u64, |acc, (b, &v)| acc | (((v as f64 > iso) as u64) << b));
-            }
-        });
+        bits.par_chunks_mut(row_words * rows_per_task).zip(data.par_chunks(nx * rows_per_task)).for_each(
+            |(out, rows)| {
+                for (out, row) in out.chunks_mut(row_words).zip(rows.chunks(nx)) {
+                    for (w, chunk) in out.iter_mut().zip(row.chunks(64)) {
+                        *w = pack_bits(chunk, |v| v > below);
+                    }
+                }
+            },
+        );
         // "is NaN" bits of every sample row, only when there is NaN
         let nan_bits = (grid.nan_count() > 0).then(|| {
             let mut nan = vec![0u64; row_words * ny * nz];
             nan.par_chunks_mut(row_words).zip(data.par_chunks(nx)).for_each(|(out, row)| {
                 for (w, chunk) in out.iter_mut().zip(row.chunks(64)) {
-                    *w = chunk.iter().enumerate().fold(0u64, |acc, (b, &v)| acc | ((v.is_nan() as u64) << b));
+                    *w = pack_bits(chunk, f32::is_nan);
                 }
             });
             nan
@@ -312,6 +321,45 @@ impl CellClasses {
     }
 }
 
+/// The greatest `f32` at most `iso` (`-inf` below every finite `f32`): for
+/// an `f32` sample `v`, `v > f32_at_most(iso)` exactly when `v as f64 > iso`
+/// (the next `f32` up is above `iso`; NaN is neither).
+fn f32_at_most(iso: f64) -> f32 {
+    let t = iso as f32;
+    if t as f64 > iso {
+        t.next_down()
+    } else {
+        t
+    }
+}
+
+/// The bit string (least significant bit first) of `test` over up to 64
+/// samples: bytes of 0 or 1 first (a fixed-length loop over a full chunk,
+/// which vectorises), then eight at a time packed with one multiply (bit
+/// `i` of the top byte of `bytes * 0x0102040810204080` is byte `i`, with
+/// no carries).
+#[inline(always)]
+fn pack_bits(chunk: &[f32], test: impl Fn(f32) -> bool) -> u64 {
+    debug_assert!(chunk.len() <= 64);
+    let mut b = [0u8; 64];
+    if let Ok(full) = <&[f32; 64]>::try_from(chunk) {
+        for (o, &v) in b.iter_mut().zip(full) {
+            *o = test(v) as u8;
+        }
+    } else {
+        for (o, &v) in b.iter_mut().zip(chunk) {
+            *o = test(v) as u8;
+        }
+    }
+    let mut w = 0u64;
+    for (k, eight) in b.chunks_exact(8).enumerate() {
+        let bytes =
+            u64::from_le_bytes([eight[0], eight[1], eight[2], eight[3], eight[4], eight[5], eight[6], eight[7]]);
+        w |= (bytes.wrapping_mul(0x0102_0408_1020_4080) >> 56) << (8 * k);
+    }
+    w
+}
+
 fn pop(v: &[u64]) -> u64 {
     v.iter().map(|w| w.count_ones() as u64).sum()
 }
@@ -360,36 +408,51 @@ pub struct MinMaxBlocks {
 }
 
 impl MinMaxBlocks {
-    /// Computes the block ranges of `grid` (in parallel over z-slabs of blocks).
+    /// Computes the block ranges of `grid`, in parallel over rows of
+    /// blocks (fixed y and z): the samples of a row of blocks are reduced
+    /// first across their rows, element by element over x (contiguous, so
+    /// it vectorises), then over each block's nine x positions.
     pub fn new(grid: &Grid) -> Self {
         let cells = grid.cell_dims();
         let block_dims = cells.map(|c| c.div_ceil(BLOCK_CELLS).max(1));
         let [bx, by, bz] = block_dims;
         let dims = grid.dims();
-        let minmax: Vec<[f32; 2]> = (0..bx * by * bz)
-            .into_par_iter()
-            .map(|b| {
-                let bc = [b % bx, (b / bx) % by, b / (bx * by)];
-                let lo = bc.map(|c| c * BLOCK_CELLS);
-                let hi: Vec<usize> = (0..3).map(|a| (lo[a] + BLOCK_CELLS).min(dims[a] - 1)).collect();
-                let (mut mn, mut mx) = (f32::INFINITY, f32::NEG_INFINITY);
-                for k in lo[2]..=hi[2] {
-                    for j in lo[1]..=hi[1] {
-                        let row = grid.index(lo[0], j, k);
-                        for &v in &grid.data()[row..=row + (hi[0] - lo[0])] {
+        let nx = dims[0];
+        let data = grid.data();
+        let mut minmax = vec![[0f32; 2]; bx * by * bz];
+        minmax.par_chunks_mut(bx).enumerate().for_each_init(
+            || (vec![0f32; nx], vec![0f32; nx]),
+            |(row_min, row_max), (r, out)| {
+                let (b1, b2) = (r % by, r / by);
+                let (j0, k0) = (b1 * BLOCK_CELLS, b2 * BLOCK_CELLS);
+                let (j1, k1) = ((j0 + BLOCK_CELLS).min(dims[1] - 1), (k0 + BLOCK_CELLS).min(dims[2] - 1));
+                row_min.fill(f32::INFINITY);
+                row_max.fill(f32::NEG_INFINITY);
+                for k in k0..=k1 {
+                    for j in j0..=j1 {
+                        let row = &data[grid.index(0, j, k)..][..nx];
+                        for ((mn, mx), &v) in row_min.iter_mut().zip(row_max.iter_mut()).zip(row) {
                             // plain comparisons, one instruction each (a NaN
                             // sample fails both and changes nothing)
-                            mn = if v < mn { v } else { mn };
-                            mx = if v > mx { v } else { mx };
+                            *mn = if v < *mn { v } else { *mn };
+                            *mx = if v > *mx { v } else { *mx };
                         }
                     }
                 }
-                if grid.nan_count() > 0 && block_has_nan(grid, lo, &hi) {
-                    mn = f32::NAN;
+                for (b0, o) in out.iter_mut().enumerate() {
+                    let i0 = b0 * BLOCK_CELLS;
+                    let i1 = (i0 + BLOCK_CELLS).min(nx - 1);
+                    let mn = row_min[i0..=i1].iter().fold(f32::INFINITY, |m, &v| if v < m { v } else { m });
+                    let mx = row_max[i0..=i1].iter().fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+                    let hi = [i1, j1, k1];
+                    *o = if grid.nan_count() > 0 && block_has_nan(grid, [i0, j0, k0], &hi) {
+                        [f32::NAN, mx]
+                    } else {
+                        [mn, mx]
+                    };
                 }
-                [mn, mx]
-            })
-            .collect();
+            },
+        );
         Self { block_dims, minmax }
     }
 
