@@ -35,13 +35,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         stats = Some(out.stats);
     }
     times.sort_by(f64::total_cmp);
+    let coverage = stats.map_or(0.0, |s| s.primary_hits as f64 / s.primary_rays.max(1) as f64);
+    let rays = stats.map_or(0, |s| s.primary_rays);
     println!(
-        "{}x{} runs {} median {:.4} s min {:.4} s  {:?}",
+        "{}x{} runs {} threads {} median {:.4} s min {:.4} s  {:.2} M primary rays/s  coverage {:.1}%  {:?}",
         scene.width,
         scene.height,
         runs,
+        rayon::current_num_threads(),
         times[runs / 2],
         times[0],
+        rays as f64 / times[runs / 2] / 1e6,
+        100.0 * coverage,
         stats
     );
     Ok(())
