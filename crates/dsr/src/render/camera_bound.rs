@@ -176,7 +176,7 @@ fn rays_may_start_inside(camera: &Camera, m: &DAffine3, cell_dims: [usize; 3]) -
             let e = camera.eye();
             !(e.cmplt(lo).any() || e.cmpgt(hi).any())
         }
-        Projection::Orthographic { .. } => corners.iter().any(|c| !((*c - camera.eye()).dot(camera.forward()) > 0.0)),
+        Projection::Orthographic { .. } => !corners.iter().all(|c| (*c - camera.eye()).dot(camera.forward()) > 0.0),
     }
 }
 
@@ -265,7 +265,7 @@ fn splat(scene: &Scene, m: &DAffine3, lo: [usize; 3], hi: [usize; 3]) -> Option<
             (z.iter().copied().fold(f64::INFINITY, f64::min), z.iter().copied().fold(f64::NEG_INFINITY, f64::max))
         }
     };
-    if !(t_hi >= 0.0) {
+    if t_hi.is_nan() || t_hi < 0.0 {
         return None;
     }
     // without a footprint (a corner at or behind the eye): every pixel
