@@ -28,6 +28,8 @@ pub enum Command {
     Voxelise(crate::voxelise::VoxeliseArgs),
     /// Look around a scene in the browser: orbit, zoom, move isovalues, turn the light.
     View(crate::view::ViewArgs),
+    /// Animate a scene: a turntable, an isovalue sweep or its keyframes, to PNG frames, a GIF or an MP4.
+    Animate(Box<crate::animate::AnimateArgs>),
 }
 
 /// `dsr render`.
@@ -102,6 +104,13 @@ pub struct RenderArgs {
     /// Write float32 (H, W, 3) world-space normals at the first hit as .npy.
     #[arg(long, value_name = "FILE.npy")]
     pub normals: Option<PathBuf>,
+    /// Render on a Dask cluster in tiles: the scheduler's address (tcp://HOST:8786), through the
+    /// Python package (pip install './bindings/python[dask]'; DSR_PYTHON names its python).
+    #[arg(long, value_name = "URL")]
+    pub scheduler: Option<String>,
+    /// With --scheduler: the tiles' edge in pixels.
+    #[arg(long, value_name = "PIXELS", default_value_t = 1024)]
+    pub tile: u32,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
@@ -190,7 +199,7 @@ impl RawArgs {
 pub const THREADS_PER_CORE: usize = 4;
 
 /// `--threads N`: 1 ..= [`THREADS_PER_CORE`] × the cores available.
-fn parse_threads(s: &str) -> Result<usize, String> {
+pub(crate) fn parse_threads(s: &str) -> Result<usize, String> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     threads_in_range(s, cores)
 }

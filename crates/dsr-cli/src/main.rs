@@ -9,7 +9,9 @@
 //! temporary files are removed, and nothing is renamed into place. Only
 //! SIGKILL (which no program can handle) can leave a `.dsr-*.tmp` file.
 
+mod animate;
 mod args;
+mod cluster;
 mod info;
 mod progress;
 mod render;
@@ -41,7 +43,10 @@ fn main() -> ExitCode {
             let cancelled = e.chain().any(|c| matches!(c.downcast_ref::<dsr::Error>(), Some(dsr::Error::Cancelled)));
             if cancelled || sig != 0 {
                 let name = if sig == SIGTERM { "SIGTERM" } else { "Ctrl-C" };
-                eprintln!("dsr: cancelled ({name}); nothing was written");
+                match animate::FRAMES_WRITTEN.load(Ordering::Relaxed) {
+                    0 => eprintln!("dsr: cancelled ({name}); nothing was written"),
+                    n => eprintln!("dsr: cancelled ({name}); the {n} finished frames were kept, no partial one"),
+                }
                 return ExitCode::from(if sig == SIGTERM { 143 } else { 130 });
             }
             eprintln!("dsr: error: {e:#}{}", hint(&e));
@@ -70,5 +75,6 @@ fn run(cli: args::Cli, cancel: &AtomicBool) -> anyhow::Result<()> {
         args::Command::Info(a) => info::run(&a, cancel),
         args::Command::Voxelise(a) => voxelise::run(&a, cancel),
         args::Command::View(a) => view::run(&a, cancel),
+        args::Command::Animate(a) => animate::run(&a, cancel),
     }
 }

@@ -13,6 +13,9 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
+    if a.scheduler.is_some() {
+        return crate::cluster::run("render");
+    }
     let outputs = outputs(a);
     check_outputs(&outputs, &[&a.input])?;
     if let Some(n) = a.threads {

@@ -64,6 +64,7 @@ pub mod scene;
 pub mod setting;
 pub mod shade;
 pub mod traverse;
+pub mod video;
 pub mod volume;
 pub mod voxelise;
 

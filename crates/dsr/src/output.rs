@@ -331,6 +331,13 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()
     out.commit()
 }
 
+/// As `set_readable`, for the temporary file at `temp` that will replace `path`.
+pub(crate) fn set_readable_path(temp: &Path, path: &Path) {
+    if let Ok(f) = std::fs::File::open(temp) {
+        set_readable(&f, path);
+    }
+}
+
 /// Temporary files are created owner-only; give the result the usual
 /// permissions: those of the file it replaces, or `rw-r--r--`.
 fn set_readable(file: &std::fs::File, path: &Path) {

@@ -22,6 +22,11 @@
 //! another thread is still changing: the image and the counters are bit for
 //! bit the same for any thread count.
 //!
+//! A window of the image ([`super::render_window`]) runs pass 1 over the
+//! window and a border of one pixel (inside the image), so that pass 2 sees
+//! the same neighbours as in the full image: its pixels are the full
+//! render's.
+//!
 //! Checker planes are box-filtered over each ray's footprint (the pixel's
 //! cone, [`Camera::pixel_cone`](crate::scene::Camera::pixel_cone), grown
 //! along the path through planar mirrors; `1/samples` of it for the rays of
@@ -38,7 +43,7 @@ use super::prepared::Prepared;
 use super::sampling;
 use super::stats::RenderStats;
 use super::tracer::{Target, Tracer};
-use super::{Control, Visible, TILE};
+use super::{Control, Visible, Window, TILE};
 use crate::image::linear_to_srgb8;
 use crate::math::DVec3;
 use crate::{Error, Result};
@@ -62,20 +67,25 @@ struct Key {
 /// The image buffers of a render: linear RGB, depth, normals; with the counters.
 pub(super) type Buffers = (Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>, RenderStats);
 
-/// Renders `prep` adaptively (see the module docs).
+/// Renders `window` of `prep`'s image adaptively (see the module docs).
 ///
 /// # Errors
 /// [`Error::Cancelled`] if `control.cancel` was set.
 pub(super) fn render(
     prep: &Prepared,
+    window: Window,
     control: &Control,
     visible: &Visible,
     light_depth: &[Option<LightDepth>],
 ) -> Result<Buffers> {
     let scene = prep.scene();
     let (w, h, s) = (scene.width, scene.height, scene.samples);
-    let tiles_x = w.div_ceil(TILE);
-    let n_tiles = (tiles_x * h.div_ceil(TILE)) as u64;
+    // pass 1's rectangle: the window and one pixel around it, in the image
+    let (ex0, ey0) = (window.x0.saturating_sub(1), window.y0.saturating_sub(1));
+    let (ex1, ey1) = ((window.x0 + window.width + 1).min(w), (window.y0 + window.height + 1).min(h));
+    let (ew, eh) = (ex1 - ex0, ey1 - ey0);
+    let (tiles_x, win_tiles_x) = (ew.div_ceil(TILE), window.width.div_ceil(TILE));
+    let n_tiles = (tiles_x * eh.div_ceil(TILE)) as u64 + (win_tiles_x * window.height.div_ceil(TILE)) as u64;
     let done = AtomicU64::new(0);
     let (w0, spread) = scene.camera.pixel_cone(h);
     let (n_surfaces, n_planes) = (scene.surfaces.len() as u32, scene.planes.len() as u32);
@@ -92,15 +102,15 @@ pub(super) fn render(
     // the centre ray's seed: that of the grid's middle sub-sample (odd
     // `samples`, where pass 2 reuses it), else one of its own
     let centre_sample = if s % 2 == 1 { (s / 2) * s + s / 2 } else { s * s };
-    let n = (w * h) as usize;
-    let band = (TILE * w) as usize;
+    let n = (ew * eh) as usize;
+    let band = (TILE * ew) as usize;
     let tick = |control: &Control| -> Result<()> {
         if control.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return Err(Error::Cancelled);
         }
         let d = done.fetch_add(1, Ordering::Relaxed) + 1;
         if let Some(p) = control.progress {
-            p(d, 2 * n_tiles);
+            p(d, n_tiles);
         }
         Ok(())
     };
@@ -119,12 +129,12 @@ pub(super) fn render(
         .map(|(by, (((rgb, dep), nor), key))| {
             let mut tracer = Tracer::new(prep, light_depth);
             tracer.footprint = Some((w0, spread));
-            let y0 = by as u32 * TILE;
+            let y0 = ey0 + by as u32 * TILE;
             for tx in 0..tiles_x {
-                let x0 = tx * TILE;
-                for y in y0..(y0 + TILE).min(h) {
-                    for x in x0..(x0 + TILE).min(w) {
-                        let i = ((y - y0) * w + x) as usize;
+                let x0 = ex0 + tx * TILE;
+                for y in y0..(y0 + TILE).min(ey1) {
+                    for x in x0..(x0 + TILE).min(ex1) {
+                        let i = ((y - y0) * ew + x - ex0) as usize;
                         let mask = visible.mask(x as f64 + 0.5, y as f64 + 0.5);
                         let (c, t, normal, target) = if mask == 0 && no_planes {
                             tracer.stats.primary_rays += 1;
@@ -158,31 +168,56 @@ pub(super) fn render(
             Ok(tracer.stats)
         })
         .collect();
+    // the window's part of pass 1 (all of it for the whole image)
+    let (wx0, wy0, ww) = (window.x0, window.y0, window.width);
+    let crop = |v: Vec<[f32; 3]>| -> Vec<[f32; 3]> {
+        if (ew, eh) == (ww, window.height) {
+            return v;
+        }
+        (wy0..wy0 + window.height)
+            .flat_map(|y| {
+                let row = ((y - ey0) * ew + wx0 - ex0) as usize;
+                v[row..row + ww as usize].iter().copied()
+            })
+            .collect()
+    };
+    let cropped_depth: Vec<f32> = if (ew, eh) == (ww, window.height) {
+        depth
+    } else {
+        (wy0..wy0 + window.height)
+            .flat_map(|y| {
+                let row = ((y - ey0) * ew + wx0 - ex0) as usize;
+                depth[row..row + ww as usize].iter().copied()
+            })
+            .collect()
+    };
+    let (depth, normals) = (cropped_depth, crop(normals));
+    let mut pixels = crop(first.clone());
     if let Some(f) = control.first_pass {
         if s > 1 && stats1.iter().all(Result::is_ok) {
-            f(&crate::Image { width: w, height: h, pixels: first.clone() });
+            f(&crate::Image { width: ww, height: window.height, pixels: pixels.clone() });
         }
     }
 
     // Pass 2: refine where a pixel differs from a neighbour
-    let mut pixels = first.clone();
+    let region = Region { x0: ex0, y0: ey0, width: ew, image_width: w, image_height: h };
     let centre_reused = s % 2 == 1;
     let stats2: Vec<Result<RenderStats>> = pixels
-        .par_chunks_mut(band)
+        .par_chunks_mut((TILE * ww) as usize)
         .enumerate()
         .map(|(by, rgb)| {
             let mut tracer = Tracer::new(prep, light_depth);
             tracer.footprint = Some((w0 / s as f64, spread / s as f64));
-            let y0 = by as u32 * TILE;
-            for tx in 0..tiles_x {
-                let x0 = tx * TILE;
-                for y in y0..(y0 + TILE).min(h) {
-                    for x in x0..(x0 + TILE).min(w) {
-                        if s == 1 || !differs(&keys, w, h, x, y) {
+            let y0 = wy0 + by as u32 * TILE;
+            for tx in 0..win_tiles_x {
+                let x0 = wx0 + tx * TILE;
+                for y in y0..(y0 + TILE).min(wy0 + window.height) {
+                    for x in x0..(x0 + TILE).min(wx0 + ww) {
+                        if s == 1 || !differs(&keys, &region, x, y) {
                             continue;
                         }
                         tracer.stats.refined_pixels += 1;
-                        let i = (y * w + x) as usize;
+                        let i = region.index(x, y);
                         let centre = DVec3::from(first[i].map(f64::from));
                         let mut sample = |sx: u32, sy: u32| -> (DVec3, u32) {
                             if centre_reused && sx == s / 2 && sy == s / 2 {
@@ -206,7 +241,7 @@ pub(super) fn render(
                         let mut sum: DVec3 = stage.iter().map(|(c, _)| *c).sum();
                         if s == 2 || agree(&stage) {
                             sum /= stage.len() as f64;
-                            rgb[((y - y0) * w + x) as usize] = sum.as_vec3().to_array();
+                            rgb[((y - y0) * ww + x - wx0) as usize] = sum.as_vec3().to_array();
                             continue;
                         }
                         let mut full = 0;
@@ -223,7 +258,7 @@ pub(super) fn render(
                         tracer.stats.fully_refined_pixels += full;
                         sum /= (s * s) as f64;
                         debug_assert!(sum.as_vec3().is_finite(), "pixel ({x}, {y}): colour {sum:?} is not finite");
-                        rgb[((y - y0) * w + x) as usize] = sum.as_vec3().to_array();
+                        rgb[((y - y0) * ww + x - wx0) as usize] = sum.as_vec3().to_array();
                     }
                 }
                 tick(control)?;
@@ -249,14 +284,34 @@ fn agree(samples: &[(DVec3, u32)]) -> bool {
         })
 }
 
-/// Whether pixel `(x, y)` differs from one of its four edge neighbours:
-/// another first target, or a channel more than [`THRESHOLD`] levels apart.
+/// Where pass 1's buffers lie in the image: `width` columns from column
+/// `x0`, rows from `y0`, of an image `image_width` × `image_height`.
+struct Region {
+    x0: u32,
+    y0: u32,
+    width: u32,
+    image_width: u32,
+    image_height: u32,
+}
+
+impl Region {
+    /// The buffer index of image pixel `(x, y)`.
+    #[inline]
+    fn index(&self, x: u32, y: u32) -> usize {
+        ((y - self.y0) * self.width + x - self.x0) as usize
+    }
+}
+
+/// Whether image pixel `(x, y)` differs from one of its four edge
+/// neighbours in the image: another first target, or a channel more than
+/// [`THRESHOLD`] levels apart. `keys` covers `r`, which holds the pixel
+/// and each neighbour inside the image.
 #[inline]
-fn differs(keys: &[Key], w: u32, h: u32, x: u32, y: u32) -> bool {
-    let k = keys[(y * w + x) as usize];
+fn differs(keys: &[Key], r: &Region, x: u32, y: u32) -> bool {
+    let k = keys[r.index(x, y)];
     let apart = |o: Key| o.target != k.target || (0..3).any(|c| o.code[c].abs_diff(k.code[c]) > THRESHOLD);
-    (x > 0 && apart(keys[(y * w + x - 1) as usize]))
-        || (x + 1 < w && apart(keys[(y * w + x + 1) as usize]))
-        || (y > 0 && apart(keys[((y - 1) * w + x) as usize]))
-        || (y + 1 < h && apart(keys[((y + 1) * w + x) as usize]))
+    (x > 0 && apart(keys[r.index(x - 1, y)]))
+        || (x + 1 < r.image_width && apart(keys[r.index(x + 1, y)]))
+        || (y > 0 && apart(keys[r.index(x, y - 1)]))
+        || (y + 1 < r.image_height && apart(keys[r.index(x, y + 1)]))
 }

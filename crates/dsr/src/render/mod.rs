@@ -89,7 +89,44 @@ pub struct Control<'a> {
 /// [`Error::Cancelled`] if `control.cancel` was set.
 pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     let scene = prep.scene();
-    let (w, h) = (scene.width, scene.height);
+    render_window(prep, Window { x0: 0, y0: 0, width: scene.width, height: scene.height }, control)
+}
+
+/// A rectangle of an image: `width` × `height` pixels from column `x0`,
+/// row `y0` (row 0 at the top).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Window {
+    /// First column.
+    pub x0: u32,
+    /// First row.
+    pub y0: u32,
+    /// Columns.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+}
+
+/// Renders the pixels of `window` of the scene's full image (a tile of a
+/// poster rendered on its own): every pixel is the one [`render`] gives
+/// there, bit for bit, since each pixel's rays, sample seeds and culling
+/// depend on its position in the full image only, and adaptive
+/// anti-aliasing computes the first pass one pixel beyond the window to
+/// compare the window's edge pixels with their neighbours. The output's
+/// image, depth and normals are the window's; the work counters count the
+/// rays cast for it (the border's included).
+///
+/// # Errors
+/// [`Error::InvalidInput`] for an empty window or one not inside the
+/// image; [`Error::Cancelled`] if `control.cancel` was set.
+pub fn render_window(prep: &Prepared, window: Window, control: &Control) -> Result<RenderOutput> {
+    let scene = prep.scene();
+    let Window { x0, y0, width: w, height: h } = window;
+    if w == 0 || h == 0 || x0.checked_add(w).is_none_or(|x1| x1 > scene.width) || y0.checked_add(h).is_none_or(|y1| y1 > scene.height) {
+        return Err(Error::invalid(format!(
+            "window {w}x{h} at ({x0}, {y0}) must be non-empty and inside the {}x{} image",
+            scene.width, scene.height
+        )));
+    }
     let footprints: Vec<Option<[f64; 4]>> = (0..scene.surfaces.len()).map(|si| prep.footprint(si)).collect();
     let visible = Visible { footprints };
     // built per render, so its cost is part of the render time
@@ -102,9 +139,9 @@ pub fn render(prep: &Prepared, control: &Control) -> Result<RenderOutput> {
     let light_depth: Vec<Option<LightDepth>> =
         if build { scene.lights.iter().map(|l| LightDepth::build(prep, l)).collect() } else { Vec::new() };
     let (pixels, depth, normals, mut stats) = if scene.antialias == Antialias::Adaptive {
-        antialias::render(prep, control, &visible, &light_depth)?
+        antialias::render(prep, window, control, &visible, &light_depth)?
     } else {
-        render_grid(prep, control, &visible, &light_depth)?
+        render_grid(prep, window, control, &visible, &light_depth)?
     };
     stats.shadow_bound_boxes = light_depth.iter().flatten().map(|b| b.boxes).sum();
     let mut warnings = prep.warnings();
@@ -136,15 +173,15 @@ impl Visible {
     }
 }
 
-/// Renders every pixel with `samples²` rays (`antialias = "grid"`).
+/// Renders every pixel of `window` with `samples²` rays (`antialias = "grid"`).
 fn render_grid(
     prep: &Prepared,
+    window: Window,
     control: &Control,
     visible: &Visible,
     light_depth: &[Option<LightDepth>],
 ) -> Result<antialias::Buffers> {
-    let scene = prep.scene();
-    let (w, h) = (scene.width, scene.height);
+    let Window { x0: wx0, y0: wy0, width: w, height: h } = window;
     let tiles_x = w.div_ceil(TILE);
     let n_tiles = (tiles_x * h.div_ceil(TILE)) as u64;
     let done = AtomicU64::new(0);
@@ -161,14 +198,15 @@ fn render_grid(
         .zip(normals.par_chunks_mut(band))
         .enumerate()
         .map(|(by, ((rgb, dep), nor))| {
-            let mut out = Band { width: w, y0: by as u32 * TILE, rgb, depth: dep, normals: nor };
+            let y0 = by as u32 * TILE;
+            let mut out = Band { width: w, x0: wx0, y0: wy0 + y0, rgb, depth: dep, normals: nor };
             let mut tracer = Tracer::new(prep, light_depth);
-            let th = TILE.min(h - out.y0);
+            let th = TILE.min(h - y0);
             for tx in 0..tiles_x {
                 if control.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                     return Err(Error::Cancelled);
                 }
-                render_tile(&mut tracer, visible, &mut out, tx * TILE, TILE.min(w - tx * TILE), th);
+                render_tile(&mut tracer, visible, &mut out, wx0 + tx * TILE, TILE.min(w - tx * TILE), th);
                 let d = done.fetch_add(1, Ordering::Relaxed) + 1;
                 if let Some(p) = control.progress {
                     p(d, n_tiles);
@@ -184,9 +222,11 @@ fn render_grid(
     Ok((pixels, depth, normals, stats))
 }
 
-/// The outputs of one band of `TILE` image rows starting at row `y0`.
+/// The outputs of one band of `TILE` rows of a window `width` pixels wide
+/// whose first column is `x0`, starting at image row `y0`.
 struct Band<'a> {
     width: u32,
+    x0: u32,
     y0: u32,
     rgb: &'a mut [[f32; 3]],
     depth: &'a mut [f32],
@@ -203,14 +243,14 @@ impl Band<'_> {
             (t == f64::INFINITY || (t as f32).is_finite()) && normal.as_vec3().is_finite(),
             "pixel ({x}, {y}): depth {t} with normal {normal:?}"
         );
-        let i = ((y - self.y0) * self.width + x) as usize;
+        let i = ((y - self.y0) * self.width + x - self.x0) as usize;
         self.rgb[i] = color.as_vec3().to_array();
         self.depth[i] = t as f32;
         self.normals[i] = normal.as_vec3().to_array();
     }
 }
 
-/// Renders the `tw` × `th` pixels from column `x0` of `out`'s band.
+/// Renders the `tw` × `th` pixels from image column `x0` of `out`'s band.
 fn render_tile(tracer: &mut Tracer, visible: &Visible, out: &mut Band, x0: u32, tw: u32, th: u32) {
     let scene = tracer.scene();
     let s = scene.samples;

@@ -25,6 +25,7 @@ use crate::scene::desc::{
     line_col, scene_error, CameraDesc, ClipDesc, ImageDesc, LightDesc, LightKind, MaterialDesc, PlaneDesc,
     ProjectionName, SceneDesc, SliceDesc, SurfaceDesc, TextureDesc, VolumeDesc,
 };
+use crate::scene::animation::Keyframe;
 use crate::scene::source::{make_volume, place_volume};
 use crate::scene::{
     auto_camera, check, validate_material, volumes_bounds, Camera, Checker, Clip, HalfSpace, Light, Plane, Projection,
@@ -48,14 +49,24 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// # Errors
 /// As [`load_scene`], and [`Error::Cancelled`].
 pub fn load_scene_with_warnings(path: &Path, cancel: &AtomicBool) -> Result<(Scene, Vec<String>)> {
+    let (scene, _, warnings) = load_scene_with_keyframes(path, cancel)?;
+    Ok((scene, warnings))
+}
+
+/// As [`load_scene_with_warnings`], also returning the scene file's
+/// `[[keyframes]]`, checked against the scene ([`Keyframe::build_all`]).
+///
+/// # Errors
+/// As [`load_scene_with_warnings`].
+pub fn load_scene_with_keyframes(path: &Path, cancel: &AtomicBool) -> Result<(Scene, Vec<Keyframe>, Vec<String>)> {
     let bytes = crate::input::read_limited(path, crate::input::MAX_SCENE_BYTES, "scene file")?;
     let text = String::from_utf8(bytes)
         .map_err(|e| scene_error(path, None, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
     let desc = SceneDesc::parse(&text, path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut warnings = Vec::new();
-    let scene = build(desc, &File { text: &text, path }, &base, &Preloaded::new(), cancel, &mut warnings)?;
-    Ok((scene, warnings))
+    let (scene, keys) = build(desc, &File { text: &text, path }, &base, &Preloaded::new(), cancel, &mut warnings)?;
+    Ok((scene, keys, warnings))
 }
 
 /// Turns a parsed description into a scene, loading volumes relative to `base`.
@@ -63,6 +74,19 @@ pub fn load_scene_with_warnings(path: &Path, cancel: &AtomicBool) -> Result<(Sce
 /// # Errors
 /// As [`load_scene`].
 pub fn build_scene(desc: SceneDesc, text: &str, path: &Path, base: &Path) -> Result<Scene> {
+    build_scene_with_keyframes(desc, text, path, base).map(|(s, _)| s)
+}
+
+/// As [`build_scene`], also returning the `[[keyframes]]`.
+///
+/// # Errors
+/// As [`load_scene`].
+pub fn build_scene_with_keyframes(
+    desc: SceneDesc,
+    text: &str,
+    path: &Path,
+    base: &Path,
+) -> Result<(Scene, Vec<Keyframe>)> {
     build(desc, &File { text, path }, base, &Preloaded::new(), &AtomicBool::new(false), &mut Vec::new())
 }
 
@@ -86,9 +110,24 @@ pub fn build_scene_preloaded(
     base: &Path,
     preloaded: &Preloaded,
 ) -> Result<(Scene, Vec<String>)> {
-    let mut warnings = Vec::new();
-    let scene = build(desc, &File { text, path }, base, preloaded, &AtomicBool::new(false), &mut warnings)?;
+    let (scene, _, warnings) = build_scene_preloaded_with_keyframes(desc, text, path, base, preloaded)?;
     Ok((scene, warnings))
+}
+
+/// As [`build_scene_preloaded`], also returning the `[[keyframes]]`.
+///
+/// # Errors
+/// As [`build_scene_preloaded`].
+pub fn build_scene_preloaded_with_keyframes(
+    desc: SceneDesc,
+    text: &str,
+    path: &Path,
+    base: &Path,
+    preloaded: &Preloaded,
+) -> Result<(Scene, Vec<Keyframe>, Vec<String>)> {
+    let mut warnings = Vec::new();
+    let (scene, keys) = build(desc, &File { text, path }, base, preloaded, &AtomicBool::new(false), &mut warnings)?;
+    Ok((scene, keys, warnings))
 }
 
 /// The parts of a scene, before the defaults that depend on the rest are
@@ -269,7 +308,7 @@ fn build(
     preloaded: &Preloaded,
     cancel: &AtomicBool,
     warnings: &mut Vec<String>,
-) -> Result<Scene> {
+) -> Result<(Scene, Vec<Keyframe>)> {
     let volumes = volumes(&desc.volumes, file, base, preloaded, cancel, warnings)?;
     let names: Vec<&str> = volumes.iter().map(|v| v.name.as_str()).collect();
     let surfaces =
@@ -298,7 +337,9 @@ fn build(
         clips,
         slices,
     };
-    parts.into_scene().map_err(|e| scene_error(file.path, None, e))
+    let scene = parts.into_scene().map_err(|e| scene_error(file.path, None, e))?;
+    let keys = Keyframe::build_all(&desc.keyframes, &scene, |_, span, m| file.at(span, m))?;
+    Ok((scene, keys))
 }
 
 /// The order volumes are made in: plain sources in name order, then CSG

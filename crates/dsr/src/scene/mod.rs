@@ -12,6 +12,7 @@
 //! `translate`. Rays are mapped into each volume's index space, where cells
 //! are unit cubes, without changing the ray parameter `t`.
 
+pub mod animation;
 pub mod build;
 pub mod camera;
 pub mod check;
@@ -27,7 +28,10 @@ pub mod source;
 pub mod surface;
 
 pub use crate::shade::NormalMethod;
-pub use build::{build_scene, build_scene_preloaded, load_scene, load_scene_with_warnings, Preloaded, SceneParts};
+pub use build::{
+    build_scene, build_scene_preloaded, build_scene_preloaded_with_keyframes, build_scene_with_keyframes, load_scene,
+    load_scene_with_keyframes, load_scene_with_warnings, Preloaded, SceneParts,
+};
 pub use camera::{Camera, CameraChange, Projection};
 pub use clip::{Clip, HalfSpace};
 pub use light::{Light, LightError, LightFocus, LightSample};

@@ -162,6 +162,17 @@
 //! opacity = 1.0               # in [0, 1]
 //! lit = false                 # shaded by the lights (default false: shows the data)
 //! shadows = false             # casts shadows (default false)
+//!
+//! [[keyframes]]               # optional, for `dsr animate` (a still render checks and ignores them);
+//! time = 0.0                  # seconds, increasing; at least 2 keyframes; every other key optional
+//! eye = [300.0, -200.0, 250.0]
+//! fov = 40.0
+//! surfaces = [{ surface = 0, iso = 90.0, opacity = 1.0 }]   # by index into [[surfaces]]
+//!
+//! [[keyframes]]               # eye and look_at: Catmull-Rom; up, fov, iso, opacity: linear;
+//! time = 2.0                  # a value no keyframe gives stays the scene's
+//! eye = [-300.0, -200.0, 250.0]
+//! look_at = [63.5, 63.5, 63.5]
 //! ```
 //!
 //! # Seeing inside
@@ -202,10 +213,12 @@ use crate::scene::RenderSettings;
 use crate::{Error, Result};
 
 mod inside;
+mod keyframes;
 mod volume;
 mod write;
 
 pub use inside::{AxisName, BoxDesc, ClipDesc, SliceDesc};
+pub use keyframes::{KeyframeDesc, SurfaceKeyDesc};
 pub use volume::{BlobDesc, CsgDesc, CsgOpName, ImplicitDesc, Orientation, TransformDesc, VolumeDesc};
 
 pub use write::{array as toml_array, camera_table};
@@ -242,6 +255,10 @@ pub struct SceneDesc {
     /// `[[slices]]`.
     #[serde(default)]
     pub slices: Vec<Spanned<SliceDesc>>,
+    /// `[[keyframes]]` of an animation (`dsr animate`; ignored by a still
+    /// render, but checked all the same).
+    #[serde(default)]
+    pub keyframes: Vec<Spanned<KeyframeDesc>>,
 }
 
 /// `[image]`.
