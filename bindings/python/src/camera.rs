@@ -83,6 +83,28 @@ impl Camera {
         Ok(Self::from_core(view_camera(view, lo, hi, fov).py()?))
     }
 
+    /// What pickling needs to make the same camera (``dsr._pickle``):
+    /// ``(eye, look_at, up, "perspective", fov_radians)`` or ``(..., "orthographic", ortho_height)``.
+    fn _parts(&self) -> ([f64; 3], [f64; 3], [f64; 3], &'static str, f64) {
+        let (kind, v) = match self.inner.projection() {
+            Projection::Perspective { fov_y_radians } => ("perspective", fov_y_radians),
+            Projection::Orthographic { ortho_height } => ("orthographic", ortho_height),
+        };
+        (self.eye, self.look_at, self.up, kind, v)
+    }
+
+    /// The camera of ``_parts`` (bit for bit the same).
+    #[staticmethod]
+    fn _from_parts(eye: [f64; 3], look_at: [f64; 3], up: [f64; 3], kind: &str, value: f64) -> PyResult<Self> {
+        let projection = match kind {
+            "perspective" => Projection::Perspective { fov_y_radians: value },
+            "orthographic" => Projection::Orthographic { ortho_height: value },
+            _ => return Err(PyValueError::new_err(format!("unknown projection {kind:?}"))),
+        };
+        let inner = dsr::scene::Camera::new(eye.into(), look_at.into(), up.into(), projection).py()?;
+        Ok(Self { inner, eye, look_at, up })
+    }
+
     /// Eye position.
     #[getter]
     fn eye(&self) -> (f64, f64, f64) {

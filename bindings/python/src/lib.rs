@@ -4,6 +4,7 @@
 //! The Python package (`python/dsr/__init__.py`) re-exports everything here,
 //! with type hints in `_dsr.pyi`.
 
+mod animate;
 mod camera;
 mod convert;
 mod errors;
@@ -48,6 +49,8 @@ fn _dsr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scene::Scene>()?;
     m.add_class::<render::RenderResult>()?;
     m.add_class::<view::Viewer>()?;
+    m.add_class::<animate::FrameWriter>()?;
+    m.add_function(wrap_pyfunction!(animate::_orbit, m)?)?;
     m.add_function(wrap_pyfunction!(volume::load_volume, m)?)?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(set_max_memory, m)?)?;

@@ -17,6 +17,7 @@ use dsr::scene::desc::{ImageDesc, MaterialDesc};
 use dsr::scene::{RenderSettings, Scene, SceneParts, Surface, Transform};
 use dsr::setting::parse_setting;
 use dsr::shade::Material;
+use numpy::{PyArrayMethods as _, PyUntypedArrayMethods as _};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -59,13 +60,33 @@ pub fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
 }
 
 fn render_quietly(py: Python<'_>, scene: &Scene) -> PyResult<Rendered> {
+    run_cancellable(py, |cancel| work(scene, &mut dsr::PrepCache::default(), None, cancel))
+}
+
+/// As [`render_cancellable`], reusing the cell classes in `cache` (from
+/// earlier renders of clones of this scene) and rendering only `window`
+/// of the image if given ([`dsr::render::render_window`]).
+pub fn render_cached(
+    py: Python<'_>,
+    scene: &Scene,
+    cache: &mut dsr::PrepCache,
+    window: Option<dsr::render::Window>,
+) -> PyResult<Rendered> {
+    let rendered = run_cancellable(py, |cancel| work(scene, cache, window, cancel))?;
+    warn_all(py, &rendered.out.warnings)?;
+    Ok(rendered)
+}
+
+/// Runs `job` on a worker thread with the GIL released, setting its cancel
+/// flag on Ctrl-C (see the module docs).
+fn run_cancellable<T: Send>(py: Python<'_>, job: impl FnOnce(&AtomicBool) -> dsr::Result<T> + Send) -> PyResult<T> {
     let cancel = AtomicBool::new(false);
     let outcome = py.detach(|| {
         std::thread::scope(|s| {
             let (tx, rx) = mpsc::channel::<()>();
             let cancel = &cancel;
             let worker = s.spawn(move || {
-                let r = work(scene, cancel);
+                let r = job(cancel);
                 // the receiver outlives the worker, so this cannot fail
                 let _ = tx.send(());
                 r
@@ -101,12 +122,19 @@ fn render_quietly(py: Python<'_>, scene: &Scene) -> PyResult<Rendered> {
     }
 }
 
-fn work(scene: &Scene, cancel: &AtomicBool) -> dsr::Result<Rendered> {
+fn work(
+    scene: &Scene,
+    cache: &mut dsr::PrepCache,
+    window: Option<dsr::render::Window>,
+    cancel: &AtomicBool,
+) -> dsr::Result<Rendered> {
     let t0 = Instant::now();
-    let prep = dsr::Prepared::new(scene)?;
+    let prep = dsr::Prepared::with_cache(scene, cache)?;
     let preprocess_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let out = dsr::render(&prep, &dsr::Control { cancel: Some(cancel), progress: None, first_pass: None })?;
+    let control = dsr::Control { cancel: Some(cancel), progress: None, first_pass: None };
+    let window = window.unwrap_or(dsr::render::Window { x0: 0, y0: 0, width: scene.width, height: scene.height });
+    let out = dsr::render::render_window(&prep, window, &control)?;
     let render_s = t1.elapsed().as_secs_f64();
     let (transverse_cells, interior_cells) =
         (0..scene.surfaces.len()).map(|s| prep.classes(s).counts()).fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
@@ -165,6 +193,37 @@ impl RenderResult {
         Ok(PyBytes::new(py, &encode_png(&self.png_source)?))
     }
 
+    /// The arrays pickling keeps (``dsr._pickle``).
+    fn _parts(&self, py: Python<'_>) -> (Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyDict>) {
+        (
+            self.image.clone_ref(py),
+            self.linear.clone_ref(py),
+            self.depth.clone_ref(py),
+            self.normals.clone_ref(py),
+            self.stats.clone_ref(py),
+        )
+    }
+
+    /// The result of ``_parts`` (for unpickling).
+    #[staticmethod]
+    fn _from_parts(
+        image: Py<PyAny>,
+        linear: numpy::PyReadonlyArray3<'_, f32>,
+        depth: Py<PyAny>,
+        normals: Py<PyAny>,
+        stats: Py<PyDict>,
+    ) -> PyResult<Self> {
+        let shape = linear.shape().to_vec();
+        let (h, w) = (shape[0], shape[1]);
+        let flat = linear.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        if shape[2] != 3 || flat.len() != w * h * 3 {
+            return Err(PyValueError::new_err("linear must be a contiguous (H, W, 3) float32 array"));
+        }
+        let pixels = flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let png_source = dsr::Image { width: w as u32, height: h as u32, pixels };
+        Ok(Self { image, linear: linear.as_any().clone().unbind(), depth, normals, stats, png_source })
+    }
+
     fn __repr__(&self) -> String {
         format!("RenderResult({}x{})", self.png_source.width, self.png_source.height)
     }
@@ -193,6 +252,11 @@ impl RenderResult {
         stats.set_item("width", w)?;
         stats.set_item("height", h)?;
         Ok(Self { image, linear, depth, normals, stats: stats.unbind(), png_source: out.image })
+    }
+
+    /// The linear image the PNG is encoded from.
+    pub fn linear_image(&self) -> &dsr::Image {
+        &self.png_source
     }
 
     /// The uint8 image array.

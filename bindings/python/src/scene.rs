@@ -21,7 +21,7 @@ use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyString};
 use crate::camera::{ambient_occlusion_from_py, Camera};
 use crate::convert;
 use crate::errors::IntoPyResult as _;
-use crate::render::{count, encode_png, render_cancellable, warn_all, RenderResult};
+use crate::render::{count, encode_png, render_cached, render_cancellable, warn_all, RenderResult};
 use crate::volume::Volume;
 
 /// Largest side of the preview that ``_repr_png_`` renders.
@@ -54,6 +54,9 @@ pub struct Scene {
     base: PathBuf,
     /// The scene as last built; `None` after a change.
     built: Option<dsr::Scene>,
+    /// The cell classes of the frames rendered so far (`_render_frame`):
+    /// the frames of one scene classify once per isovalue.
+    cache: dsr::PrepCache,
 }
 
 #[pymethods]
@@ -67,6 +70,7 @@ impl Scene {
             path: PathBuf::from(BUILT_NAME),
             base: PathBuf::from("."),
             built: None,
+            cache: dsr::PrepCache::default(),
         }
     }
 
@@ -86,7 +90,7 @@ impl Scene {
             std::fs::read_to_string(&path).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let table = dsr_view::scene_file_table(&text, &base).map_err(PyValueError::new_err)?;
-        Ok(Self { table, memory: Preloaded::new(), path, base, built: Some(inner) })
+        Ok(Self { table, memory: Preloaded::new(), path, base, built: Some(inner), cache: dsr::PrepCache::default() })
     }
 
     /// A scene from TOML ``text`` (the scene file's keys); data files are
@@ -105,7 +109,7 @@ impl Scene {
             .py()?;
         warn_all(py, &warnings)?;
         let table = dsr_view::scene_file_table(text, &base).map_err(PyValueError::new_err)?;
-        Ok(Self { table, memory: Preloaded::new(), path, base, built: Some(inner) })
+        Ok(Self { table, memory: Preloaded::new(), path, base, built: Some(inner), cache: dsr::PrepCache::default() })
     }
 
     /// Adds volume ``name``: a ``dsr.Volume`` or an array of shape
@@ -353,6 +357,119 @@ impl Scene {
         }
         scene.validate().py()?;
         RenderResult::new(py, render_cancellable(py, &scene)?)
+    }
+
+    /// What a cluster worker needs to make the same scene (``dsr.dask``):
+    /// ``(toml, base, path, volumes)``, the scene file's text (paths
+    /// absolute), its folder, its name, and the volumes given as arrays
+    /// (``{name: Volume}``).
+    fn _parts(&self, py: Python<'_>) -> PyResult<(String, PathBuf, PathBuf, Py<PyDict>)> {
+        let text =
+            toml::to_string(&self.table).map_err(|e| PyValueError::new_err(format!("writing the scene: {e}")))?;
+        let volumes = PyDict::new(py);
+        for (name, grid) in &self.memory {
+            volumes.set_item(name, Volume { grid: grid.clone() })?;
+        }
+        Ok((text, self.base.clone(), self.path.clone(), volumes.unbind()))
+    }
+
+    /// The scene of ``_parts`` (built when first used).
+    #[staticmethod]
+    fn _from_parts(text: &str, base: PathBuf, path: PathBuf, volumes: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| PyValueError::new_err(e.to_string()))?;
+        let mut memory = Preloaded::new();
+        for (k, v) in volumes.iter() {
+            memory.insert(k.extract()?, v.cast::<Volume>()?.get().grid.clone());
+        }
+        Ok(Self { table, memory, path, base, built: None, cache: dsr::PrepCache::default() })
+    }
+
+    /// The frames of an animation of this scene, from the core's motion
+    /// maths (``dsr.frames``): an orbit of ``orbit`` frames (``elevation``
+    /// degrees, default the camera's), an isovalue sweep ``(a, b, n)`` of
+    /// the first surface, or else the scene's ``[[keyframes]]`` at ``fps``.
+    /// Each frame is ``(Camera, [(iso, opacity) per surface])``.
+    #[pyo3(signature = (*, orbit = None, elevation = None, iso_sweep = None, fps = 24.0))]
+    fn _frames(
+        &mut self,
+        py: Python<'_>,
+        orbit: Option<u32>,
+        elevation: Option<f64>,
+        iso_sweep: Option<(f64, f64, u32)>,
+        fps: f64,
+    ) -> PyResult<Vec<(Camera, Vec<(f64, f64)>)>> {
+        use dsr::scene::animation::{frames, Keyframe, Motion};
+        if orbit.is_some() && iso_sweep.is_some() {
+            return Err(PyValueError::new_err("give one of orbit and iso_sweep, not both"));
+        }
+        if elevation.is_some() && orbit.is_none() {
+            return Err(PyValueError::new_err("elevation applies to orbit"));
+        }
+        let motion = match (orbit, iso_sweep) {
+            (Some(n), _) => Motion::Orbit { frames: n, elevation_degrees: elevation },
+            (None, Some((from, to, frames))) => Motion::IsoSweep { from, to, frames },
+            (None, None) => Motion::Keyframes { fps },
+        };
+        let scene = self.built(py)?.clone();
+        // the keyframes were checked when the scene was built
+        let keys = match self.table.get("keyframes") {
+            Some(k) => {
+                let mut t = toml::Table::new();
+                t.insert("keyframes".into(), k.clone());
+                let text = toml::to_string(&t).map_err(|e| PyValueError::new_err(e.to_string()))?;
+                let desc = SceneDesc::parse(&text, &self.path).py()?;
+                Keyframe::build_all(&desc.keyframes, &scene, |i, _, m| {
+                    dsr::Error::Scene { path: self.path.clone(), msg: format!("keyframes[{i}]: {m}") }
+                })
+                .py()?
+            }
+            None => Vec::new(),
+        };
+        if matches!(motion, Motion::Keyframes { .. }) && keys.is_empty() {
+            return Err(PyValueError::new_err(
+                "the scene has no [[keyframes]]: give orbit=N or iso_sweep=(a, b, n), or cameras",
+            ));
+        }
+        let frames = frames(&scene, &keys, &motion).py()?;
+        Ok(frames
+            .into_iter()
+            .map(|f| (Camera::from_core(f.camera), f.surfaces.iter().map(|s| (s.iso, s.opacity)).collect()))
+            .collect())
+    }
+
+    /// Renders one frame: the scene with ``camera`` (default its own) and
+    /// each surface's ``(iso, opacity)`` from ``surfaces`` (default its own),
+    /// only the pixels of ``window = (x0, y0, width, height)`` of the image
+    /// if given. Cell classes are kept between calls (one classification
+    /// per isovalue for all the frames of a scene).
+    #[pyo3(signature = (*, camera = None, surfaces = None, window = None))]
+    fn _render_frame(
+        &mut self,
+        py: Python<'_>,
+        camera: Option<&Bound<'_, Camera>>,
+        surfaces: Option<Vec<(f64, f64)>>,
+        window: Option<(u32, u32, u32, u32)>,
+    ) -> PyResult<RenderResult> {
+        let mut scene = self.built(py)?.clone();
+        if let Some(c) = camera {
+            scene.camera = c.get().inner;
+        }
+        if let Some(v) = surfaces {
+            if v.len() != scene.surfaces.len() {
+                return Err(PyValueError::new_err(format!(
+                    "{} surface settings given, the scene has {} surfaces",
+                    v.len(),
+                    scene.surfaces.len()
+                )));
+            }
+            for (s, (iso, opacity)) in scene.surfaces.iter_mut().zip(v) {
+                s.iso = iso;
+                s.opacity = opacity;
+            }
+        }
+        scene.validate().py()?;
+        let window = window.map(|(x0, y0, width, height)| dsr::render::Window { x0, y0, width, height });
+        RenderResult::new(py, render_cached(py, &scene, &mut self.cache, window)?)
     }
 
     /// A preview at most 256 pixels on a side, with one ray per pixel, as PNG

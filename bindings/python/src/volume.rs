@@ -53,6 +53,19 @@ impl Volume {
         Ok(Self { grid: Arc::new(convert::grid_from_array(array, spacing, origin)?) })
     }
 
+    /// A volume of ``array`` placed by the 4×4 ``world_from_index`` (for
+    /// unpickling, ``dsr._pickle``).
+    #[staticmethod]
+    fn _from_affine(array: &Bound<'_, PyAny>, world_from_index: [[f64; 4]; 4]) -> PyResult<Self> {
+        let mut grid = convert::grid_from_array(array, [1.0; 3], [0.0; 3])?;
+        let m = world_from_index;
+        let affine = dsr::math::DAffine3::from_cols_array(&[
+            m[0][0], m[1][0], m[2][0], m[0][1], m[1][1], m[2][1], m[0][2], m[1][2], m[2][2], m[0][3], m[1][3], m[2][3],
+        ]);
+        grid.set_physical_from_index(affine).py()?;
+        Ok(Self { grid: Arc::new(grid) })
+    }
+
     /// The numpy shape ``(nz, ny, nx)``.
     #[getter]
     fn shape(&self) -> (usize, usize, usize) {

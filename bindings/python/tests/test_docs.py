@@ -27,7 +27,10 @@ def test_stub_and_module_agree():
     names = {n.name for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
     names |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target] if isinstance(t, ast.Name)}
     public = {n for n in names if not n.startswith("_")} | {"__version__"}
-    assert public == set(dsr.__all__)
+    # the pure-Python helpers (dsr._animate) carry their own type hints
+    from dsr import _animate
+
+    assert public | set(_animate.__all__) == set(dsr.__all__)
     for cls in (n for n in tree.body if isinstance(n, ast.ClassDef)):
         runtime = getattr(dsr, cls.name)
         for member in cls.body:

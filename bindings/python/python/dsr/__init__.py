@@ -19,6 +19,12 @@ Errors: ``ValueError`` for bad arguments, ``OSError`` (``FileNotFoundError``,
 malformed volume files, ``dsr.SceneError`` (a ``ValueError``) for bad scene
 files, ``MemoryError`` above the memory limit, and ``KeyboardInterrupt`` when
 a render is stopped with Ctrl-C.
+
+Animations and scale-out (``dsr.orbit``, ``dsr.frames``,
+``dsr.render_frames``, ``dsr.animate``, ``dsr.render_tiles``,
+``dsr.render_many``, ``dsr.contact_sheet``) run here or, given a
+``dask.distributed.Client``, one task per frame, tile or subject on its
+cluster (``pip install dsr[dask]``; see docs/cluster.md).
 """
 
 from ._dsr import (
@@ -37,6 +43,16 @@ from ._dsr import (
     view,
     voxelise,
 )
+from ._animate import (
+    animate,
+    contact_sheet,
+    find_ffmpeg,
+    frames,
+    orbit,
+    render_frames,
+    render_many,
+    render_tiles,
+)
 
 __all__ = [
     "Camera",
@@ -47,9 +63,17 @@ __all__ = [
     "Viewer",
     "Volume",
     "__version__",
+    "animate",
+    "contact_sheet",
+    "find_ffmpeg",
+    "frames",
     "load_volume",
     "max_memory",
+    "orbit",
     "render",
+    "render_frames",
+    "render_many",
+    "render_tiles",
     "set_max_memory",
     "view",
     "voxelise",

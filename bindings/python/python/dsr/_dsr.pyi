@@ -81,6 +81,8 @@ class Volume:
     def __array__(self, dtype: npt.DTypeLike | None = None, copy: bool | None = None) -> npt.NDArray[Any]: ...
     def save(self, path: _Path) -> None: ...
     def __eq__(self, value: object, /) -> bool: ...
+    @staticmethod
+    def _from_affine(array: npt.ArrayLike, world_from_index: Sequence[Sequence[float]]) -> Volume: ...
 
 @final
 class Camera:
@@ -118,6 +120,11 @@ class Camera:
     def fov(self) -> float | None: ...
     @property
     def ortho_height(self) -> float | None: ...
+    def _parts(
+        self,
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float], str, float]: ...
+    @staticmethod
+    def _from_parts(eye: _Vec3, look_at: _Vec3, up: _Vec3, kind: str, value: float) -> Camera: ...
 
 @final
 class RenderResult:
@@ -143,6 +150,19 @@ class RenderResult:
     def height(self) -> int: ...
     def save(self, path: _Path) -> None: ...
     def _repr_png_(self) -> bytes: ...
+    def _parts(
+        self,
+    ) -> tuple[
+        npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32], dict[str, Any]
+    ]: ...
+    @staticmethod
+    def _from_parts(
+        image: npt.NDArray[np.uint8],
+        linear: npt.NDArray[np.float32],
+        depth: npt.NDArray[np.float32],
+        normals: npt.NDArray[np.float32],
+        stats: dict[str, Any],
+    ) -> RenderResult: ...
 
 @final
 class Scene:
@@ -190,6 +210,24 @@ class Scene:
         ambient_occlusion: Mapping[str, Any] | Literal[False] | None = None,
     ) -> RenderResult: ...
     def _repr_png_(self) -> bytes: ...
+    def _parts(self) -> tuple[str, Path, Path, dict[str, Volume]]: ...
+    @staticmethod
+    def _from_parts(text: str, base: _Path, path: _Path, volumes: Mapping[str, Volume]) -> Scene: ...
+    def _frames(
+        self,
+        *,
+        orbit: int | None = None,
+        elevation: float | None = None,
+        iso_sweep: tuple[float, float, int] | None = None,
+        fps: float = 24.0,
+    ) -> list[tuple[Camera, list[tuple[float, float]]]]: ...
+    def _render_frame(
+        self,
+        *,
+        camera: Camera | None = None,
+        surfaces: Sequence[tuple[float, float]] | None = None,
+        window: tuple[int, int, int, int] | None = None,
+    ) -> RenderResult: ...
 
 _CameraArg = Camera | Mapping[str, Any] | None
 _Lights = Sequence[Mapping[str, Any]] | None
@@ -332,3 +370,16 @@ def view(
     open_browser: bool = True,
 ) -> Viewer:
     """Starts the browser viewer on a scene, or on a volume's isosurface ``iso``."""
+
+@final
+class _FrameWriter:
+    """Writes an animation's frames (a PNG sequence, a GIF or an MP4)."""
+
+    def __new__(
+        cls, path: _Path, width: int, height: int, fps: float, ffmpeg: _Path | None = None
+    ) -> Self: ...
+    def add(self, k: int, frame: RenderResult) -> None: ...
+    def finish(self) -> None: ...
+    def abort(self) -> None: ...
+
+def _orbit(camera: Camera, frames: int, elevation: float | None = None) -> list[Camera]: ...

@@ -1,0 +1,42 @@
+"""Pickling of ``Camera``, ``Volume`` and ``RenderResult``, so that they
+travel to and from Dask workers (``copyreg``; the compiled classes keep
+no Python state). A camera comes back bit for bit the same (its eye,
+look-at point, up vector and field of view in radians), a volume with its
+samples and placement, a render result with its arrays.
+"""
+
+from __future__ import annotations
+
+import copyreg
+from typing import Any
+
+from ._dsr import Camera, RenderResult, Volume
+
+
+def _camera(*parts: Any) -> Camera:
+    return Camera._from_parts(*parts)
+
+
+def _volume(array: Any, world_from_index: Any) -> Volume:
+    return Volume._from_affine(array, [list(map(float, row)) for row in world_from_index])
+
+
+def _render_result(*parts: Any) -> RenderResult:
+    return RenderResult._from_parts(*parts)
+
+
+def _reduce_camera(c: Camera) -> tuple[Any, tuple[Any, ...]]:
+    return _camera, c._parts()
+
+
+def _reduce_volume(v: Volume) -> tuple[Any, tuple[Any, ...]]:
+    return _volume, (v.to_numpy(), v.world_from_index.tolist())
+
+
+def _reduce_render_result(r: RenderResult) -> tuple[Any, tuple[Any, ...]]:
+    return _render_result, r._parts()
+
+
+copyreg.pickle(Camera, _reduce_camera)
+copyreg.pickle(Volume, _reduce_volume)
+copyreg.pickle(RenderResult, _reduce_render_result)
