@@ -206,9 +206,9 @@ impl RenderResult {
 
     /// The result of ``_parts`` (for unpickling).
     #[staticmethod]
-    fn _from_parts(
+    fn _from_parts<'py>(
         image: Py<PyAny>,
-        linear: numpy::PyReadonlyArray3<'_, f32>,
+        linear: numpy::PyReadonlyArray3<'py, f32>,
         depth: Py<PyAny>,
         normals: Py<PyAny>,
         stats: Py<PyDict>,
