@@ -227,6 +227,8 @@ def test_keyframes_drive_render_frames(tmp_path):
     keys = """
 [[keyframes]]
 time = 0
+eye = [90.0, -60.0, 50.0]
+surfaces = [{ surface = 0, iso = 0.5 }]
 [[keyframes]]
 time = 1
 eye = [-90.0, -60.0, 50.0]
@@ -235,7 +237,9 @@ surfaces = [{ surface = 0, iso = 0.6 }]
     scene = dsr.Scene.load(scene_file(tmp_path, side=32, extra=keys))
     cams, sets = dsr.frames(scene, fps=4)
     assert len(cams) == 5 and sets[0][0][0] == 0.5 and sets[-1][0][0] == 0.6
-    assert cams[-1].eye == (-90.0, -60.0, 50.0)
+    assert cams[0].eye == (90.0, -60.0, 50.0) and cams[-1].eye == (-90.0, -60.0, 50.0)
+    # a value keyed once is held: the opacity no keyframe gives is the scene's
+    assert all(s[0][1] == 1.0 for s in sets)
     assert len(dsr.render_frames(scene)) == 25  # 24 fps by default
 
 

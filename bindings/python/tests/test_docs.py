@@ -32,14 +32,14 @@ def test_stub_and_module_agree():
 
     assert public | set(_animate.__all__) == set(dsr.__all__)
     for cls in (n for n in tree.body if isinstance(n, ast.ClassDef)):
-        runtime = getattr(dsr, cls.name)
+        runtime = getattr(dsr._dsr, cls.name)
         for member in cls.body:
             if isinstance(member, ast.FunctionDef) and member.name != "__init__":
                 assert hasattr(runtime, member.name), f"{cls.name}.{member.name}"
     # every public runtime method and property is in the stub
-    for cls in (n for n in tree.body if isinstance(n, ast.ClassDef) and not issubclass(getattr(dsr, n.name), BaseException)):
+    for cls in (n for n in tree.body if isinstance(n, ast.ClassDef) and not issubclass(getattr(dsr._dsr, n.name), BaseException)):
         stubbed = {m.name for m in cls.body if isinstance(m, ast.FunctionDef)}
-        runtime = {m for m in dir(getattr(dsr, cls.name)) if not m.startswith("__")}
+        runtime = {m for m in dir(getattr(dsr._dsr, cls.name)) if not m.startswith("__")}
         assert runtime <= stubbed, f"{cls.name}: {runtime - stubbed} missing from the stub"
 
 

@@ -377,6 +377,9 @@ def render_tiles(
 
 def _subject_scene(item: Any, iso: float, camera: Camera | None, width: int, height: int, keys: dict) -> Scene:
     s = Scene()
+    if isinstance(item, np.ndarray):
+        # an array unpickled by Dask may be misaligned; the binding takes aligned C arrays
+        item = np.require(item, requirements=["C", "A"])
     s.add_volume("subject", item)
     s.add_surface("subject", iso, **keys)
     s.set_image(width=width, height=height)

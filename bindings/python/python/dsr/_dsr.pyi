@@ -24,6 +24,8 @@ __all__ = [
     "SceneError",
     "view",
     "voxelise",
+    "_FrameWriter",
+    "_orbit",
 ]
 
 __version__: str

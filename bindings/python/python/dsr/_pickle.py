@@ -10,6 +10,8 @@ from __future__ import annotations
 import copyreg
 from typing import Any
 
+import numpy as np
+
 from ._dsr import Camera, RenderResult, Volume
 
 
@@ -17,12 +19,17 @@ def _camera(*parts: Any) -> Camera:
     return Camera._from_parts(*parts)
 
 
+def _aligned(a: Any) -> Any:
+    # arrays unpickled from out-of-band buffers (Dask) may be misaligned
+    return np.require(a, requirements=["C", "A"])
+
+
 def _volume(array: Any, world_from_index: Any) -> Volume:
-    return Volume._from_affine(array, [list(map(float, row)) for row in world_from_index])
+    return Volume._from_affine(_aligned(array), [list(map(float, row)) for row in world_from_index])
 
 
-def _render_result(*parts: Any) -> RenderResult:
-    return RenderResult._from_parts(*parts)
+def _render_result(image: Any, linear: Any, depth: Any, normals: Any, stats: Any) -> RenderResult:
+    return RenderResult._from_parts(image, _aligned(linear), depth, normals, stats)
 
 
 def _reduce_camera(c: Camera) -> tuple[Any, tuple[Any, ...]]:
