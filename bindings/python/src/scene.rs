@@ -418,8 +418,9 @@ impl Scene {
                 t.insert("keyframes".into(), k.clone());
                 let text = toml::to_string(&t).map_err(|e| PyValueError::new_err(e.to_string()))?;
                 let desc = SceneDesc::parse(&text, &self.path).py()?;
-                Keyframe::build_all(&desc.keyframes, &scene, |i, _, m| {
-                    dsr::Error::Scene { path: self.path.clone(), msg: format!("keyframes[{i}]: {m}") }
+                Keyframe::build_all(&desc.keyframes, &scene, |i, _, m| dsr::Error::Scene {
+                    path: self.path.clone(),
+                    msg: format!("keyframes[{i}]: {m}"),
                 })
                 .py()?
             }

@@ -70,7 +70,16 @@ fn a_gif_has_every_frame_at_the_image_size() {
     let dir = tempfile::tempdir().unwrap();
     let scene = scene_in(dir.path(), "");
     let out = dir.path().join("sweep.gif");
-    run_ok(&["animate", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--iso-sweep", "60:140:5", "--fps", "10"]);
+    run_ok(&[
+        "animate",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--iso-sweep",
+        "60:140:5",
+        "--fps",
+        "10",
+    ]);
     let mut opts = gif::DecodeOptions::new();
     opts.set_color_output(gif::ColorOutput::RGBA);
     let mut d = opts.read_info(std::fs::File::open(&out).unwrap()).unwrap();

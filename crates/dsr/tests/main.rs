@@ -17,5 +17,5 @@ mod properties;
 mod shadow_bound;
 mod soft_shadows;
 mod terminator;
-mod tiles;
 mod thirdparty;
+mod tiles;

@@ -121,7 +121,11 @@ pub struct Window {
 pub fn render_window(prep: &Prepared, window: Window, control: &Control) -> Result<RenderOutput> {
     let scene = prep.scene();
     let Window { x0, y0, width: w, height: h } = window;
-    if w == 0 || h == 0 || x0.checked_add(w).is_none_or(|x1| x1 > scene.width) || y0.checked_add(h).is_none_or(|y1| y1 > scene.height) {
+    if w == 0
+        || h == 0
+        || x0.checked_add(w).is_none_or(|x1| x1 > scene.width)
+        || y0.checked_add(h).is_none_or(|y1| y1 > scene.height)
+    {
         return Err(Error::invalid(format!(
             "window {w}x{h} at ({x0}, {y0}) must be non-empty and inside the {}x{} image",
             scene.width, scene.height

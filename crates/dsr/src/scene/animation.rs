@@ -541,7 +541,8 @@ mod tests {
         assert!(unknown.contains("unknown field `zoom`"), "{unknown}");
         let fov = e("[[keyframes]]\ntime = 0\nfov = 200\n[[keyframes]]\ntime = 1\n");
         assert!(fov.contains("keyframes[0].fov = 200 degrees must be in (0, 180)"), "{fov}");
-        let opacity = e("[[keyframes]]\ntime = 0\nsurfaces = [{ surface = 0, opacity = 2 }]\n[[keyframes]]\ntime = 1\n");
+        let opacity =
+            e("[[keyframes]]\ntime = 0\nsurfaces = [{ surface = 0, opacity = 2 }]\n[[keyframes]]\ntime = 1\n");
         assert!(opacity.contains("keyframes[0].surfaces[0].opacity 2 must be in [0, 1]"), "{opacity}");
         let eye = e("[[keyframes]]\ntime = 0\neye = [1e31, 0, 0]\n[[keyframes]]\ntime = 1\n");
         assert!(eye.contains("keyframes[0].eye"), "{eye}");

@@ -21,11 +21,11 @@ use toml::Spanned;
 
 use crate::colormap::Colormap;
 use crate::math::DVec3;
+use crate::scene::animation::Keyframe;
 use crate::scene::desc::{
     line_col, scene_error, CameraDesc, ClipDesc, ImageDesc, LightDesc, LightKind, MaterialDesc, PlaneDesc,
     ProjectionName, SceneDesc, SliceDesc, SurfaceDesc, TextureDesc, VolumeDesc,
 };
-use crate::scene::animation::Keyframe;
 use crate::scene::source::{make_volume, place_volume};
 use crate::scene::{
     auto_camera, check, validate_material, volumes_bounds, Camera, Checker, Clip, HalfSpace, Light, Plane, Projection,
