@@ -171,3 +171,38 @@ fn bad_animations_are_refused_with_one_line_and_write_nothing() {
     left.sort();
     assert_eq!(left, ["ball.raw", "s.toml"]);
 }
+
+#[test]
+fn ctrl_c_keeps_the_finished_frames_and_no_partial_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene_in(dir.path(), "");
+    let pattern = dir.path().join("f%04d.png");
+    let mut child = dsr()
+        .args(["animate", scene.to_str().unwrap(), "-o", pattern.to_str().unwrap(), "--orbit", "100000"])
+        .args(["--width", "200", "--height", "150", "--quiet"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !dir.path().join("f0002.png").exists() {
+        assert!(t0.elapsed().as_secs() < 120, "no frames after 120 s");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let kill = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("finished frames were kept, no partial one"), "{err}");
+    let mut frames = 0;
+    for e in std::fs::read_dir(dir.path()).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.ends_with(".tmp"), "left behind: {name}");
+        if name.starts_with('f') {
+            let (w, h, _) = dsr::image::read_png_srgb8(&dir.path().join(&name)).unwrap();
+            assert_eq!((w, h), (200, 150), "{name} is whole");
+            frames += 1;
+        }
+    }
+    assert!(frames >= 3, "{frames}");
+}

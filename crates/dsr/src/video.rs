@@ -175,9 +175,9 @@ impl FrameWriter {
         match &mut self.sink {
             Sink::Pngs => image.write_png(&frame_path(&self.path, k)?)?,
             Sink::Gif { encoder, delay_cs, .. } => {
-                let mut rgb = image.to_srgb8();
+                let rgb = image.to_srgb8();
                 let (w, h) = (self.width as u16, self.height as u16);
-                let mut frame = gif::Frame::from_rgb_speed(w, h, &mut rgb, 10);
+                let mut frame = gif::Frame::from_rgb_speed(w, h, &rgb, 10);
                 frame.delay = *delay_cs;
                 if let Some(e) = encoder {
                     e.write_frame(&frame).map_err(|e| gif_error(&self.path, e))?;
