@@ -19,3 +19,4 @@ mod shadow_bound;
 mod soft_shadows;
 mod terminator;
 mod thirdparty;
+mod tiles;
