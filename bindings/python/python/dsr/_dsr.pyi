@@ -17,6 +17,8 @@ __all__ = [
     "RenderResult",
     "Viewer",
     "load_volume",
+    "list_series",
+    "list_levels",
     "render",
     "set_max_memory",
     "max_memory",
