@@ -2,7 +2,7 @@
 
 use anyhow::bail;
 use clap::{Args, Parser, Subcommand};
-use dsr::io::{DType, Endian, RawDesc};
+use dsr::io::{DType, Endian, LoadOptions, RawDesc};
 use std::path::PathBuf;
 
 /// Direct surface rendering of volume isosurfaces (Jones 1997).
@@ -70,6 +70,9 @@ pub struct RenderArgs {
     /// Quick look of a raw volume file: its layout.
     #[command(flatten)]
     pub raw: RawArgs,
+    /// Quick look of a file holding several volumes: the one to show.
+    #[command(flatten)]
+    pub choice: ChoiceArgs,
     /// Override [image] width.
     #[arg(long)]
     pub width: Option<u32>,
@@ -132,13 +135,55 @@ pub struct InfoArgs {
     /// Histogram bins.
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
-    /// DICOM folders: the series to describe (SeriesInstanceUID).
+    /// Files holding several volumes: the one to describe.
+    #[command(flatten)]
+    pub choice: ChoiceArgs,
+}
+
+/// Which volume of a file holding several to read (`--series`, `--level`,
+/// `--channel`, `--time`, `--array`): the scene file's keys of the same
+/// names.
+#[derive(Args, Debug)]
+pub struct ChoiceArgs {
+    /// DICOM folders: the series (SeriesInstanceUID; `dsr info FOLDER` lists them).
     #[arg(long, value_name = "UID")]
     pub series: Option<String>,
-    /// OME-Zarr images: the level to describe (0 is the finest) [default:
-    /// the finest that fits the memory limit].
+    /// OME-Zarr images: the multiscale level, 0 the finest [default: the finest that fits the
+    /// memory limit].
     #[arg(long, value_name = "N")]
     pub level: Option<usize>,
+    /// OME-Zarr images with a channel axis: the channel, from 0.
+    #[arg(long, value_name = "N")]
+    pub channel: Option<usize>,
+    /// OME-Zarr images with a time axis: the time point, from 0.
+    #[arg(long, value_name = "N")]
+    pub time: Option<usize>,
+    /// VTK files: the point-data array [default: the first].
+    #[arg(long, value_name = "NAME")]
+    pub array: Option<String>,
+}
+
+impl ChoiceArgs {
+    /// Whether any of the flags is given.
+    pub fn given(&self) -> bool {
+        self.series.is_some()
+            || self.level.is_some()
+            || self.channel.is_some()
+            || self.time.is_some()
+            || self.array.is_some()
+    }
+
+    /// The loader's options: these choices and the raw layout `raw`.
+    pub fn options(&self, raw: Option<RawDesc>) -> LoadOptions {
+        LoadOptions {
+            raw,
+            series: self.series.clone(),
+            level: self.level,
+            array: self.array.clone(),
+            channel: self.channel,
+            time: self.time,
+        }
+    }
 }
 
 /// A quick look's surface (`--iso`, `--color`), for `dsr render` and `dsr view`.

@@ -4,7 +4,7 @@
 
 use crate::args::InfoArgs;
 use anyhow::bail;
-use dsr::io::{LoadOptions, RawDesc};
+use dsr::io::RawDesc;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -21,7 +21,7 @@ pub fn run(a: &InfoArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     if !contents(a, &mut out)? {
         return print(&out);
     }
-    let options = LoadOptions { raw, series: a.series.clone(), level: a.level, ..LoadOptions::default() };
+    let options = a.choice.options(raw);
     let mut warnings = Vec::new();
     let grid = dsr::io::load_volume_with(&a.volume, &options, &mut warnings)?;
     for w in warnings {
@@ -108,7 +108,7 @@ fn contents(a: &InfoArgs, out: &mut String) -> anyhow::Result<bool> {
                 s.slices
             )?;
         }
-        if series.len() > 1 && a.series.is_none() && path.is_dir() {
+        if series.len() > 1 && a.choice.series.is_none() && path.is_dir() {
             writeln!(out, "choose one with --series UID for its details")?;
             return Ok(false);
         }

@@ -120,7 +120,7 @@ fn load(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<(Scene, Vec<Strin
             color: a.surface.color.as_deref().map(color).transpose()?,
             view,
             camera: change,
-            raw: a.raw.layout()?,
+            load: a.choice.options(a.raw.layout()?),
         };
         return Ok(load_quick_scene(&a.input, &q, cancel)?);
     }
@@ -132,6 +132,13 @@ fn load(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<(Scene, Vec<Strin
     }
     if a.raw.given() {
         bail!("--dims, --dtype and --endian apply to raw volume files, not to the scene {}", a.input.display());
+    }
+    if a.choice.given() {
+        bail!(
+            "--series, --level, --channel, --time and --array apply to a quick look of a volume file, not to the \
+             scene {} (it sets them in [volumes.NAME])",
+            a.input.display()
+        );
     }
     let (mut scene, mut warnings) = load_scene_with_warnings(&a.input, cancel)?;
     if view.is_some() || !change.is_empty() {

@@ -30,6 +30,9 @@ pub struct ViewArgs {
     /// Quick look of a raw volume file: its layout.
     #[command(flatten)]
     pub raw: crate::args::RawArgs,
+    /// Quick look of a file holding several volumes: the one to show.
+    #[command(flatten)]
+    pub choice: crate::args::ChoiceArgs,
     /// The port to listen on (0: any free port).
     #[arg(long, default_value_t = 8765)]
     pub port: u16,
@@ -52,7 +55,7 @@ pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     let view = a.view.as_deref().map(|v| v.parse::<View>().context("--view")).transpose()?;
     let is_scene = a.scene.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
     let (mut scene, warnings, quick) = if is_scene {
-        if a.surface.given() || a.raw.given() {
+        if a.surface.given() || a.raw.given() || a.choice.given() {
             bail!(
                 "--iso, --color, --dims, --dtype and --endian apply to a quick look of a volume file, not to the \
                  scene {}",
@@ -65,16 +68,16 @@ pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
         }
         (scene, warnings, None)
     } else {
-        let raw = a.raw.layout()?;
+        let load = a.choice.options(a.raw.layout()?);
         let q = QuickLook {
             iso: a.surface.iso.as_deref().map(crate::render::iso).transpose()?,
             color: a.surface.color.as_deref().map(crate::render::color).transpose()?,
             view,
             camera: CameraChange::default(),
-            raw,
+            load,
         };
         let (scene, warnings) = load_quick_scene(&a.scene, &q, cancel)?;
-        (scene, warnings, Some(raw))
+        (scene, warnings, Some(q.load))
     };
     for w in warnings {
         eprintln!("warning: {w}");
@@ -91,7 +94,7 @@ pub fn run(a: &ViewArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     scene.validate()?;
     let source = match quick {
         None => Source::from_scene_file(scene, &a.scene).map_err(anyhow::Error::msg)?,
-        Some(raw) => Source::for_volume_file(scene, &a.scene, raw.as_ref()),
+        Some(load) => Source::for_volume_file(scene, &a.scene, &load),
     };
     if !a.host.is_loopback() {
         eprintln!(

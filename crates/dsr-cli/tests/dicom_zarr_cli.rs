@@ -114,3 +114,36 @@ fn the_dicom_phantom_renders_exactly_like_its_nifti_copy() {
         assert!(enhanced == nifti, "{view}: the enhanced file renders differently from the NIfTI copy");
     }
 }
+
+#[test]
+fn quick_looks_and_info_take_the_channel_flag() {
+    let image = fixture("zarr/ome05_2ch.zarr");
+    // two channels: refused without a choice, naming the axis
+    let o = dsr().args(["info", &image]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("2 samples along its channel axis `c`") && err.contains("`channel = N`"), "{err}");
+    // channel 1 holds the ramp + 1000
+    let o = dsr().args(["info", &image, "--channel", "1"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("range:    1000 .. 1357"), "{out}");
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("c1.png");
+    let o = dsr()
+        .args(["render", &image, "--channel", "1", "--iso", "1200", "-o", png.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(png.is_file());
+    let o = dsr().args(["render", &image, "--channel", "2", "-o", png.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("`channel = 2`"), "{err}");
+    // a scene sets its choices in the scene file
+    let scene = repo().join("examples/hydrogen.toml");
+    let o =
+        dsr().args(["render", scene.to_str().unwrap(), "--level", "1", "-o", png.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("apply to a quick look of a volume file"), "{err}");
+}

@@ -39,11 +39,12 @@ impl Source {
     }
 
     /// A source for a quick look (`dsr view VOLUME`): `scene` shows the
-    /// volume file at `path` (raw files with their `raw` layout), and its
+    /// volume file at `path` read with `load` (a raw file's layout, the
+    /// choice of series, level, channel, time point or array), and its
     /// table is a scene file that builds the same scene (image, render
     /// settings, the volume, its surfaces' isovalues and materials, the
     /// lights); "copy scene" adds the view.
-    pub fn for_volume_file(scene: Scene, path: &std::path::Path, raw: Option<&dsr::io::RawDesc>) -> Self {
+    pub fn for_volume_file(scene: Scene, path: &std::path::Path, load: &dsr::io::LoadOptions) -> Self {
         let mut t = toml::Table::new();
         let mut image = toml::Table::new();
         image.insert("background".into(), array(scene.background.to_array()));
@@ -58,7 +59,18 @@ impl Source {
         for v in &scene.volumes {
             let mut d = toml::Table::new();
             d.insert("file".into(), abs.to_string_lossy().into_owned().into());
-            if let Some(r) = raw {
+            if let Some(s) = &load.series {
+                d.insert("series".into(), s.clone().into());
+            }
+            if let Some(a) = &load.array {
+                d.insert("array".into(), a.clone().into());
+            }
+            for (key, n) in [("level", load.level), ("channel", load.channel), ("time", load.time)] {
+                if let Some(n) = n {
+                    d.insert(key.into(), (n as i64).into());
+                }
+            }
+            if let Some(r) = &load.raw {
                 d.insert("dims".into(), toml::Value::Array(r.dims.iter().map(|&n| (n as i64).into()).collect()));
                 d.insert("dtype".into(), r.dtype.name().into());
                 d.insert("endian".into(), r.endian.to_string().into());
@@ -396,6 +408,25 @@ mod tests {
             t["lights"][0]["direction"].as_array().unwrap().iter().map(|v| v.as_float().unwrap()).collect();
         let want = DVec3::new(-1.0, -1.0, -1.0).normalize();
         assert!((DVec3::from_slice(&d) - want).length() < 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn a_copied_quick_look_reads_the_same_channel() {
+        use dsr::scene::{load_quick_scene, load_scene, QuickLook};
+        let image = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/volumes/zarr/ome05_2ch.zarr");
+        let load = dsr::io::LoadOptions { channel: Some(1), ..Default::default() };
+        let q = QuickLook { iso: Some(1200.0), load: load.clone(), ..QuickLook::default() };
+        let (scene, _) = load_quick_scene(&image, &q, &std::sync::atomic::AtomicBool::new(false)).unwrap();
+        let src = Source::for_volume_file(scene, &image, &load);
+        let text = src.toml_for(&src.initial_input()).unwrap();
+        let t: toml::Table = text.parse().unwrap();
+        assert_eq!(t["volumes"]["ome05_2ch.zarr"]["channel"].as_integer(), Some(1), "{text}");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("copied.toml");
+        std::fs::write(&path, text).unwrap();
+        let copied = load_scene(&path).unwrap();
+        assert_eq!(copied.volumes[0].grid().value_range(), src.scene.volumes[0].grid().value_range());
+        assert_eq!(copied.volumes[0].grid().value_range(), (1000.0, 1357.0));
     }
 
     #[test]

@@ -2,8 +2,9 @@
 //! named views of the world frame that frame a scene's surfaces.
 //!
 //! [`load_quick_scene`] loads the volume (any format [`crate::io`] reads; a
-//! raw file with its [`RawDesc`]), puts one surface at the given isovalue
-//! (by default Otsu's threshold, the isovalue `dsr info` suggests), and
+//! raw file with its [`RawDesc`](crate::io::RawDesc); one volume of a file
+//! holding several with [`LoadOptions`]), puts one surface at the given
+//! isovalue (by default Otsu's threshold, the isovalue `dsr info` suggests), and
 //! adds a directional light from the camera's upper left, smooth normals,
 //! adaptive 3×3 anti-aliasing and an 800×800 image, as the examples use.
 //! Its camera is a named [`View`] (by default [`View::Iso`]) framing the
@@ -34,7 +35,7 @@ use std::sync::Arc;
 
 use serde::Deserialize;
 
-use crate::io::RawDesc;
+use crate::io::LoadOptions;
 use crate::math::{box_corners, DVec3};
 use crate::render::Prepared;
 use crate::scene::build::SceneParts;
@@ -340,7 +341,7 @@ fn changed(camera: &Camera, change: &CameraChange) -> Result<Camera> {
 
 /// What a quick look may choose; every `None` takes the default of
 /// [`load_quick_scene`].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct QuickLook {
     /// The isovalue (inside is above it); `None`: Otsu's threshold of the
     /// samples ([`crate::volume::stats`]).
@@ -352,8 +353,10 @@ pub struct QuickLook {
     /// Parts of the view's camera to replace: its eye, look-at point, up
     /// vector or field of view (default [`DEFAULT_VIEW_FOV_DEGREES`]).
     pub camera: CameraChange,
-    /// The layout of a headerless raw file (needed for one).
-    pub raw: Option<RawDesc>,
+    /// How to read the file: the layout of a headerless raw file (needed
+    /// for one) and the choice of volume in a file holding several (a
+    /// DICOM series, an OME-Zarr level, channel or time point, a VTK array).
+    pub load: LoadOptions,
 }
 
 /// The colour of a quick look's surface when none is given (linear RGB).
@@ -386,7 +389,7 @@ pub fn load_quick_scene(path: &Path, q: &QuickLook, cancel: &AtomicBool) -> Resu
         drop(crate::input::open(path)?);
     }
     let mut warnings = Vec::new();
-    let grid = crate::io::load_volume_with(path, &crate::io::LoadOptions::raw(q.raw), &mut warnings)?;
+    let grid = crate::io::load_volume_with(path, &q.load, &mut warnings)?;
     // loading does not look at the flag: a signal during it stops here
     if cancel.load(Ordering::Relaxed) {
         return Err(Error::Cancelled);
@@ -645,12 +648,12 @@ mod tests {
         assert_eq!(w, [format!("no isovalue given: using {otsu}, Otsu's threshold of the samples")]);
         assert!(((s.camera.eye() - s.camera.look_at()).normalize() - View::Iso.toward_eye()).length() < 1e-12);
         // nothing above the isovalue: the whole volume, with a word why
-        let (s, w) = load_quick_scene(&path, &QuickLook { iso: Some(1e6), ..q }, &cancel).unwrap();
+        let (s, w) = load_quick_scene(&path, &QuickLook { iso: Some(1e6), ..q.clone() }, &cancel).unwrap();
         assert_eq!(s.camera.look_at(), DVec3::splat(23.5));
         assert!(w[0].starts_with("no surface can be seen"), "{w:?}");
         let bad = |q: QuickLook| load_quick_scene(&path, &q, &cancel).unwrap_err().to_string();
-        assert_eq!(bad(QuickLook { iso: Some(f64::NAN), ..q }), "iso NaN must be finite");
-        assert_eq!(bad(QuickLook { color: Some([0.5, 1.5, 0.0]), ..q }), "color 1.5 must be in [0, 1]");
+        assert_eq!(bad(QuickLook { iso: Some(f64::NAN), ..q.clone() }), "iso NaN must be finite");
+        assert_eq!(bad(QuickLook { color: Some([0.5, 1.5, 0.0]), ..q.clone() }), "color 1.5 must be in [0, 1]");
         cancel.store(true, Ordering::Relaxed);
         assert!(matches!(load_quick_scene(&path, &q, &cancel), Err(Error::Cancelled)));
     }
