@@ -47,15 +47,9 @@ pub struct AnimateArgs {
     /// Frames per second: the keyframes' sampling, and the GIF's or MP4's playback rate.
     #[arg(long, default_value_t = 24.0)]
     pub fps: f64,
-    /// Override [image] width.
-    #[arg(long)]
-    pub width: Option<u32>,
-    /// Override [image] height.
-    #[arg(long)]
-    pub height: Option<u32>,
-    /// Override [image] samples (N×N rays per pixel).
-    #[arg(long)]
-    pub samples: Option<u32>,
+    /// Overrides of [image] width, height and samples.
+    #[command(flatten)]
+    pub size: crate::args::ImageSizeArgs,
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = parse_threads)]
     pub threads: Option<usize>,
@@ -133,15 +127,7 @@ pub fn run(a: &AnimateArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     for w in warnings {
         eprintln!("warning: {w}");
     }
-    if let Some(w) = a.width {
-        scene.width = w;
-    }
-    if let Some(h) = a.height {
-        scene.height = h;
-    }
-    if let Some(s) = a.samples {
-        scene.samples = s;
-    }
+    a.size.apply(&mut scene);
     scene.validate()?;
     if matches!(motion, Motion::Keyframes { .. }) && keyframes.is_empty() {
         bail!("{}: the scene has no [[keyframes]]: give --orbit N or --iso-sweep A:B:N", a.scene.display());

@@ -73,15 +73,9 @@ pub struct RenderArgs {
     /// Quick look of a file holding several volumes: the one to show.
     #[command(flatten)]
     pub choice: ChoiceArgs,
-    /// Override [image] width.
-    #[arg(long)]
-    pub width: Option<u32>,
-    /// Override [image] height.
-    #[arg(long)]
-    pub height: Option<u32>,
-    /// Override [image] samples (N×N rays per pixel).
-    #[arg(long)]
-    pub samples: Option<u32>,
+    /// Overrides of [image] width, height and samples.
+    #[command(flatten)]
+    pub size: ImageSizeArgs,
     /// Override [image] antialias: grid (samples² rays in every pixel) or
     /// adaptive (one ray, then samples² where neighbours differ).
     #[arg(long)]
@@ -182,6 +176,36 @@ impl ChoiceArgs {
             array: self.array.clone(),
             channel: self.channel,
             time: self.time,
+        }
+    }
+}
+
+/// `--width`, `--height`, `--samples`: overrides of the scene's `[image]`
+/// (`dsr render`, `dsr animate`).
+#[derive(Args, Debug)]
+pub struct ImageSizeArgs {
+    /// Override [image] width.
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Override [image] height.
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Override [image] samples (N×N rays per pixel).
+    #[arg(long)]
+    pub samples: Option<u32>,
+}
+
+impl ImageSizeArgs {
+    /// Sets the sizes given on `scene` (validated with the scene).
+    pub fn apply(&self, scene: &mut dsr::scene::Scene) {
+        if let Some(w) = self.width {
+            scene.width = w;
+        }
+        if let Some(h) = self.height {
+            scene.height = h;
+        }
+        if let Some(s) = self.samples {
+            scene.samples = s;
         }
     }
 }

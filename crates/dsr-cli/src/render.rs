@@ -32,15 +32,7 @@ pub fn run(a: &RenderArgs, cancel: &AtomicBool) -> anyhow::Result<()> {
     for w in warnings {
         eprintln!("warning: {w}");
     }
-    if let Some(w) = a.width {
-        scene.width = w;
-    }
-    if let Some(h) = a.height {
-        scene.height = h;
-    }
-    if let Some(s) = a.samples {
-        scene.samples = s;
-    }
+    a.size.apply(&mut scene);
     if let Some(m) = &a.antialias {
         scene.antialias = m.parse().context("--antialias")?;
     }
