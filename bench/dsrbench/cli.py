@@ -23,6 +23,7 @@ from . import BENCH, REPO
 from .dsr import find_dsr
 from .machine import machine_info, machine_md
 from .sections import SECTIONS
+from .sections.peers import DEFAULT_SCENES as PEER_SCENES
 from .util import log, show_path
 
 HYDROGEN = REPO / "examples" / "hydrogen_paper.toml"
@@ -37,6 +38,7 @@ FULL = {
     "queen_lights": [1, 2, 3, 4],
     "scaling_size": 1024,
     "scaling_resolutions": [128, 256, 512],
+    "peer_size": 1024,
     "runs": 3,
 }
 QUICK = {
@@ -47,6 +49,7 @@ QUICK = {
     "queen_lights": [1, 4],
     "scaling_size": 96,
     "scaling_resolutions": [32, 48, 64],
+    "peer_size": 96,
     "runs": 1,
 }
 
@@ -62,13 +65,16 @@ def main(argv=None):
     p.add_argument("--queen-size", type=int, help="side of the queen (Table 2) images (default 500)")
     p.add_argument("--scaling-size", type=int, help="side of the scaling section's images (default 1024; --quick 96)")
     p.add_argument("--scaling-resolutions", help="scaling: samples per axis, comma separated; the last is also the u16 file (default 128,256,512; --quick 32,48,64)")
+    p.add_argument("--peer-size", type=int, help="peers: side of the images (default 1024; --quick 96)")
+    p.add_argument("--peer-scenes", help="peers: comma-separated scene files (default " + ",".join(PEER_SCENES) + ")")
+    p.add_argument("--pov-runs", type=int, help="peers: POV-Ray renders per view, in the first rounds (default: --runs)")
     p.add_argument("--threads", type=int, default=os.cpu_count(), help="threads for both renderers (default: all cores)")
     p.add_argument("--max-gradient", default="auto", help="POV-Ray isosurface max_gradient, or auto (calibrate; default)")
     p.add_argument("--scene", default=str(HYDROGEN), help="the scene (default examples/hydrogen_paper.toml)")
     p.add_argument("--dsr", help="dsr binary (default target/release/dsr, built if missing)")
     p.add_argument("--only", help="comma-separated sections: " + ",".join(SECTIONS))
     p.add_argument("--skip", default="", help="comma-separated sections to leave out")
-    p.add_argument("--no-install", action="store_true", help="do not apt-get install povray when missing")
+    p.add_argument("--no-install", action="store_true", help="do not apt-get install povray (or libopenvdb-dev, libboost-dev) when missing")
     p.add_argument("--out", help="results file (default bench/results/<date>-<host>[-quick].md)")
     p.add_argument("--no-write", action="store_true", help="print the results only")
     p.add_argument("--keep", action="store_true", help="keep the work folder (scenes, df3, images, the scaling section's u16 file)")
@@ -85,6 +91,8 @@ def main(argv=None):
     args.queen_size = args.queen_size or preset["queen_size"]
     args.queen_lights = preset["queen_lights"]
     args.scaling_size = args.scaling_size or preset["scaling_size"]
+    args.peer_size = args.peer_size or preset["peer_size"]
+    args.peer_scenes = args.peer_scenes.split(",") if args.peer_scenes else list(PEER_SCENES)
     args.scaling_resolutions = [int(s) for s in args.scaling_resolutions.split(",")] if args.scaling_resolutions else preset["scaling_resolutions"]
     if any(n < 2 for n in args.scaling_resolutions):
         p.error("--scaling-resolutions: at least 2 samples per axis")
@@ -106,7 +114,7 @@ def main(argv=None):
         out_dir.mkdir(parents=True, exist_ok=True)
 
     work = Path(tempfile.mkdtemp(prefix="dsr-bench-"))
-    ctx = {"args": args, "dsr": dsr, "threads": args.threads, "runs": args.runs, "work": work, "out_dir": out_dir, "json": {}}
+    ctx = {"args": args, "machine": m, "dsr": dsr, "threads": args.threads, "runs": args.runs, "work": work, "out_dir": out_dir, "json": {}}
     doc = [
         "# dsr benchmarks" + (" (--quick: tooling check, not a measurement)" if args.quick else ""),
         "",

@@ -1,4 +1,4 @@
-"""The project's one PNG decoder: 8-bit RGB or RGBA, non-interlaced (standard library only: zlib, struct).
+"""The project's one PNG decoder: 8-bit RGB or RGBA, non-interlaced (standard library only: zlib, struct); and `encode_rgb`, a minimal RGB encoder.
 
 dsr writes exactly these (`image.rs`); the bench reads them to compare renders
 (`images`), and the Python tests (`bindings/python/tests/conftest.py`) to check
@@ -111,3 +111,17 @@ def read_rgb(path):
     for c in range(3):
         rgb[c::3] = img.pixels[c::4]
     return img.width, img.height, bytes(rgb)
+
+
+def encode_rgb(width, height, pixels):
+    """PNG bytes of packed 8-bit RGB `pixels` (rows top first, filter type 0): the OpenVDB peer's PPM saved as PNG."""
+    stride = 3 * width
+    if len(pixels) != stride * height:
+        raise ValueError(f"{len(pixels)} bytes of pixels, expected {stride * height} for {width}x{height} RGB")
+
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+
+    raw = b"".join(b"\x00" + pixels[y * stride:(y + 1) * stride] for y in range(height))
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return SIGNATURE + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")

@@ -2,10 +2,10 @@
 
 Each module has `run(ctx) -> str`: it measures, returns its markdown (a
 `## ` heading first) and stores its numbers under `ctx["json"][name]`.
-`ctx` is built by `cli.main`: args, dsr, threads, runs, work, out_dir, json
+`ctx` is built by `cli.main`: args, dsr, threads, runs, work, out_dir, json, machine
 (and povray, once a section has found it).
 """
 
-from . import compare, queen, scaling, sweep, table1
+from . import compare, peers, queen, scaling, sweep, table1
 
-SECTIONS = {"compare": compare.run, "table1": table1.run, "sweep": sweep.run, "queen": queen.run, "scaling": scaling.run}
+SECTIONS = {"compare": compare.run, "peers": peers.run, "table1": table1.run, "sweep": sweep.run, "queen": queen.run, "scaling": scaling.run}
