@@ -13,6 +13,14 @@ One run does, in order (each section can be picked with --only / --skip):
            dsr/POV-Ray, and whether dsr is at least 50x faster (POV-Ray / dsr,
            render and total); max_gradient is calibrated once (on the shadowed
            scene) for both; plus image comparisons (framing and holes).
+  peers    dsr (exact and linear) beside OpenVDB's level-set ray tracer
+           (bench/openvdb/vdb_bench.cpp: levelSetRebuild at the isovalue,
+           LevelSetRayIntersector, TBB) and POV-Ray's isosurface on the framed
+           hydrogen (examples/hydrogen_framed.toml, ~28% coverage) and the
+           small-object view (hydrogen_paper.toml, ~4%) at 1024^2, shadows off,
+           in rounds; rows with render s, Mrays/s, coverage, size, threads,
+           machine, dsr commit, and the ratios; OpenVDB or POV-Ray skipped
+           with a message when missing.
   table1   the paper's Table 1 for dsr: hydrogen at 100^2 .. 4000^2, time and
            rays/s, least-squares fit of time against pixel count with R^2.
   sweep    shadow cost: hydrogen at 1024^2 with 0..4 point lights, each k
