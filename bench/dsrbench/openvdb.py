@@ -8,8 +8,8 @@ module is the Python side:
 * `ensure_vdb_bench`: g++ and the OpenVDB headers (Debian's `libopenvdb-dev`,
   whose headers also need `libboost-dev`; installed with apt-get when missing,
   allowed and root), then the program compiled once into
-  `target/bench-openvdb/` (named by the source's hash, so an edit rebuilds
-  it). Returns (None, reason) when anything is missing, for a one-line skip.
+  `target/bench-openvdb/` (named by the hash of the source and `CXXFLAGS`,
+  so an edit rebuilds it). Returns (None, reason) when anything is missing, for a one-line skip.
 * `camera_basis`: dsr's pinhole camera (crates/dsr/src/scene/camera.rs) as
   the eye and the three vectors the program adds per pixel:
   `forward + u * right + v * up` with u, v in [-1, 1] at the image's edges.
@@ -37,6 +37,7 @@ BUILD_DIR = REPO / "target" / "bench-openvdb"
 HEADER = Path("/usr/include/openvdb/openvdb.h")
 APT_PACKAGES = ["libopenvdb-dev", "libboost-dev"]
 # Link lines tried in turn: OpenVDB 10 (Debian 12) needs Imath, older ones Half.
+CXXFLAGS = ["-O3", "-DNDEBUG", "-std=c++17"]
 LINK_SETS = [["-lopenvdb", "-ltbb", "-lImath"], ["-lopenvdb", "-ltbb", "-lHalf"], ["-lopenvdb", "-ltbb"]]
 # Keys the program's JSON must have.
 VDB_KEYS = ("openvdb_version", "threads", "width", "height", "build_s", "rebuild_s", "render_s", "render_runs_s", "hits", "primary_rays", "coverage")
@@ -155,8 +156,8 @@ def write_f32_raw(vol, path):
 
 
 def source_hash():
-    """First 12 hex digits of the program source's SHA-256 (the binary's name)."""
-    return hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:12]
+    """First 12 hex digits of the SHA-256 of the program source and the compiler flags (the binary's name)."""
+    return hashlib.sha256(SOURCE.read_bytes() + " ".join(CXXFLAGS).encode()).hexdigest()[:12]
 
 
 def _apt_install(packages):
@@ -190,7 +191,7 @@ def ensure_vdb_bench(allow_install):
         BUILD_DIR.mkdir(parents=True, exist_ok=True)
         errors = []
         for libs in LINK_SETS:
-            cmd = [gxx, "-O2", "-std=c++17", str(SOURCE), "-o", str(binary) + ".tmp", *libs]
+            cmd = [gxx, *CXXFLAGS, str(SOURCE), "-o", str(binary) + ".tmp", *libs]
             log("compiling the OpenVDB peer: " + " ".join(cmd[1:]))
             r = subprocess.run(cmd, capture_output=True, text=True)
             if r.returncode == 0:

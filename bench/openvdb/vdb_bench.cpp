@@ -2,7 +2,7 @@
 // iso-surface and view rendered with OpenVDB's level-set ray tracer.
 //
 // Built by the harness (bench/dsrbench/openvdb.py):
-//   g++ -O2 -std=c++17 vdb_bench.cpp -o vdb_bench -lopenvdb -ltbb
+//   g++ -O3 -DNDEBUG -std=c++17 vdb_bench.cpp -o vdb_bench -lopenvdb -ltbb -lImath
 //
 // Input: a raw float32 little-endian volume, x fastest (the harness converts
 // the scene's volume), its dims, uniform spacing, origin and the isovalue.
