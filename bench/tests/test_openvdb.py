@@ -9,7 +9,8 @@ from pathlib import Path
 
 from dsrbench.openvdb import camera_basis, parse_vdb_output, peer_volume, pixel_direction, read_ppm, vdb_args, write_f32_raw
 from dsrbench.png import decode, encode_rgb
-from dsrbench.sections.peers import PEER_HEADER, fmt_cov, fmt_mrays, peer_rows, ratio_rows
+from dsrbench.png import read_rgb
+from dsrbench.sections.peers import PEER_HEADER, RATIO_HEADER, fmt_cov, fmt_mrays, montage, peer_rows, ratio_rows, round_ratios
 
 
 def scene(**over):
@@ -174,8 +175,8 @@ class Output(unittest.TestCase):
 
 class Rows(unittest.TestCase):
     RESULTS = {
-        "POV-Ray": {"render_s": 8.0, "rays_per_s": 131072.0, "coverage": 0.282, "build_s": 0.08, "runs": 3},
-        "dsr exact": {"render_s": 0.2, "rays_per_s": 5242880.0, "coverage": 0.2825, "build_s": 0.03, "runs": 5},
+        "POV-Ray": {"render_s": 8.0, "rays_per_s": 131072.0, "coverage": 0.282, "build_s": 0.08, "runs": 3, "render_runs_s": [8.0, 6.0, 9.0]},
+        "dsr exact": {"render_s": 0.2, "rays_per_s": 5242880.0, "coverage": 0.2825, "build_s": 0.03, "runs": 5, "render_runs_s": [0.2, 0.1, 0.3, 0.2, 0.2]},
         "OpenVDB": {"render_s": 0.4, "rays_per_s": 2621440.0, "coverage": 0.2818, "build_s": 0.8, "runs": 5},
     }
 
@@ -187,8 +188,33 @@ class Rows(unittest.TestCase):
         self.assertEqual(rows[2][3], "0.131")
 
     def test_ratios(self):
-        r = {row[1]: row[2] for row in ratio_rows("v.toml", self.RESULTS)}
+        rows = ratio_rows("v.toml", self.RESULTS)
+        self.assertTrue(all(len(r) == len(RATIO_HEADER) for r in rows))
+        r = {row[1]: row[2] for row in rows}
         self.assertEqual(r, {"OpenVDB / dsr exact": "2.00", "POV-Ray / dsr exact": "40.00", "POV-Ray / OpenVDB": "20.00"})
+        per = {row[1]: row[3] for row in rows}
+        # rounds 1-3 of POV-Ray against dsr exact: 40, 60, 30
+        self.assertEqual(per["POV-Ray / dsr exact"], "40.00 (30.00–60.00, 3 rounds)")
+        self.assertEqual(per["OpenVDB / dsr exact"], "–")  # no per-round times
+        self.assertEqual(round_ratios([1.0, 2.0, 3.0], [2.0, 0.0]), [0.5])
+
+    def test_montage(self):
+        # two 4x4 images: red and blue; halved tiles side by side, then a crop
+        red, blue = bytes([255, 0, 0]) * 16, bytes([0, 0, 255]) * 16
+        with tempfile.TemporaryDirectory() as d:
+            paths = []
+            for name, px in (("r", red), ("b", blue)):
+                p = Path(d) / f"{name}.png"
+                p.write_bytes(encode_rgb(4, 4, px))
+                paths.append(p)
+            order = []
+            out = Path(d) / "m.png"
+            out.write_bytes(montage(paths, order, 2))
+            w, h, px = read_rgb(out)
+            self.assertEqual((w, h, order), (4, 2, ["r", "b"]))
+            self.assertEqual(px[:12], bytes([255, 0, 0]) * 2 + bytes([0, 0, 255]) * 2)
+            out.write_bytes(montage(paths * 2, [], 2, crop=(1, 1, 2)))
+            self.assertEqual(read_rgb(out)[:2], (4, 4))
 
     def test_formats(self):
         self.assertEqual(fmt_cov(None), "–")

@@ -109,17 +109,61 @@ def peer_rows(view, results, width, height, threads, machine, commit):
 PEER_HEADER = ["view", "renderer", "render s (median)", "primary Mrays/s", "coverage", "image", "threads", "build / pre-processing s", "runs", "machine", "dsr commit"]
 
 
+def round_ratios(a, b):
+    """Per-round ratios a[i] / b[i] of two renderers' render times from the same rounds (the shorter list's length)."""
+    return [x / y for x, y in zip(a, b) if y > 0]
+
+
 def ratio_rows(view, results):
-    """Ratios of median render times in the same run: each other renderer over dsr exact, and POV-Ray over OpenVDB."""
-    base = results.get("dsr exact")
+    """Ratios of render times in the same run: each other renderer over dsr exact, and POV-Ray over OpenVDB;
+    the ratio of the medians, and the median (min–max) of the per-round ratios."""
+    pairs = [(n, "dsr exact") for n in ("dsr linear", "OpenVDB", "POV-Ray")] + [("POV-Ray", "OpenVDB")]
     rows = []
-    if base:
-        for name in ("dsr linear", "OpenVDB", "POV-Ray"):
-            if name in results:
-                rows.append([f"`{view}`", f"{name} / dsr exact", f"{div(results[name]['render_s'], base['render_s']):.2f}"])
-    if "POV-Ray" in results and "OpenVDB" in results:
-        rows.append([f"`{view}`", "POV-Ray / OpenVDB", f"{div(results['POV-Ray']['render_s'], results['OpenVDB']['render_s']):.2f}"])
+    for num, den in pairs:
+        if num not in results or den not in results:
+            continue
+        a, b = results[num], results[den]
+        per = round_ratios(a.get("render_runs_s", []), b.get("render_runs_s", []))
+        per_txt = f"{median(per):.2f} ({min(per):.2f}–{max(per):.2f}, {len(per)} rounds)" if per else "–"
+        rows.append([f"`{view}`", f"{num} / {den}", f"{div(a['render_s'], b['render_s']):.2f}", per_txt])
     return rows
+
+
+RATIO_HEADER = ["view", "ratio", "of the median render times", "median of the per-round ratios (min–max)"]
+
+
+def montage(paths, labels_out, tile, crop=None):
+    """A 2-column grid PNG (bytes) of same-size PNG images: each cropped to `crop` = (x0, y0, side) or, without, every
+    (width // tile)-th pixel, to tile x tile pixels; `labels_out` gets the order of the images (row-major)."""
+    imgs = []
+    for p in paths:
+        w, h, px = read_rgb(p)
+        if crop:
+            x0, y0, side = crop
+            step = max(1, side // tile)
+        else:
+            x0, y0, side = 0, 0, min(w, h)
+            step = max(1, side // tile)
+        rows = []
+        for ty in range(tile):
+            y = y0 + ty * step
+            row = bytearray()
+            for tx in range(tile):
+                k = 3 * (y * w + x0 + tx * step)
+                row += px[k:k + 3]
+            rows.append(bytes(row))
+        imgs.append(rows)
+        labels_out.append(Path(p).stem)
+    cols = 2
+    nrows = (len(imgs) + cols - 1) // cols
+    blank = bytes(3 * tile)
+    out = bytearray()
+    for r in range(nrows):
+        for ty in range(tile):
+            for c in range(cols):
+                i = r * cols + c
+                out += imgs[i][ty] if i < len(imgs) else blank
+    return encode_rgb(cols * tile, nrows * tile, bytes(out))
 
 
 def render_timing(scene_path, size, runs, threads):
@@ -288,6 +332,24 @@ def run(ctx):
         if ctx["out_dir"]:
             for name, f in images.items():
                 shutil.copy(work / f, ctx["out_dir"] / f)
+            if pov:
+                shutil.copy(pov, ctx["out_dir"] / pov.name)
+            # One small image per view for the repository (git ignores *.png but this can be added with -f):
+            # the renderers side by side, halved, or for a small object its central half at full size.
+            cmp_exact = cmp.get("OpenVDB") or cmp.get("POV-Ray")
+            bb = cmp_exact["bbox_a"] if cmp_exact else None
+            crop = None
+            if bb and max(bb[2] - bb[0], bb[3] - bb[1]) < min(width, height) // 2:
+                side = min(width, height) // 2
+                cx, cy = (bb[0] + bb[2]) // 2, (bb[1] + bb[3]) // 2
+                crop = (min(max(cx - side // 2, 0), width - side), min(max(cy - side // 2, 0), height - side), side)
+            order = []
+            tile = min(width, height) // 2
+            (ctx["out_dir"] / f"peers_{tag}_montage.png").write_bytes(montage([work / f for f in images.values()], order, tile, crop))
+            notes.append(
+                f"`{view}`: `peers_{tag}_montage.png`: {', '.join(images)} (row-major, 2 columns), "
+                + (f"the {crop[2]}² region at ({crop[0]}, {crop[1]}) at full size." if crop else "every second pixel.")
+            )
         all_rows += peer_rows(view, results, width, height, threads, machine, commit)
         all_ratios += ratio_rows(view, results)
         for name, c in cmp.items():
@@ -308,7 +370,7 @@ def run(ctx):
         "",
         "Ratios of median render times, same run:",
         "",
-        md_table(["view", "ratio", "render time"], all_ratios),
+        md_table(RATIO_HEADER, all_ratios),
         "",
     ]
     lines += ["* " + n for n in notes] + [""]
