@@ -6,6 +6,9 @@ import math
 import tempfile
 import unittest
 from pathlib import Path
+from unittest import mock
+
+from dsrbench import openvdb
 
 from dsrbench.openvdb import camera_basis, parse_vdb_output, peer_volume, pixel_direction, read_ppm, vdb_args, write_f32_raw
 from dsrbench.png import decode, encode_rgb
@@ -171,6 +174,16 @@ class Output(unittest.TestCase):
             a = array.array("f")
             a.frombytes(dst.read_bytes())
         self.assertEqual(list(a), [0.0, 1.0, 2.0, 250.0, 4.0, 5.0, 6.0, 7.0])
+
+
+class Skip(unittest.TestCase):
+    def test_no_compiler_or_no_headers_gives_a_reason(self):
+        with mock.patch.object(openvdb.shutil, "which", return_value=None):
+            self.assertEqual(openvdb.ensure_vdb_bench(True), (None, "g++ not found"))
+        with mock.patch.object(openvdb.shutil, "which", return_value="/usr/bin/g++"), mock.patch.object(openvdb, "HEADER", Path("/nonexistent/openvdb.h")):
+            binary, note = openvdb.ensure_vdb_bench(False)
+        self.assertIsNone(binary)
+        self.assertIn("--no-install", note)
 
 
 class Rows(unittest.TestCase):

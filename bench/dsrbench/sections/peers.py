@@ -189,10 +189,12 @@ def run(ctx):
     if not vdb:
         log(f"peers: OpenVDB skipped: {vdb_note}")
         lines += [f"OpenVDB skipped: {vdb_note}.", ""]
+        vdb_note = "OpenVDB skipped"
     povray, pov_note = ensure_povray(not args.no_install)
     if not povray:
         log(f"peers: POV-Ray skipped: {pov_note}")
         lines += [f"POV-Ray skipped: {pov_note}.", ""]
+        pov_note = "POV-Ray skipped"
     else:
         ctx["povray"] = povray
     machine = machine_label(ctx.get("machine", {}))
@@ -255,7 +257,14 @@ def run(ctx):
             for name, path in jobs.items():
                 runs_of[name].append(dsr_render(ctx, path, out_png=work / f"peers_{tag}_{name.split()[1]}.png"))
             if vdb_cmd:
-                runs_of["OpenVDB"].append(vdb_render(vdb, vdb_cmd))
+                try:
+                    runs_of["OpenVDB"].append(vdb_render(vdb, vdb_cmd))
+                except (RuntimeError, ValueError) as e:
+                    first = (str(e).strip().splitlines() or ["?"])[0]
+                    notes.append(f"`{view}`: OpenVDB failed in round {r + 1} and is left out of this view: {first}")
+                    log(f"peers: {view}: OpenVDB failed: {e}")
+                    vdb_cmd = None
+                    del runs_of["OpenVDB"]
             if pov and r < pov_runs:
                 runs_of["POV-Ray"].append(povray_render(ctx, pov, width, height, work / f"peers_{tag}_povray.png"))
         load_after = os.getloadavg()
