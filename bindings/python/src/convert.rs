@@ -168,7 +168,7 @@ fn refuse_infinity(data: &[f32], dims: [usize; 3]) -> PyResult<()> {
 /// The grid's samples as a new float32 array of shape `(nz, ny, nx)`.
 pub fn grid_to_array<'py>(py: Python<'py>, grid: &dsr::Grid) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let [nx, ny, nz] = grid.dims();
-    PyArray1::from_slice(py, grid.data()).reshape([nz, ny, nx])
+    PyArray1::from_slice(py, &grid.data()).reshape([nz, ny, nx])
 }
 
 /// A flat vector as a new array of shape `shape`.

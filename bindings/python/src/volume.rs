@@ -30,6 +30,11 @@ use crate::errors::IntoPyResult as _;
 /// every world-space position; ``spacing`` may also be one number.
 /// Samples sit at grid points (the cell-corner convention).
 ///
+/// A volume loaded from a u8, i16 or u16 file (raw, NumPy, NIfTI without
+/// scaling, NRRD) keeps its samples in that type in memory (a quarter or
+/// half of float32); ``to_numpy()`` still returns float32 (the values
+/// convert exactly).
+///
 /// A volume loaded from a file with an orientation (NIfTI sform/qform, NRRD
 /// ``space directions``) is placed by the file's whole affine in the RAS+
 /// world (see ``world_from_index`` and ``orientation``); ``spacing`` is then
@@ -143,7 +148,8 @@ impl Volume {
         (lo.into(), hi.into())
     }
 
-    /// The samples as a new float32 array of shape ``(nz, ny, nx)``.
+    /// The samples as a new float32 array of shape ``(nz, ny, nx)``, whatever
+    /// type the volume stores them in.
     fn to_numpy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f32>>> {
         convert::grid_to_array(py, &self.grid)
     }

@@ -24,7 +24,7 @@
 //! `cell_index = i + cx * (j + cy * k)` with `[cx, cy, cz] = dims - 1`.
 
 use crate::math::DVec3;
-use crate::volume::{sample::cell_corners, Grid};
+use crate::volume::{sample::cell_corners, with_samples, Grid, Sample, Samples};
 use rayon::prelude::*;
 
 /// The bits of one z slab of cells, one per cell, x fastest: transverse,
@@ -93,35 +93,20 @@ impl CellClasses {
         let [cx, cy, cz] = cell_dims;
         let n_cells: usize = cell_dims.iter().product();
         let n_words = n_cells.div_ceil(64);
-        let [nx, ny, nz] = grid.dims();
-        let data = grid.data();
+        let [nx, ny, _] = grid.dims();
         let row_words = nx.div_ceil(64);
         // "above iso" bits of every sample row (j, k), at row_words * (j + ny * k),
         // compared in f32 against the greatest f32 at most iso (the same
-        // verdict as comparing in f64, see `f32_at_most`), in rows of slabs
-        // of samples so that each task is large
+        // verdict as comparing in f64, see `f32_at_most`; every stored type
+        // converts to f32 exactly)
         let below = f32_at_most(iso);
-        let rows_per_task = (ny * nz).div_ceil(8 * rayon::current_num_threads()).clamp(1, 4096);
-        let mut bits = vec![0u64; row_words * ny * nz];
-        bits.par_chunks_mut(row_words * rows_per_task).zip(data.par_chunks(nx * rows_per_task)).for_each(
-            |(out, rows)| {
-                for (out, row) in out.chunks_mut(row_words).zip(rows.chunks(nx)) {
-                    for (w, chunk) in out.iter_mut().zip(row.chunks(64)) {
-                        *w = pack_bits(chunk, |v| v > below);
-                    }
-                }
-            },
-        );
-        // "is NaN" bits of every sample row, only when there is NaN
-        let nan_bits = (grid.nan_count() > 0).then(|| {
-            let mut nan = vec![0u64; row_words * ny * nz];
-            nan.par_chunks_mut(row_words).zip(data.par_chunks(nx)).for_each(|(out, row)| {
-                for (w, chunk) in out.iter_mut().zip(row.chunks(64)) {
-                    *w = pack_bits(chunk, f32::is_nan);
-                }
-            });
-            nan
-        });
+        let bits = with_samples!(grid.samples(), d => row_bits(d, nx, row_words, |v| v.to_f32() > below));
+        // "is NaN" bits of every sample row, only when there is NaN (only
+        // f32 samples can be NaN)
+        let nan_bits = match grid.samples() {
+            Samples::F32(d) if grid.nan_count() > 0 => Some(row_bits(d.as_slice(), nx, row_words, f32::is_nan)),
+            _ => None,
+        };
         fn row_of(bits: &[u64], row_words: usize, ny: usize, j: usize, k: usize) -> &[u64] {
             &bits[row_words * (j + ny * k)..][..row_words]
         }
@@ -333,16 +318,32 @@ fn f32_at_most(iso: f64) -> f32 {
     }
 }
 
+/// The bits of `test` over every sample row of `data` (rows of `nx`
+/// samples, `row_words` words each), in parallel over tasks of many rows.
+fn row_bits<S: Sample>(data: &[S], nx: usize, row_words: usize, test: impl Fn(S) -> bool + Sync) -> Vec<u64> {
+    let rows = data.len() / nx;
+    let rows_per_task = rows.div_ceil(8 * rayon::current_num_threads()).clamp(1, 4096);
+    let mut bits = vec![0u64; row_words * rows];
+    bits.par_chunks_mut(row_words * rows_per_task).zip(data.par_chunks(nx * rows_per_task)).for_each(|(out, rows)| {
+        for (out, row) in out.chunks_mut(row_words).zip(rows.chunks(nx)) {
+            for (w, chunk) in out.iter_mut().zip(row.chunks(64)) {
+                *w = pack_bits(chunk, &test);
+            }
+        }
+    });
+    bits
+}
+
 /// The bit string (least significant bit first) of `test` over up to 64
 /// samples: bytes of 0 or 1 first (a fixed-length loop over a full chunk,
 /// which vectorises), then eight at a time packed with one multiply (bit
 /// `i` of the top byte of `bytes * 0x0102040810204080` is byte `i`, with
 /// no carries).
 #[inline(always)]
-fn pack_bits(chunk: &[f32], test: impl Fn(f32) -> bool) -> u64 {
+fn pack_bits<S: Copy>(chunk: &[S], test: impl Fn(S) -> bool) -> u64 {
     debug_assert!(chunk.len() <= 64);
     let mut b = [0u8; 64];
-    if let Ok(full) = <&[f32; 64]>::try_from(chunk) {
+    if let Ok(full) = <&[S; 64]>::try_from(chunk) {
         for (o, &v) in b.iter_mut().zip(full) {
             *o = test(v) as u8;
         }
@@ -413,12 +414,16 @@ impl MinMaxBlocks {
     /// first across their rows, element by element over x (contiguous, so
     /// it vectorises), then over each block's nine x positions.
     pub fn new(grid: &Grid) -> Self {
+        with_samples!(grid.samples(), d => Self::build(grid, d))
+    }
+
+    /// [`MinMaxBlocks::new`] over `grid`'s samples `data`, in their stored type.
+    fn build<S: Sample>(grid: &Grid, data: &[S]) -> Self {
         let cells = grid.cell_dims();
         let block_dims = cells.map(|c| c.div_ceil(BLOCK_CELLS).max(1));
         let [bx, by, bz] = block_dims;
         let dims = grid.dims();
         let nx = dims[0];
-        let data = grid.data();
         let mut minmax = vec![[0f32; 2]; bx * by * bz];
         minmax.par_chunks_mut(bx).enumerate().for_each_init(
             || (vec![0f32; nx], vec![0f32; nx]),
@@ -434,6 +439,7 @@ impl MinMaxBlocks {
                         for ((mn, mx), &v) in row_min.iter_mut().zip(row_max.iter_mut()).zip(row) {
                             // plain comparisons, one instruction each (a NaN
                             // sample fails both and changes nothing)
+                            let v = v.to_f32();
                             *mn = if v < *mn { v } else { *mn };
                             *mx = if v > *mx { v } else { *mx };
                         }
@@ -445,7 +451,7 @@ impl MinMaxBlocks {
                     let mn = row_min[i0..=i1].iter().fold(f32::INFINITY, |m, &v| if v < m { v } else { m });
                     let mx = row_max[i0..=i1].iter().fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
                     let hi = [i1, j1, k1];
-                    *o = if grid.nan_count() > 0 && block_has_nan(grid, [i0, j0, k0], &hi) {
+                    *o = if grid.nan_count() > 0 && block_has_nan(grid, data, [i0, j0, k0], &hi) {
                         [f32::NAN, mx]
                     } else {
                         [mn, mx]
@@ -504,11 +510,11 @@ impl MinMaxBlocks {
 }
 
 /// Whether a sample of the block from sample `lo` to `hi` (inclusive) is NaN.
-fn block_has_nan(grid: &Grid, lo: [usize; 3], hi: &[usize]) -> bool {
+fn block_has_nan<S: Sample>(grid: &Grid, data: &[S], lo: [usize; 3], hi: &[usize]) -> bool {
     (lo[2]..=hi[2]).any(|k| {
         (lo[1]..=hi[1]).any(|j| {
             let row = grid.index(lo[0], j, k);
-            grid.data()[row..=row + (hi[0] - lo[0])].iter().any(|v| v.is_nan())
+            data[row..=row + (hi[0] - lo[0])].iter().any(|v| v.is_nan())
         })
     })
 }

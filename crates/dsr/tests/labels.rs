@@ -68,7 +68,7 @@ fn a_label_surface_bounds_the_voxels_of_its_label() {
     let seg = s.volumes.iter().find(|v| v.name == "seg").unwrap();
     assert_eq!(ball.world_from_index(), seg.world_from_index(), "same samples and placement");
     let (g, sg) = (ball.grid(), seg.grid());
-    for (v, l) in g.data().iter().zip(sg.data()) {
+    for (v, l) in g.data().iter().zip(sg.data().iter()) {
         assert_eq!(*v, if *l == 1.0 { 1.0 } else { 0.0 });
     }
     // the centre ray hits the ball's front (y = 9.5 - 7 at most), not the slab

@@ -11,6 +11,7 @@ mod images;
 mod inside;
 mod labels;
 mod nan;
+mod native_dtype;
 mod normals;
 mod orientation;
 mod prep_cache;

@@ -175,7 +175,7 @@ fn qform_rotated_30_degrees_about_z_renders_like_the_transformed_reference() {
     let world_from_ref = t.matrix(0.5 * (lo + hi)).unwrap() * r.physical_from_index();
     let q = DQuat::from_rotation_z(30f64.to_radians());
     let qoffset = world_from_ref.translation.to_array().map(|v| v as f32);
-    let bytes = nifti_bytes([1.0; 4], Some(([q.x as f32, q.y as f32, q.z as f32], qoffset)), None, r.data());
+    let bytes = nifti_bytes([1.0; 4], Some(([q.x as f32, q.y as f32, q.z as f32], qoffset)), None, &r.data());
     let g = load(dir.path(), "rot30.nii", &bytes);
     assert_eq!(g.orientation(), "oblique");
     let want = depth(r, &t);

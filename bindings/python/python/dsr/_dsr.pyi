@@ -41,7 +41,10 @@ class SceneError(ValueError):
 
 @final
 class Volume:
-    """A regular 3-D grid of float32 samples with spacing and origin.
+    """A regular 3-D grid of samples with spacing and origin.
+
+    Samples from a u8, i16 or u16 file are kept in that type in memory;
+    ``to_numpy()`` returns float32 whatever the stored type (exact).
 
     ``array`` has shape ``(nz, ny, nx)`` (C order: x fastest); ``spacing``
     and ``origin`` are ``(x, y, z)``.
@@ -79,7 +82,8 @@ class Volume:
         """The distinct labels of a label map and their sample counts (``ValueError`` for non-integer data)."""
     @property
     def world_bounds(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
-    def to_numpy(self) -> npt.NDArray[np.float32]: ...
+    def to_numpy(self) -> npt.NDArray[np.float32]:
+        """The samples as a new float32 array of shape ``(nz, ny, nx)``, whatever the stored type."""
     def __array__(self, dtype: npt.DTypeLike | None = None, copy: bool | None = None) -> npt.NDArray[Any]: ...
     def save(self, path: _Path) -> None: ...
     def __eq__(self, value: object, /) -> bool: ...

@@ -58,7 +58,7 @@ use std::path::Path;
 
 pub use dtype::{DType, Endian};
 pub use raw::RawDesc;
-pub(crate) use samples::{check_volume_size, make_grid, read_samples, Scalar};
+pub(crate) use samples::{check_native_volume_size, check_volume_size, make_grid, read_native, read_samples, Scalar};
 pub(crate) use stream::{check_gzip_holds, expect_end, is_gzip, open, read_error, skip_bytes, write_f32_le};
 
 use crate::output::StagedOutputs;
@@ -534,7 +534,7 @@ mod tests {
         enc.write_all(&[9u8; 8]).unwrap();
         std::fs::write(&p, enc.finish().unwrap()).unwrap();
         let g = load_volume(&p, Some(&RawDesc::new([2, 2, 2], DType::U8))).unwrap();
-        assert_eq!(g.data(), &[9.0; 8]);
+        assert_eq!(&g.data()[..], &[9.0; 8]);
     }
 
     #[test]
@@ -545,7 +545,7 @@ mod tests {
         let o = LoadOptions { level: Some(1), ..LoadOptions::default() };
         let e = load_volume_with(&p, &o, &mut Vec::new()).unwrap_err().to_string();
         assert!(e.contains("v.npy") && e.contains("`level` does not apply to NumPy files"), "{e}");
-        assert_eq!(load_volume_with(&p, &LoadOptions::default(), &mut Vec::new()).unwrap().data(), &[1.0]);
+        assert_eq!(&load_volume_with(&p, &LoadOptions::default(), &mut Vec::new()).unwrap().data()[..], &[1.0]);
     }
 
     #[test]

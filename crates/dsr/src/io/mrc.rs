@@ -396,8 +396,9 @@ pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip:
         put(196 + 4 * a, (origin[a] as f32).to_le_bytes());
     }
     let (lo, hi) = grid.finite_range().unwrap_or((0.0, 0.0));
-    let finite = grid.data().iter().filter(|v| v.is_finite());
-    let n = grid.data().len() - grid.nan_count();
+    let data = grid.data();
+    let finite = data.iter().filter(|v| v.is_finite());
+    let n = data.len() - grid.nan_count();
     let mean = if n > 0 { finite.clone().map(|&v| v as f64).sum::<f64>() / n as f64 } else { 0.0 };
     let rms = if n > 0 { (finite.map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / n as f64).sqrt() } else { 0.0 };
     put(76, lo.to_le_bytes());
@@ -413,7 +414,7 @@ pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip:
     h[224..224 + label.len()].copy_from_slice(label);
     let body = |w: &mut dyn std::io::Write| -> Result<()> {
         w.write_all(&h).map_err(|e| Error::io(path, e))?;
-        super::write_f32_le(w, grid.data(), path)
+        super::write_f32_le(w, &data, path)
     };
     if gzip {
         let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());

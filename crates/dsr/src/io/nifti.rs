@@ -37,8 +37,12 @@ use std::path::Path;
 use flate2::read::MultiGzDecoder;
 use nifti::NiftiHeader;
 
-use super::{check_volume_size, make_grid, read_error, read_samples, skip_bytes, Endian, Scalar};
+use super::{
+    check_native_volume_size, check_volume_size, make_grid, read_error, read_native, read_samples, skip_bytes, Endian,
+    Scalar,
+};
 use crate::math::{DAffine3, DMat3, DVec3};
+use crate::volume::Samples;
 use crate::{Error, Grid, Result};
 use glam::DQuat;
 
@@ -85,17 +89,26 @@ pub fn read_file(path: &Path) -> Result<Grid> {
 pub fn read(mut r: impl Read, path: &Path) -> Result<Grid> {
     let header = NiftiHeader::from_reader(&mut r).map_err(|e| header_error(path, e))?;
     let info = validate_header(&header, path)?;
-    check_volume_size(path, info.dims, info.scalar, 1)?;
+    // scaled samples are f32; unscaled ones keep the file's type
+    if info.scaling.is_some() {
+        check_volume_size(path, info.dims, info.scalar, 1)?;
+    } else {
+        check_native_volume_size(path, info.dims, info.scalar, 1)?;
+    }
     let count: usize = info.dims.iter().product();
     let data_bytes = count as u64 * info.scalar.size_bytes() as u64;
     let mut r = r.take(info.vox_offset - HEADER_BYTES + data_bytes);
     skip_bytes(&mut r, info.vox_offset - HEADER_BYTES, path, "extension area before vox_offset")?;
-    let mut data = read_samples(&mut r, count, info.scalar, info.endian, path)?;
-    if let Some((slope, inter)) = info.scaling {
-        for v in &mut data {
-            *v = (*v as f64 * slope + inter) as f32;
+    let data = match info.scaling {
+        Some((slope, inter)) => {
+            let mut data = read_samples(&mut r, count, info.scalar, info.endian, path)?;
+            for v in &mut data {
+                *v = (*v as f64 * slope + inter) as f32;
+            }
+            Samples::F32(data)
         }
-    }
+        None => read_native(&mut r, count, info.scalar, info.endian, path)?,
+    };
     let mut grid = make_grid(path, info.dims, data, [1.0; 3], [0.0; 3])?;
     grid.set_physical_from_index(info.world_from_index).map_err(|e| Error::format(path, e.to_string()))?;
     Ok(grid)
@@ -268,7 +281,7 @@ pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip:
     let body = |w: &mut dyn std::io::Write| -> Result<()> {
         w.write_all(&bytes).map_err(|e| Error::io(path, e))?;
         w.write_all(&[0u8; 4]).map_err(|e| Error::io(path, e))?; // no extensions
-        super::write_f32_le(w, grid.data(), path)
+        super::write_f32_le(w, &grid.data(), path)
     };
     if gzip {
         let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
@@ -435,10 +448,10 @@ mod tests {
         h.scl_slope = 0.5;
         h.scl_inter = -10.0;
         let p = write_tmp(dir.path(), "s.nii", &file(&h, Endian::Little, &[0, 2, 4, 255]));
-        assert_eq!(load_volume(&p, None).unwrap().data(), &[-10.0, -9.0, -8.0, 117.5]);
+        assert_eq!(&load_volume(&p, None).unwrap().data()[..], &[-10.0, -9.0, -8.0, 117.5]);
         h.scl_slope = 0.0; // slope 0: no scaling
         let p = write_tmp(dir.path(), "s0.nii", &file(&h, Endian::Little, &[0, 2, 4, 255]));
-        assert_eq!(load_volume(&p, None).unwrap().data(), &[0.0, 2.0, 4.0, 255.0]);
+        assert_eq!(&load_volume(&p, None).unwrap().data()[..], &[0.0, 2.0, 4.0, 255.0]);
     }
 
     #[test]
@@ -456,7 +469,7 @@ mod tests {
         for (datatype, bitpix, data, first) in cases {
             let p = write_tmp(dir.path(), "t.nii", &file(&header([2, 1, 1], datatype, bitpix), Endian::Little, &data));
             let g = load_volume(&p, None).unwrap();
-            assert_eq!(g.data(), &[first, 1.0], "datatype {datatype}");
+            assert_eq!(&g.data()[..], &[first, 1.0], "datatype {datatype}");
         }
     }
 
@@ -466,7 +479,7 @@ mod tests {
         let mut h = header([1, 1, 2], 2, 8);
         h.dim[0] = 4;
         let p = write_tmp(dir.path(), "a.nii", &file(&h, Endian::Little, &[3, 4]));
-        assert_eq!(load_volume(&p, None).unwrap().data(), &[3.0, 4.0]);
+        assert_eq!(&load_volume(&p, None).unwrap().data()[..], &[3.0, 4.0]);
         h.dim[4] = 2;
         let p = write_tmp(dir.path(), "b.nii", &file(&h, Endian::Little, &[3, 4, 5, 6]));
         let e = load_volume(&p, None).unwrap_err().to_string();

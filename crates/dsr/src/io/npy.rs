@@ -22,7 +22,8 @@ use std::path::Path;
 
 use npyz::{NpyHeader, Order, TypeChar, WriterBuilder};
 
-use super::{check_volume_size, make_grid, read_error, read_samples, Endian, Scalar};
+use super::{check_native_volume_size, make_grid, read_error, read_native, Endian, Scalar};
+use crate::volume::{with_samples, Samples};
 use crate::{Error, Grid, Result};
 
 /// What the reader needs from a validated `.npy` header.
@@ -60,10 +61,11 @@ pub fn read(mut r: impl Read, path: &Path) -> Result<Grid> {
         _ => read_error(path, e),
     })?;
     let info = validate_header(&header, path)?;
-    check_volume_size(path, info.dims, info.scalar, if info.fortran_order { 2 } else { 1 })?;
+    check_native_volume_size(path, info.dims, info.scalar, if info.fortran_order { 2 } else { 1 })?;
     let count: usize = info.dims.iter().product();
-    let data = read_samples(&mut r, count, info.scalar, info.endian, path)?;
-    let data = if info.fortran_order { from_fortran(&data, info.dims) } else { data };
+    let data = read_native(&mut r, count, info.scalar, info.endian, path)?;
+    let data =
+        if info.fortran_order { with_samples!(&data, d => Samples::from(from_fortran(d, info.dims))) } else { data };
     make_grid(path, info.dims, data, [1.0; 3], [0.0; 3])
 }
 
@@ -117,7 +119,7 @@ pub fn validate_header(h: &NpyHeader, path: &Path) -> Result<NpyInfo> {
 
 /// Reorders samples of a Fortran-order array of shape `(nz, ny, nx)` (z
 /// fastest) into the grid's x-fastest layout.
-fn from_fortran(data: &[f32], [nx, ny, nz]: [usize; 3]) -> Vec<f32> {
+fn from_fortran<T: Copy>(data: &[T], [nx, ny, nz]: [usize; 3]) -> Vec<T> {
     let mut out = Vec::with_capacity(data.len());
     for k in 0..nz {
         for j in 0..ny {
@@ -140,7 +142,7 @@ pub fn write(path: &Path, grid: &Grid) -> Result<()> {
 /// [`write`]'s bytes, into `w`; `path` names the file in errors.
 pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid) -> Result<()> {
     let [nx, ny, nz] = grid.dims();
-    encode_f32(w, path, &[nz as u64, ny as u64, nx as u64], grid.data())
+    encode_f32(w, path, &[nz as u64, ny as u64, nx as u64], &grid.data())
 }
 
 /// Writes a C-order little-endian `float32` array of any `shape`; atomically.
@@ -270,7 +272,7 @@ mod tests {
         ];
         for (name, bytes, want) in cases {
             let g = load(dir.path(), "t.npy", &bytes).unwrap();
-            assert_eq!(g.data(), &want, "{name}");
+            assert_eq!(&g.data()[..], &want, "{name}");
         }
     }
 

@@ -23,7 +23,7 @@ use std::path::Path;
 
 use flate2::read::MultiGzDecoder;
 
-use super::{check_volume_size, expect_end, make_grid, read_samples, skip_bytes, DType, Endian, Scalar};
+use super::{check_native_volume_size, expect_end, make_grid, read_native, skip_bytes, DType, Endian, Scalar};
 use crate::{limits, Error, Grid, Result};
 
 /// What a headerless raw file cannot say about itself.
@@ -70,7 +70,7 @@ pub fn read_file(path: &Path, desc: &RawDesc, gzip: bool) -> Result<Grid> {
         let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
         // The memory limit first (its error says how to raise it), then
         // whether the file can hold the header and samples at all.
-        check_volume_size(path, desc.dims, desc.dtype.into(), 1)?;
+        check_native_volume_size(path, desc.dims, desc.dtype.into(), 1)?;
         let needed = desc.header_bytes as u128 + data_bytes as u128;
         super::check_gzip_holds(path, len, needed, "the header and samples")?;
         // Limit: the expected size plus one byte, to detect (not read) excess.
@@ -95,10 +95,10 @@ pub fn read_file(path: &Path, desc: &RawDesc, gzip: bool) -> Result<Grid> {
 /// data, found M" / "found more".
 pub fn read(mut r: impl Read, desc: &RawDesc, path: &Path) -> Result<Grid> {
     let data_bytes = data_bytes(path, desc)?;
-    check_volume_size(path, desc.dims, desc.dtype.into(), 1)?;
+    check_native_volume_size(path, desc.dims, desc.dtype.into(), 1)?;
     skip_bytes(&mut r, desc.header_bytes, path, "header")?;
     let count = desc.dims.iter().product();
-    let data = read_samples(&mut r, count, Scalar::from(desc.dtype), desc.endian, path)?;
+    let data = read_native(&mut r, count, Scalar::from(desc.dtype), desc.endian, path)?;
     expect_end(&mut r, data_bytes, path)?;
     make_grid(path, desc.dims, data, [1.0; 3], [0.0; 3])
 }
@@ -116,11 +116,11 @@ pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
 pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
     if gzip {
         let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-        super::write_f32_le(&mut enc, grid.data(), path)?;
+        super::write_f32_le(&mut enc, &grid.data(), path)?;
         enc.finish().map_err(|e| Error::io(path, e))?;
         Ok(())
     } else {
-        super::write_f32_le(w, grid.data(), path)
+        super::write_f32_le(w, &grid.data(), path)
     }
 }
 
@@ -279,7 +279,7 @@ mod tests {
         bytes.extend(encode(&[1.0, 2.0], DType::U16, Endian::Big));
         std::fs::write(&p, bytes).unwrap();
         let desc = RawDesc { dims: [2, 1, 1], dtype: DType::U16, endian: Endian::Big, header_bytes: 6 };
-        assert_eq!(load_volume(&p, Some(&desc)).unwrap().data(), &[1.0, 2.0]);
+        assert_eq!(&load_volume(&p, Some(&desc)).unwrap().data()[..], &[1.0, 2.0]);
     }
 
     #[test]
@@ -315,7 +315,7 @@ mod tests {
         std::fs::write(&p, gzip(&encode(&values, DType::I16, Endian::Little))).unwrap();
         let desc = RawDesc::new([2, 2, 2], DType::I16);
         let g = load_volume(&p, Some(&desc)).unwrap();
-        assert_eq!(g.data(), &[-4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0]);
+        assert_eq!(&g.data()[..], &[-4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0]);
 
         std::fs::write(&p, gzip(&[0u8; 15])).unwrap();
         let e = load_volume(&p, Some(&desc)).unwrap_err().to_string();
@@ -417,7 +417,7 @@ mod tests {
         // a header skip says the caller knows: the samples after it are read
         let p = dir.path().join("n1.raw");
         let skip = RawDesc { header_bytes: 352, ..desc };
-        assert_eq!(load_volume(&p, Some(&skip)).unwrap().data(), &[0.0; 8]);
+        assert_eq!(&load_volume(&p, Some(&skip)).unwrap().data()[..], &[0.0; 8]);
         // 348 at the start without the magic is just data
         std::fs::write(&p, &nifti[..8]).unwrap();
         assert!(load_volume(&p, Some(&desc)).is_ok());

@@ -1,13 +1,15 @@
-//! Samples, from the file's bytes to the `f32` grid: the sample types every
+//! Samples, from the file's bytes to the grid: the sample types every
 //! reader understands ([`Scalar`]), the memory check made before anything
-//! large is allocated, chunked decoding, and the grid built with the file
-//! named in its errors.
+//! large is allocated, chunked decoding (to `f32`, or with
+//! [`read_native`] to the stored type the grid keeps: u8, i16, u16, f32),
+//! and the grid built with the file named in its errors.
 
 use std::io::Read;
 use std::path::Path;
 
 use super::stream::read_full;
 use super::{DType, Endian};
+use crate::volume::Samples;
 use crate::{limits, Error, Grid, Result};
 
 /// Every sample type any reader understands (a superset of [`DType`]).
@@ -34,6 +36,17 @@ impl Scalar {
             Scalar::U64 | Scalar::I64 | Scalar::F64 => 8,
         }
     }
+
+    /// Bytes per sample in a grid read by [`read_native`]: the file's
+    /// size for the types a grid keeps (u8, i16, u16, f32), 4 (`f32`) for
+    /// the others.
+    pub(crate) fn stored_bytes(self) -> usize {
+        match self {
+            Scalar::U8 => 1,
+            Scalar::U16 | Scalar::I16 => 2,
+            _ => 4,
+        }
+    }
 }
 
 impl From<DType> for Scalar {
@@ -56,13 +69,24 @@ impl From<DType> for Scalar {
 /// `copies` is how many `f32` buffers the reader holds at its peak.
 /// Returns the number of bytes of sample data the file must hold.
 pub(crate) fn check_volume_size(path: &Path, dims: [usize; 3], scalar: Scalar, copies: u32) -> Result<u64> {
+    check_size(path, dims, scalar, 4, copies)
+}
+
+/// [`check_volume_size`] for a reader that keeps the file's type
+/// ([`read_native`]): `copies` buffers of [`Scalar::stored_bytes`] per sample.
+pub(crate) fn check_native_volume_size(path: &Path, dims: [usize; 3], scalar: Scalar, copies: u32) -> Result<u64> {
+    check_size(path, dims, scalar, scalar.stored_bytes(), copies)
+}
+
+/// The check of [`check_volume_size`] with `stored` bytes per grid sample.
+fn check_size(path: &Path, dims: [usize; 3], scalar: Scalar, stored: usize, copies: u32) -> Result<u64> {
     let what = format!("{}: a {}x{}x{} volume", path.display(), dims[0], dims[1], dims[2]);
     if dims.contains(&0) {
         return Err(Error::format(path, format!("volume dims {dims:?} contain a zero")));
     }
     let overflow = |_| Error::format(path, format!("volume dims {dims:?} overflow"));
     let file_bytes = limits::checked_bytes(&dims, scalar.size_bytes(), "volume").map_err(overflow)?;
-    let grid_bytes = limits::checked_bytes(&dims, 4, "volume").map_err(overflow)?;
+    let grid_bytes = limits::checked_bytes(&dims, stored, "volume").map_err(overflow)?;
     limits::check_allocation(grid_bytes.saturating_mul(copies.into()), &what)?;
     // Guaranteed to fit now (the limit is a u64), but do not rely on it silently.
     u64::try_from(file_bytes).map_err(|_| Error::format(path, format!("volume dims {dims:?} overflow")))
@@ -79,8 +103,50 @@ pub(crate) fn read_samples(
     endian: Endian,
     path: &Path,
 ) -> Result<Vec<f32>> {
+    read_chunked(r, count, scalar.size_bytes(), path, |b, out| decode(b, scalar, endian, out))
+}
+
+/// [`read_samples`], keeping the file's type where a grid can store it
+/// (u8, i16, u16, f32; see [`Samples`]) and converting the others to `f32`.
+pub(crate) fn read_native(
+    r: &mut impl Read,
+    count: usize,
+    scalar: Scalar,
+    endian: Endian,
+    path: &Path,
+) -> Result<Samples> {
+    fn typed<T, const N: usize>(
+        r: &mut impl Read,
+        count: usize,
+        path: &Path,
+        endian: Endian,
+        le: fn([u8; N]) -> T,
+        be: fn([u8; N]) -> T,
+    ) -> Result<Vec<T>> {
+        let f = match endian {
+            Endian::Little => le,
+            Endian::Big => be,
+        };
+        read_chunked(r, count, N, path, |bytes, out| each::<T, N>(bytes, out, f))
+    }
+    Ok(match scalar {
+        Scalar::U8 => Samples::U8(read_chunked(r, count, 1, path, |b, out| out.extend_from_slice(b))?),
+        Scalar::I16 => Samples::I16(typed(r, count, path, endian, i16::from_le_bytes, i16::from_be_bytes)?),
+        Scalar::U16 => Samples::U16(typed(r, count, path, endian, u16::from_le_bytes, u16::from_be_bytes)?),
+        _ => Samples::F32(read_samples(r, count, scalar, endian, path)?),
+    })
+}
+
+/// Reads exactly `count` samples of `size` bytes, handing the bytes to
+/// `decode` chunk by chunk, which appends the samples to the output.
+fn read_chunked<T>(
+    r: &mut impl Read,
+    count: usize,
+    size: usize,
+    path: &Path,
+    mut decode: impl FnMut(&[u8], &mut Vec<T>),
+) -> Result<Vec<T>> {
     const CHUNK_SAMPLES: usize = 1 << 16;
-    let size = scalar.size_bytes();
     let expected = count as u128 * size as u128;
     let mut out = Vec::new();
     out.try_reserve_exact(count).map_err(|_| Error::format(path, format!("cannot allocate {count} samples")))?;
@@ -93,25 +159,27 @@ pub(crate) fn read_samples(
         if got < want {
             return Err(Error::format(path, format!("expected {expected} bytes of sample data, found {found}")));
         }
-        decode(&buf[..want], scalar, endian, &mut out);
+        decode(&buf[..want], &mut out);
     }
     Ok(out)
 }
 
+/// Appends the samples of `bytes`, `N` bytes each, decoded by `f`.
+fn each<T, const N: usize>(bytes: &[u8], out: &mut Vec<T>, f: impl Fn([u8; N]) -> T) {
+    debug_assert_eq!(bytes.len() % N, 0);
+    out.extend(bytes.chunks_exact(N).map(|c| {
+        let mut a = [0u8; N];
+        a.copy_from_slice(c);
+        f(a)
+    }));
+}
+
 fn decode(bytes: &[u8], scalar: Scalar, endian: Endian, out: &mut Vec<f32>) {
-    fn each<const N: usize>(bytes: &[u8], out: &mut Vec<f32>, f: impl Fn([u8; N]) -> f32) {
-        debug_assert_eq!(bytes.len() % N, 0);
-        out.extend(bytes.chunks_exact(N).map(|c| {
-            let mut a = [0u8; N];
-            a.copy_from_slice(c);
-            f(a)
-        }));
-    }
     macro_rules! conv {
         ($t:ty, $n:literal) => {
             match endian {
-                Endian::Little => each::<$n>(bytes, out, |a| <$t>::from_le_bytes(a) as f32),
-                Endian::Big => each::<$n>(bytes, out, |a| <$t>::from_be_bytes(a) as f32),
+                Endian::Little => each::<f32, $n>(bytes, out, |a| <$t>::from_le_bytes(a) as f32),
+                Endian::Big => each::<f32, $n>(bytes, out, |a| <$t>::from_be_bytes(a) as f32),
             }
         };
     }
@@ -129,15 +197,15 @@ fn decode(bytes: &[u8], scalar: Scalar, endian: Endian, out: &mut Vec<f32>) {
     }
 }
 
-/// [`Grid::new`] with its error rewritten to name the file.
+/// [`Grid::from_samples`] with its error rewritten to name the file.
 pub(crate) fn make_grid(
     path: &Path,
     dims: [usize; 3],
-    data: Vec<f32>,
+    data: impl Into<Samples>,
     spacing: [f64; 3],
     origin: [f64; 3],
 ) -> Result<Grid> {
-    Grid::new(dims, data, spacing, origin).map_err(|e| match e {
+    Grid::from_samples(dims, data, spacing, origin).map_err(|e| match e {
         Error::InvalidInput(msg) => Error::format(path, msg),
         other => other,
     })

@@ -46,6 +46,7 @@ use crate::scene::{
 };
 use crate::setting::parse_setting;
 use crate::shade::Material;
+use crate::volume::{with_samples, Sample};
 use crate::{Error, Grid, Result};
 
 /// The vertical field of view of a named view when none is given, degrees
@@ -238,15 +239,19 @@ fn surfaces_box(volumes: &[Volume], surfaces: &[Surface]) -> Option<(DVec3, DVec
 /// so on), grown by one cell on every side and clamped to the grid; `None`
 /// when no sample there is above `iso`.
 fn inside_box(grid: &Grid, iso: f64, cells: [usize; 6]) -> Option<[DVec3; 2]> {
+    with_samples!(grid.samples(), d => inside_box_in(grid, d, iso, cells))
+}
+
+/// [`inside_box`] over `grid`'s samples `data`, in their stored type.
+fn inside_box_in<S: Sample>(grid: &Grid, data: &[S], iso: f64, cells: [usize; 6]) -> Option<[DVec3; 2]> {
     let [nx, ny, nz] = grid.dims();
     let end = [cells[3].min(nx - 1), cells[4].min(ny - 1), cells[5].min(nz - 1)];
-    let data = grid.data();
     let mut lo = [usize::MAX; 3];
     let mut hi = [0usize; 3];
     for k in cells[2]..=end[2] {
         for j in cells[1]..=end[1] {
             let row = &data[grid.index(cells[0], j, k)..=grid.index(end[0], j, k)];
-            let inside = |v: &f32| *v as f64 > iso;
+            let inside = |v: &S| v.to_f64() > iso;
             let Some(first) = row.iter().position(inside) else { continue };
             // a first exists, so a last does
             let last = row.iter().rposition(inside).unwrap_or(first);

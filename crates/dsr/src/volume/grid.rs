@@ -2,21 +2,27 @@
 //! general affine map from index space (spacing, origin, and the file's
 //! rotation, flips and shear).
 
+use std::borrow::Cow;
+
+use super::samples::{with_samples, Sample, Samples};
+use crate::io::DType;
 use crate::{limits, Error, Result};
 use glam::{DAffine3, DVec3};
 use rayon::prelude::*;
 
-/// A regular 3D grid of `f32` samples placed in physical space by an
-/// affine map ([`Grid::physical_from_index`]); [`Grid::new`] gives the
-/// axis-aligned one of a spacing and an origin.
+/// A regular 3D grid of samples, stored in the file's own type ([`Samples`]:
+/// u8, i16, u16 or f32), placed in physical space by an affine map
+/// ([`Grid::physical_from_index`]); [`Grid::new`] gives the axis-aligned one
+/// of a spacing and an origin.
 ///
 /// See the [module docs](crate::volume) for the memory layout, the
 /// cell-corner convention and what a NaN sample means. (Equality compares
-/// samples as `f32`s, so a grid holding NaN is not equal to itself.)
+/// samples as `f32`s, whatever their stored types, so a grid holding NaN is
+/// not equal to itself.)
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
     dims: [usize; 3],
-    data: Vec<f32>,
+    samples: Samples,
     physical_from_index: DAffine3,
     /// How many samples are NaN, counted once at construction (the samples
     /// cannot change afterwards): the NaN-aware code paths run only when it
@@ -27,7 +33,7 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// Builds a grid from samples in x-fastest order.
+    /// Builds a grid from `f32` samples in x-fastest order.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] if a dimension is zero, `data.len()` differs
@@ -36,39 +42,42 @@ impl Grid {
     /// NaN samples are allowed: they mean "no data" and are counted
     /// ([`Grid::nan_count`]).
     pub fn new(dims: [usize; 3], data: Vec<f32>, spacing: [f64; 3], origin: [f64; 3]) -> Result<Self> {
+        Self::from_samples(dims, Samples::F32(data), spacing, origin)
+    }
+
+    /// Builds a grid from samples of any stored type in x-fastest order,
+    /// keeping their type.
+    ///
+    /// # Errors
+    /// As [`Grid::new`].
+    pub fn from_samples(
+        dims: [usize; 3],
+        samples: impl Into<Samples>,
+        spacing: [f64; 3],
+        origin: [f64; 3],
+    ) -> Result<Self> {
+        let samples = samples.into();
         if dims.contains(&0) {
             return Err(Error::invalid(format!("grid dims {dims:?} contain a zero")));
         }
         let n = limits::checked_bytes(&dims, 1, "grid")?;
-        if n != data.len() as u128 {
-            return Err(Error::invalid(format!("grid dims {dims:?} need {n} samples but {} were given", data.len())));
+        if n != samples.len() as u128 {
+            return Err(Error::invalid(format!(
+                "grid dims {dims:?} need {n} samples but {} were given",
+                samples.len()
+            )));
         }
         validate_spacing(spacing)?;
         if origin.iter().any(|o| !o.is_finite()) {
             return Err(Error::invalid(format!("origin {origin:?} is not finite")));
         }
-        // on the bits (NaN: all-ones exponent and a non-zero mantissa; inf:
-        // a zero one), in chunks small enough to stay in cache, so that each
-        // count vectorises; in parallel for big grids
-        let scan = |c: &[f32]| {
-            let magnitude = |v: &f32| v.to_bits() & 0x7fff_ffff;
-            let nan = c.iter().map(|v| u32::from(magnitude(v) > 0x7f80_0000)).sum::<u32>();
-            let inf = c.iter().map(|v| u32::from(magnitude(v) == 0x7f80_0000)).sum::<u32>();
-            (nan as usize, inf > 0)
+        let nan_count = match &samples {
+            Samples::F32(data) => count_nan(data, dims)?,
+            _ => 0,
         };
-        let (nan_count, any_inf) =
-            data.par_chunks(1 << 16).map(scan).reduce(|| (0, false), |a, b| (a.0 + b.0, a.1 | b.1));
-        if any_inf {
-            let pos = data.iter().position(|v| v.is_infinite()).unwrap_or(0);
-            let (i, j, k) = (pos % dims[0], (pos / dims[0]) % dims[1], pos / (dims[0] * dims[1]));
-            return Err(Error::invalid(format!(
-                "sample ({i}, {j}, {k}) is {} (infinite samples are not allowed; NaN means no data)",
-                data[pos]
-            )));
-        }
         let physical_from_index = DAffine3::from_scale(DVec3::from(spacing)).with_translation(DVec3::from(origin));
-        let charge = limits::Charge::new(data.capacity() * std::mem::size_of::<f32>());
-        Ok(Self { dims, data, physical_from_index, nan_count, charge })
+        let charge = limits::Charge::new(samples.memory_bytes());
+        Ok(Self { dims, samples, physical_from_index, nan_count, charge })
     }
 
     /// Builds a grid by evaluating `f(i, j, k)` at every sample.
@@ -104,14 +113,28 @@ impl Grid {
         self.dims.map(|d| d.saturating_sub(1))
     }
 
-    /// The samples, x fastest.
-    pub fn data(&self) -> &[f32] {
-        &self.data
+    /// The samples as `f32`, x fastest: borrowed for an `f32` grid, a
+    /// converted copy for the others (the hot paths read
+    /// [`Grid::samples`] instead).
+    pub fn data(&self) -> Cow<'_, [f32]> {
+        self.samples.to_f32()
     }
 
-    /// Consumes the grid, returning its samples.
+    /// The samples in their stored type, x fastest.
+    #[inline(always)]
+    pub fn samples(&self) -> &Samples {
+        &self.samples
+    }
+
+    /// The stored sample type: `u8`, `i16`, `u16` (kept from the file) or
+    /// `f32` (every other type, and computed grids).
+    pub fn dtype(&self) -> DType {
+        self.samples.dtype()
+    }
+
+    /// Consumes the grid, returning its samples as `f32` (no copy for an `f32` grid).
     pub fn into_data(self) -> Vec<f32> {
-        self.data
+        self.samples.into_f32()
     }
 
     /// Physical units per voxel along the index axes i, j, k: the lengths of
@@ -209,7 +232,7 @@ impl Grid {
     /// The sample at `(i, j, k)`.
     #[inline(always)]
     pub fn get(&self, i: usize, j: usize, k: usize) -> f32 {
-        self.data[self.index(i, j, k)]
+        self.samples.get(self.index(i, j, k))
     }
 
     /// How many samples are NaN ("no data").
@@ -227,7 +250,9 @@ impl Grid {
     /// Smallest and largest finite sample; `None` when every sample is NaN.
     pub fn finite_range(&self) -> Option<(f32, f32)> {
         // `f32::min` and `max` return the other operand for a NaN one
-        let (lo, hi) = self.data.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        let (lo, hi) = with_samples!(&self.samples, d => d
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v.to_f32()), hi.max(v.to_f32()))));
         (lo <= hi).then_some((lo, hi))
     }
 
@@ -255,6 +280,32 @@ impl Grid {
         }
         (lo, hi)
     }
+}
+
+/// The number of NaN samples of `data`.
+///
+/// # Errors
+/// [`Error::InvalidInput`] naming the first infinite sample.
+fn count_nan(data: &[f32], dims: [usize; 3]) -> Result<usize> {
+    // on the bits (NaN: all-ones exponent and a non-zero mantissa; inf:
+    // a zero one), in chunks small enough to stay in cache, so that each
+    // count vectorises; in parallel for big grids
+    let scan = |c: &[f32]| {
+        let magnitude = |v: &f32| v.to_bits() & 0x7fff_ffff;
+        let nan = c.iter().map(|v| u32::from(magnitude(v) > 0x7f80_0000)).sum::<u32>();
+        let inf = c.iter().map(|v| u32::from(magnitude(v) == 0x7f80_0000)).sum::<u32>();
+        (nan as usize, inf > 0)
+    };
+    let (nan_count, any_inf) = data.par_chunks(1 << 16).map(scan).reduce(|| (0, false), |a, b| (a.0 + b.0, a.1 | b.1));
+    if any_inf {
+        let pos = data.iter().position(|v| v.is_infinite()).unwrap_or(0);
+        let (i, j, k) = (pos % dims[0], (pos / dims[0]) % dims[1], pos / (dims[0] * dims[1]));
+        return Err(Error::invalid(format!(
+            "sample ({i}, {j}, {k}) is {} (infinite samples are not allowed; NaN means no data)",
+            data[pos]
+        )));
+    }
+    Ok(nan_count)
 }
 
 trait WithTranslation {

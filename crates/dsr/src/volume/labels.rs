@@ -14,6 +14,9 @@ use crate::{Error, Grid, Result};
 /// The first sample of `grid` that is neither NaN nor an integer: its
 /// index `(i, j, k)` and value.
 fn first_non_integer(grid: &Grid) -> Option<([usize; 3], f32)> {
+    if grid.dtype() != crate::io::DType::F32 {
+        return None; // integer samples
+    }
     let [nx, ny, _] = grid.dims();
     grid.data().iter().position(|v| !v.is_nan() && v.fract() != 0.0 || v.is_infinite()).map(|p| {
         let v = grid.data()[p];
@@ -39,7 +42,7 @@ fn check_integer(grid: &Grid) -> Result<()> {
 pub fn label_counts(grid: &Grid) -> Result<BTreeMap<i64, u64>> {
     check_integer(grid)?;
     let mut counts = BTreeMap::new();
-    for &v in grid.data() {
+    for &v in grid.data().iter() {
         if !v.is_nan() {
             *counts.entry(v as i64).or_insert(0u64) += 1;
         }

@@ -13,8 +13,10 @@
 //!   k*sz)`): the file's own frame, RAS+ millimetres for files with an
 //!   orientation, before any scene placement; see [`Grid::physical_from_index`]. The world position adds the
 //!   placement transform ([`crate::scene::Volume::world_from_index`]).
-//! * Values are stored as `f32` whatever the file's type; integer types up to
-//!   24 bits convert exactly.
+//! * Values are stored in the file's type where it is u8, i16 or u16, and as
+//!   `f32` otherwise ([`Samples`]); every stored type converts to `f32` and
+//!   `f64` exactly, so what is computed from the samples does not depend on
+//!   the stored type. The hot paths are generic over it ([`Sample`]).
 //! * **NaN means "no data"** (as resampled scans store outside the scanned
 //!   region); infinite samples are refused. A cell with a NaN corner holds
 //!   no surface and is never interior ([`crate::classify`]), gradients next
@@ -26,8 +28,11 @@
 mod grid;
 pub mod labels;
 pub mod sample;
+mod samples;
 pub mod smooth;
 pub mod stats;
 
 pub(crate) use grid::validate_affine;
 pub use grid::Grid;
+pub(crate) use samples::with_samples;
+pub use samples::{Sample, Samples};

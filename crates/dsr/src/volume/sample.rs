@@ -5,25 +5,30 @@
 //! space (dividing by the spacing, applying a scene transform) is the caller's
 //! job: multiply by the inverse-transpose of `world_from_index`.
 
-use super::Grid;
+use super::{with_samples, Grid, Sample};
 use glam::DVec3;
 
 /// The eight corner values of cell `c`, ordered by corner bits `x | y<<1 | z<<2`.
 #[inline(always)]
 pub fn cell_corners(grid: &Grid, c: [usize; 3]) -> [f64; 8] {
-    let [nx, ny, _] = grid.dims();
-    let d = grid.data();
+    with_samples!(grid.samples(), d => corners_in(d, grid.dims(), c))
+}
+
+/// [`cell_corners`] in the samples `d` of a grid of `dims`, in their stored type.
+#[inline(always)]
+pub fn corners_in<S: Sample>(d: &[S], dims: [usize; 3], c: [usize; 3]) -> [f64; 8] {
+    let [nx, ny, _] = dims;
     let base = c[0] + nx * (c[1] + ny * c[2]);
     let (sy, sz) = (nx, nx * ny);
     [
-        d[base] as f64,
-        d[base + 1] as f64,
-        d[base + sy] as f64,
-        d[base + 1 + sy] as f64,
-        d[base + sz] as f64,
-        d[base + 1 + sz] as f64,
-        d[base + sy + sz] as f64,
-        d[base + 1 + sy + sz] as f64,
+        d[base].to_f64(),
+        d[base + 1].to_f64(),
+        d[base + sy].to_f64(),
+        d[base + 1 + sy].to_f64(),
+        d[base + sz].to_f64(),
+        d[base + 1 + sz].to_f64(),
+        d[base + sy + sz].to_f64(),
+        d[base + 1 + sy + sz].to_f64(),
     ]
 }
 
@@ -137,20 +142,26 @@ pub fn corner_gradients(grid: &Grid, c: [usize; 3]) -> [DVec3; 8] {
     if grid.nan_count() == 0 && (0..3).all(|a| c[a] >= 1 && c[a] + 3 <= dims[a]) {
         // away from the border: central differences straight from the
         // samples' strides (the same numbers as `sample_gradient`)
-        let d = grid.data();
-        let (sy, sz) = (dims[0], dims[0] * dims[1]);
-        let base = c[0] + sy * c[1] + sz * c[2];
-        let v = |i: usize| d[i] as f64;
-        for (bit, gi) in g.iter_mut().enumerate() {
-            let i = base + (bit & 1) + sy * ((bit >> 1) & 1) + sz * (bit >> 2);
-            *gi = DVec3::new((v(i + 1) - v(i - 1)) / 2.0, (v(i + sy) - v(i - sy)) / 2.0, (v(i + sz) - v(i - sz)) / 2.0);
-        }
+        with_samples!(grid.samples(), d => inner_corner_gradients(d, dims, c, &mut g));
     } else {
         for (bit, gi) in g.iter_mut().enumerate() {
             *gi = sample_gradient(grid, c[0] + (bit & 1), c[1] + ((bit >> 1) & 1), c[2] + (bit >> 2));
         }
     }
     g
+}
+
+/// [`corner_gradients`] of a cell at least one sample from every face, in
+/// the samples `d` of a grid of `dims`, without NaN.
+#[inline(always)]
+fn inner_corner_gradients<S: Sample>(d: &[S], dims: [usize; 3], c: [usize; 3], g: &mut [DVec3; 8]) {
+    let (sy, sz) = (dims[0], dims[0] * dims[1]);
+    let base = c[0] + sy * c[1] + sz * c[2];
+    let v = |i: usize| d[i].to_f64();
+    for (bit, gi) in g.iter_mut().enumerate() {
+        let i = base + (bit & 1) + sy * ((bit >> 1) & 1) + sz * (bit >> 2);
+        *gi = DVec3::new((v(i + 1) - v(i - 1)) / 2.0, (v(i + sy) - v(i - sy)) / 2.0, (v(i + sz) - v(i - sz)) / 2.0);
+    }
 }
 
 /// The trilinear interpolation of eight corner vectors at local `u`.
@@ -205,8 +216,18 @@ fn separable<const N: usize>(
     u: DVec3,
     weights: fn(f64) -> ([f64; N], [f64; N]),
 ) -> (f64, DVec3) {
-    let dims = grid.dims();
-    let d = grid.data();
+    with_samples!(grid.samples(), d => separable_in(d, grid.dims(), c, u, weights))
+}
+
+/// [`separable`] in the samples `d` of a grid of `dims`, in their stored type.
+#[inline(always)]
+fn separable_in<S: Sample, const N: usize>(
+    d: &[S],
+    dims: [usize; 3],
+    c: [usize; 3],
+    u: DVec3,
+    weights: fn(f64) -> ([f64; N], [f64; N]),
+) -> (f64, DVec3) {
     let (wx, dx) = weights(u.x);
     let (wy, dy) = weights(u.y);
     let (wz, dz) = weights(u.z);
@@ -226,7 +247,7 @@ fn separable<const N: usize>(
             let row = sy * iy[y] + sz * iz[z];
             let (mut sx, mut gx) = (0.0, 0.0);
             for x in 0..N {
-                let v = d[row + ix[x]] as f64;
+                let v = d[row + ix[x]].to_f64();
                 sx += wx[x] * v;
                 gx += dx[x] * v;
             }

@@ -14,6 +14,7 @@
 //!   else; a volume with no finite sample has `min`, `max`, `mean` and
 //!   `suggested_iso` NaN and an all-zero histogram over `[-0.5, 0.5]`.
 
+use crate::volume::{with_samples, Sample};
 use crate::Grid;
 
 /// Summary of a grid's samples; see the [module docs](self).
@@ -40,11 +41,15 @@ pub const OTSU_BINS: usize = 256;
 
 /// Computes [`VolumeStats`] with a histogram of `bins` bins (0 is treated as 1).
 pub fn stats(grid: &Grid, bins: usize) -> VolumeStats {
+    with_samples!(grid.samples(), d => stats_of(grid, d, bins))
+}
+
+/// [`stats`] over `grid`'s samples `data`, in their stored type.
+fn stats_of<S: Sample>(grid: &Grid, data: &[S], bins: usize) -> VolumeStats {
     let (min, max) = grid.value_range();
-    let data = grid.data();
     let nan = grid.nan_count() as u64;
     let finite = data.len() as u64 - nan;
-    let mean = data.iter().filter(|v| !v.is_nan()).map(|&v| v as f64).sum::<f64>() / finite as f64;
+    let mean = data.iter().filter(|v| !v.is_nan()).map(|&v| v.to_f64()).sum::<f64>() / finite as f64;
     let (lo, hi) = if finite == 0 { (-0.5, 0.5) } else { histogram_range(min, max) };
     let (histogram, bin_edges) = bin_counts(data, bins.max(1), lo, hi);
     let suggested_iso = if finite == 0 || min == max {
@@ -67,14 +72,14 @@ fn histogram_range(min: f32, max: f32) -> (f64, f64) {
 
 /// Counts and edges of `bins` equal bins over `[lo, hi]` (`hi > lo`); NaN
 /// samples are not counted.
-fn bin_counts(data: &[f32], bins: usize, lo: f64, hi: f64) -> (Vec<u64>, Vec<f64>) {
+fn bin_counts<S: Sample>(data: &[S], bins: usize, lo: f64, hi: f64) -> (Vec<u64>, Vec<f64>) {
     debug_assert!(hi > lo && bins > 0);
     let width = hi - lo;
     let edges: Vec<f64> = (0..=bins).map(|b| lo + width * (b as f64 / bins as f64)).collect();
     let scale = bins as f64 / width;
     let mut counts = vec![0u64; bins];
     for &v in data.iter().filter(|v| !v.is_nan()) {
-        let b = (((v as f64 - lo) * scale) as usize).min(bins - 1);
+        let b = (((v.to_f64() - lo) * scale) as usize).min(bins - 1);
         counts[b] += 1;
     }
     (counts, edges)

@@ -180,7 +180,7 @@ mod tests {
         assert!(at(&u, DVec3::new(1.2, 0.0, 0.0)) > 0.0 && at(&u, DVec3::new(-1.2, 0.0, 0.0)) > 0.0);
         // Resampling onto itself is the identity (to rounding).
         let same = resample_onto(&a, &a);
-        let diff = same.data().iter().zip(a.data()).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
+        let diff = same.data().iter().zip(a.data().iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
         assert!(diff < 1e-6, "{diff}");
     }
 }

@@ -23,7 +23,8 @@ use std::path::Path;
 use flate2::read::MultiGzDecoder;
 
 use super::header::{ByteSkip, Encoding, NrrdHeader, MAX_LINE_BYTES};
-use crate::io::{check_gzip_holds, read_error, read_samples, skip_bytes, Scalar};
+use crate::io::{check_gzip_holds, read_error, read_native, skip_bytes, Scalar};
+use crate::volume::Samples;
 use crate::{Error, Result};
 
 /// Most decompressed bytes read beyond the samples: to count the extra
@@ -32,7 +33,7 @@ pub(super) const MAX_EXTRA_BYTES: u64 = 256 << 20;
 
 /// Reads the samples described by `h` from `r` (the data file, or the attached
 /// data just after the header); `path` names it in errors.
-pub(super) fn read_data(h: &NrrdHeader, r: &mut (impl BufRead + Seek), path: &Path) -> Result<Vec<f32>> {
+pub(super) fn read_data(h: &NrrdHeader, r: &mut (impl BufRead + Seek), path: &Path) -> Result<Samples> {
     let count: usize = h.dims.iter().product();
     let scalar = Scalar::from(h.dtype);
     let data_bytes = count as u64 * scalar.size_bytes() as u64;
@@ -56,7 +57,7 @@ pub(super) fn read_data(h: &NrrdHeader, r: &mut (impl BufRead + Seek), path: &Pa
             };
             check_length(available, skip, data_bytes, located, false, path)?;
             r.seek(SeekFrom::Start(start + skip)).map_err(|e| Error::io(path, e))?;
-            read_samples(r, count, scalar, h.endian, path)
+            read_native(r, count, scalar, h.endian, path)
         }
         Encoding::Gzip => {
             // Bound the skip by the file's length before decompressing anything.
@@ -79,7 +80,7 @@ pub(super) fn read_data(h: &NrrdHeader, r: &mut (impl BufRead + Seek), path: &Pa
             };
             let mut gz = MultiGzDecoder::new(r);
             skip_bytes(&mut gz, skip, path, "byte skip")?;
-            let samples = read_samples(&mut gz, count, scalar, h.endian, path)?;
+            let samples = read_native(&mut gz, count, scalar, h.endian, path)?;
             if !located {
                 let extra = count_bytes(&mut gz, MAX_EXTRA_BYTES + 1, path)?;
                 check_length(data_bytes + extra, 0, data_bytes, false, extra > MAX_EXTRA_BYTES, path)?;

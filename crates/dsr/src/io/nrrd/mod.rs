@@ -49,7 +49,7 @@ pub use header::{parse_header, ByteSkip, Encoding, NrrdHeader};
 pub(crate) use write::encode;
 pub use write::write;
 
-use crate::io::{check_volume_size, make_grid, open};
+use crate::io::{check_native_volume_size, make_grid, open};
 use crate::{Grid, Result};
 
 /// Reads an NRRD file (`.nrrd` or `.nhdr`).
@@ -69,7 +69,7 @@ pub fn read_file(path: &Path) -> Result<Grid> {
 /// As [`read_file`].
 pub fn read(mut r: impl BufRead + Seek, path: &Path) -> Result<Grid> {
     let header = parse_header(&mut r, path)?;
-    check_volume_size(path, header.dims, header.dtype.into(), 1)?;
+    check_native_volume_size(path, header.dims, header.dtype.into(), 1)?;
     let data = match &header.data_file {
         Some(data_path) => {
             // errors name the header the user gave, then its data file

@@ -43,7 +43,7 @@ pub(crate) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid) -> Re
     );
     w.write_all(header.as_bytes()).map_err(|e| Error::io(path, e))?;
     let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-    crate::io::write_f32_le(&mut enc, grid.data(), path)?;
+    crate::io::write_f32_le(&mut enc, &grid.data(), path)?;
     enc.finish().map_err(|e| Error::io(path, e))?;
     Ok(())
 }

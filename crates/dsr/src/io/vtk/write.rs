@@ -19,8 +19,8 @@ const BLOCK: usize = 1 << 16;
 /// [`Error::Io`] if it cannot be written.
 pub(crate) fn encode(w: &mut dyn Write, path: &Path, grid: &Grid, _gzip: bool) -> Result<()> {
     let io = |e| Error::io(path, e);
-    let mut raw = Vec::with_capacity(grid.data().len() * 4);
-    for v in grid.data() {
+    let mut raw = Vec::with_capacity(grid.samples().len() * 4);
+    for v in grid.data().iter() {
         raw.extend_from_slice(&v.to_le_bytes());
     }
     let mut blocks = Vec::new();
