@@ -983,10 +983,14 @@ fn an_empty_render_warns_on_stderr_and_exits_0() {
 #[test]
 fn the_memory_budget_counts_every_volume_of_a_render_together() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("big.raw"), vec![7u8; 100 * 100 * 100]).unwrap();
-    let one =
-        GOOD_SCENE.replace("file = \"ball.raw\"\ndims = [16, 16, 16]", "file = \"big.raw\"\ndims = [100, 100, 100]");
-    let two = format!("{one}\n[volumes.second]\nfile = \"big.raw\"\ndims = [100, 100, 100]\ndtype = \"u8\"\n");
+    // f32 samples: a grid keeps them as 4 bytes each (u8 ones as 1)
+    let samples: Vec<u8> = vec![7.0f32; 100 * 100 * 100].iter().flat_map(|v| v.to_le_bytes()).collect();
+    std::fs::write(dir.path().join("big.raw"), samples).unwrap();
+    let one = GOOD_SCENE.replace(
+        "file = \"ball.raw\"\ndims = [16, 16, 16]\ndtype = \"u8\"",
+        "file = \"big.raw\"\ndims = [100, 100, 100]\ndtype = \"f32\"",
+    );
+    let two = format!("{one}\n[volumes.second]\nfile = \"big.raw\"\ndims = [100, 100, 100]\ndtype = \"f32\"\n");
     let render_in = |scene: &str, mib: &str| {
         let p = dir.path().join("s.toml");
         std::fs::write(&p, scene).unwrap();

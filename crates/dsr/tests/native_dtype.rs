@@ -29,8 +29,11 @@ fn values(lo: f64, hi: f64) -> Vec<f64> {
     v
 }
 
+/// A render's pixels, depth and normals.
+type Render = (Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>);
+
 /// The image, depth and normals of `grid` at `iso`, in each setting.
-fn renders(grid: Grid, iso: f64) -> Vec<(Vec<[f32; 3]>, Vec<f32>, Vec<[f32; 3]>)> {
+fn renders(grid: Grid, iso: f64) -> Vec<Render> {
     let c = (N as f64 - 1.0) / 2.0;
     let cam = perspective(DVec3::new(c + 40.0, c - 25.0, c + 20.0), DVec3::splat(c), 35.0);
     let lights = vec![Light::Point { position: DVec3::new(c + 30.0, c - 40.0, c + 50.0), color: DVec3::ONE }];

@@ -216,6 +216,7 @@ pub struct Cubic {
 impl Cubic {
     /// The trilinear interpolant of `corners`, minus `iso`, along
     /// `u(s) = u0 + s * du` (local coordinates).
+    #[inline]
     #[allow(clippy::needless_range_loop)] // the bits index corners and weights alike
     pub fn along_ray(corners: &[f64; 8], u0: DVec3, du: DVec3, iso: f64) -> Self {
         // weights of the low and high corner along each axis, as (constant, slope)

@@ -157,10 +157,10 @@ pub fn corner_gradients(grid: &Grid, c: [usize; 3]) -> [DVec3; 8] {
 fn inner_corner_gradients<S: Sample>(d: &[S], dims: [usize; 3], c: [usize; 3], g: &mut [DVec3; 8]) {
     let (sy, sz) = (dims[0], dims[0] * dims[1]);
     let base = c[0] + sy * c[1] + sz * c[2];
-    let v = |i: usize| d[i].to_f64();
+    let diff = |a: usize, b: usize| d[a].minus(d[b]) / 2.0;
     for (bit, gi) in g.iter_mut().enumerate() {
         let i = base + (bit & 1) + sy * ((bit >> 1) & 1) + sz * (bit >> 2);
-        *gi = DVec3::new((v(i + 1) - v(i - 1)) / 2.0, (v(i + sy) - v(i - sy)) / 2.0, (v(i + sz) - v(i - sz)) / 2.0);
+        *gi = DVec3::new(diff(i + 1, i - 1), diff(i + sy, i - sy), diff(i + sz, i - sz));
     }
 }
 

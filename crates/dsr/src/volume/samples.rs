@@ -72,6 +72,9 @@ pub trait Sample: Copy + Send + Sync + PartialOrd + std::fmt::Debug + 'static + 
     fn to_f64(self) -> f64;
     /// Whether the sample is NaN ("no data"; never for an integer).
     fn is_nan(self) -> bool;
+    /// `self.to_f64() - other.to_f64()`, bit for bit (for integers the
+    /// difference is taken in `i32`, exact, and converted once).
+    fn minus(self, other: Self) -> f64;
 }
 
 macro_rules! integer_sample {
@@ -89,6 +92,10 @@ macro_rules! integer_sample {
             #[inline(always)]
             fn is_nan(self) -> bool {
                 false
+            }
+            #[inline(always)]
+            fn minus(self, other: Self) -> f64 {
+                f64::from(i32::from(self) - i32::from(other))
             }
         }
     };
@@ -111,6 +118,10 @@ impl Sample for f32 {
     #[inline(always)]
     fn is_nan(self) -> bool {
         f32::is_nan(self)
+    }
+    #[inline(always)]
+    fn minus(self, other: Self) -> f64 {
+        f64::from(self) - f64::from(other)
     }
 }
 
@@ -219,5 +230,6 @@ mod tests {
         assert!(matches!(b.to_f32(), Cow::Borrowed(_)));
         assert_eq!(a.memory_bytes(), 6);
         assert_ne!(a, Samples::from(vec![0u8, 255, 7]));
+        assert_eq!((0u16.minus(65535), (-32768i16).minus(32767), 3u8.minus(200)), (-65535.0, -65535.0, -197.0));
     }
 }
