@@ -31,7 +31,7 @@ use crate::errors::IntoPyResult as _;
 /// Samples sit at grid points (the cell-corner convention).
 ///
 /// A volume loaded from a u8, i16 or u16 file (raw, NumPy, NIfTI without
-/// scaling, NRRD) keeps its samples in that type in memory (a quarter or
+/// scaling, NRRD, binary VTK) keeps its samples in that type in memory (a quarter or
 /// half of float32); ``to_numpy()`` still returns float32 (the values
 /// convert exactly).
 ///

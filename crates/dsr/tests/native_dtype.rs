@@ -99,3 +99,18 @@ fn grids_built_from_integer_samples_keep_them() {
     assert_eq!((g.dtype(), g.into_data()), (DType::I16, vec![-7.0, 9.0]));
     assert!(Grid::from_samples([2, 2, 1], vec![0u8; 3], [1.0; 3], [0.0; 3]).is_err());
 }
+
+#[test]
+fn readers_keep_the_types_a_grid_stores() {
+    let third = repo_root().join("testdata/thirdparty");
+    for name in ["BallBinary30x30x30.nrrd", "BallBinary30x30x30_gz.nrrd", "BallBinary30x30x30.nhdr"] {
+        let g = load_volume(&third.join("pynrrd").join(name), None).unwrap();
+        assert_eq!(g.dtype(), DType::I16, "{name}: NRRD type short");
+    }
+    // a type a grid does not keep (i32): converted to f32
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("i32.raw");
+    std::fs::write(&path, [5i32, -6].iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()).unwrap();
+    let g = load_volume(&path, Some(&RawDesc::new([2, 1, 1], DType::I32))).unwrap();
+    assert_eq!((g.dtype(), &g.data()[..]), (DType::F32, &[5.0, -6.0][..]));
+}

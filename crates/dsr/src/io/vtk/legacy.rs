@@ -12,7 +12,8 @@
 
 use std::path::Path;
 
-use super::super::{check_volume_size, make_grid, read_samples, Endian, Scalar};
+use super::super::{check_volume_size, make_grid, read_native, Endian, Scalar};
+use crate::volume::Samples;
 use crate::{Error, Grid, Result};
 
 const TYPES: [(&str, Scalar); 10] = [
@@ -172,7 +173,7 @@ pub fn read(bytes: &[u8], path: &Path, array: Option<&str>) -> Result<Grid> {
                         seen.push(name);
                         continue;
                     }
-                    read_samples(&mut &chunk[..], n, scalar, Endian::Big, path)?
+                    read_native(&mut &chunk[..], n, scalar, Endian::Big, path)?
                 } else {
                     let (text, end) = tokens(&bytes[c.at..], n);
                     c.at += end;
@@ -181,7 +182,7 @@ pub fn read(bytes: &[u8], path: &Path, array: Option<&str>) -> Result<Grid> {
                         continue;
                     }
                     let text = std::str::from_utf8(text).map_err(|_| bad(format!("{what}: samples are not text")))?;
-                    super::ascii_samples(text, n, path, &what)?
+                    Samples::F32(super::ascii_samples(text, n, path, &what)?)
                 };
                 let mut grid = make_grid(path, d, data, spacing, origin)?;
                 if spacing.iter().any(|&s| s <= 0.0) {

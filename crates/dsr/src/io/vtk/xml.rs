@@ -17,8 +17,9 @@ use std::path::Path;
 
 use base64::Engine;
 
-use super::super::{check_volume_size, make_grid, read_samples, Endian};
+use super::super::{check_volume_size, make_grid, read_native, Endian};
 use crate::math::{DAffine3, DMat3, DVec3};
+use crate::volume::Samples;
 use crate::{Error, Grid, Result};
 
 /// Reads a `.vti` file; `array` names the point-data array (else the first).
@@ -156,11 +157,11 @@ pub fn read(bytes: &[u8], path: &Path, array: Option<&str>) -> Result<Grid> {
     let data_bytes = check_volume_size(path, dims, scalar, 1)?;
     let count: usize = dims.iter().product();
     let data = match chosen.attribute("format").unwrap_or("ascii") {
-        "ascii" => super::ascii_samples(chosen.text().unwrap_or(""), count, path, &what)?,
+        "ascii" => Samples::F32(super::ascii_samples(chosen.text().unwrap_or(""), count, path, &what)?),
         "binary" => {
             let raw = decode_base64(chosen.text().unwrap_or("").as_bytes(), path, &what)?;
             let bytes = unpack(&raw, &layout, data_bytes, path, &what)?;
-            read_samples(&mut &bytes[..], count, scalar, endian, path)?
+            read_native(&mut &bytes[..], count, scalar, endian, path)?
         }
         "appended" => {
             let appended =
@@ -190,7 +191,7 @@ pub fn read(bytes: &[u8], path: &Path, array: Option<&str>) -> Result<Grid> {
                 }
                 other => return Err(bad(format!("AppendedData encoding {other:?} is not raw or base64"))),
             };
-            read_samples(&mut &bytes[..], count, scalar, endian, path)?
+            read_native(&mut &bytes[..], count, scalar, endian, path)?
         }
         other => return Err(bad(format!("{what}: format {other:?} is not ascii, binary or appended"))),
     };
