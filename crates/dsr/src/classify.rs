@@ -96,11 +96,9 @@ impl CellClasses {
         let [nx, ny, _] = grid.dims();
         let row_words = nx.div_ceil(64);
         // "above iso" bits of every sample row (j, k), at row_words * (j + ny * k),
-        // compared in f32 against the greatest f32 at most iso (the same
-        // verdict as comparing in f64, see `f32_at_most`; every stored type
-        // converts to f32 exactly)
-        let below = f32_at_most(iso);
-        let bits = with_samples!(grid.samples(), d => row_bits(d, nx, row_words, |v| v.to_f32() > below));
+        // compared in the samples' type against the greatest value at most
+        // iso (the same verdict as comparing in f64, see `Sample::at_most`)
+        let bits = with_samples!(grid.samples(), d => above_bits(d, nx, row_words, iso));
         // "is NaN" bits of every sample row, only when there is NaN (only
         // f32 samples can be NaN)
         let nan_bits = match grid.samples() {
@@ -306,15 +304,13 @@ impl CellClasses {
     }
 }
 
-/// The greatest `f32` at most `iso` (`-inf` below every finite `f32`): for
-/// an `f32` sample `v`, `v > f32_at_most(iso)` exactly when `v as f64 > iso`
-/// (the next `f32` up is above `iso`; NaN is neither).
-fn f32_at_most(iso: f64) -> f32 {
-    let t = iso as f32;
-    if t as f64 > iso {
-        t.next_down()
-    } else {
-        t
+/// The "above `iso`" bits of every sample row of `data` ([`row_bits`]),
+/// compared in the samples' own type against [`Sample::at_most`] (the
+/// verdict of comparing in f64).
+fn above_bits<S: Sample>(data: &[S], nx: usize, row_words: usize, iso: f64) -> Vec<u64> {
+    match S::at_most(iso) {
+        Some(t) => row_bits(data, nx, row_words, |v| v > t),
+        None => row_bits(data, nx, row_words, |_| true),
     }
 }
 

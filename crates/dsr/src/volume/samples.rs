@@ -75,10 +75,15 @@ pub trait Sample: Copy + Send + Sync + PartialOrd + std::fmt::Debug + 'static + 
     /// `self.to_f64() - other.to_f64()`, bit for bit (for integers the
     /// difference is taken in `i32`, exact, and converted once).
     fn minus(self, other: Self) -> f64;
+    /// The greatest value of the type at most `iso` (finite), so that
+    /// `v > t` exactly when `v.to_f64() > iso`; `None` when every value is
+    /// above `iso`. For `f32`, `-inf` below every finite value.
+    fn at_most(iso: f64) -> Option<Self>;
 }
 
 macro_rules! integer_sample {
     ($t:ty, $d:ident) => {
+        // an integer is above `iso` exactly when it is above `floor(iso)`
         impl Sample for $t {
             const DTYPE: DType = DType::$d;
             #[inline(always)]
@@ -96,6 +101,11 @@ macro_rules! integer_sample {
             #[inline(always)]
             fn minus(self, other: Self) -> f64 {
                 f64::from(i32::from(self) - i32::from(other))
+            }
+            fn at_most(iso: f64) -> Option<Self> {
+                let t = iso.floor();
+                // in range, `t` converts exactly; past the top, the top
+                (t >= f64::from(<$t>::MIN)).then(|| t.min(f64::from(<$t>::MAX)) as $t)
             }
         }
     };
@@ -122,6 +132,11 @@ impl Sample for f32 {
     #[inline(always)]
     fn minus(self, other: Self) -> f64 {
         f64::from(self) - f64::from(other)
+    }
+    fn at_most(iso: f64) -> Option<Self> {
+        // the next f32 up is above `iso`; NaN is neither
+        let t = iso as f32;
+        Some(if f64::from(t) > iso { t.next_down() } else { t })
     }
 }
 
@@ -231,5 +246,25 @@ mod tests {
         assert_eq!(a.memory_bytes(), 6);
         assert_ne!(a, Samples::from(vec![0u8, 255, 7]));
         assert_eq!((0u16.minus(65535), (-32768i16).minus(32767), 3u8.minus(200)), (-65535.0, -65535.0, -197.0));
+    }
+
+    /// `v > at_most(iso)` (all true for `None`) is `v.to_f64() > iso`.
+    fn check_at_most<S: Sample>(values: &[S]) {
+        let isos =
+            [-1e9, -40000.0, -32768.5, -32768.0, -1.0, -0.5, 0.0, 0.25, 1.0, 20.0, 254.5, 255.0, 255.5, 65535.0, 1e9];
+        for iso in isos {
+            for &v in values {
+                let above = S::at_most(iso).is_none_or(|t| v > t);
+                assert_eq!(above, v.to_f64() > iso, "{v:?} against {iso}");
+            }
+        }
+    }
+
+    #[test]
+    fn at_most_gives_the_f64_verdict() {
+        check_at_most(&[0u8, 1, 20, 21, 254, 255]);
+        check_at_most(&[i16::MIN, -32767, -1, 0, 1, 20, 255, 256, i16::MAX]);
+        check_at_most(&[0u16, 1, 255, 256, 65534, 65535]);
+        check_at_most(&[f32::MIN, -1.0, -0.0, 0.0, 0.25, 0.2500001, 20.0, 255.0, 65535.0, f32::MAX, f32::NAN]);
     }
 }
