@@ -1,7 +1,7 @@
 //! A grid's samples in the file's own type ([`Samples`]: u8, i16, u16 or
 //! f32), the [`Sample`] trait the hot paths are generic over, and
 //! `with_samples!`, which matches once on the type
-//! and runs a generic body on the typed slice (one match per pass, per ray
+//! and runs a generic body on the typed slice (one match per pass, per hit
 //! or per cell test, never per sample).
 //!
 //! Every stored type converts to `f32` exactly (integers of at most 24
