@@ -28,8 +28,11 @@
 //!
 //! # Conventions
 //! * Samples of every type (8/16/32-bit signed and unsigned integers, `f32`,
-//!   `f64`; 64-bit integers for `.npy` and NIfTI) are converted to `f32`, in the
-//!   file's byte order. Integers up to 24 bits convert exactly.
+//!   `f64`; 64-bit integers for `.npy` and NIfTI) are read in the file's byte
+//!   order. u8, i16 and u16 samples of raw, `.npy`, NRRD, unscaled NIfTI and
+//!   binary VTK files stay in their type ([`crate::volume::Samples`]); every
+//!   other type and reader gives `f32` (integers up to 24 bits convert
+//!   exactly), and so does [`Grid::data`].
 //! * Grids are x-fastest (see [`crate::volume`]); a file's first axis is x.
 //! * Every error names the file ([`Error::Format`] or [`Error::Io`]); sizes are
 //!   checked against [`crate::limits`] before anything large is allocated, and
