@@ -12,27 +12,9 @@ use dsr::scene::{Antialias, Camera, Clip, HalfSpace, Light, Projection, ShadowBo
 use dsr::traverse::Dda;
 use dsr::{render_scene, Control, Prepared};
 
-/// Four noisy balls, one cut by the grid's face at x = 3 (interior cells
-/// on the face), on a grid with uneven spacing and an offset origin;
-/// `nan`: a slab of samples is NaN (no-data cells).
+/// [`noisy_balls`] seen by `camera`, placed by `transform`, with a point light.
 fn noisy_scene(camera: Camera, transform: Transform, nan: bool) -> dsr::Scene {
-    let balls = [
-        (DVec3::new(8.0, 3.0, 6.0), 3.5),
-        (DVec3::new(13.0, 11.0, 12.0), 4.0),
-        (DVec3::new(7.0, 12.0, 14.0), 2.5),
-        (DVec3::new(3.5, 9.0, 5.0), 3.0),
-    ];
-    let (spacing, origin) = (DVec3::new(0.7, 1.1, 0.9), DVec3::new(3.0, -2.0, 1.0));
-    let mut rng = Rng(7);
-    let grid = dsr::Grid::from_fn([22, 18, 20], spacing.to_array(), origin.to_array(), |i, j, k| {
-        let p = origin + DVec3::new(i as f64, j as f64, k as f64) * spacing;
-        let ball = balls.iter().map(|(c, r)| r - (p - *c).length()).fold(f64::NEG_INFINITY, f64::max);
-        if nan && (12..14).contains(&i) && j < 9 {
-            return f32::NAN;
-        }
-        (ball + 0.8 * (rng.next() - 0.5)) as f32
-    })
-    .unwrap();
+    let grid = noisy_balls(nan);
     let light = Light::Point { position: DVec3::new(45.0, -35.0, 50.0), color: DVec3::ONE };
     one_surface_scene(grid, transform, 0.0, camera, vec![light], 40, 36)
 }

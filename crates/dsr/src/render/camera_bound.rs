@@ -92,7 +92,7 @@ impl CameraBound {
         let (w, h) = (scene.width as usize, scene.height as usize);
         let mut splats = Vec::new();
         let mut any = false;
-        for (si, classes) in distinct_classes(prep) {
+        for (si, classes) in prep.distinct_classes() {
             let Some(walk_box) = prep.walk_box(si) else { continue };
             any = true;
             let vol = &scene.volumes[scene.surfaces[si].volume];
@@ -159,7 +159,7 @@ impl CameraBound {
 pub fn worth_building(prep: &Prepared) -> bool {
     let scene = prep.scene();
     let rays = scene.width as f64 * scene.height as f64 * (scene.samples * scene.samples) as f64;
-    let cells: u64 = distinct_classes(prep).iter().map(|(_, c)| c.counts().0 + c.no_data_count()).sum();
+    let cells: u64 = prep.distinct_classes().iter().map(|(_, c)| c.counts().0 + c.no_data_count()).sum();
     (cells as f64) <= 8.0 * rays
 }
 
@@ -298,17 +298,4 @@ fn round_up(v: f64) -> f32 {
     } else {
         f
     }
-}
-
-/// The surfaces with something to walk, each with its cell classes, once per
-/// distinct classes (surfaces of one volume and isovalue share them).
-fn distinct_classes<'a>(prep: &'a Prepared) -> Vec<(usize, &'a CellClasses)> {
-    let mut out: Vec<(usize, &CellClasses)> = Vec::new();
-    for si in 0..prep.scene().surfaces.len() {
-        let classes = prep.classes(si);
-        if prep.walk_box(si).is_some() && !out.iter().any(|(_, c)| std::ptr::eq(*c, classes)) {
-            out.push((si, classes));
-        }
-    }
-    out
 }

@@ -147,6 +147,20 @@ impl<'s> Prepared<'s> {
         scene.camera.footprint(&corners, scene.width, scene.height)
     }
 
+    /// The surfaces with something to walk, each with its cell classes,
+    /// once per distinct classes (surfaces of one volume and isovalue share
+    /// them): what the camera and light bounds rasterise.
+    pub fn distinct_classes(&self) -> Vec<(usize, &CellClasses)> {
+        let mut out: Vec<(usize, &CellClasses)> = Vec::new();
+        for si in 0..self.scene.surfaces.len() {
+            let classes = self.classes(si);
+            if self.walk_box(si).is_some() && !out.iter().any(|(_, c)| std::ptr::eq(*c, classes)) {
+                out.push((si, classes));
+            }
+        }
+        out
+    }
+
     /// The index-space box that rays searching surface `si` walk: the box
     /// around its non-empty blocks, or the whole grid without blocks.
     /// `None`: every block is empty for its isovalue.

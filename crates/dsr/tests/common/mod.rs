@@ -138,3 +138,28 @@ pub fn assert_image_close(name: &str, img: &dsr::Image, tol: Tol) {
         );
     }
 }
+
+/// Four noisy balls (transverse cells in their shells, exterior cells
+/// between them), one of them cut by the grid's face at x = 3 (interior
+/// cells on the face), on a 22×18×20 grid with uneven spacing and an offset
+/// origin, so index and world space differ; `nan`: a slab of samples is NaN
+/// (no-data cells). Surface at iso 0.
+pub fn noisy_balls(nan: bool) -> Grid {
+    let balls = [
+        (DVec3::new(8.0, 3.0, 6.0), 3.5),
+        (DVec3::new(13.0, 11.0, 12.0), 4.0),
+        (DVec3::new(7.0, 12.0, 14.0), 2.5),
+        (DVec3::new(3.5, 9.0, 5.0), 3.0),
+    ];
+    let (spacing, origin) = (DVec3::new(0.7, 1.1, 0.9), DVec3::new(3.0, -2.0, 1.0));
+    let mut rng = Rng(7);
+    Grid::from_fn([22, 18, 20], spacing.to_array(), origin.to_array(), |i, j, k| {
+        let p = origin + DVec3::new(i as f64, j as f64, k as f64) * spacing;
+        let ball = balls.iter().map(|(c, r)| r - (p - *c).length()).fold(f64::NEG_INFINITY, f64::max);
+        if nan && (12..14).contains(&i) && j < 9 {
+            return f32::NAN;
+        }
+        (ball + 0.8 * (rng.next() - 0.5)) as f32
+    })
+    .unwrap()
+}

@@ -53,7 +53,6 @@ mod raster;
 mod view;
 
 use super::prepared::Prepared;
-use crate::classify::CellClasses;
 use crate::math::{box_corners, DVec3, Ray};
 use crate::scene::{Light, LightFocus};
 use view::{LightView, Projection, DEPTH_MARGIN};
@@ -134,7 +133,7 @@ impl LightDepth {
         }
         let mut depth = vec![f64::INFINITY; map.size[0] * map.size[1]];
         let mut boxes = 0;
-        for (si, classes) in distinct_classes(prep) {
+        for (si, classes) in prep.distinct_classes() {
             let m = scene.volumes[scene.surfaces[si].volume].world_from_index();
             let walk_box = prep.walk_box(si).expect("distinct_classes lists surfaces with a walk box");
             boxes += raster::rasterise(&map, &mut depth, classes, m, walk_box);
@@ -198,19 +197,6 @@ pub fn worth_building(prep: &Prepared, footprints: &[Option<[f64; 4]>]) -> bool 
         })
         .sum();
     let rays = covered.min(w * h) * (scene.samples * scene.samples) as f64;
-    let cells: u64 = distinct_classes(prep).iter().map(|(_, c)| c.counts().0).sum();
+    let cells: u64 = prep.distinct_classes().iter().map(|(_, c)| c.counts().0).sum();
     cells > 0 && (cells as f64) <= rays
-}
-
-/// The surfaces with something to walk, each with its cell classes, once per
-/// distinct classes (surfaces of one volume and isovalue share them).
-fn distinct_classes<'a>(prep: &'a Prepared) -> Vec<(usize, &'a CellClasses)> {
-    let mut out: Vec<(usize, &CellClasses)> = Vec::new();
-    for si in 0..prep.scene().surfaces.len() {
-        let classes = prep.classes(si);
-        if prep.walk_box(si).is_some() && !out.iter().any(|(_, c)| std::ptr::eq(*c, classes)) {
-            out.push((si, classes));
-        }
-    }
-    out
 }
