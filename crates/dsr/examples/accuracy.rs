@@ -376,7 +376,9 @@ mod normals {
             let errs: Vec<f64> = located
                 .iter()
                 .map(|(r, p, (c, u))| {
-                    let n = shading_normal(est(*c, *u), trilinear_gradient(&cell_corners(g, *c), *u), r.dir);
+                    let g_geo = trilinear_gradient(&cell_corners(g, *c), *u);
+                    // exact hits from outside: the gradient's side is the crossing's
+                    let n = shading_normal(est(*c, *u), g_geo, r.dir, g_geo.dot(r.dir) > 0.0);
                     let truth = -analytic(*p).1.normalize();
                     n.dot(truth).clamp(-1.0, 1.0).acos().to_degrees()
                 })

@@ -201,3 +201,33 @@ fn an_mri_like_volume_has_at_most_one_speckle_per_10000_hit_pixels() {
         }
     }
 }
+
+/// A linear-method hit lies on the chord through a cell, where the
+/// interpolant's own gradient can point the other way: the shading normal
+/// takes its side from the crossing, so it agrees with the exact method's
+/// normal at the same pixel but in a few (on real 8-bit data, the hydrogen atom at iso
+/// 20, framed: before, a few hundred pixels along its silhouettes were
+/// shaded with a mirrored normal, as dark speckles).
+#[test]
+fn linear_hits_on_the_hydrogen_atom_are_shaded_from_the_side_they_are_seen() {
+    use dsr::intersect::Method;
+    let path = crate::common::repo_root().join("examples/hydrogen_framed.toml");
+    let mut s = dsr::scene::load_scene(&path).unwrap();
+    let (w, h) = (1024, 1024);
+    (s.width, s.height) = (w, h);
+    let exact = render_scene(&s, &Control::default()).unwrap();
+    s.settings.intersection = Method::Linear;
+    let linear = render_scene(&s, &Control::default()).unwrap();
+    let (mut both, mut opposed) = (0, 0);
+    for i in 0..(w * h) as usize {
+        if (linear.depth[i] - exact.depth[i]).abs() < 1.0 {
+            both += 1;
+            let [a, b] = [&linear, &exact].map(|o| DVec3::from(o.normals[i].map(f64::from)));
+            opposed += usize::from(a.dot(b) < 0.0);
+        }
+    }
+    assert!(both > 250_000, "{both} pixels where both hit the same surface");
+    // 299 before the crossing gave the side, 68 since (where the chord's
+    // hit is a cell away from the exact one, the two estimates may differ)
+    assert!(opposed <= 100, "{opposed} of {both} linear normals oppose the exact ones");
+}

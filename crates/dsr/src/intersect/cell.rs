@@ -69,8 +69,14 @@ fn inside(v: f64) -> bool {
 /// The result of testing one cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum CellResult {
-    /// The first crossing, at this ray parameter.
-    Hit(f64),
+    /// The first crossing, at ray parameter `t`; `entering`: whether the
+    /// ray goes inside there (from values at most iso to values above).
+    Hit {
+        /// The ray parameter.
+        t: f64,
+        /// Whether the ray goes inside.
+        entering: bool,
+    },
     /// No crossing; the ray leaves the cell with this value minus iso.
     Miss(f64),
 }
@@ -91,11 +97,11 @@ pub fn intersect_cell(
     let (t_enter, t_exit) = (span.t_enter, span.t_exit);
     match along_ray(corners, span, ray, iso, method, entry) {
         Along::Linear { fa, fb } => match linear_crossing(fa, fb) {
-            Some(s) => CellResult::Hit(t_enter + s * (t_exit - t_enter)),
+            Some(s) => CellResult::Hit { t: t_enter + s * (t_exit - t_enter), entering: !inside(fa) },
             None => CellResult::Miss(fb),
         },
         Along::Exact { cubic, f0, fb, tol } => match cubic.first_root(0.0, t_exit - t_enter, f0, fb, tol) {
-            Some(s) => CellResult::Hit(t_enter + s),
+            Some(s) => CellResult::Hit { t: t_enter + s, entering: !inside(f0) },
             None => CellResult::Miss(fb),
         },
     }
@@ -200,7 +206,7 @@ impl CellResult {
     /// The hit parameter, if any.
     pub fn hit(self) -> Option<f64> {
         match self {
-            CellResult::Hit(t) => Some(t),
+            CellResult::Hit { t, .. } => Some(t),
             CellResult::Miss(_) => None,
         }
     }

@@ -147,7 +147,7 @@ impl Visitor for AllCrossings {
             // the walk repeats this cell when resumed, and crosses it then
             Some(t) => {
                 search.stats.cells_visited += 1;
-                ControlFlow::Break(Crossing { hit: search.hit_at(span.cell, t), entering: interior })
+                ControlFlow::Break(Crossing { hit: search.hit_at(span.cell, t, interior), entering: interior })
             }
             None => ControlFlow::Continue(()),
         }
@@ -163,7 +163,10 @@ impl Visitor for AllCrossings {
         if found.len == 0 {
             return ControlFlow::Continue(());
         }
-        let crossing = |k: usize| Crossing { hit: search.hit_at(span.cell, found.t[k]), entering: found.entering[k] };
+        let crossing = |k: usize| Crossing {
+            hit: search.hit_at(span.cell, found.t[k], found.entering[k]),
+            entering: found.entering[k],
+        };
         self.kept = [1, 2].map(|k| (k < found.len).then(|| crossing(k)));
         self.next = 0;
         self.resume_past = true;

@@ -12,6 +12,10 @@ pub struct Hit {
     pub cell: [usize; 3],
     /// Local coordinates of the hit inside that cell, in [0, 1]³.
     pub local: DVec3,
+    /// Whether the ray goes inside the surface there (from values at most
+    /// iso to values above): the side it came from, which the shading
+    /// normal faces ([`crate::shade::surface::shading_normal`]).
+    pub entering: bool,
 }
 
 /// Counters of the work done by traversals (summed into render statistics).

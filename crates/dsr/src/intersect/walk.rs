@@ -129,17 +129,18 @@ impl<'a> Search<'a> {
             *entry = Entry::Unknown;
             return None;
         }
-        self.test_transverse(span, entry)
+        self.test_transverse(span, entry).map(|(t, _)| t)
     }
 
-    /// The cell test in transverse cell `span`: its first crossing, given
-    /// `entry`; without one, `entry` becomes the exit value.
+    /// The cell test in transverse cell `span`: its first crossing (the ray
+    /// parameter, and whether the ray goes inside there), given `entry`;
+    /// without one, `entry` becomes the exit value.
     #[inline(always)]
-    pub fn test_transverse(&mut self, span: &CellSpan, entry: &mut Entry) -> Option<f64> {
+    pub fn test_transverse(&mut self, span: &CellSpan, entry: &mut Entry) -> Option<(f64, bool)> {
         self.stats.cell_tests += 1;
         let corners = cell_corners(self.field.grid, span.cell);
         match cell::intersect_cell(&corners, span, self.ray, self.field.classes.iso(), self.method, *entry) {
-            CellResult::Hit(t) => Some(t),
+            CellResult::Hit { t, entering } => Some((t, entering)),
             CellResult::Miss(exit) => {
                 *entry = Entry::Value(exit);
                 None
@@ -147,12 +148,13 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// The [`Hit`] at parameter `t` in `cell`.
+    /// The [`Hit`] at parameter `t` in `cell`, where the ray goes inside
+    /// if `entering`.
     #[inline]
-    pub fn hit_at(&self, cell: [usize; 3], t: f64) -> Hit {
+    pub fn hit_at(&self, cell: [usize; 3], t: f64, entering: bool) -> Hit {
         let c = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
         let local = (self.ray.at(t) - c).clamp(DVec3::ZERO, DVec3::ONE);
-        Hit { t, cell, local }
+        Hit { t, cell, local, entering }
     }
 }
 
@@ -220,7 +222,7 @@ impl Visitor for FirstCrossing {
         match plain_crossing(&mut self.entry, interior, span.t_enter) {
             Some(t) => {
                 search.stats.cells_visited += 1;
-                ControlFlow::Break(search.hit_at(span.cell, t))
+                ControlFlow::Break(search.hit_at(span.cell, t, interior))
             }
             None => ControlFlow::Continue(()),
         }
@@ -230,7 +232,7 @@ impl Visitor for FirstCrossing {
     fn transverse(&mut self, search: &mut Search, span: &CellSpan) -> ControlFlow<Hit> {
         search.stats.cells_visited += 1;
         match search.test_transverse(span, &mut self.entry) {
-            Some(t) => ControlFlow::Break(search.hit_at(span.cell, t)),
+            Some((t, entering)) => ControlFlow::Break(search.hit_at(span.cell, t, entering)),
             None => ControlFlow::Continue(()),
         }
     }

@@ -11,13 +11,16 @@
 //! 5³ filtered gradient (`smooth`, for quantised data).
 //!
 //! **The facing rule** ([`shading_normal`]): the shading normal takes its
-//! side from the geometric normal (the interpolant's gradient at the
-//! crossing, turned to face the ray), never from its own dot product with
-//! the ray, and it never faces the side the ray came from less than the
-//! geometric normal does, up to a cosine of [`MIN_FACING`]. So an estimate
-//! that disagrees with the crossing at a grazing hit is not flipped to the
-//! inside of the surface (the cause of the ~180° errors and dark speckles of
-//! issue 17).
+//! side from the crossing (the ray goes inside there or out: [`Hit::entering`]),
+//! never from its own dot product with the ray, and it never faces the side
+//! the ray came from less than the geometric normal (the interpolant's
+//! gradient at the hit, on that side) does, up to a cosine of
+//! [`MIN_FACING`]. So an estimate that disagrees with the crossing at a
+//! grazing hit is not flipped to the inside of the surface (the cause of the
+//! ~180° errors and dark speckles of issue 17), and neither is a hit of the
+//! linear method, which lies on the chord between a cell's entry and exit
+//! and can sit where the interpolant's own gradient points the other way
+//! (the dark speckles along silhouettes seen in issue 20's peer images).
 //!
 //! # Textures and NaN
 //! A texture value is the second field's trilinear interpolant at the hit;
@@ -116,7 +119,7 @@ impl SurfacePoint {
         };
         let g_world = *volume.normal_from_index() * g_interp;
         let g = *volume.normal_from_index() * g_index;
-        let n = shading_normal(g, g_world, ray.dir);
+        let n = shading_normal(g, g_world, ray.dir, hit.entering);
         let color = match &surface.texture {
             Some(tex) => {
                 let tv = &scene.volumes[tex.volume];
@@ -133,12 +136,12 @@ impl SurfacePoint {
         let voxel = volume.min_spacing_world();
         let f = trilinear(&corners, hit.local) - surface.iso;
         let eps = SPAWN_OFFSET_VOXELS * voxel;
-        let spawn = spawn_origin(p, ray.dir, f, g_world, eps, voxel).unwrap_or(p);
+        let spawn = spawn_origin(p, hit.entering, f, g_world, eps, voxel).unwrap_or(p);
         let mut point = Self { position: p, normal: n, material: surface.material, color, spawn, shadow_spawn: spawn }
             .facing(ray, eps);
         if let (true, Some(g)) = (terminator, &grads) {
             // the ray came from the side of values below iso if it enters
-            let outside = g_world.dot(ray.dir) > 0.0;
+            let outside = hit.entering;
             let shift = super::terminator::offset(&corners, g, hit.local, surface.iso, outside);
             point.shadow_spawn = point.spawn + volume.world_from_index().transform_vector3(shift);
         }
@@ -174,15 +177,19 @@ impl SurfacePoint {
 pub const MIN_FACING: f64 = 0.05;
 
 /// The unit shading normal at a volume hit reached along `dir`, from the
-/// estimated world gradient `g` (of the [`NormalMethod`]) and the geometric
-/// one `g_geo` (the interpolant's own gradient at the crossing).
+/// estimated world gradient `g` (of the [`NormalMethod`]), the geometric
+/// one `g_geo` (the interpolant's own gradient at the hit) and whether the
+/// ray goes inside there (`entering`, the crossing's direction).
 ///
-/// Values above iso are inside, so a normal is a negated gradient. The
-/// geometric normal `n_g` is turned to face the ray (the side it came
-/// from); the shading normal `n_s` is turned **with it**, by the same sign,
-/// never by its own cosine: flipping an estimate that disagrees with the
-/// crossing in sign (a grazing hit) would turn it to the inside of the
-/// surface. Then, with `v = -dir` normalised, the rule: `n_s · v >=
+/// Values above iso are inside, so a normal is a negated gradient. Both
+/// normals are put on the side the ray came from by the crossing: the
+/// outward normal where it enters, the inward one where it leaves; the
+/// shading normal `n_s` is never turned by its own cosine: flipping an
+/// estimate that disagrees with the crossing in sign (a grazing hit) would
+/// turn it to the inside of the surface. (At an exact crossing the
+/// geometric gradient agrees with the crossing's direction but where the
+/// interpolant only touches iso; a linear-method hit lies on a chord and
+/// may not.) Then, with `v = -dir` normalised, the rule: `n_s · v >=
 /// min(n_g · v, MIN_FACING)` — a shading normal never faces the side the
 /// ray came from less than the geometric normal does (up to
 /// [`MIN_FACING`]): where it would, it is turned towards `n_g`, on the arc
@@ -193,7 +200,7 @@ pub const MIN_FACING: f64 = 0.05;
 /// bit for bit as before. Where the geometric gradient vanishes, `n_s` is
 /// turned to face the ray by itself; where `g` vanishes, the normal is `v`.
 #[inline]
-pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3) -> DVec3 {
+pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3, entering: bool) -> DVec3 {
     let usable = |x: DVec3| x.length_squared() > 0.0; // false for zero and NaN
     if !usable(g) {
         return -dir.normalize();
@@ -203,8 +210,8 @@ pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3) -> DVec3 {
     if !usable(g_geo) {
         return if n.dot(dir) > 0.0 { -n } else { n };
     }
-    // the geometric normal faces the ray; the shading normal takes its sign
-    let flip = g_geo.dot(dir) < 0.0;
+    // the crossing gives the side: entering, the outward normal faces the ray
+    let flip = !entering;
     let n = if flip { -n } else { n };
     // n . v >= MIN_FACING, without normalising dir (the common case)
     let back = -n.dot(dir);
@@ -238,22 +245,23 @@ pub fn shading_normal(g: DVec3, g_geo: DVec3, dir: DVec3) -> DVec3 {
     }
 }
 
-/// The origin of secondary rays from a surface hit at `p`, reached along
-/// `dir`, where the interpolant minus iso is `f` and its world gradient `g`.
+/// The origin of secondary rays from a surface hit at `p`, reached by a ray
+/// that goes inside there if `entering`, where the interpolant minus iso is
+/// `f` and its world gradient `g`.
 ///
 /// The hit is first moved onto the side the ray came from (one Newton step
 /// along the gradient: a linear-method hit can lie slightly inside), then
 /// `eps` further along the gradient direction. Returns `None` where the
 /// gradient vanishes. The correction is capped at half a voxel (`voxel`).
-pub fn spawn_origin(p: DVec3, dir: DVec3, f: f64, g: DVec3, eps: f64, voxel: f64) -> Option<DVec3> {
+pub fn spawn_origin(p: DVec3, entering: bool, f: f64, g: DVec3, eps: f64, voxel: f64) -> Option<DVec3> {
     let len = g.length();
     if len.is_nan() || len <= 0.0 {
         return None;
     }
     let g_hat = g / len;
-    // entering the solid (f increasing along the ray): came from outside,
-    // so move against the gradient until f <= 0, else along it until f > 0
-    let (side, excess) = if dir.dot(g) > 0.0 { (-1.0, f.max(0.0)) } else { (1.0, (-f).max(0.0)) };
+    // entering the solid: came from outside, so move against the gradient
+    // until f <= 0, else along it until f > 0
+    let (side, excess) = if entering { (-1.0, f.max(0.0)) } else { (1.0, (-f).max(0.0)) };
     let dist = (excess / len).min(0.5 * voxel) + eps;
     Some(p + g_hat * (side * dist))
 }
