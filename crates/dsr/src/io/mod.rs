@@ -62,7 +62,9 @@ use std::path::Path;
 pub use dtype::{DType, Endian};
 pub use raw::RawDesc;
 pub(crate) use samples::{check_native_volume_size, check_volume_size, make_grid, read_native, read_samples, Scalar};
-pub(crate) use stream::{check_gzip_holds, expect_end, is_gzip, open, read_error, skip_bytes, write_f32_le};
+pub(crate) use stream::{
+    check_gzip_holds, expect_end, is_gzip, open, read_error, skip_bytes, write_f32_le, write_maybe_gzip,
+};
 
 use crate::output::StagedOutputs;
 use crate::{Error, Grid, Result};

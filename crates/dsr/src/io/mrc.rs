@@ -416,14 +416,7 @@ pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip:
         w.write_all(&h).map_err(|e| Error::io(path, e))?;
         super::write_f32_le(w, &data, path)
     };
-    if gzip {
-        let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-        body(&mut enc)?;
-        enc.finish().map_err(|e| Error::io(path, e))?;
-        Ok(())
-    } else {
-        body(w)
-    }
+    super::write_maybe_gzip(w, gzip, path, body)
 }
 
 #[cfg(test)]

@@ -283,14 +283,7 @@ pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip:
         w.write_all(&[0u8; 4]).map_err(|e| Error::io(path, e))?; // no extensions
         super::write_f32_le(w, &grid.data(), path)
     };
-    if gzip {
-        let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-        body(&mut enc)?;
-        enc.finish().map_err(|e| Error::io(path, e))?;
-        Ok(())
-    } else {
-        body(w)
-    }
+    super::write_maybe_gzip(w, gzip, path, body)
 }
 
 /// The qform of `m` if it is a rotation, possibly with one flip, times a

@@ -114,14 +114,7 @@ pub fn write(path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
 
 /// [`write`]'s bytes, into `w`; `path` names the file in errors.
 pub(super) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid, gzip: bool) -> Result<()> {
-    if gzip {
-        let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-        super::write_f32_le(&mut enc, &grid.data(), path)?;
-        enc.finish().map_err(|e| Error::io(path, e))?;
-        Ok(())
-    } else {
-        super::write_f32_le(w, &grid.data(), path)
-    }
+    super::write_maybe_gzip(w, gzip, path, |w| super::write_f32_le(w, &grid.data(), path))
 }
 
 /// Longest header [`sniff`] looks at: NIfTI-1's 348 bytes.

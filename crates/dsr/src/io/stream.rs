@@ -88,6 +88,23 @@ pub(crate) fn expect_end(r: &mut impl Read, expected: u64, path: &Path) -> Resul
     Ok(())
 }
 
+/// Runs `body` on `w`, through a gzip encoder (default level) if `gzip`;
+/// `path` names the file in errors.
+pub(crate) fn write_maybe_gzip(
+    w: &mut dyn std::io::Write,
+    gzip: bool,
+    path: &Path,
+    body: impl FnOnce(&mut dyn std::io::Write) -> Result<()>,
+) -> Result<()> {
+    if !gzip {
+        return body(w);
+    }
+    let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
+    body(&mut enc)?;
+    enc.finish().map_err(|e| Error::io(path, e))?;
+    Ok(())
+}
+
 /// Samples of `grid` as little-endian `f32` bytes, written in chunks.
 pub(crate) fn write_f32_le(w: &mut dyn std::io::Write, data: &[f32], path: &Path) -> Result<()> {
     let mut buf = Vec::with_capacity(4 << 16);

@@ -42,8 +42,5 @@ pub(crate) fn encode(w: &mut dyn std::io::Write, path: &Path, grid: &Grid) -> Re
         v(a.translation)
     );
     w.write_all(header.as_bytes()).map_err(|e| Error::io(path, e))?;
-    let mut enc = flate2::write::GzEncoder::new(w, flate2::Compression::default());
-    crate::io::write_f32_le(&mut enc, &grid.data(), path)?;
-    enc.finish().map_err(|e| Error::io(path, e))?;
-    Ok(())
+    crate::io::write_maybe_gzip(w, true, path, |w| crate::io::write_f32_le(w, &grid.data(), path))
 }
