@@ -4,6 +4,7 @@
 mod analytic;
 mod antialias;
 mod camera_bound;
+mod cheap_reject;
 mod common;
 mod golden;
 mod hostile;

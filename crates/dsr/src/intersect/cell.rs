@@ -3,11 +3,18 @@
 //!
 //! Local coordinates of a point `p` (index space) in cell `c` are `p - c`, in
 //! [0, 1]³; corner values are ordered by bits `x | y<<1 | z<<2`.
+//!
+//! The exact test skips its root search where the cubic certainly has no
+//! sign change on the span ([`Cubic::keeps_side`]: both ends on one side,
+//! and its Bernstein coefficients there too, by a margin far above the
+//! rounding of the values the search would compare), so it returns what
+//! the search would have, bit for bit.
 
 use super::method::Method;
 use crate::math::{DVec3, Ray};
 use crate::traverse::CellSpan;
 use crate::volume::sample::trilinear;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Relative tolerance (of a cell) to which exact roots are refined.
 pub const EXACT_TOLERANCE_CELLS: f64 = 1e-7;
@@ -98,6 +105,7 @@ pub fn intersect_cell(
             Some(s) => CellResult::Hit(t_enter + s),
             None => CellResult::Miss(fb),
         },
+        Along::Rejected { fb } => CellResult::Miss(fb),
     }
 }
 
@@ -149,6 +157,7 @@ pub fn cell_crossings(
             });
             out.exit = fb;
         }
+        Along::Rejected { fb } => out.exit = fb,
     }
     out
 }
@@ -161,6 +170,9 @@ enum Along {
     /// The cubic in `s = t - t_enter`, the resolved entry value `f0`, the
     /// exit value `fb`, and the tolerance in `s` to refine roots to.
     Exact { cubic: Cubic, f0: f64, fb: f64, tol: f64 },
+    /// The exact method, the root search skipped: [`Cubic::keeps_side`]
+    /// showed it would find none; the exit value `fb`.
+    Rejected { fb: f64 },
 }
 
 #[inline(always)]
@@ -176,12 +188,66 @@ fn along_ray(corners: &[f64; 8], span: &CellSpan, ray: &Ray, iso: f64, method: M
             Along::Linear { fa, fb }
         }
         Method::Exact => {
-            let cubic = Cubic::along_ray(corners, u0, ray.dir, iso);
-            let f0 = entry.resolve(cubic.eval(0.0));
+            let (cubic, f0) = exact_cubic(corners, u0, ray, iso, entry);
+            if cheap_reject_enabled() && cubic.keeps_side(span.t_exit - span.t_enter, f0, fb) {
+                return Along::Rejected { fb };
+            }
             let len_cells = ray.dir.length();
             let tol = if len_cells > 0.0 { EXACT_TOLERANCE_CELLS / len_cells } else { 0.0 };
             Along::Exact { cubic, f0, fb, tol }
         }
+    }
+}
+
+/// The exact method's cubic for a span from local `u0` along `ray`, and its
+/// entry value resolved with what `entry` knows.
+#[inline(always)]
+fn exact_cubic(corners: &[f64; 8], u0: DVec3, ray: &Ray, iso: f64, entry: Entry) -> (Cubic, f64) {
+    let cubic = Cubic::along_ray(corners, u0, ray.dir, iso);
+    let f0 = entry.resolve(cubic.eval(0.0));
+    (cubic, f0)
+}
+
+/// Whether the cheap reject runs (always, outside the tests that compare
+/// renders with and without it).
+static CHEAP_REJECT: AtomicBool = AtomicBool::new(true);
+
+/// Turns the cheap reject before the exact cell test on or off, for tests
+/// that compare images with and without it (the images are the same).
+#[doc(hidden)]
+pub fn set_cheap_reject(on: bool) {
+    CHEAP_REJECT.store(on, Ordering::Relaxed);
+}
+
+/// Whether the cheap reject runs (see [`set_cheap_reject`]).
+#[inline(always)]
+fn cheap_reject_enabled() -> bool {
+    CHEAP_REJECT.load(Ordering::Relaxed)
+}
+
+/// Relative margin of [`Cubic::keeps_side`], of the sum of the cubic's
+/// terms' magnitudes over the span: far above the rounding of its Bernstein
+/// coefficients and of the exact test's Horner evaluations (a few ulps of
+/// that sum each).
+const REJECT_MARGIN: f64 = 1e-12;
+
+/// The smaller of `a` and `b` (`b` if either is NaN).
+#[inline(always)]
+fn min_of(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The larger of `a` and `b` (`b` if either is NaN).
+#[inline(always)]
+fn max_of(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
     }
 }
 
@@ -248,6 +314,34 @@ impl Cubic {
     pub fn eval(&self, s: f64) -> f64 {
         let [a, b, c, d] = self.coef;
         ((a * s + b) * s + c) * s + d
+    }
+
+    /// Whether [`Cubic::first_root`] on `[0, h]` with end values `f0`, `f1`
+    /// certainly finds no sign change: the ends are on one side of zero and
+    /// the cubic's Bernstein coefficients on `[0, h]` (whose range holds
+    /// every value on it) are on that side by more than a margin covering
+    /// the rounding of them and of the values `first_root` evaluates.
+    #[inline(always)]
+    pub fn keeps_side(&self, h: f64, f0: f64, f1: f64) -> bool {
+        let side = inside(f0);
+        if inside(f1) != side {
+            return false;
+        }
+        let [a, b, c, d] = self.coef;
+        // the cubic in tau = s / h: d + c' tau + b' tau² + a' tau³
+        let (c1, b1) = (c * h, b * h * h);
+        let a1 = a * h * h * h;
+        const THIRD: f64 = 1.0 / 3.0;
+        let p1 = d + c1 * THIRD;
+        let p2 = d + (c1 + c1 + b1) * THIRD;
+        let p3 = d + c1 + b1 + a1;
+        // (plus the least normal number, for underflow)
+        let margin = REJECT_MARGIN * (d.abs() + c1.abs() + b1.abs() + a1.abs()) + f64::MIN_POSITIVE;
+        if side {
+            min_of(min_of(d, p1), min_of(p2, p3)) > margin
+        } else {
+            max_of(max_of(d, p1), max_of(p2, p3)) < -margin
+        }
     }
 
     /// Roots of the derivative strictly inside `(s0, s1)`, ascending.
@@ -470,6 +564,78 @@ mod tests {
             // known inside on entry, inside at exit: no crossing
             assert_eq!(intersect_cell(&v, &SPAN, &r, 20.0, m, Entry::Inside).hit(), None);
         }
+    }
+
+    /// A small xorshift generator for the random cells.
+    struct Rng(u64);
+    impl Rng {
+        /// Uniform in [0, 1).
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The span of the line `o + t d` in the unit cell at `cell` (slabs), if any.
+    fn clip(cell: [usize; 3], o: DVec3, d: DVec3) -> Option<CellSpan> {
+        let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+        for a in 0..3 {
+            let (lo, hi) = (cell[a] as f64, cell[a] as f64 + 1.0);
+            let (ta, tb) = ((lo - o[a]) / d[a], (hi - o[a]) / d[a]);
+            t0 = t0.max(ta.min(tb));
+            t1 = t1.min(ta.max(tb));
+        }
+        (t0 < t1).then_some(CellSpan { cell, t_enter: t0, t_exit: t1 })
+    }
+
+    /// Whether the reject skips the exact test on `span`, and the exact
+    /// test's own verdict (its first root, if any) without it.
+    fn reject_and_exact(v: &[f64; 8], span: &CellSpan, r: &Ray, iso: f64, entry: Entry) -> (bool, Option<f64>) {
+        let c = DVec3::new(span.cell[0] as f64, span.cell[1] as f64, span.cell[2] as f64);
+        let u0 = r.origin + r.dir * span.t_enter - c;
+        let u1 = r.origin + r.dir * span.t_exit - c;
+        let fb = trilinear(v, u1.clamp(DVec3::ZERO, DVec3::ONE)) - iso;
+        let rejected = matches!(along_ray(v, span, r, iso, Method::Exact, entry), Along::Rejected { .. });
+        let (cubic, f0) = exact_cubic(v, u0, r, iso, entry);
+        (rejected, cubic.first_root(0.0, span.t_exit - span.t_enter, f0, fb, EXACT_TOLERANCE_CELLS))
+    }
+
+    #[test]
+    fn cheap_reject_only_where_the_exact_test_finds_no_root() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let cell = [3, 5, 7];
+        let (mut rejected, mut tangent) = (0, 0);
+        for case in 0..40_000 {
+            // random corners; every fourth cell integer-valued with an integer iso
+            let integer = case % 4 == 0;
+            let v: [f64; 8] =
+                std::array::from_fn(|_| if integer { (rng.next() * 8.0).floor() } else { 2.0 * rng.next() - 1.0 });
+            let p = DVec3::new(rng.next(), rng.next(), rng.next());
+            let d = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * (0.2 + 5.0 * rng.next());
+            let o = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64) + p - d * (3.0 * rng.next());
+            let r = Ray { origin: o, dir: d };
+            let Some(span) = clip(cell, o, d) else { continue };
+            let iso = if integer { (rng.next() * 8.0).floor() } else { rng.next() - 0.5 };
+            for entry in [Entry::Unknown, Entry::Outside, Entry::Inside, Entry::Value(rng.next() - 0.5)] {
+                let (skip, root) = reject_and_exact(&v, &span, &r, iso, entry);
+                assert!(!skip || root.is_none(), "rejected a root at {root:?}: {v:?} {span:?} {r:?} iso {iso}");
+                rejected += usize::from(skip);
+            }
+            // iso at the greatest value seen along the segment: the segment
+            // touches iso (or crosses it), so it must reach the exact test
+            let c = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
+            let top = (0..=64)
+                .map(|k| span.t_enter + (span.t_exit - span.t_enter) * k as f64 / 64.0)
+                .map(|t| trilinear(&v, (r.at(t) - c).clamp(DVec3::ZERO, DVec3::ONE)))
+                .fold(f64::NEG_INFINITY, f64::max);
+            for entry in [Entry::Unknown, Entry::Outside] {
+                assert!(!reject_and_exact(&v, &span, &r, top, entry).0, "rejected a touching segment");
+                tangent += 1;
+            }
+        }
+        assert!(rejected > 10_000 && tangent > 10_000, "{rejected} rejected, {tangent} touching");
     }
 
     #[test]
