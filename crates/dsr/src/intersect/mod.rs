@@ -49,3 +49,22 @@ pub fn first_hit(
         ControlFlow::Continue(()) => None,
     }
 }
+
+/// As [`first_hit`], for `[t_min, t_max]` from a conservative bound of
+/// where the surfaces lie along the ray (the camera bound): the same hit,
+/// found with the walk suited to such spans ([`Field::walk_over_bounded`]).
+pub fn first_hit_bounded(
+    field: &Field,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    method: Method,
+    stats: &mut TraversalStats,
+) -> Option<Hit> {
+    let mut search = Search::new(field, ray, method, stats);
+    let (t0, t1, entry) = field.walk_span(ray, t_min, t_max)?;
+    match search.walk(&mut field.walk_over_bounded(ray, t0, t1), &mut FirstCrossing::new(entry)) {
+        ControlFlow::Break(hit) => Some(hit),
+        ControlFlow::Continue(()) => None,
+    }
+}

@@ -32,7 +32,7 @@ use super::sampling;
 use super::shadow::{self, FastShadow};
 use super::stats::RenderStats;
 use super::FULL_SPAN;
-use crate::intersect::{first_hit, Field, Hit, Search, TraversalStats};
+use crate::intersect::{first_hit, first_hit_bounded, Field, Hit, Search, TraversalStats};
 use crate::math::{DAffine3, DVec3, Ray};
 use crate::scene::slice::SliceHit;
 use crate::scene::{AmbientOcclusion, Light, ShadowMode};
@@ -274,7 +274,12 @@ impl<'p, 's> Tracer<'p, 's> {
             }
             if clips.is_empty() {
                 let r = ray.transformed(to_index);
-                if let Some(hit) = first_hit(field, &r, t_min.max(span.0), t_best.min(span.1), method, &mut trav) {
+                let hit = if span == FULL_SPAN {
+                    first_hit(field, &r, t_min.max(span.0), t_best.min(span.1), method, &mut trav)
+                } else {
+                    first_hit_bounded(field, &r, t_min.max(span.0), t_best.min(span.1), method, &mut trav)
+                };
+                if let Some(hit) = hit {
                     t_best = hit.t;
                     best = Some((hit.t, Target::Surface(si, hit)));
                 }
