@@ -356,6 +356,9 @@ fn empty_space_skipping_changes_no_pixel() {
         s.width = 80;
         s.height = 80;
         s.settings.max_depth = 3;
+        // without the camera bound, whose spans are short enough here to be
+        // walked cell by cell: the blocks are what is tested
+        s.settings.camera_bound = ShadowBound::Off;
         s.surfaces[0].iso += iso_shift;
         for method in [Method::Linear, Method::Exact] {
             s.settings.intersection = method;
@@ -372,7 +375,7 @@ fn empty_space_skipping_changes_no_pixel() {
                 .count();
             assert_eq!(differ, 0, "{file} {method:?}: {differ} pixels differ");
             assert!(on.stats.cells_visited < off.stats.cells_visited, "{file}: skipping should visit fewer cells");
-            assert!(on.stats.blocks_skipped > 0);
+            assert!(on.stats.blocks_skipped > 0, "{file} {method:?}: no block skipped");
         }
     }
 }
