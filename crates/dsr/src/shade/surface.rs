@@ -43,7 +43,7 @@ use crate::intersect::Hit;
 use crate::math::{DVec3, Ray};
 use crate::scene::{Plane, Scene};
 use crate::volume::sample::{
-    cell_corners, corner_gradients, interpolate_corners, smooth_gradient, trilinear, trilinear_gradient, value_at,
+    cell_corners, corners_and_gradients, interpolate_corners, smooth_gradient, trilinear, trilinear_gradient, value_at,
 };
 
 /// Offset of secondary-ray origins from a volume surface, in voxels.
@@ -101,8 +101,6 @@ impl SurfacePoint {
         let surface = &scene.surfaces[si];
         let volume = &scene.volumes[surface.volume];
         let p = ray.at(t);
-        let corners = cell_corners(volume.grid(), hit.cell);
-        let g_interp = trilinear_gradient(&corners, hit.local);
         let settings = &scene.settings;
         // the corners' gradients: the paper's normals and the terminator's planes
         // (shadow rays, and occlusion rays, which run with shadows off too)
@@ -110,12 +108,18 @@ impl SurfacePoint {
             && settings.normals != NormalMethod::Trilinear
             && ((settings.shadows != crate::scene::ShadowMode::Off && !scene.lights.is_empty())
                 || settings.ambient_occlusion.is_some());
-        let grads = (settings.normals == NormalMethod::Central || terminator)
-            .then(|| corner_gradients(volume.grid(), hit.cell));
-        let g_index = match (settings.normals, &grads) {
-            (NormalMethod::Central, Some(g)) => interpolate_corners(g, hit.local),
-            (NormalMethod::Smooth, _) => smooth_gradient(volume.grid(), hit.cell, hit.local).1,
-            _ => g_interp,
+        // the corner values, and with them the gradients from one read of the samples
+        let mut grads = [DVec3::ZERO; 8];
+        let corners = if settings.normals == NormalMethod::Central || terminator {
+            corners_and_gradients(volume.grid(), hit.cell, &mut grads)
+        } else {
+            cell_corners(volume.grid(), hit.cell)
+        };
+        let g_interp = trilinear_gradient(&corners, hit.local);
+        let g_index = match settings.normals {
+            NormalMethod::Central => interpolate_corners(&grads, hit.local),
+            NormalMethod::Smooth => smooth_gradient(volume.grid(), hit.cell, hit.local).1,
+            NormalMethod::Trilinear => g_interp,
         };
         let g_world = *volume.normal_from_index() * g_interp;
         let g = *volume.normal_from_index() * g_index;
@@ -139,10 +143,11 @@ impl SurfacePoint {
         let spawn = spawn_origin(p, hit.entering, f, g_world, eps, voxel).unwrap_or(p);
         let mut point = Self { position: p, normal: n, material: surface.material, color, spawn, shadow_spawn: spawn }
             .facing(ray, eps);
-        if let (true, Some(g)) = (terminator, &grads) {
+        if terminator {
             // the ray came from the side of values below iso if it enters
             let outside = hit.entering;
-            let shift = super::terminator::offset(&corners, g, hit.local, surface.iso, outside);
+            let shift =
+                super::terminator::offset_with_geometric(&corners, &grads, g_interp, hit.local, surface.iso, outside);
             point.shadow_spawn = point.spawn + volume.world_from_index().transform_vector3(shift);
         }
         point

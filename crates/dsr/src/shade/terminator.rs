@@ -46,6 +46,13 @@ pub const MAX_OFFSET_VOXELS: f64 = 0.5;
 /// level set at `iso`, seen from outside (`outside`: the ray came from
 /// the side of values below iso) or from inside. See the module docs.
 pub fn offset(v: &[f64; 8], g: &[DVec3; 8], u: DVec3, iso: f64, outside: bool) -> DVec3 {
+    offset_with_geometric(v, g, trilinear_gradient(v, u), u, iso, outside)
+}
+
+/// [`offset`], given the geometric gradient `geo`: the interpolant's,
+/// [`trilinear_gradient`]`(v, u)` (a hit's shading computes it anyway).
+#[inline]
+pub fn offset_with_geometric(v: &[f64; 8], g: &[DVec3; 8], geo: DVec3, u: DVec3, iso: f64, outside: bool) -> DVec3 {
     // +1: the ray came from the side of values below iso
     let side = if outside { 1.0 } else { -1.0 };
     let mut shift = DVec3::ZERO;
@@ -64,7 +71,6 @@ pub fn offset(v: &[f64; 8], g: &[DVec3; 8], u: DVec3, iso: f64, outside: bool) -
         }
     }
     // only the part along the geometric normal, away from the surface
-    let geo = trilinear_gradient(v, u);
     let len2 = geo.length_squared();
     if !(len2 > 0.0 && len2.is_finite()) {
         return DVec3::ZERO;

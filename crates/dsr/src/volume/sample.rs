@@ -138,30 +138,78 @@ pub fn interpolated_gradient(grid: &Grid, c: [usize; 3], u: DVec3) -> DVec3 {
 /// and NaN, as [`sample_gradient`]).
 pub fn corner_gradients(grid: &Grid, c: [usize; 3]) -> [DVec3; 8] {
     let mut g = [DVec3::ZERO; 8];
+    corners_and_gradients(grid, c, &mut g);
+    g
+}
+
+/// [`cell_corners`] of cell `c`, returned, and its [`corner_gradients`],
+/// written to `g`, at once: away from the border and NaN, from one read of
+/// the 32 distinct samples they need (the same numbers as the two apart).
+/// (`g` is written in place: a returned array of eight vectors cost a
+/// `memcpy` per hit.)
+#[inline(always)]
+pub fn corners_and_gradients(grid: &Grid, c: [usize; 3], g: &mut [DVec3; 8]) -> [f64; 8] {
     let dims = grid.dims();
     if grid.nan_count() == 0 && (0..3).all(|a| c[a] >= 1 && c[a] + 3 <= dims[a]) {
         // away from the border: central differences straight from the
         // samples' strides (the same numbers as `sample_gradient`)
-        with_samples!(grid.samples(), d => inner_corner_gradients(d, dims, c, &mut g));
+        with_samples!(grid.samples(), d => inner_corners_and_gradients(d, dims, c, g))
     } else {
-        for (bit, gi) in g.iter_mut().enumerate() {
-            *gi = sample_gradient(grid, c[0] + (bit & 1), c[1] + ((bit >> 1) & 1), c[2] + (bit >> 2));
-        }
+        border_corners_and_gradients(grid, c, g)
     }
-    g
 }
 
-/// [`corner_gradients`] of a cell at least one sample from every face, in
-/// the samples `d` of a grid of `dims`, without NaN.
+/// [`corners_and_gradients`] next to the border or NaN: per sample.
+#[cold]
+#[inline(never)]
+fn border_corners_and_gradients(grid: &Grid, c: [usize; 3], g: &mut [DVec3; 8]) -> [f64; 8] {
+    for (bit, gi) in g.iter_mut().enumerate() {
+        *gi = sample_gradient(grid, c[0] + (bit & 1), c[1] + ((bit >> 1) & 1), c[2] + (bit >> 2));
+    }
+    cell_corners(grid, c)
+}
+
+/// [`corners_and_gradients`] of a cell at least one sample from every face,
+/// in the samples `d` of a grid of `dims`, without NaN.
+///
+/// The 32 samples are read as rows along x (one bounds check a row): the
+/// four rows through the cell's corners, from one sample before the cell
+/// to one after, and the corners' neighbours before and after the cell
+/// along y and along z. A difference of two samples in `f64` is
+/// [`Sample::minus`] bit for bit, and halving is exact.
 #[inline(always)]
-fn inner_corner_gradients<S: Sample>(d: &[S], dims: [usize; 3], c: [usize; 3], g: &mut [DVec3; 8]) {
+fn inner_corners_and_gradients<S: Sample>(d: &[S], dims: [usize; 3], c: [usize; 3], g: &mut [DVec3; 8]) -> [f64; 8] {
     let (sy, sz) = (dims[0], dims[0] * dims[1]);
     let base = c[0] + sy * c[1] + sz * c[2];
-    let diff = |a: usize, b: usize| d[a].minus(d[b]) / 2.0;
-    for (bit, gi) in g.iter_mut().enumerate() {
-        let i = base + (bit & 1) + sy * ((bit >> 1) & 1) + sz * (bit >> 2);
-        *gi = DVec3::new(diff(i + 1, i - 1), diff(i + sy, i - sy), diff(i + sz, i - sz));
+    // x[j][k]: the samples x = -1..=2 of the row through corners (0, j, k), (1, j, k)
+    let x = [[row::<S, 4>(d, base - 1), row(d, base - 1 + sz)], [row(d, base - 1 + sy), row(d, base - 1 + sy + sz)]];
+    // the samples x = 0, 1 at y = -1 and y = 2 (by z), and at z = -1 and z = 2 (by y)
+    let y_lo = [row::<S, 2>(d, base - sy), row(d, base - sy + sz)];
+    let y_hi = [row::<S, 2>(d, base + 2 * sy), row(d, base + 2 * sy + sz)];
+    let z_lo = [row::<S, 2>(d, base - sz), row(d, base + sy - sz)];
+    let z_hi = [row::<S, 2>(d, base + 2 * sz), row(d, base + sy + 2 * sz)];
+    let mut v = [0.0; 8];
+    for bit in 0..8 {
+        let (i, j, k) = (bit & 1, (bit >> 1) & 1, bit >> 2);
+        let r = &x[j][k];
+        // the neighbours of corner (i, j, k) before and after it along y and z
+        let (y0, y1) = if j == 0 { (y_lo[k][i], x[1][k][i + 1]) } else { (x[0][k][i + 1], y_hi[k][i]) };
+        let (z0, z1) = if k == 0 { (z_lo[j][i], x[j][1][i + 1]) } else { (x[j][0][i + 1], z_hi[j][i]) };
+        v[bit] = r[i + 1];
+        g[bit] = DVec3::new((r[i + 2] - r[i]) / 2.0, (y1 - y0) / 2.0, (z1 - z0) / 2.0);
     }
+    v
+}
+
+/// The `N` samples of `d` from `start` on, as `f64` (one bounds check).
+#[inline(always)]
+fn row<S: Sample, const N: usize>(d: &[S], start: usize) -> [f64; N] {
+    let r = &d[start..start + N];
+    let mut out = [0.0; N];
+    for (o, s) in out.iter_mut().zip(r) {
+        *o = s.to_f64();
+    }
+    out
 }
 
 /// The trilinear interpolation of eight corner vectors at local `u`.
@@ -323,6 +371,43 @@ mod tests {
                     let y0 = lerp(lerp(s[0], s[1], u.x), lerp(s[2], s[3], u.x), u.y);
                     let y1 = lerp(lerp(s[4], s[5], u.x), lerp(s[6], s[7], u.x), u.y);
                     assert_eq!(interpolated_gradient(&g, [i, j, k], u), lerp(y0, y1, u.z), "cell {i},{j},{k}");
+                }
+            }
+        }
+    }
+
+    /// The one-read interior path gives the corners and gradients of the
+    /// per-sample path bit for bit, in every stored type, in every cell.
+    #[test]
+    fn corners_and_gradients_match_per_sample_in_every_type() {
+        let dims = [6, 7, 5];
+        let n = dims.iter().product::<usize>();
+        let f = |x: usize| ((x * 37 + (x / 6) * 13 + (x / 42) * 29) % 251) as u8;
+        let grids = [
+            Grid::from_samples(dims, (0..n).map(f).collect::<Vec<u8>>(), [1.0; 3], [0.0; 3]).unwrap(),
+            Grid::from_samples(dims, (0..n).map(|x| f(x) as i16 * -129).collect::<Vec<i16>>(), [1.0; 3], [0.0; 3])
+                .unwrap(),
+            Grid::from_samples(dims, (0..n).map(|x| f(x) as u16 * 257).collect::<Vec<u16>>(), [1.0; 3], [0.0; 3])
+                .unwrap(),
+            Grid::from_samples(dims, (0..n).map(|x| f(x) as f32 * 0.37).collect::<Vec<f32>>(), [1.0; 3], [0.0; 3])
+                .unwrap(),
+        ];
+        for g in &grids {
+            for k in 0..4 {
+                for j in 0..6 {
+                    for i in 0..5 {
+                        let want: [DVec3; 8] = std::array::from_fn(|bit| {
+                            sample_gradient(g, i + (bit & 1), j + ((bit >> 1) & 1), k + (bit >> 2))
+                        });
+                        let mut grads = [DVec3::ZERO; 8];
+                        let v = corners_and_gradients(g, [i, j, k], &mut grads);
+                        assert_eq!(v.map(f64::to_bits), cell_corners(g, [i, j, k]).map(f64::to_bits));
+                        assert_eq!(
+                            grads.map(|x| x.to_array().map(f64::to_bits)),
+                            want.map(|x| x.to_array().map(f64::to_bits))
+                        );
+                        assert_eq!(corner_gradients(g, [i, j, k]), want, "{:?} cell {i},{j},{k}", g.dtype());
+                    }
                 }
             }
         }
