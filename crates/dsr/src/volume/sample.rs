@@ -204,7 +204,7 @@ fn inner_corners_and_gradients<S: Sample>(d: &[S], dims: [usize; 3], c: [usize; 
 /// The `N` samples of `d` from `start` on, as `f64` (one bounds check).
 #[inline(always)]
 fn row<S: Sample, const N: usize>(d: &[S], start: usize) -> [f64; N] {
-    let r = &d[start..start + N];
+    let r = &d[start..][..N];
     let mut out = [0.0; N];
     for (o, s) in out.iter_mut().zip(r) {
         *o = s.to_f64();
