@@ -5,7 +5,6 @@
 //! surface.
 
 use crate::common::*;
-use dsr::intersect::cell::set_cheap_reject;
 use dsr::intersect::Method;
 use dsr::math::DVec3;
 use dsr::scene::{Camera, Light, Projection, ShadowMode, Transform};
@@ -23,9 +22,10 @@ fn noisy_scene(camera: Camera, nan: bool, shadows: ShadowMode) -> dsr::Scene {
 /// Renders `s` with the reject on and off; asserts colour, depth and
 /// normals are identical and something was hit.
 fn same_with_and_without(label: &str, s: &dsr::Scene) {
-    set_cheap_reject(false);
-    let off = render_scene(s, &Control::default()).unwrap();
-    set_cheap_reject(true);
+    assert_eq!(s.settings.intersection, Method::Exact, "{label}: the reject is part of the exact test");
+    let mut without = s.clone();
+    without.settings.intersection = Method::ExactWithoutReject;
+    let off = render_scene(&without, &Control::default()).unwrap();
     let on = render_scene(s, &Control::default()).unwrap();
     let differ = on.image.pixels.iter().zip(&off.image.pixels).filter(|(a, b)| a != b).count();
     assert_eq!(differ, 0, "{label}: {differ} pixels differ");

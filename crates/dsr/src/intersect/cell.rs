@@ -14,7 +14,6 @@ use super::method::Method;
 use crate::math::{DVec3, Ray};
 use crate::traverse::CellSpan;
 use crate::volume::sample::trilinear;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Relative tolerance (of a cell) to which exact roots are refined.
 pub const EXACT_TOLERANCE_CELLS: f64 = 1e-7;
@@ -193,9 +192,9 @@ fn along_ray(corners: &[f64; 8], span: &CellSpan, ray: &Ray, iso: f64, method: M
             let fa = entry.resolve(trilinear(corners, u0.clamp(DVec3::ZERO, DVec3::ONE)) - iso);
             Along::Linear { fa, fb }
         }
-        Method::Exact => {
+        Method::Exact | Method::ExactWithoutReject => {
             let (cubic, f0) = exact_cubic(corners, u0, ray, iso, entry);
-            if cheap_reject_enabled() && cubic.keeps_side(span.t_exit - span.t_enter, f0, fb) {
+            if method == Method::Exact && cubic.keeps_side(span.t_exit - span.t_enter, f0, fb) {
                 return Along::Rejected { fb };
             }
             let len_cells = ray.dir.length();
@@ -212,23 +211,6 @@ fn exact_cubic(corners: &[f64; 8], u0: DVec3, ray: &Ray, iso: f64, entry: Entry)
     let cubic = Cubic::along_ray(corners, u0, ray.dir, iso);
     let f0 = entry.resolve(cubic.eval(0.0));
     (cubic, f0)
-}
-
-/// Whether the cheap reject runs (always, outside the tests that compare
-/// renders with and without it).
-static CHEAP_REJECT: AtomicBool = AtomicBool::new(true);
-
-/// Turns the cheap reject before the exact cell test on or off, for tests
-/// that compare images with and without it (the images are the same).
-#[doc(hidden)]
-pub fn set_cheap_reject(on: bool) {
-    CHEAP_REJECT.store(on, Ordering::Relaxed);
-}
-
-/// Whether the cheap reject runs (see [`set_cheap_reject`]).
-#[inline(always)]
-fn cheap_reject_enabled() -> bool {
-    CHEAP_REJECT.load(Ordering::Relaxed)
 }
 
 /// Relative margin of [`Cubic::keeps_side`], of the sum of the cubic's

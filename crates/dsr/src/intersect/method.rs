@@ -22,6 +22,13 @@ pub enum Method {
     /// `Linear` (callgrind, whole process), see `docs/accuracy.md`.
     #[default]
     Exact,
+    /// [`Method::Exact`] without its cheap reject before the root search
+    /// (`Cubic::keeps_side` in [`crate::intersect::cell`]): the same
+    /// images with more work, for the tests that show it. Not a scene
+    /// setting.
+    #[doc(hidden)]
+    #[serde(skip)]
+    ExactWithoutReject,
 }
 
 impl std::str::FromStr for Method {
