@@ -12,6 +12,10 @@
 //!   `float64`. Complex and RGB types are refused.
 //! * `scl_slope` / `scl_inter` are applied (`value * slope + inter`, in `f64`)
 //!   unless the slope is 0 or not finite, which means "no scaling".
+//! * Stored type: unscaled u8, i16 and u16 samples as they are; scaled
+//!   integer samples with slope 1 and an integer intercept as `i16` when
+//!   every shifted value fits ([`super::rescale`]); the rest as `f32`. The
+//!   values are the same either way.
 //! * Placement, in the NIfTI world frame (RAS+, millimetres as stored), in
 //!   nibabel's order (`get_best_affine`): the sform (`srow_x/y/z`, any affine,
 //!   shear included) when `sform_code > 0`; else the qform when
@@ -37,9 +41,10 @@ use std::path::Path;
 use flate2::read::MultiGzDecoder;
 use nifti::NiftiHeader;
 
+use super::rescale::{integer_shift, rescale};
 use super::{
-    check_native_volume_size, check_volume_size, make_grid, read_error, read_native, read_samples, skip_bytes, Endian,
-    Scalar,
+    check_native_volume_size, check_volume_size, make_grid, read_error, read_i8_as_i16, read_native, read_samples,
+    skip_bytes, Endian, Scalar,
 };
 use crate::math::{DAffine3, DMat3, DVec3};
 use crate::volume::Samples;
@@ -89,7 +94,9 @@ pub fn read_file(path: &Path) -> Result<Grid> {
 pub fn read(mut r: impl Read, path: &Path) -> Result<Grid> {
     let header = NiftiHeader::from_reader(&mut r).map_err(|e| header_error(path, e))?;
     let info = validate_header(&header, path)?;
-    // scaled samples are f32; unscaled ones keep the file's type
+    // unscaled samples keep the file's type; scaled ones are f32, or i16
+    // for a shift that fits (see `rescale`), which holds the stored
+    // samples beside an f32 copy only when it does not fit
     if info.scaling.is_some() {
         check_volume_size(path, info.dims, info.scalar, 1)?;
     } else {
@@ -100,6 +107,13 @@ pub fn read(mut r: impl Read, path: &Path) -> Result<Grid> {
     let mut r = r.take(info.vox_offset - HEADER_BYTES + data_bytes);
     skip_bytes(&mut r, info.vox_offset - HEADER_BYTES, path, "extension area before vox_offset")?;
     let data = match info.scaling {
+        // a shift of integer samples: read as stored, then into i16 if it fits
+        Some((slope, inter)) if integer_shift(slope, inter).is_some() && info.scalar.stored_bytes() < 4 => {
+            rescale(read_native(&mut r, count, info.scalar, info.endian, path)?, slope, inter)
+        }
+        Some((slope, inter)) if integer_shift(slope, inter).is_some() && info.scalar == Scalar::I8 => {
+            rescale(Samples::I16(read_i8_as_i16(&mut r, count, path)?), slope, inter)
+        }
         Some((slope, inter)) => {
             let mut data = read_samples(&mut r, count, info.scalar, info.endian, path)?;
             for v in &mut data {
@@ -445,6 +459,54 @@ mod tests {
         h.scl_slope = 0.0; // slope 0: no scaling
         let p = write_tmp(dir.path(), "s0.nii", &file(&h, Endian::Little, &[0, 2, 4, 255]));
         assert_eq!(&load_volume(&p, None).unwrap().data()[..], &[0.0, 2.0, 4.0, 255.0]);
+    }
+
+    #[test]
+    fn a_shift_of_integer_samples_is_kept_as_i16_with_the_f32_values() {
+        use crate::io::DType;
+        let dir = tempfile::tempdir().unwrap();
+        let u16s = |v: [u16; 4]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+        let i16s = |v: [i16; 4]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+        // (datatype, bitpix, stored, values as f64, slope, inter, the grid's type)
+        let cases: [(i16, i16, Vec<u8>, [f64; 4], f32, f32, DType); 10] = [
+            (512, 16, u16s([0, 1024, 4095, 3000]), [0.0, 1024.0, 4095.0, 3000.0], 1.0, -1024.0, DType::I16),
+            (4, 16, i16s([-2000, 0, 3000, 32767]), [-2000.0, 0.0, 3000.0, 32767.0], 1.0, -1024.0, DType::I16),
+            (2, 8, vec![0, 2, 4, 255], [0.0, 2.0, 4.0, 255.0], 1.0, -10.0, DType::I16),
+            (256, 8, vec![0x80, 0, 1, 127], [-128.0, 0.0, 1.0, 127.0], 1.0, 100.0, DType::I16),
+            (4, 16, i16s([-32768, 0, 1, 2]), [-32768.0, 0.0, 1.0, 2.0], 1.0, -1.0, DType::F32),
+            (512, 16, u16s([0, 65535, 1, 2]), [0.0, 65535.0, 1.0, 2.0], 1.0, -1024.0, DType::F32),
+            (512, 16, u16s([0, 7, 1, 2]), [0.0, 7.0, 1.0, 2.0], 1.0, 0.5, DType::F32),
+            (512, 16, u16s([0, 7, 1, 2]), [0.0, 7.0, 1.0, 2.0], 2.0, 0.0, DType::F32),
+            (
+                768,
+                32,
+                [5u32, 6, 7, 8].iter().flat_map(|x| x.to_le_bytes()).collect(),
+                [5.0, 6.0, 7.0, 8.0],
+                1.0,
+                -1024.0,
+                DType::F32,
+            ),
+            (
+                16,
+                32,
+                [0.5f32, 6.0, 7.0, 8.0].iter().flat_map(|x| x.to_le_bytes()).collect(),
+                [0.5, 6.0, 7.0, 8.0],
+                1.0,
+                -1024.0,
+                DType::F32,
+            ),
+        ];
+        for (n, (datatype, bitpix, data, values, slope, inter, dtype)) in cases.into_iter().enumerate() {
+            let mut h = header([2, 2, 1], datatype, bitpix);
+            h.scl_slope = slope;
+            h.scl_inter = inter;
+            let p = write_tmp(dir.path(), "s.nii", &file(&h, Endian::Little, &data));
+            let g = load_volume(&p, None).unwrap();
+            // what the f32 reader gave: the stored value as f32, rescaled in f64
+            let want: Vec<f32> =
+                values.iter().map(|&v| ((v as f32) as f64 * slope as f64 + inter as f64) as f32).collect();
+            assert_eq!((g.dtype(), &g.data()[..]), (dtype, &want[..]), "case {n}");
+        }
     }
 
     #[test]

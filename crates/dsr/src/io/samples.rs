@@ -78,8 +78,9 @@ pub(crate) fn check_native_volume_size(path: &Path, dims: [usize; 3], scalar: Sc
     check_size(path, dims, scalar, scalar.stored_bytes(), copies)
 }
 
-/// The check of [`check_volume_size`] with `stored` bytes per grid sample.
-fn check_size(path: &Path, dims: [usize; 3], scalar: Scalar, stored: usize, copies: u32) -> Result<u64> {
+/// The check of [`check_volume_size`] with `stored` bytes per grid sample
+/// (for a reader whose grid type is neither `f32` nor the file's own).
+pub(crate) fn check_size(path: &Path, dims: [usize; 3], scalar: Scalar, stored: usize, copies: u32) -> Result<u64> {
     let what = format!("{}: a {}x{}x{} volume", path.display(), dims[0], dims[1], dims[2]);
     if dims.contains(&0) {
         return Err(Error::format(path, format!("volume dims {dims:?} contain a zero")));
@@ -135,6 +136,13 @@ pub(crate) fn read_native(
         Scalar::U16 => Samples::U16(typed(r, count, path, endian, u16::from_le_bytes, u16::from_be_bytes)?),
         _ => Samples::F32(read_samples(r, count, scalar, endian, path)?),
     })
+}
+
+/// Reads exactly `count` signed bytes, widened to `i16` chunk by chunk (a
+/// grid has no `i8` storage; `i16` holds every value exactly in half the
+/// bytes of `f32`).
+pub(crate) fn read_i8_as_i16(r: &mut impl Read, count: usize, path: &Path) -> Result<Vec<i16>> {
+    read_chunked(r, count, 1, path, |b, out| out.extend(b.iter().map(|&v| i16::from(v as i8))))
 }
 
 /// Reads exactly `count` samples of `size` bytes, handing the bytes to
