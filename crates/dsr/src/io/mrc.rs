@@ -4,7 +4,10 @@
 //!
 //! The 1024-byte header is read and validated first (map ID, byte order,
 //! mode, sizes against the file's length and the memory limit); then the
-//! samples after the extended header are read and converted to `f32`.
+//! samples after the extended header are read into the grid's stored type:
+//! `i16` for modes 0 (signed bytes, widened: a grid has no `i8` storage)
+//! and 1, `u8` for IMOD's unsigned mode 0, `u16` for mode 6, `f32` for
+//! modes 2 and 12 (half floats, converted).
 //!
 //! # Conventions
 //! * Byte order from the machine stamp (`machst`, byte 212): `0x44 0x44` or
@@ -46,8 +49,9 @@
 use std::io::{BufReader, Read};
 use std::path::Path;
 
-use super::{check_volume_size, make_grid, read_samples, skip_bytes, Endian, Scalar};
+use super::{check_size, make_grid, read_i8_as_i16, read_native, read_samples, skip_bytes, Endian, Scalar};
 use crate::math::{DAffine3, DMat3, DVec3};
+use crate::volume::Samples;
 use crate::{Error, Grid, Result};
 
 /// Size of the main header in bytes.
@@ -142,7 +146,8 @@ fn read(r: &mut impl Read, size: Size, path: &Path, warnings: &mut Vec<String>) 
         return Err(Error::format(path, format!("file ends after {got} bytes, inside the 1024-byte MRC header")));
     }
     let info = parse_header(&header, path, warnings)?;
-    let bytes = check_volume_size(path, info.dims, info.scalar, if info.axes == [0, 1, 2] { 1 } else { 2 })?;
+    let copies = if info.axes == [0, 1, 2] { 1 } else { 2 };
+    let bytes = check_size(path, info.dims, info.scalar, stored_bytes(&info), copies)?;
     let needed = HEADER_BYTES as u64 + info.nsymbt + bytes;
     match size {
         Size::Plain(len) if len < needed => {
@@ -162,12 +167,17 @@ fn read(r: &mut impl Read, size: Size, path: &Path, warnings: &mut Vec<String>) 
     }
     skip_bytes(r, info.nsymbt, path, "extended header (nsymbt)")?;
     let count = info.file_dims.iter().product();
-    let mut data = read_samples(r, count, info.scalar, info.endian, path)?;
-    if info.mode == 12 {
-        for v in &mut data {
-            *v = half::f16::from_bits(*v as u16).to_f32();
+    let data = match info.scalar {
+        _ if info.mode == 12 => {
+            let mut data = read_samples(r, count, info.scalar, info.endian, path)?;
+            for v in &mut data {
+                *v = half::f16::from_bits(*v as u16).to_f32();
+            }
+            Samples::F32(data)
         }
-    }
+        Scalar::I8 => Samples::I16(read_i8_as_i16(r, count, path)?),
+        scalar => read_native(r, count, scalar, info.endian, path)?,
+    };
     let data = permute(data, info.file_dims, info.axes);
     let mut grid = make_grid(path, info.dims, data, [1.0; 3], [0.0; 3])?;
     grid.set_physical_from_index(info.world_from_index).map_err(|e| Error::format(path, e.to_string()))?;
@@ -327,19 +337,40 @@ fn placement(w: &Words<'_>, axes: [usize; 3], path: &Path, warnings: &mut Vec<St
     Ok(affine)
 }
 
+/// Bytes per sample of the grid read from `info`: `i16` for mode 0 (signed
+/// bytes are widened; unsigned ones stay `u8`), the file's size for modes 1
+/// and 6, `f32` for modes 2 and 12.
+fn stored_bytes(info: &MrcInfo) -> usize {
+    match info.scalar {
+        _ if info.mode == 12 => 4,
+        Scalar::I8 => 2,
+        s => s.stored_bytes(),
+    }
+}
+
 /// Samples stored with file axis f along grid axis `axes[f]`, reordered
-/// x fastest.
-fn permute(data: Vec<f32>, file_dims: [usize; 3], axes: [usize; 3]) -> Vec<f32> {
+/// x fastest, in their type.
+fn permute(data: Samples, file_dims: [usize; 3], axes: [usize; 3]) -> Samples {
     if axes == [0, 1, 2] {
         return data;
     }
+    match data {
+        Samples::U8(v) => Samples::U8(permuted(&v, file_dims, axes)),
+        Samples::I16(v) => Samples::I16(permuted(&v, file_dims, axes)),
+        Samples::U16(v) => Samples::U16(permuted(&v, file_dims, axes)),
+        Samples::F32(v) => Samples::F32(permuted(&v, file_dims, axes)),
+    }
+}
+
+/// [`permute`] of one type's samples.
+fn permuted<T: Copy + Default>(data: &[T], file_dims: [usize; 3], axes: [usize; 3]) -> Vec<T> {
     let mut dims = [0usize; 3];
     for f in 0..3 {
         dims[axes[f]] = file_dims[f];
     }
     let stride = [1, dims[0], dims[0] * dims[1]];
     let [sc, sr, ss] = axes.map(|a| stride[a]);
-    let mut out = vec![0.0f32; data.len()];
+    let mut out = vec![T::default(); data.len()];
     let mut n = 0;
     for s in 0..file_dims[2] {
         for r in 0..file_dims[1] {
@@ -452,6 +483,69 @@ mod tests {
         assert_eq!(g.physical_from_index(), affine([2.0; 3], [2.0, 4.0, 6.0]));
         let (g, _) = load("mrc_mode12.mrc");
         check_field(&g, 0.0, 0.25);
+    }
+
+    #[test]
+    fn integer_modes_keep_their_type_with_the_same_values() {
+        use crate::io::DType;
+        for (name, dtype, offset, scale) in [
+            ("mrc_mode0.mrc", DType::I16, -117.0, 1.0), // i8 widened
+            ("mrc_mode1.mrc", DType::I16, -1000.0, 1.0),
+            ("mrc_mode2_big.map", DType::F32, 0.0, 0.5),
+            ("mrc_mode6.ccp4", DType::U16, 1000.0, 1.0),
+            ("mrc_mode12.mrc", DType::F32, 0.0, 0.25),
+        ] {
+            let (g, _) = load(name);
+            assert_eq!(g.dtype(), dtype, "{name}");
+            check_field(&g, offset, scale);
+        }
+        // IMOD's unsigned bytes stay u8
+        let mut b = std::fs::read(fixture("mrc_mode0.mrc")).unwrap();
+        b[152..156].copy_from_slice(&IMOD_STAMP.to_le_bytes());
+        b[156..160].copy_from_slice(&0i32.to_le_bytes());
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("imod.mrc");
+        std::fs::write(&p, &b).unwrap();
+        let g = read_file(&p, &mut Vec::new()).unwrap();
+        assert_eq!((g.dtype(), g.get(0, 0, 0), g.get(4, 3, 2)), (DType::U8, 139.0, 117.0));
+    }
+
+    /// `fixture`'s float32 samples (in `endian` order) rewritten as mode 1
+    /// (`i16`) of `scale` times their value.
+    fn as_mode1(fixture_name: &str, endian: Endian, scale: f32) -> Vec<u8> {
+        let b = std::fs::read(fixture(fixture_name)).unwrap();
+        let (head, data) = b.split_at(HEADER_BYTES);
+        let mut out = head.to_vec();
+        out[12..16].copy_from_slice(&match endian {
+            Endian::Little => 1i32.to_le_bytes(),
+            Endian::Big => 1i32.to_be_bytes(),
+        });
+        for c in data.chunks_exact(4) {
+            let c = [c[0], c[1], c[2], c[3]];
+            let (v, put): (f32, fn(i16) -> [u8; 2]) = match endian {
+                Endian::Little => (f32::from_le_bytes(c), i16::to_le_bytes),
+                Endian::Big => (f32::from_be_bytes(c), i16::to_be_bytes),
+            };
+            out.extend(put((v * scale) as i16));
+        }
+        out
+    }
+
+    #[test]
+    fn permuted_and_big_endian_i16_maps_keep_their_type_with_the_same_values() {
+        let dir = tempfile::tempdir().unwrap();
+        for (name, bytes) in [
+            ("yzx_i16.mrc", as_mode1("mrc_axes_yzx.mrc", Endian::Little, 1.0)),
+            ("big_i16.map", as_mode1("mrc_mode2_big.map", Endian::Big, 2.0)),
+        ] {
+            let p = dir.path().join(name);
+            std::fs::write(&p, bytes).unwrap();
+            let g = read_file(&p, &mut Vec::new()).unwrap();
+            assert_eq!(g.dtype(), crate::io::DType::I16, "{name}");
+            check_field(&g, 0.0, 1.0);
+        }
+        let g = read_file(&dir.path().join("yzx_i16.mrc"), &mut Vec::new()).unwrap();
+        assert_eq!(g.physical_from_index(), affine([1.0, 2.0, 3.0], [0.0; 3]));
     }
 
     #[test]
@@ -573,6 +667,7 @@ mod tests {
         std::fs::write(&gz, enc.finish().unwrap()).unwrap();
         let back = crate::io::load_volume(&gz, None).unwrap();
         assert_eq!(back, plain);
+        assert_eq!(back.dtype(), crate::io::DType::I16);
         assert_eq!(back.physical_from_index(), plain.physical_from_index());
         // written as .mrc.gz it is gzip and reads back the same
         let out = dir.path().join("out.mrc.gz");
