@@ -11,7 +11,8 @@
 //! * Pages must be one-channel (grayscale) images of 8, 16, 32 or 64-bit
 //!   integers (signed or unsigned, `SampleFormat`) or 32/64-bit floats, all
 //!   of the same size and type as the first; RGB, palette and images with
-//!   alpha are refused (convert them to one channel first).
+//!   alpha are refused (convert them to one channel first). u8, i16 and
+//!   u16 pages are kept in their type, page by page, the others as `f32`.
 //! * Voxel size from OME-XML in the first page's `ImageDescription`:
 //!   `PhysicalSizeX/Y/Z` of the first `Pixels`, converted to micrometres
 //!   from their `PhysicalSize*Unit` (µm when absent; nm, mm, cm, m, Å are
@@ -35,7 +36,8 @@ use tiff::decoder::{Decoder, DecodingResult, Limits};
 use tiff::tags::Tag;
 use tiff::ColorType;
 
-use super::{check_volume_size, make_grid, Scalar};
+use super::{check_native_volume_size, make_grid, Scalar};
+use crate::volume::Samples;
 use crate::{Error, Grid, Result};
 
 /// One decoded page's layout, to compare pages.
@@ -114,9 +116,39 @@ fn page_kind(d: &mut Decoder<BufReader<std::fs::File>>, path: &Path, page: usize
     Ok(PageKind { width: w as usize, height: h as usize, scalar })
 }
 
-/// Decodes the current page into `out`, as `f32`.
-fn read_page(d: &mut Decoder<BufReader<std::fs::File>>, path: &Path, out: &mut Vec<f32>) -> Result<()> {
+/// Empty samples for `count` samples of `scalar`: its own type for u8,
+/// i16 and u16, `f32` for the others.
+fn volume_for(scalar: Scalar, count: usize, path: &Path) -> Result<Samples> {
+    fn room<T>(count: usize, path: &Path) -> Result<Vec<T>> {
+        let mut v = Vec::new();
+        v.try_reserve_exact(count).map_err(|_| Error::format(path, format!("cannot allocate {count} samples")))?;
+        Ok(v)
+    }
+    Ok(match scalar {
+        Scalar::U8 => Samples::U8(room(count, path)?),
+        Scalar::I16 => Samples::I16(room(count, path)?),
+        Scalar::U16 => Samples::U16(room(count, path)?),
+        _ => Samples::F32(room(count, path)?),
+    })
+}
+
+/// Decodes the current page onto `out`: in its own type where `out` has
+/// it (see [`volume_for`]), else as `f32`.
+fn read_page(d: &mut Decoder<BufReader<std::fs::File>>, path: &Path, out: &mut Samples) -> Result<()> {
     let page = d.read_image().map_err(|e| tiff_error(path, e))?;
+    match (out, page) {
+        (Samples::U8(o), DecodingResult::U8(v)) => o.extend_from_slice(&v),
+        (Samples::I16(o), DecodingResult::I16(v)) => o.extend_from_slice(&v),
+        (Samples::U16(o), DecodingResult::U16(v)) => o.extend_from_slice(&v),
+        (Samples::F32(o), page) => extend_f32(o, page),
+        // every page was checked to have the first page's type
+        (o, _) => return Err(Error::format(path, format!("a page does not decode to {}", o.dtype()))),
+    }
+    Ok(())
+}
+
+/// Appends a decoded page's samples as `f32`.
+fn extend_f32(out: &mut Vec<f32>, page: DecodingResult) {
     match page {
         DecodingResult::U8(v) => out.extend(v.iter().map(|&x| x as f32)),
         DecodingResult::U16(v) => out.extend(v.iter().map(|&x| x as f32)),
@@ -129,7 +161,6 @@ fn read_page(d: &mut Decoder<BufReader<std::fs::File>>, path: &Path, out: &mut V
         DecodingResult::F32(v) => out.extend_from_slice(&v),
         DecodingResult::F64(v) => out.extend(v.iter().map(|&x| x as f32)),
     }
-    Ok(())
 }
 
 /// Limits for the decoder: one page of `kind` (the whole volume was
@@ -159,9 +190,9 @@ pub fn read_file(path: &Path, warnings: &mut Vec<String>) -> Result<Grid> {
         pages += 1;
     }
     let dims = [kind.width, kind.height, pages];
-    check_volume_size(path, dims, kind.scalar, 1)?;
+    check_native_volume_size(path, dims, kind.scalar, 1)?;
     let mut d = open(path)?.with_limits(limits(kind));
-    let mut data = Vec::with_capacity(dims.iter().product());
+    let mut data = volume_for(kind.scalar, dims.iter().product(), path)?;
     for page in 0..pages {
         if page > 0 {
             d.next_image().map_err(|e| tiff_error(path, e))?;
@@ -254,8 +285,8 @@ pub fn read_pattern(pattern: &Path, warnings: &mut Vec<String>) -> Result<Grid> 
     let description = d.get_tag_ascii_string(Tag::ImageDescription).ok();
     let resolution = [Tag::XResolution, Tag::YResolution].map(|t| rational(d.find_tag(t).ok().flatten()));
     let dims = [kind.width, kind.height, files.len()];
-    check_volume_size(pattern, dims, kind.scalar, 1)?;
-    let mut data = Vec::with_capacity(dims.iter().product());
+    check_native_volume_size(pattern, dims, kind.scalar, 1)?;
+    let mut data = volume_for(kind.scalar, dims.iter().product(), pattern)?;
     for file in &files {
         let mut d = open(file)?.with_limits(limits(kind));
         let this = page_kind(&mut d, file, 0)?;
@@ -436,6 +467,24 @@ mod tests {
         check_field(&load(&fixture("tiff_f32_tiled.tif")).0.unwrap(), 0.0, 0.5);
         check_field(&load(&fixture("tiff_i16_lzw.tiff")).0.unwrap(), -300.0, 1.0);
         check_field(&load(&fixture("tiff_i32_packbits.tif")).0.unwrap(), -7.0, 1.0);
+    }
+
+    #[test]
+    fn u8_i16_and_u16_stacks_keep_their_type_with_the_same_values() {
+        use crate::io::DType;
+        for (name, dtype, offset, scale) in [
+            ("tiff_u8.tif", DType::U8, 0.0, 1.0),
+            ("tiff_i16_lzw.tiff", DType::I16, -300.0, 1.0),
+            ("tiff_ome_u16.ome.tif", DType::U16, 3.0, 1.0),
+            ("tiff_imagej_u16.tif", DType::U16, 5.0, 1.0),
+            ("tiff_f32_tiled.tif", DType::F32, 0.0, 0.5),
+            ("tiff_i32_packbits.tif", DType::F32, -7.0, 1.0),
+            ("tiff_slices/slice_*.tif", DType::U8, 0.0, 1.0),
+        ] {
+            let g = load(&fixture(name)).0.unwrap();
+            assert_eq!(g.dtype(), dtype, "{name}");
+            check_field(&g, offset, scale);
+        }
     }
 
     #[test]
