@@ -12,6 +12,7 @@ Contents (every plain array holds value[z, y, x] = x + 10*y + 100*z):
   v2_blosc.zarr    Zarr v2, int16 (z, y, x) = (3, 4, 5), chunks (2, 2, 3), blosc lz4 + shuffle
   v2_zstd.zarr     Zarr v2, float32, chunks (2, 3, 2), zstd
   v2_gzip.zarr     Zarr v2, uint16, chunks (3, 4, 5), gzip
+  v2_u8.zarr       Zarr v2, uint8, chunks (2, 2, 3), zstd (added for issue 20 with zarr 3.1.6)
   v3_zstd.zarr     Zarr v3, uint16, chunks (2, 2, 2), zstd
   v3_gzip.zarr     Zarr v3, float64, chunks (2, 2, 3), gzip; one chunk all fill value (not written)
   v3_sharded.zarr  Zarr v3, int32, shards (2, 4, 6) of chunks (1, 2, 3), blosc zstd
@@ -92,6 +93,7 @@ def main():
     plain("v2_blosc.zarr", 2, "int16", (2, 2, 3), numcodecs.Blosc(cname="lz4", clevel=5, shuffle=numcodecs.Blosc.SHUFFLE))
     plain("v2_zstd.zarr", 2, "float32", (2, 3, 2), numcodecs.Zstd(level=3))
     plain("v2_gzip.zarr", 2, "uint16", (3, 4, 5), numcodecs.GZip(level=5))
+    plain("v2_u8.zarr", 2, "uint8", (2, 2, 3), numcodecs.Zstd(level=3))
     plain("v3_zstd.zarr", 3, "uint16", (2, 2, 2), ZstdCodec(level=3))
     data = ramp((3, 4, 5), "float64")
     data[0:2, 2:4, 3:5] = 0  # exactly one chunk of fill values, which zarr does not write

@@ -12,8 +12,10 @@
 //!   the scale and translation of the level's and the image's
 //!   `coordinateTransformations`, composed as the spec says; the OME axes
 //!   x, y, z are taken as the world's x, y, z (OME has no anatomical frame).
-//! * **Values**: every integer and float type up to 64 bits, as `f32`;
-//!   missing chunks are the fill value.
+//! * **Values**: every integer and float type up to 64 bits; u8, i16 and
+//!   u16 arrays are kept in their type, the others as `f32`. Missing chunks
+//!   are the fill value. The memory limit that picks the default level
+//!   counts the stored type's bytes.
 //! * **Codecs**: those of `zarrs`' features enabled here: blosc (blosclz,
 //!   lz4, lz4hc, zlib, zstd, snappy), zstd, gzip, bytes/endianness, transpose (v2 `order: F`), sharding with crc32c.
 //!   Other codecs are refused with `zarrs`' message naming them.
@@ -35,8 +37,9 @@ use zarrs::array::data_type::{
 use zarrs::array::{Array, ArraySubset, DataType};
 use zarrs::filesystem::FilesystemStore;
 
-use super::{check_volume_size, Scalar};
+use super::{check_native_volume_size, Scalar};
 use crate::math::{DAffine3, DVec3};
+use crate::volume::Samples;
 use crate::{Error, Grid, Result};
 
 pub use ome::Axis;
@@ -250,7 +253,7 @@ pub fn read(path: &Path, level: Option<usize>, pick: [Option<usize>; 2], warning
         let s = scalar(t).ok_or_else(|| {
             Error::format(path, format!("Zarr data type {t} is not read; dsr reads 8 to 64-bit integers and floats"))
         })?;
-        check_volume_size(path, l.info.dims, s, 2).map(|_| s)
+        check_native_volume_size(path, l.info.dims, s, 2).map(|_| s)
     };
     let (index, s) = choose(path, levels.len(), level, |n| fits(&levels[n]))?;
     if level.is_none() && index > 0 {
@@ -362,28 +365,32 @@ fn subset(path: &Path, axes: &[Axis], l: &Level, pick: [Option<usize>; 2]) -> Re
     Ok(ArraySubset::new_with_ranges(&ranges))
 }
 
-/// The samples of `subset` of an array as `f32`, C order (x fastest).
+/// The samples of `subset` of an array, C order (x fastest): the array's
+/// own vector for u8, i16 and u16 (moved, not copied), `f32` for the others.
 fn retrieve(
     array: &Array<FilesystemStore>,
     subset: &ArraySubset,
     s: Scalar,
-) -> std::result::Result<Vec<f32>, zarrs::array::ArrayError> {
+) -> std::result::Result<Samples, zarrs::array::ArrayError> {
     macro_rules! get {
         ($t:ty) => {
-            array.retrieve_array_subset::<Vec<$t>>(subset)?.into_iter().map(|v| v as f32).collect()
+            array.retrieve_array_subset::<Vec<$t>>(subset)?
+        };
+        ($t:ty as f32) => {
+            Samples::F32(get!($t).into_iter().map(|v| v as f32).collect())
         };
     }
     Ok(match s {
-        Scalar::U8 => get!(u8),
-        Scalar::I8 => get!(i8),
-        Scalar::U16 => get!(u16),
-        Scalar::I16 => get!(i16),
-        Scalar::U32 => get!(u32),
-        Scalar::I32 => get!(i32),
-        Scalar::U64 => get!(u64),
-        Scalar::I64 => get!(i64),
-        Scalar::F32 => get!(f32),
-        Scalar::F64 => get!(f64),
+        Scalar::U8 => Samples::U8(get!(u8)),
+        Scalar::I16 => Samples::I16(get!(i16)),
+        Scalar::U16 => Samples::U16(get!(u16)),
+        Scalar::F32 => Samples::F32(get!(f32)),
+        Scalar::I8 => get!(i8 as f32),
+        Scalar::U32 => get!(u32 as f32),
+        Scalar::I32 => get!(i32 as f32),
+        Scalar::U64 => get!(u64 as f32),
+        Scalar::I64 => get!(i64 as f32),
+        Scalar::F64 => get!(f64 as f32),
     })
 }
 

@@ -47,6 +47,28 @@ fn plain_arrays_of_every_codec_read_x_fastest() {
 }
 
 #[test]
+fn integer_arrays_keep_their_type_with_the_same_values() {
+    use crate::io::DType;
+    for (name, dtype) in [
+        ("v2_blosc.zarr", DType::I16),
+        ("v2_zstd.zarr", DType::F32),
+        ("v2_gzip.zarr", DType::U16),
+        ("v2_u8.zarr", DType::U8),
+        ("v3_zstd.zarr", DType::U16),
+        ("v3_sharded.zarr", DType::F32),
+        ("ome04.zarr", DType::U16),
+        ("ome05.zarr", DType::U16),
+    ] {
+        let g = load(name, None).unwrap();
+        assert_eq!(g.dtype(), dtype, "{name}");
+        check_ramp(&g, name);
+    }
+    let g = pick("ome05_2ch.zarr", None, [Some(1), None]).unwrap();
+    assert_eq!((g.dtype(), g.get(7, 5, 3)), (DType::U16, 1357.0));
+    assert_eq!(load("v3_gzip.zarr", None).unwrap().dtype(), DType::F32);
+}
+
+#[test]
 fn a_chunk_not_written_is_the_fill_value() {
     let g = load("v3_gzip.zarr", None).unwrap();
     assert_eq!(g.dims(), [5, 4, 3]);
