@@ -42,7 +42,7 @@ SPACING = 1.5
 
 
 def slice_file(path, series_uid, desc, k, pos, pixels, *, number, orient=(ROW, COL), syntax=ExplicitVRLittleEndian,
-               encapsulated=None, spacing=(0.8, 0.5)):
+               encapsulated=None, spacing=(0.8, 0.5), rescale=(2, -1024)):
     meta = FileMetaDataset()
     meta.MediaStorageSOPClassUID = CTImageStorage
     meta.MediaStorageSOPInstanceUID = f"{series_uid}.{k + 1}"
@@ -67,15 +67,18 @@ def slice_file(path, series_uid, desc, k, pos, pixels, *, number, orient=(ROW, C
     ds.Rows, ds.Columns = pixels.shape
     ds.SamplesPerPixel = 1
     ds.PhotometricInterpretation = "MONOCHROME2"
-    ds.BitsAllocated = 16
-    ds.BitsStored = 16
-    ds.HighBit = 15
-    ds.PixelRepresentation = 0
-    ds.RescaleSlope = 2
-    ds.RescaleIntercept = -1024
+    bits = pixels.dtype.itemsize * 8
+    ds.BitsAllocated = bits
+    ds.BitsStored = bits
+    ds.HighBit = bits - 1
+    ds.PixelRepresentation = 1 if pixels.dtype.kind == "i" else 0
+    ds.RescaleSlope, ds.RescaleIntercept = rescale
     if encapsulated is not None:
         ds.PixelData = encapsulated
         ds["PixelData"].VR = "OB"
+    elif pixels.dtype != np.uint16:
+        ds.PixelData = pixels.astype(pixels.dtype.newbyteorder("<")).tobytes()
+        ds["PixelData"].VR = "OB" if bits == 8 else "OW"
     else:
         ds.PixelData = pixels.astype("<u2").tobytes()
         if syntax == RLELossless:
@@ -90,14 +93,14 @@ def pixels(k, rows=3, cols=4):
     return (1000 + i + 10 * j + 100 * k).astype(np.uint16)
 
 
-def series(folder, uid, desc, positions, *, names=None, shuffle_seed=1, size=(3, 4), **kw):
+def series(folder, uid, desc, positions, *, names=None, shuffle_seed=1, size=(3, 4), values=None, **kw):
     folder.mkdir(parents=True, exist_ok=True)
     order = list(range(len(positions)))
     random.Random(shuffle_seed).shuffle(order)
     for n, k in enumerate(order):
         name = names(n) if names else f"IM{n:04d}.dcm"
         # InstanceNumber deliberately disagrees with the position order
-        slice_file(folder / name, uid, desc, k, positions[k], pixels(k, *size),
+        slice_file(folder / name, uid, desc, k, positions[k], (values or pixels)(k, *size),
                    number=len(positions) - k, **kw)
 
 
@@ -253,6 +256,19 @@ def main():
     # JPEG 2000 lossless (OpenJPEG through pylibjpeg-openjpeg, which needs 32x32 or more):
     # 32x32 pixels x 4 slices of the oblique geometry, value 1000 + i + 10 j + 100 k
     series(OUT / "jpeg2000", f"{ROOT}.15", "oblique JPEG 2000", even[:4], syntax=JPEG2000Lossless, size=(32, 32))
+    # stored types kept as they are (issue 20), the oblique geometry, 4x3 x 3 slices:
+    # uint16 with the identity rescale; uint16 with slope 1, intercept -1024 (read as
+    # int16); int16 (PixelRepresentation 1) stored 1000 + i + 10 j + 100 k - 1500, identity;
+    # uint8 stored i + 10 j + 50 k, identity; uint16 with intercept -1024 whose last
+    # slice holds 65535 (the shift does not fit int16: read as float32)
+    series(OUT / "identity_u16", f"{ROOT}.16", "uint16, identity", even[:3], rescale=(1, 0))
+    series(OUT / "shift_u16", f"{ROOT}.17", "uint16, intercept -1024", even[:3], rescale=(1, -1024))
+    series(OUT / "identity_i16", f"{ROOT}.18", "int16, identity", even[:3], rescale=(1, 0),
+           values=lambda k, rows, cols: (pixels(k, rows, cols).astype(np.int16) - 1500))
+    series(OUT / "identity_u8", f"{ROOT}.19", "uint8, identity", even[:3], rescale=(1, 0),
+           values=lambda k, rows, cols: (pixels(k, rows, cols) - 1000 - 50 * k).astype(np.uint8))
+    series(OUT / "shift_overflow", f"{ROOT}.20", "uint16, intercept -1024, 65535", even[:3], rescale=(1, -1024),
+           values=lambda k, rows, cols: pixels(k, rows, cols) if k < 2 else np.full((rows, cols), 65535, np.uint16))
     (OUT / "enhanced").mkdir(parents=True)
     enhanced_file(OUT / "enhanced" / "phantom_enhanced.dcm", f"{ROOT}.12")
     # a legacy multi-frame file (no per-frame positions): refused

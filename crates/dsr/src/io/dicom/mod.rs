@@ -14,7 +14,11 @@
 //!   (along the column direction), \[1\] between columns; the patient frame
 //!   LPS is turned into RAS+ (x and y negated), as for NRRD's LPS.
 //! * **Values**: stored values times RescaleSlope plus RescaleIntercept,
-//!   per slice, as `f32`.
+//!   per slice. Stored as the file's u8, u16 or i16 when every slice's
+//!   rescale is the identity; as `i16` when every slope is 1, every
+//!   intercept an integer and every rescaled value fits (typical CT:
+//!   intercept -1024), the shift done in integers; else as `f32` (see
+//!   [`super::rescale`]). The values are those of the `f32` formula either way.
 //! * **Refused**, naming the files: uneven slice spacing (more than 1% of
 //!   the spacing), missing slices, mixed sizes, orientations or pixel
 //!   spacings, two slices at one position, colour images, legacy multi-frame
@@ -28,11 +32,13 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use dicom_object::DefaultDicomObject;
-use dicom_pixeldata::{ConvertOptions, ModalityLutOption, PixelDecoder};
+use dicom_pixeldata::{ConvertOptions, ModalityLutOption, PixelDecoder, PixelRepresentation};
 
 use header::SliceHeader;
 
+use super::rescale::Gather;
 use super::{check_volume_size, make_grid, Scalar};
+use crate::volume::Samples;
 use crate::{Error, Grid, Result};
 
 /// The transfer syntaxes whose pixel data dsr decodes (UID, name): the
@@ -227,9 +233,7 @@ pub fn read(path: &Path, series: Option<&str>, warnings: &mut Vec<String>) -> Re
     let dims = [first.columns, first.rows, stack.slices.len()];
     check_volume_size(&folder, dims, Scalar::F32, 2)?;
     let per_slice = dims[0] * dims[1];
-    let mut data = Vec::new();
-    data.try_reserve_exact(per_slice * dims[2])
-        .map_err(|_| Error::format(&folder, format!("cannot allocate a {}x{}x{} volume", dims[0], dims[1], dims[2])))?;
+    let mut data = Gather::new(per_slice * dims[2]);
     // a multi-frame file is opened once for all its frames in a row
     let mut open: Option<(&Path, DefaultDicomObject)> = None;
     for h in &stack.slices {
@@ -240,10 +244,11 @@ pub fn read(path: &Path, series: Option<&str>, warnings: &mut Vec<String>) -> Re
                 header::open_full(&h.path)?
             }
         };
-        data.extend(slice_values(h, &obj, per_slice)?);
+        let (stored, [slope, intercept]) = slice_values(h, &obj, per_slice)?;
+        data.push(stored, slope, intercept, &folder)?;
         open = Some((&h.path, obj));
     }
-    let mut grid = make_grid(&folder, dims, data, [1.0; 3], [0.0; 3])?;
+    let mut grid = make_grid(&folder, dims, data.finish(), [1.0; 3], [0.0; 3])?;
     grid.set_physical_from_index(stack.physical_from_index).map_err(|e| Error::format(&folder, e.to_string()))?;
     Ok(grid)
 }
@@ -267,8 +272,12 @@ fn check_transfer_syntax(h: &SliceHeader) -> Result<()> {
     ))
 }
 
-/// One slice's (or frame's) pixel values, rescaled, row by row (x fastest).
-fn slice_values(h: &SliceHeader, obj: &DefaultDicomObject, expected: usize) -> Result<Vec<f32>> {
+/// One slice's (or frame's) stored pixel values, row by row (x fastest),
+/// in their type (u8 for 8 bits allocated, u16 or i16 by
+/// PixelRepresentation for 16), with the RescaleSlope and RescaleIntercept
+/// still to apply; for another size, the values rescaled as `f32` with
+/// slope 1 and intercept 0.
+fn slice_values(h: &SliceHeader, obj: &DefaultDicomObject, expected: usize) -> Result<(Samples, [f64; 2])> {
     let cannot = |e: &dyn std::fmt::Display| {
         let what = match h.frame {
             Some(f) => format!("frame {}", f + 1),
@@ -281,16 +290,29 @@ fn slice_values(h: &SliceHeader, obj: &DefaultDicomObject, expected: usize) -> R
         None => obj.decode_pixel_data(),
     }
     .map_err(|e| cannot(&e))?;
+    // the stored values, with no modality LUT
     let options = ConvertOptions::new().with_modality_lut(ModalityLutOption::None);
-    let raw: Vec<f64> = decoded.to_vec_with_options(&options).map_err(|e| cannot(&e))?;
-    if raw.len() != expected {
+    let (values, rescale) = match (decoded.bits_allocated(), decoded.pixel_representation()) {
+        (8, _) => (Samples::U8(decoded.to_vec_with_options(&options).map_err(|e| cannot(&e))?), h.rescale),
+        (16, PixelRepresentation::Unsigned) => {
+            (Samples::U16(decoded.to_vec_with_options(&options).map_err(|e| cannot(&e))?), h.rescale)
+        }
+        (16, PixelRepresentation::Signed) => {
+            (Samples::I16(decoded.to_vec_with_options(&options).map_err(|e| cannot(&e))?), h.rescale)
+        }
+        _ => {
+            let raw: Vec<f64> = decoded.to_vec_with_options(&options).map_err(|e| cannot(&e))?;
+            let [slope, intercept] = h.rescale;
+            (Samples::F32(raw.into_iter().map(|v| (v * slope + intercept) as f32).collect()), [1.0, 0.0])
+        }
+    };
+    if values.len() != expected {
         return Err(Error::format(
             &h.path,
-            format!("the pixel data holds {} samples, Columns x Rows is {expected}", raw.len()),
+            format!("the pixel data holds {} samples, Columns x Rows is {expected}", values.len()),
         ));
     }
-    let [slope, intercept] = h.rescale;
-    Ok(raw.into_iter().map(|v| (v * slope + intercept) as f32).collect())
+    Ok((values, rescale))
 }
 
 #[cfg(test)]

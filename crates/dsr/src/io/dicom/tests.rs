@@ -219,3 +219,44 @@ fn a_legacy_multi_frame_file_is_refused_by_name() {
         "{e}"
     );
 }
+
+/// The 4x3x3 series of the oblique geometry written for issue 20, each
+/// with its stored type and rescale (`make_dicom_fixtures.py`).
+#[test]
+fn stored_types_are_kept_where_the_rescale_allows_with_the_f32_values() {
+    use crate::io::DType;
+    let stored = |i: usize, j: usize, k: usize| (1000 + i + 10 * j + 100 * k) as f64;
+    // (series, the grid's type, stored value, slope, intercept)
+    type Stored = Box<dyn Fn(usize, usize, usize) -> f64>;
+    let cases: [(&str, DType, Stored, f64, f64); 6] = [
+        ("identity_u16", DType::U16, Box::new(stored), 1.0, 0.0),
+        ("shift_u16", DType::I16, Box::new(stored), 1.0, -1024.0),
+        ("identity_i16", DType::I16, Box::new(move |i, j, k| stored(i, j, k) - 1500.0), 1.0, 0.0),
+        ("identity_u8", DType::U8, Box::new(|i, j, k| (i + 10 * j + 50 * k) as f64), 1.0, 0.0),
+        (
+            "shift_overflow",
+            DType::F32,
+            Box::new(move |i, j, k| if k < 2 { stored(i, j, k) } else { 65535.0 }),
+            1.0,
+            -1024.0,
+        ),
+        ("oblique", DType::F32, Box::new(stored), 2.0, -1024.0),
+    ];
+    for (name, dtype, value, slope, intercept) in cases {
+        let g = load(name, None).unwrap();
+        assert_eq!(g.dtype(), dtype, "{name}");
+        let [nx, ny, _] = g.dims();
+        let data = g.data();
+        for k in 0..3 {
+            for j in 0..ny {
+                for i in 0..nx {
+                    // what the f32 reader gave: stored * slope + intercept in f64, as f32
+                    let want = (value(i, j, k) * slope + intercept) as f32;
+                    assert_eq!(data[i + nx * (j + ny * k)], want, "{name} ({i}, {j}, {k})");
+                }
+            }
+        }
+        let p = g.physical_from_index().transform_point3(DVec3::new(3.0, 2.0, 2.0));
+        assert!((p - by_hand(3.0, 2.0, 2.0)).length() < 1e-5, "{name}: {p}");
+    }
+}
