@@ -29,10 +29,14 @@
 //! # Conventions
 //! * Samples of every type (8/16/32-bit signed and unsigned integers, `f32`,
 //!   `f64`; 64-bit integers for `.npy` and NIfTI) are read in the file's byte
-//!   order. u8, i16 and u16 samples of raw, `.npy`, NRRD, unscaled NIfTI and
-//!   binary VTK files stay in their type ([`crate::volume::Samples`]); every
-//!   other type and reader gives `f32` (integers up to 24 bits convert
-//!   exactly), and so does [`Grid::data`].
+//!   order. u8, i16 and u16 samples of raw, `.npy`, NRRD, unscaled NIfTI,
+//!   binary VTK, MRC (modes 0, 1, 6; signed bytes widened to i16), TIFF and
+//!   Zarr files stay in their type ([`crate::volume::Samples`]), and so do
+//!   those of a DICOM series whose rescale is the identity; a rescale of
+//!   slope 1 and an integer intercept (scaled NIfTI, DICOM) gives i16 when
+//!   every value fits. Every other type and reader gives `f32` (integers up
+//!   to 24 bits convert exactly), and so does [`Grid::data`]; the values
+//!   are the same whatever the stored type.
 //! * Grids are x-fastest (see [`crate::volume`]); a file's first axis is x.
 //! * Every error names the file ([`Error::Format`] or [`Error::Io`]); sizes are
 //!   checked against [`crate::limits`] before anything large is allocated, and
