@@ -467,8 +467,9 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let u16s = |v: [u16; 4]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
         let i16s = |v: [i16; 4]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
-        // (datatype, bitpix, stored, values as f64, slope, inter, the grid's type)
-        let cases: [(i16, i16, Vec<u8>, [f64; 4], f32, f32, DType); 10] = [
+        /// (datatype, bitpix, stored, values as f64, slope, inter, the grid's type)
+        type Case = (i16, i16, Vec<u8>, [f64; 4], f32, f32, DType);
+        let cases: [Case; 10] = [
             (512, 16, u16s([0, 1024, 4095, 3000]), [0.0, 1024.0, 4095.0, 3000.0], 1.0, -1024.0, DType::I16),
             (4, 16, i16s([-2000, 0, 3000, 32767]), [-2000.0, 0.0, 3000.0, 32767.0], 1.0, -1024.0, DType::I16),
             (2, 8, vec![0, 2, 4, 255], [0.0, 2.0, 4.0, 255.0], 1.0, -10.0, DType::I16),
