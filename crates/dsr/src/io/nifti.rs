@@ -14,7 +14,7 @@
 //!   unless the slope is 0 or not finite, which means "no scaling".
 //! * Stored type: unscaled u8, i16 and u16 samples as they are; scaled
 //!   integer samples with slope 1 and an integer intercept as `i16` when
-//!   every shifted value fits ([`super::rescale`]); the rest as `f32`. The
+//!   every shifted value fits (`io::rescale`); the rest as `f32`. The
 //!   values are the same either way.
 //! * Placement, in the NIfTI world frame (RAS+, millimetres as stored), in
 //!   nibabel's order (`get_best_affine`): the sform (`srow_x/y/z`, any affine,

@@ -18,7 +18,7 @@
 //!   rescale is the identity; as `i16` when every slope is 1, every
 //!   intercept an integer and every rescaled value fits (typical CT:
 //!   intercept -1024), the shift done in integers; else as `f32` (see
-//!   [`super::rescale`]). The values are those of the `f32` formula either way.
+//!   `io::rescale`). The values are those of the `f32` formula either way.
 //! * **Refused**, naming the files: uneven slice spacing (more than 1% of
 //!   the spacing), missing slices, mixed sizes, orientations or pixel
 //!   spacings, two slices at one position, colour images, legacy multi-frame
