@@ -4,6 +4,8 @@
 /// How the surface point is found inside a transverse cell.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
+// the hidden variant is a method the tests use, not a marker of more to come
+#[allow(clippy::manual_non_exhaustive)]
 pub enum Method {
     /// The paper's method (Jones 1997, section 3, equation (2)): the values at
     /// the ray's entry and exit points (bilinear on the cell facets), and a
