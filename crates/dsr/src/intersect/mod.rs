@@ -28,7 +28,7 @@ use std::ops::ControlFlow;
 
 use crate::math::Ray;
 pub use crossings::{crossings, Crossing, Crossings};
-pub use field::Field;
+pub use field::{Field, FLAT_BOUNDED_WALK_CELLS, FLAT_WALK_CELLS};
 pub use hit::{Hit, TraversalStats};
 pub use method::Method;
 pub use walk::{FirstCrossing, Search, Visitor};
