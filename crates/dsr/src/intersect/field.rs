@@ -95,7 +95,7 @@ impl<'a> Field<'a> {
     /// The walk over `[t0, t1]`, cell by cell when it spans fewer than
     /// `flat_cells` cells along the ray's main axis, else over the blocks.
     #[inline(always)]
-    fn walk_flat_below(&self, ray: &Ray, t0: f64, t1: f64, flat_cells: f64) -> HierWalk<'a> {
+    pub(crate) fn walk_flat_below(&self, ray: &Ray, t0: f64, t1: f64, flat_cells: f64) -> HierWalk<'a> {
         let cells = (t1 - t0) * ray.dir.abs().max_element();
         let blocks = if cells < flat_cells { None } else { self.blocks };
         HierWalk::from_clipped(ray, self.classes.cell_dims(), blocks, self.classes.iso(), t0, t1)

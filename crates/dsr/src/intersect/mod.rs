@@ -42,28 +42,27 @@ pub fn first_hit(
     method: Method,
     stats: &mut TraversalStats,
 ) -> Option<Hit> {
-    let mut search = Search::new(field, ray, method, stats);
-    let (t0, t1, entry) = field.walk_span(ray, t_min, t_max)?;
-    match search.walk(&mut field.walk_over(ray, t0, t1), &mut FirstCrossing::new(entry)) {
-        ControlFlow::Break(hit) => Some(hit),
-        ControlFlow::Continue(()) => None,
-    }
+    first_hit_walked_flat_below(field, ray, (t_min, t_max), method, stats, FLAT_WALK_CELLS)
 }
 
-/// As [`first_hit`], for `[t_min, t_max]` from a conservative bound of
-/// where the surfaces lie along the ray (the camera bound): the same hit,
-/// found with the walk suited to such spans ([`Field::walk_over_bounded`]).
-pub fn first_hit_bounded(
+/// [`first_hit`] over `span`, walking cell by cell a span shorter than
+/// `flat_cells` cells ([`FLAT_WALK_CELLS`] for any span; for one that a
+/// conservative bound of where the surfaces lie has cut to the data, as
+/// the camera bound does, [`FLAT_BOUNDED_WALK_CELLS`]: the same hit, found
+/// with the walk suited to the span). Out of line: inlined into the
+/// tracer's search it cost 3% more instructions per camera ray.
+#[inline(never)]
+pub(crate) fn first_hit_walked_flat_below(
     field: &Field,
     ray: &Ray,
-    t_min: f64,
-    t_max: f64,
+    span: (f64, f64),
     method: Method,
     stats: &mut TraversalStats,
+    flat_cells: f64,
 ) -> Option<Hit> {
     let mut search = Search::new(field, ray, method, stats);
-    let (t0, t1, entry) = field.walk_span(ray, t_min, t_max)?;
-    match search.walk(&mut field.walk_over_bounded(ray, t0, t1), &mut FirstCrossing::new(entry)) {
+    let (t0, t1, entry) = field.walk_span(ray, span.0, span.1)?;
+    match search.walk(&mut field.walk_flat_below(ray, t0, t1, flat_cells), &mut FirstCrossing::new(entry)) {
         ControlFlow::Break(hit) => Some(hit),
         ControlFlow::Continue(()) => None,
     }

@@ -32,7 +32,9 @@ use super::sampling;
 use super::shadow::{self, FastShadow};
 use super::stats::RenderStats;
 use super::FULL_SPAN;
-use crate::intersect::{first_hit, first_hit_bounded, Field, Hit, Search, TraversalStats};
+use crate::intersect::{
+    first_hit_walked_flat_below, Field, Hit, Search, TraversalStats, FLAT_BOUNDED_WALK_CELLS, FLAT_WALK_CELLS,
+};
 use crate::math::{DAffine3, DVec3, Ray};
 use crate::scene::slice::SliceHit;
 use crate::scene::{AmbientOcclusion, Light, ShadowMode};
@@ -274,12 +276,10 @@ impl<'p, 's> Tracer<'p, 's> {
             }
             if clips.is_empty() {
                 let r = ray.transformed(to_index);
-                let hit = if span == FULL_SPAN {
-                    first_hit(field, &r, t_min.max(span.0), t_best.min(span.1), method, &mut trav)
-                } else {
-                    first_hit_bounded(field, &r, t_min.max(span.0), t_best.min(span.1), method, &mut trav)
-                };
-                if let Some(hit) = hit {
+                // a span from the camera bound starts at the data
+                let flat = if span == FULL_SPAN { FLAT_WALK_CELLS } else { FLAT_BOUNDED_WALK_CELLS };
+                let span = (t_min.max(span.0), t_best.min(span.1));
+                if let Some(hit) = first_hit_walked_flat_below(field, &r, span, method, &mut trav, flat) {
                     t_best = hit.t;
                     best = Some((hit.t, Target::Surface(si, hit)));
                 }
