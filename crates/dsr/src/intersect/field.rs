@@ -14,8 +14,10 @@ use crate::volume::Grid;
 /// the flat walk, longer ones through empty space the blocks.
 pub const FLAT_WALK_CELLS: f64 = 16.0;
 
-/// [`FLAT_WALK_CELLS`] for spans already cut to the data by a bound
-/// ([`Field::walk_over_bounded`]).
+/// [`FLAT_WALK_CELLS`] for spans that a conservative bound of where the
+/// surfaces lie has already cut to the data (the camera bound,
+/// [`crate::render::camera_bound`]): the empty space in front is gone, so
+/// the blocks pay only on longer spans.
 pub const FLAT_BOUNDED_WALK_CELLS: f64 = 64.0;
 
 /// One surface's view of a grid: the samples, the cell classes for its
@@ -82,20 +84,10 @@ impl<'a> Field<'a> {
         self.walk_flat_below(ray, t0, t1, FLAT_WALK_CELLS)
     }
 
-    /// As [`Field::walk_over`], for a span that a conservative bound of
-    /// where the surfaces lie has already cut to the data (the camera
-    /// bound, [`crate::render::camera_bound`]): the empty space in front is
-    /// gone, so the blocks pay only on spans longer than
-    /// [`FLAT_BOUNDED_WALK_CELLS`].
-    #[inline(always)]
-    pub fn walk_over_bounded(&self, ray: &Ray, t0: f64, t1: f64) -> HierWalk<'a> {
-        self.walk_flat_below(ray, t0, t1, FLAT_BOUNDED_WALK_CELLS)
-    }
-
     /// The walk over `[t0, t1]`, cell by cell when it spans fewer than
     /// `flat_cells` cells along the ray's main axis, else over the blocks.
     #[inline(always)]
-    pub(crate) fn walk_flat_below(&self, ray: &Ray, t0: f64, t1: f64, flat_cells: f64) -> HierWalk<'a> {
+    pub fn walk_flat_below(&self, ray: &Ray, t0: f64, t1: f64, flat_cells: f64) -> HierWalk<'a> {
         let cells = (t1 - t0) * ray.dir.abs().max_element();
         let blocks = if cells < flat_cells { None } else { self.blocks };
         HierWalk::from_clipped(ray, self.classes.cell_dims(), blocks, self.classes.iso(), t0, t1)
