@@ -67,8 +67,7 @@ use std::path::Path;
 pub use dtype::{DType, Endian};
 pub use raw::RawDesc;
 pub(crate) use samples::{
-    check_native_volume_size, check_size, check_volume_size, make_grid, read_i8_as_i16, read_native, read_samples,
-    Scalar,
+    check_native_volume_size, check_size, check_volume_size, make_grid, read_native, read_samples, Scalar,
 };
 pub(crate) use stream::{
     check_gzip_holds, expect_end, is_gzip, open, read_error, skip_bytes, write_f32_le, write_maybe_gzip,

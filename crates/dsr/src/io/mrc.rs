@@ -49,7 +49,7 @@
 use std::io::{BufReader, Read};
 use std::path::Path;
 
-use super::{check_size, make_grid, read_i8_as_i16, read_native, read_samples, skip_bytes, Endian, Scalar};
+use super::{check_size, make_grid, read_native, read_samples, skip_bytes, Endian, Scalar};
 use crate::math::{DAffine3, DMat3, DVec3};
 use crate::volume::Samples;
 use crate::{Error, Grid, Result};
@@ -175,7 +175,7 @@ fn read(r: &mut impl Read, size: Size, path: &Path, warnings: &mut Vec<String>) 
             }
             Samples::F32(data)
         }
-        Scalar::I8 => Samples::I16(read_i8_as_i16(r, count, path)?),
+        // signed bytes widened to i16 there
         scalar => read_native(r, count, scalar, info.endian, path)?,
     };
     let data = permute(data, info.file_dims, info.axes);
@@ -343,7 +343,6 @@ fn placement(w: &Words<'_>, axes: [usize; 3], path: &Path, warnings: &mut Vec<St
 fn stored_bytes(info: &MrcInfo) -> usize {
     match info.scalar {
         _ if info.mode == 12 => 4,
-        Scalar::I8 => 2,
         s => s.stored_bytes(),
     }
 }

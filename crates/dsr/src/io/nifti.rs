@@ -43,8 +43,8 @@ use nifti::NiftiHeader;
 
 use super::rescale::{integer_shift, rescale};
 use super::{
-    check_native_volume_size, check_volume_size, make_grid, read_error, read_i8_as_i16, read_native, read_samples,
-    skip_bytes, Endian, Scalar,
+    check_native_volume_size, check_volume_size, make_grid, read_error, read_native, read_samples, skip_bytes, Endian,
+    Scalar,
 };
 use crate::math::{DAffine3, DMat3, DVec3};
 use crate::volume::Samples;
@@ -110,9 +110,6 @@ pub fn read(mut r: impl Read, path: &Path) -> Result<Grid> {
         // a shift of integer samples: read as stored, then into i16 if it fits
         Some((slope, inter)) if integer_shift(slope, inter).is_some() && info.scalar.stored_bytes() < 4 => {
             rescale(read_native(&mut r, count, info.scalar, info.endian, path)?, slope, inter)
-        }
-        Some((slope, inter)) if integer_shift(slope, inter).is_some() && info.scalar == Scalar::I8 => {
-            rescale(Samples::I16(read_i8_as_i16(&mut r, count, path)?), slope, inter)
         }
         Some((slope, inter)) => {
             let mut data = read_samples(&mut r, count, info.scalar, info.endian, path)?;

@@ -258,6 +258,13 @@ mod tests {
                 let g = load_volume(&p, Some(&desc)).unwrap();
                 let want: Vec<f32> = values.iter().map(|&v| v as f32).collect();
                 assert_eq!(g.data(), &want[..], "{dtype} {endian}");
+                // the types a grid keeps, i8 widened to i16, the rest f32
+                let stored = match dtype {
+                    DType::U8 | DType::U16 | DType::I16 => dtype,
+                    DType::I8 => DType::I16,
+                    _ => DType::F32,
+                };
+                assert_eq!(g.dtype(), stored, "{dtype} {endian}");
                 assert_eq!(g.dims(), [2, 3, 4]);
                 assert_eq!(g.spacing().to_array(), [1.0; 3]);
             }

@@ -43,7 +43,8 @@ impl Scalar {
     pub(crate) fn stored_bytes(self) -> usize {
         match self {
             Scalar::U8 => 1,
-            Scalar::U16 | Scalar::I16 => 2,
+            // i8 widened to i16 (a grid has no i8 storage)
+            Scalar::I8 | Scalar::U16 | Scalar::I16 => 2,
             _ => 4,
         }
     }
@@ -134,6 +135,7 @@ pub(crate) fn read_native(
         Scalar::U8 => Samples::U8(read_chunked(r, count, 1, path, |b, out| out.extend_from_slice(b))?),
         Scalar::I16 => Samples::I16(typed(r, count, path, endian, i16::from_le_bytes, i16::from_be_bytes)?),
         Scalar::U16 => Samples::U16(typed(r, count, path, endian, u16::from_le_bytes, u16::from_be_bytes)?),
+        Scalar::I8 => Samples::I16(read_i8_as_i16(r, count, path)?),
         _ => Samples::F32(read_samples(r, count, scalar, endian, path)?),
     })
 }
@@ -141,7 +143,7 @@ pub(crate) fn read_native(
 /// Reads exactly `count` signed bytes, widened to `i16` chunk by chunk (a
 /// grid has no `i8` storage; `i16` holds every value exactly in half the
 /// bytes of `f32`).
-pub(crate) fn read_i8_as_i16(r: &mut impl Read, count: usize, path: &Path) -> Result<Vec<i16>> {
+fn read_i8_as_i16(r: &mut impl Read, count: usize, path: &Path) -> Result<Vec<i16>> {
     read_chunked(r, count, 1, path, |b, out| out.extend(b.iter().map(|&v| i16::from(v as i8))))
 }
 
