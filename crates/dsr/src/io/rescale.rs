@@ -12,9 +12,10 @@
 //! Every shifted value is an integer well inside `f32`'s 24 bits, so the
 //! `i16` sample converts to the same `f32` the formula gives.
 
-use super::DType;
+use super::samples::{empty_samples, room_for};
+use super::Scalar;
 use crate::volume::{with_samples, Sample, Samples};
-use crate::{Error, Result};
+use crate::Result;
 use std::path::Path;
 
 /// The intercept as an integer when the rescale is a pure shift (slope 1,
@@ -87,10 +88,9 @@ impl Gather {
     /// [`Error::Format`] if the volume's buffer cannot be allocated.
     pub(crate) fn push(&mut self, slice: Samples, slope: f64, intercept: f64, path: &Path) -> Result<()> {
         let slice = rescale(slice, slope, intercept);
-        let cannot = |_| Error::format(path, format!("cannot allocate {} samples", self.total));
         let all = match self.samples.take() {
             Some(all) => all,
-            None => reserved(slice.dtype(), self.total).map_err(cannot)?,
+            None => empty_samples(Scalar::from(slice.dtype()), self.total, path)?,
         };
         self.samples = Some(match (all, slice) {
             (Samples::U8(mut a), Samples::U8(s)) => {
@@ -109,8 +109,7 @@ impl Gather {
                 let mut a = match all {
                     Samples::F32(a) => a,
                     other => {
-                        let mut wide = Vec::new();
-                        wide.try_reserve_exact(self.total).map_err(cannot)?;
+                        let mut wide = room_for(self.total, path)?;
                         with_samples!(&other, d => wide.extend(d.iter().map(|v| v.to_f32())));
                         wide
                     }
@@ -128,25 +127,10 @@ impl Gather {
     }
 }
 
-/// Empty samples of `dtype` (`f32` for a type a grid does not store) with
-/// room for `n`.
-fn reserved(dtype: DType, n: usize) -> std::result::Result<Samples, std::collections::TryReserveError> {
-    fn room<T>(n: usize) -> std::result::Result<Vec<T>, std::collections::TryReserveError> {
-        let mut v = Vec::new();
-        v.try_reserve_exact(n)?;
-        Ok(v)
-    }
-    Ok(match dtype {
-        DType::U8 => Samples::U8(room(n)?),
-        DType::I16 => Samples::I16(room(n)?),
-        DType::U16 => Samples::U16(room(n)?),
-        _ => Samples::F32(room(n)?),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::DType;
 
     #[test]
     fn rescale_keeps_identity_shifts_into_i16_and_falls_back_to_f32() {

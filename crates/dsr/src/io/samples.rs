@@ -147,6 +147,25 @@ fn read_i8_as_i16(r: &mut impl Read, count: usize, path: &Path) -> Result<Vec<i1
     read_chunked(r, count, 1, path, |b, out| out.extend(b.iter().map(|&v| i16::from(v as i8))))
 }
 
+/// An empty vector with room for `count` samples; "cannot allocate N
+/// samples", naming `path`, if there is none.
+pub(crate) fn room_for<T>(count: usize, path: &Path) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(count).map_err(|_| Error::format(path, format!("cannot allocate {count} samples")))?;
+    Ok(v)
+}
+
+/// Empty samples with room for `count` of `scalar`: in its own type for
+/// u8, i16 and u16, as `f32` for the others.
+pub(crate) fn empty_samples(scalar: Scalar, count: usize, path: &Path) -> Result<Samples> {
+    Ok(match scalar {
+        Scalar::U8 => Samples::U8(room_for(count, path)?),
+        Scalar::I16 => Samples::I16(room_for(count, path)?),
+        Scalar::U16 => Samples::U16(room_for(count, path)?),
+        _ => Samples::F32(room_for(count, path)?),
+    })
+}
+
 /// Reads exactly `count` samples of `size` bytes, handing the bytes to
 /// `decode` chunk by chunk, which appends the samples to the output.
 fn read_chunked<T>(
@@ -158,8 +177,7 @@ fn read_chunked<T>(
 ) -> Result<Vec<T>> {
     const CHUNK_SAMPLES: usize = 1 << 16;
     let expected = count as u128 * size as u128;
-    let mut out = Vec::new();
-    out.try_reserve_exact(count).map_err(|_| Error::format(path, format!("cannot allocate {count} samples")))?;
+    let mut out = room_for(count, path)?;
     let mut buf = vec![0u8; CHUNK_SAMPLES.min(count) * size];
     let mut found: u128 = 0;
     while out.len() < count {

@@ -36,6 +36,7 @@ use tiff::decoder::{Decoder, DecodingResult, Limits};
 use tiff::tags::Tag;
 use tiff::ColorType;
 
+use super::samples::empty_samples;
 use super::{check_native_volume_size, make_grid, Scalar};
 use crate::volume::Samples;
 use crate::{Error, Grid, Result};
@@ -116,24 +117,8 @@ fn page_kind(d: &mut Decoder<BufReader<std::fs::File>>, path: &Path, page: usize
     Ok(PageKind { width: w as usize, height: h as usize, scalar })
 }
 
-/// Empty samples for `count` samples of `scalar`: its own type for u8,
-/// i16 and u16, `f32` for the others.
-fn volume_for(scalar: Scalar, count: usize, path: &Path) -> Result<Samples> {
-    fn room<T>(count: usize, path: &Path) -> Result<Vec<T>> {
-        let mut v = Vec::new();
-        v.try_reserve_exact(count).map_err(|_| Error::format(path, format!("cannot allocate {count} samples")))?;
-        Ok(v)
-    }
-    Ok(match scalar {
-        Scalar::U8 => Samples::U8(room(count, path)?),
-        Scalar::I16 => Samples::I16(room(count, path)?),
-        Scalar::U16 => Samples::U16(room(count, path)?),
-        _ => Samples::F32(room(count, path)?),
-    })
-}
-
 /// Decodes the current page onto `out`: in its own type where `out` has
-/// it (see [`volume_for`]), else as `f32`.
+/// it (see [`empty_samples`]), else as `f32`.
 fn read_page(d: &mut Decoder<BufReader<std::fs::File>>, path: &Path, out: &mut Samples) -> Result<()> {
     let page = d.read_image().map_err(|e| tiff_error(path, e))?;
     match (out, page) {
@@ -192,7 +177,7 @@ pub fn read_file(path: &Path, warnings: &mut Vec<String>) -> Result<Grid> {
     let dims = [kind.width, kind.height, pages];
     check_native_volume_size(path, dims, kind.scalar, 1)?;
     let mut d = open(path)?.with_limits(limits(kind));
-    let mut data = volume_for(kind.scalar, dims.iter().product(), path)?;
+    let mut data = empty_samples(kind.scalar, dims.iter().product(), path)?;
     for page in 0..pages {
         if page > 0 {
             d.next_image().map_err(|e| tiff_error(path, e))?;
@@ -286,7 +271,7 @@ pub fn read_pattern(pattern: &Path, warnings: &mut Vec<String>) -> Result<Grid> 
     let resolution = [Tag::XResolution, Tag::YResolution].map(|t| rational(d.find_tag(t).ok().flatten()));
     let dims = [kind.width, kind.height, files.len()];
     check_native_volume_size(pattern, dims, kind.scalar, 1)?;
-    let mut data = volume_for(kind.scalar, dims.iter().product(), pattern)?;
+    let mut data = empty_samples(kind.scalar, dims.iter().product(), pattern)?;
     for file in &files {
         let mut d = open(file)?.with_limits(limits(kind));
         let this = page_kind(&mut d, file, 0)?;
