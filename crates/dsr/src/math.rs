@@ -66,6 +66,34 @@ pub fn clip_to_box(ray: &Ray, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> O
     (t0 <= t1).then_some((t0, t1))
 }
 
+/// The smaller of `a` and `b` (`b` if either is NaN): one instruction in
+/// the hot loops, where `f64::min` adds the NaN handling IEEE `minNum` asks for.
+#[inline(always)]
+pub fn min_of(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The larger of `a` and `b` (`b` if either is NaN); see [`min_of`].
+#[inline(always)]
+pub fn max_of(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `u` clamped into the unit cube, per axis, by [`min_of`] and [`max_of`]
+/// (a NaN component becomes 0, as with `DVec3::clamp`).
+#[inline(always)]
+pub fn clamp_unit(u: DVec3) -> DVec3 {
+    DVec3::new(min_of(max_of(u.x, 0.0), 1.0), min_of(max_of(u.y, 0.0), 1.0), min_of(max_of(u.z, 0.0), 1.0))
+}
+
 /// The eight corners of the box `[lo, hi]`, corner `i` taking `hi` on axis
 /// `a` where bit `a` of `i` is set.
 pub fn box_corners(lo: DVec3, hi: DVec3) -> [DVec3; 8] {

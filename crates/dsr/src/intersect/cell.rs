@@ -11,7 +11,7 @@
 //! the search would have, bit for bit.
 
 use super::method::Method;
-use crate::math::{DVec3, Ray};
+use crate::math::{clamp_unit, max_of, min_of, DVec3, Ray};
 use crate::traverse::CellSpan;
 use crate::volume::sample::trilinear;
 
@@ -186,10 +186,10 @@ fn along_ray(corners: &[f64; 8], span: &CellSpan, ray: &Ray, iso: f64, method: M
     let c = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
     let u0 = ray.origin + ray.dir * span.t_enter - c;
     let u1 = ray.origin + ray.dir * span.t_exit - c;
-    let fb = trilinear(corners, u1.clamp(DVec3::ZERO, DVec3::ONE)) - iso;
+    let fb = trilinear(corners, clamp_unit(u1)) - iso;
     match method {
         Method::Linear => {
-            let fa = entry.resolve(trilinear(corners, u0.clamp(DVec3::ZERO, DVec3::ONE)) - iso);
+            let fa = entry.resolve(trilinear(corners, clamp_unit(u0)) - iso);
             Along::Linear { fa, fb }
         }
         Method::Exact | Method::ExactWithoutReject => {
@@ -218,26 +218,6 @@ fn exact_cubic(corners: &[f64; 8], u0: DVec3, ray: &Ray, iso: f64, entry: Entry)
 /// coefficients and of the exact test's Horner evaluations (a few ulps of
 /// that sum each).
 const REJECT_MARGIN: f64 = 1e-12;
-
-/// The smaller of `a` and `b` (`b` if either is NaN).
-#[inline(always)]
-fn min_of(a: f64, b: f64) -> f64 {
-    if a < b {
-        a
-    } else {
-        b
-    }
-}
-
-/// The larger of `a` and `b` (`b` if either is NaN).
-#[inline(always)]
-fn max_of(a: f64, b: f64) -> f64 {
-    if a > b {
-        a
-    } else {
-        b
-    }
-}
 
 /// The paper's equation (2) as a fraction of the span: where the line through
 /// `(0, fa)` and `(1, fb)` crosses zero, if the span is transverse (one end

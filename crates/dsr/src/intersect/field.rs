@@ -5,7 +5,7 @@
 use super::cell::Entry;
 use crate::classify::{CellClasses, MinMaxBlocks};
 use crate::math::{clip_to_box, DVec3, Ray};
-use crate::traverse::HierWalk;
+use crate::traverse::{Dda, HierWalk};
 use crate::volume::Grid;
 
 /// Spans shorter than this many cells (along the ray's main axis) are
@@ -84,12 +84,31 @@ impl<'a> Field<'a> {
         self.walk_flat_below(ray, t0, t1, FLAT_WALK_CELLS)
     }
 
+    /// Whether a walk over `[t0, t1]` goes cell by cell: without blocks, or
+    /// over a span of fewer than `flat_cells` cells along the ray's main axis.
+    #[inline(always)]
+    pub fn walks_flat(&self, ray: &Ray, t0: f64, t1: f64, flat_cells: f64) -> bool {
+        self.blocks.is_none() || (t1 - t0) * ray.dir.abs().max_element() < flat_cells
+    }
+
     /// The walk over `[t0, t1]`, cell by cell when it spans fewer than
     /// `flat_cells` cells along the ray's main axis, else over the blocks.
     #[inline(always)]
     pub fn walk_flat_below(&self, ray: &Ray, t0: f64, t1: f64, flat_cells: f64) -> HierWalk<'a> {
-        let cells = (t1 - t0) * ray.dir.abs().max_element();
-        let blocks = if cells < flat_cells { None } else { self.blocks };
+        let blocks = if self.walks_flat(ray, t0, t1, flat_cells) { None } else { self.blocks };
         HierWalk::from_clipped(ray, self.classes.cell_dims(), blocks, self.classes.iso(), t0, t1)
+    }
+
+    /// The cell-by-cell walk over `[t0, t1]` (from [`Field::walk_span`]).
+    #[inline(always)]
+    pub fn cell_walk(&self, ray: &Ray, t0: f64, t1: f64) -> Dda {
+        Dda::from_clipped(ray, self.classes.cell_dims(), t0, t1)
+    }
+
+    /// The walk over `[t0, t1]` (from [`Field::walk_span`]) over the blocks,
+    /// if there are any.
+    #[inline(always)]
+    pub fn block_walk(&self, ray: &Ray, t0: f64, t1: f64) -> HierWalk<'a> {
+        HierWalk::from_clipped(ray, self.classes.cell_dims(), self.blocks, self.classes.iso(), t0, t1)
     }
 }

@@ -62,7 +62,7 @@ pub(crate) fn first_hit_walked_flat_below(
 ) -> Option<Hit> {
     let mut search = Search::new(field, ray, method, stats);
     let (t0, t1, entry) = field.walk_span(ray, span.0, span.1)?;
-    match search.walk(&mut field.walk_flat_below(ray, t0, t1, flat_cells), &mut FirstCrossing::new(entry)) {
+    match search.walk_between(t0, t1, flat_cells, &mut FirstCrossing::new(entry)) {
         ControlFlow::Break(hit) => Some(hit),
         ControlFlow::Continue(()) => None,
     }

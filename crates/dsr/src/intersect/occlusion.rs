@@ -30,6 +30,7 @@
 use std::ops::ControlFlow;
 
 use super::cell::Entry;
+use super::field::FLAT_WALK_CELLS;
 use super::walk::{FirstCrossing, Search, Visitor};
 use crate::traverse::CellSpan;
 
@@ -79,7 +80,7 @@ impl Search<'_> {
             return false;
         };
         let mut first = FirstCrossing::new(entry);
-        self.walk(&mut field.walk_over(self.ray, t0, t1), &mut first).is_break()
+        self.walk_between(t0, t1, FLAT_WALK_CELLS, &mut first).is_break()
             || first.entry.is_inside()
             || first.inside_at_no_data
     }
@@ -95,7 +96,7 @@ impl Search<'_> {
             return Scan::Empty;
         };
         let mut scan = Scanner { pending, entry: start, in_shell: own_surface, first: None, before: start };
-        if let ControlFlow::Break(verdict) = self.walk(&mut field.walk_over(self.ray, t0, t1), &mut scan) {
+        if let ControlFlow::Break(verdict) = self.walk_between(t0, t1, FLAT_WALK_CELLS, &mut scan) {
             return verdict;
         }
         if scan.in_shell && scan.entry.is_inside() {

@@ -21,8 +21,8 @@ use super::cell::{self, CellResult, Entry};
 use super::field::Field;
 use super::hit::{Hit, TraversalStats};
 use super::method::Method;
-use crate::math::{DVec3, Ray};
-use crate::traverse::{CellSpan, HierWalk, Step};
+use crate::math::{clamp_unit, DVec3, Ray};
+use crate::traverse::{CellSpan, HierWalk, Step, Walk};
 use crate::volume::sample::cell_corners;
 
 /// What a surface search along one ray through one field carries: the field,
@@ -79,9 +79,29 @@ impl<'a> Search<'a> {
         Some((self.field.walk_over(self.ray, t0, t1), entry))
     }
 
+    /// Runs the walk over `[t0, t1]` (from [`Field::walk_span`]) to its
+    /// end, or until `visitor` breaks: cell by cell when
+    /// [`Field::walks_flat`] says so for `flat_cells`, else over the blocks.
+    /// The same steps and verdicts either way, for the blocks' cells.
+    #[inline(always)]
+    pub fn walk_between<V: Visitor>(
+        &mut self,
+        t0: f64,
+        t1: f64,
+        flat_cells: f64,
+        visitor: &mut V,
+    ) -> ControlFlow<V::Break> {
+        let (field, ray) = (self.field, self.ray);
+        if field.walks_flat(ray, t0, t1, flat_cells) {
+            self.walk(&mut field.cell_walk(ray, t0, t1), visitor)
+        } else {
+            self.walk(&mut field.block_walk(ray, t0, t1), visitor)
+        }
+    }
+
     /// Runs `w` to its end, or until `visitor` breaks (see [`Visitor`]).
     #[inline(always)]
-    pub fn walk<V: Visitor>(&mut self, w: &mut HierWalk, visitor: &mut V) -> ControlFlow<V::Break> {
+    pub fn walk<W: Walk, V: Visitor>(&mut self, w: &mut W, visitor: &mut V) -> ControlFlow<V::Break> {
         let classes = self.field.classes;
         while let Some(step) = w.current() {
             match step {
@@ -153,7 +173,7 @@ impl<'a> Search<'a> {
     #[inline]
     pub fn hit_at(&self, cell: [usize; 3], t: f64, entering: bool) -> Hit {
         let c = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
-        let local = (self.ray.at(t) - c).clamp(DVec3::ZERO, DVec3::ONE);
+        let local = clamp_unit(self.ray.at(t) - c);
         Hit { t, cell, local, entering }
     }
 }

@@ -123,11 +123,13 @@ impl CameraBound {
                     for y in s.y0.max(y_band)..s.y1.min(y_band + rows) {
                         let row = (y - y_band) as usize * w;
                         let (x0, x1) = (row + s.x0 as usize, row + s.x1 as usize);
+                        // comparisons, not f32::min/max (no NaN here), so
+                        // that the loops vectorise
                         for v in &mut lo[x0..x1] {
-                            *v = v.min(s.lo);
+                            *v = if s.lo < *v { s.lo } else { *v };
                         }
                         for v in &mut hi[x0..x1] {
-                            *v = v.max(s.hi);
+                            *v = if s.hi > *v { s.hi } else { *v };
                         }
                     }
                 }

@@ -10,7 +10,7 @@
 //!
 //! Direction components equal to `+0.0` or `-0.0` never step along that axis.
 
-use crate::math::{clip_to_box, DVec3, Ray};
+use crate::math::{clip_to_box, max_of, min_of, DVec3, Ray};
 
 /// One cell along a ray and the ray-parameter interval inside it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -137,7 +137,7 @@ impl Dda {
         Some(CellSpan {
             cell: [self.cell[0] as usize, self.cell[1] as usize, self.cell[2] as usize],
             t_enter: self.t,
-            t_exit: t[0].min(t[1]).min(t[2]).min(self.t_end).max(self.t),
+            t_exit: max_of(min_of(min_of(t[0], t[1]), min_of(t[2], self.t_end)), self.t),
         })
     }
 
@@ -186,7 +186,7 @@ impl Dda {
                     if $c == limit[$a] {
                         true
                     } else {
-                        t = $tn.max(t);
+                        t = max_of($tn, t);
                         $b += bound_step[$a];
                         $tn = ($b - origin[$a]) * inv[$a];
                         false

@@ -23,6 +23,52 @@ pub enum Step {
     Cell(CellSpan),
 }
 
+/// A walk along a ray that yields [`Step`]s: the hierarchical
+/// [`HierWalk`], or a plain [`Dda`] over cells (a walk of a short span,
+/// where the blocks' setup costs more than the empty cells they would skip:
+/// every step is a [`Step::Cell`], and a search monomorphised for it has no
+/// block branches and no step state to copy).
+pub trait Walk {
+    /// The current step, or `None` when the walk is over.
+    fn current(&self) -> Option<Step>;
+    /// Moves to the next step.
+    fn advance(&mut self);
+    /// Advances past the current cell and the run of cells after it for
+    /// which `skip(cell)` holds (see [`HierWalk::advance_while`]); returns
+    /// the number of cells left behind.
+    fn advance_while(&mut self, skip: impl FnMut([i64; 3]) -> bool) -> u64;
+}
+
+impl Walk for HierWalk<'_> {
+    #[inline(always)]
+    fn current(&self) -> Option<Step> {
+        HierWalk::current(self)
+    }
+    #[inline(always)]
+    fn advance(&mut self) {
+        HierWalk::advance(self)
+    }
+    #[inline(always)]
+    fn advance_while(&mut self, skip: impl FnMut([i64; 3]) -> bool) -> u64 {
+        HierWalk::advance_while(self, skip)
+    }
+}
+
+impl Walk for Dda {
+    #[inline(always)]
+    fn current(&self) -> Option<Step> {
+        Dda::current(self).map(Step::Cell)
+    }
+    #[inline(always)]
+    fn advance(&mut self) {
+        Dda::advance(self)
+    }
+    #[inline(always)]
+    fn advance_while(&mut self, skip: impl FnMut([i64; 3]) -> bool) -> u64 {
+        Dda::advance_while(self, skip)
+    }
+}
+
 /// A resumable hierarchical walk along a ray (index space).
 #[derive(Clone, Debug)]
 pub struct HierWalk<'b> {

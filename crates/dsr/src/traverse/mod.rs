@@ -6,4 +6,4 @@ mod dda;
 mod macrocell;
 
 pub use dda::{CellSpan, Dda};
-pub use macrocell::{HierWalk, Step};
+pub use macrocell::{HierWalk, Step, Walk};
