@@ -41,7 +41,15 @@ impl Ray {
 /// the clipped interval is empty. Points on the box surface count as inside,
 /// so grazing rays along a face or edge are kept.
 pub fn clip_to_box(ray: &Ray, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
-    let (o, d) = (ray.origin.to_array(), ray.dir.to_array());
+    clip_to_box_inv(ray, ray.dir.recip(), lo, hi, t_min, t_max)
+}
+
+/// [`clip_to_box`] given `inv`, the reciprocal of the ray's direction (per
+/// axis, as `DVec3::recip` gives it), so that a walk that clips to several
+/// boxes and then sets up its DDA divides once.
+#[inline(always)]
+pub fn clip_to_box_inv(ray: &Ray, inv: DVec3, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> Option<(f64, f64)> {
+    let (o, d, inv) = (ray.origin.to_array(), ray.dir.to_array(), inv.to_array());
     let (lo, hi) = (lo.to_array(), hi.to_array());
     let (mut t0, mut t1) = (t_min, t_max);
     for a in 0..3 {
@@ -51,8 +59,7 @@ pub fn clip_to_box(ray: &Ray, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> O
             }
             continue;
         }
-        let inv = 1.0 / d[a];
-        let (ta, tb) = ((lo[a] - o[a]) * inv, (hi[a] - o[a]) * inv);
+        let (ta, tb) = ((lo[a] - o[a]) * inv[a], (hi[a] - o[a]) * inv[a]);
         let (near, far) = if ta > tb { (tb, ta) } else { (ta, tb) };
         // comparisons, not f64::max/min: a NaN bound (a subnormal direction
         // from a point on the plane) constrains nothing

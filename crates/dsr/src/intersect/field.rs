@@ -4,7 +4,7 @@
 
 use super::cell::Entry;
 use crate::classify::{CellClasses, MinMaxBlocks};
-use crate::math::{clip_to_box, DVec3, Ray};
+use crate::math::{clip_to_box_inv, DVec3, Ray};
 use crate::traverse::{Dda, HierWalk};
 use crate::volume::Grid;
 
@@ -41,8 +41,9 @@ impl<'a> Field<'a> {
     /// where the ray enters the active box: if it crossed part of the grid
     /// before, that part was empty, so it enters from outside. Without
     /// blocks, the part inside the grid's box. `None`: nothing to walk.
+    /// `inv` is the reciprocal of the ray's direction (`ray.dir.recip()`).
     #[inline(always)]
-    pub fn walk_span(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, f64, Entry)> {
+    pub fn walk_span(&self, ray: &Ray, inv: DVec3, t_min: f64, t_max: f64) -> Option<(f64, f64, Entry)> {
         let cd = self.classes.cell_dims();
         let grid_hi = DVec3::new(cd[0] as f64, cd[1] as f64, cd[2] as f64);
         if cd.contains(&0) {
@@ -50,17 +51,17 @@ impl<'a> Field<'a> {
         }
         match self.blocks {
             None => {
-                let (t0, t1) = clip_to_box(ray, DVec3::ZERO, grid_hi, t_min, t_max)?;
+                let (t0, t1) = clip_to_box_inv(ray, inv, DVec3::ZERO, grid_hi, t_min, t_max)?;
                 Some((t0, t1, Entry::Unknown))
             }
             Some(_) => {
                 // the active box lies inside the grid's box
                 let [lo, hi] = self.active?;
-                let (t0, t1) = clip_to_box(ray, lo, hi, t_min, t_max)?;
+                let (t0, t1) = clip_to_box_inv(ray, inv, lo, hi, t_min, t_max)?;
                 // entering the active box after crossing part of the grid
                 // means having crossed empty blocks only
                 let entry = if t0 > t_min {
-                    match clip_to_box(ray, DVec3::ZERO, grid_hi, t_min, t_max) {
+                    match clip_to_box_inv(ray, inv, DVec3::ZERO, grid_hi, t_min, t_max) {
                         Some((t_grid, _)) if t0 > t_grid => Entry::Outside,
                         _ => Entry::Unknown,
                     }
@@ -99,10 +100,12 @@ impl<'a> Field<'a> {
         HierWalk::from_clipped(ray, self.classes.cell_dims(), blocks, self.classes.iso(), t0, t1)
     }
 
-    /// The cell-by-cell walk over `[t0, t1]` (from [`Field::walk_span`]).
+    /// The cell-by-cell walk over `[t0, t1]` (from [`Field::walk_span`]),
+    /// `inv` the reciprocal of the ray's direction.
     #[inline(always)]
-    pub fn cell_walk(&self, ray: &Ray, t0: f64, t1: f64) -> Dda {
-        Dda::from_clipped(ray, self.classes.cell_dims(), t0, t1)
+    pub fn cell_walk(&self, ray: &Ray, inv: DVec3, t0: f64, t1: f64) -> Dda {
+        let cd = self.classes.cell_dims().map(|n| n as i64);
+        Dda::in_box(ray, inv, [0; 3], cd, 1.0, t0, t1)
     }
 
     /// The walk over `[t0, t1]` (from [`Field::walk_span`]) over the blocks,

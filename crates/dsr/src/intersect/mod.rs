@@ -61,7 +61,7 @@ pub(crate) fn first_hit_walked_flat_below(
     flat_cells: f64,
 ) -> Option<Hit> {
     let mut search = Search::new(field, ray, method, stats);
-    let (t0, t1, entry) = field.walk_span(ray, span.0, span.1)?;
+    let (t0, t1, entry) = field.walk_span(ray, search.inv, span.0, span.1)?;
     match search.walk_between(t0, t1, flat_cells, &mut FirstCrossing::new(entry)) {
         ControlFlow::Break(hit) => Some(hit),
         ControlFlow::Continue(()) => None,

@@ -76,7 +76,7 @@ impl Search<'_> {
     /// `[t_min, t_max]`, or the ray ends inside the solid.
     pub fn blocked(&mut self, t_min: f64, t_max: f64) -> bool {
         let field = self.field;
-        let Some((t0, t1, entry)) = field.walk_span(self.ray, t_min, t_max) else {
+        let Some((t0, t1, entry)) = field.walk_span(self.ray, self.inv, t_min, t_max) else {
             return false;
         };
         let mut first = FirstCrossing::new(entry);
@@ -92,7 +92,7 @@ impl Search<'_> {
     pub fn scan(&mut self, t_min: f64, t_max: f64, own_surface: bool, pending: &mut Vec<Pending>) -> Scan {
         pending.clear();
         let field = self.field;
-        let Some((t0, t1, start)) = field.walk_span(self.ray, t_min, t_max) else {
+        let Some((t0, t1, start)) = field.walk_span(self.ray, self.inv, t_min, t_max) else {
             return Scan::Empty;
         };
         let mut scan = Scanner { pending, entry: start, in_shell: own_surface, first: None, before: start };

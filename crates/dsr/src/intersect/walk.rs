@@ -37,6 +37,9 @@ pub struct Search<'a> {
     pub method: Method,
     /// Work counters, added to.
     pub stats: &'a mut TraversalStats,
+    /// The reciprocal of the ray's direction, per axis (`ray.dir.recip()`),
+    /// computed once for the clips and the DDA.
+    pub inv: DVec3,
 }
 
 /// What a walk asks of its user at each step. Each hook returns
@@ -67,7 +70,7 @@ impl<'a> Search<'a> {
     /// A search along `ray` (index space) through `field` by `method`, adding to `stats`.
     #[inline(always)]
     pub fn new(field: &'a Field<'a>, ray: &'a Ray, method: Method, stats: &'a mut TraversalStats) -> Self {
-        Search { field, ray, method, stats }
+        Search { field, ray, method, stats, inv: ray.dir.recip() }
     }
 
     /// The walk along the ray over `[t_min, t_max]` ([`Field::walk_span`]),
@@ -75,7 +78,7 @@ impl<'a> Search<'a> {
     /// nothing to walk.
     #[inline(always)]
     pub fn start(&self, t_min: f64, t_max: f64) -> Option<(HierWalk<'a>, Entry)> {
-        let (t0, t1, entry) = self.field.walk_span(self.ray, t_min, t_max)?;
+        let (t0, t1, entry) = self.field.walk_span(self.ray, self.inv, t_min, t_max)?;
         Some((self.field.walk_over(self.ray, t0, t1), entry))
     }
 
@@ -93,7 +96,7 @@ impl<'a> Search<'a> {
     ) -> ControlFlow<V::Break> {
         let (field, ray) = (self.field, self.ray);
         if field.walks_flat(ray, t0, t1, flat_cells) {
-            self.walk(&mut field.cell_walk(ray, t0, t1), visitor)
+            self.walk(&mut field.cell_walk(ray, self.inv, t0, t1), visitor)
         } else {
             self.walk(&mut field.block_walk(ray, t0, t1), visitor)
         }
