@@ -249,32 +249,28 @@ pub struct Cubic {
 
 impl Cubic {
     /// The trilinear interpolant of `corners`, minus `iso`, along
-    /// `u(s) = u0 + s * du` (local coordinates).
+    /// `u(s) = u0 + s * du` (local coordinates): the nested lerps of
+    /// [`trilinear`] carried out on polynomials in `s` (linear along x,
+    /// quadratic after y, cubic after z), some 50 flops.
     #[inline]
-    #[allow(clippy::needless_range_loop)] // the bits index corners and weights alike
     pub fn along_ray(corners: &[f64; 8], u0: DVec3, du: DVec3, iso: f64) -> Self {
-        // weights of the low and high corner along each axis, as (constant, slope)
-        let w = |u: f64, d: f64| [(1.0 - u, -d), (u, d)];
-        let (wx, wy, wz) = (w(u0.x, du.x), w(u0.y, du.y), w(u0.z, du.z));
-        let mut coef = [0.0; 4];
-        for zb in 0..2 {
-            for yb in 0..2 {
-                let (a, b) = (wy[yb], wz[zb]);
-                // quadratic q0 + q1 s + q2 s²
-                let (q0, q1, q2) = (a.0 * b.0, a.0 * b.1 + a.1 * b.0, a.1 * b.1);
-                let base = (yb << 1) | (zb << 2);
-                let (v0, v1) = (corners[base], corners[base | 1]);
-                // linear in x: l0 + l1 s
-                let l0 = v0 * wx[0].0 + v1 * wx[1].0;
-                let l1 = v0 * wx[0].1 + v1 * wx[1].1;
-                coef[3] += l0 * q0;
-                coef[2] += l0 * q1 + l1 * q0;
-                coef[1] += l0 * q2 + l1 * q1;
-                coef[0] += l1 * q2;
-            }
-        }
-        coef[3] -= iso;
-        Cubic { coef }
+        let v = corners;
+        // along x, the four edges: e(s) = e0 + e1 s
+        let edge = |a: f64, b: f64| {
+            let d = b - a;
+            (a + d * u0.x, d * du.x)
+        };
+        let (e00, e10, e01, e11) = (edge(v[0], v[1]), edge(v[2], v[3]), edge(v[4], v[5]), edge(v[6], v[7]));
+        // along y: q(s) = e_lo + (e_hi - e_lo)(u0.y + du.y s), a quadratic
+        let face = |lo: (f64, f64), hi: (f64, f64)| {
+            let (d0, d1) = (hi.0 - lo.0, hi.1 - lo.1);
+            (lo.0 + d0 * u0.y, lo.1 + d0 * du.y + d1 * u0.y, d1 * du.y)
+        };
+        let (q0, q1) = (face(e00, e10), face(e01, e11));
+        // along z: the cubic q0 + (q1 - q0)(u0.z + du.z s)
+        let (d0, d1, d2) = (q1.0 - q0.0, q1.1 - q0.1, q1.2 - q0.2);
+        let (z0, z1) = (u0.z, du.z);
+        Cubic { coef: [d2 * z1, q0.2 + d2 * z0 + d1 * z1, q0.1 + d1 * z0 + d0 * z1, q0.0 + d0 * z0 - iso] }
     }
 
     /// The value at `s` (Horner).
