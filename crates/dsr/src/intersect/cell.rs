@@ -385,16 +385,23 @@ impl Cubic {
         }
     }
 
-    /// Illinois-modified regula falsi on a bracket `f(lo) f(hi) <= 0`.
+    /// Safeguarded Newton on a bracket `f(lo) f(hi) <= 0` of a monotone
+    /// piece, from the secant's guess: each step's value shrinks the
+    /// bracket, a step that would leave it bisects instead, and once a step
+    /// is shorter than half of `tol` a probe half a `tol` beyond it closes
+    /// the bracket to within `tol`. The result is an end of a bracket at
+    /// most `tol` wide, so within `tol` of the root, as with the regula
+    /// falsi this replaced, in about half the evaluations.
     fn refine(&self, mut lo: f64, mut hi: f64, mut f_lo: f64, mut f_hi: f64, tol: f64) -> f64 {
-        let mut side = 0i8;
+        let [a, b, c, _] = self.coef;
+        let (a3, b2) = (3.0 * a, 2.0 * b);
+        let mut s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        if !(s > lo && s < hi) {
+            s = 0.5 * (lo + hi);
+        }
         for _ in 0..64 {
             if hi - lo <= tol {
                 break;
-            }
-            let mut s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-            if !(s > lo && s < hi) {
-                s = 0.5 * (lo + hi);
             }
             let f = self.eval(s);
             if f == 0.0 {
@@ -403,18 +410,25 @@ impl Cubic {
             if inside(f) == inside(f_lo) {
                 lo = s;
                 f_lo = f;
-                if side == -1 {
-                    f_hi *= 0.5;
-                }
-                side = -1;
             } else {
                 hi = s;
                 f_hi = f;
-                if side == 1 {
-                    f_lo *= 0.5;
-                }
-                side = 1;
             }
+            // Newton from s, which is now an end of the bracket
+            let n = s - f / ((a3 * s + b2) * s + c);
+            s = if !(n > lo && n < hi) {
+                // outside, or no slope: bisect
+                0.5 * (lo + hi)
+            } else if (n - s).abs() < 0.5 * tol {
+                // converged: probe just past n, away from s
+                if n > s {
+                    min_of(n + 0.5 * tol, hi)
+                } else {
+                    max_of(n - 0.5 * tol, lo)
+                }
+            } else {
+                n
+            };
         }
         // the end of the bracket nearer zero
         if f_lo.abs() <= f_hi.abs() {
