@@ -156,11 +156,12 @@ pub(crate) fn room_for<T>(count: usize, path: &Path) -> Result<Vec<T>> {
 }
 
 /// Empty samples with room for `count` of `scalar`: in its own type for
-/// u8, i16 and u16, as `f32` for the others.
+/// u8, i16 and u16, i8 as i16 (as [`Scalar::stored_bytes`] counts it), as
+/// `f32` for the others.
 pub(crate) fn empty_samples(scalar: Scalar, count: usize, path: &Path) -> Result<Samples> {
     Ok(match scalar {
         Scalar::U8 => Samples::U8(room_for(count, path)?),
-        Scalar::I16 => Samples::I16(room_for(count, path)?),
+        Scalar::I8 | Scalar::I16 => Samples::I16(room_for(count, path)?),
         Scalar::U16 => Samples::U16(room_for(count, path)?),
         _ => Samples::F32(room_for(count, path)?),
     })

@@ -12,7 +12,8 @@
 //!   integers (signed or unsigned, `SampleFormat`) or 32/64-bit floats, all
 //!   of the same size and type as the first; RGB, palette and images with
 //!   alpha are refused (convert them to one channel first). u8, i16 and
-//!   u16 pages are kept in their type, page by page, the others as `f32`.
+//!   u16 pages are kept in their type, page by page, i8 pages as i16, the
+//!   others as `f32`.
 //! * Voxel size from OME-XML in the first page's `ImageDescription`:
 //!   `PhysicalSizeX/Y/Z` of the first `Pixels`, converted to micrometres
 //!   from their `PhysicalSize*Unit` (µm when absent; nm, mm, cm, m, Å are
@@ -124,6 +125,7 @@ fn read_page(d: &mut Decoder<BufReader<std::fs::File>>, path: &Path, out: &mut S
     match (out, page) {
         (Samples::U8(o), DecodingResult::U8(v)) => o.extend_from_slice(&v),
         (Samples::I16(o), DecodingResult::I16(v)) => o.extend_from_slice(&v),
+        (Samples::I16(o), DecodingResult::I8(v)) => o.extend(v.iter().map(|&x| i16::from(x))),
         (Samples::U16(o), DecodingResult::U16(v)) => o.extend_from_slice(&v),
         (Samples::F32(o), page) => extend_f32(o, page),
         // every page was checked to have the first page's type
@@ -470,6 +472,29 @@ mod tests {
             assert_eq!(g.dtype(), dtype, "{name}");
             check_field(&g, offset, scale);
         }
+    }
+
+    /// i8 pages are stored as i16 (what the memory check counts for
+    /// them), with their values, negative ones included.
+    #[test]
+    fn i8_pages_are_kept_as_i16() {
+        use tiff::encoder::{colortype::GrayI8, TiffEncoder};
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("i8.tif");
+        let (w, h, pages) = (3u32, 2u32, 2usize);
+        let value = |i: usize| (i as i8).wrapping_mul(37).wrapping_sub(100);
+        {
+            let mut enc = TiffEncoder::new(std::fs::File::create(&p).unwrap()).unwrap();
+            for k in 0..pages {
+                let page: Vec<i8> = (0..(w * h) as usize).map(|i| value(i + k * 6)).collect();
+                enc.write_image::<GrayI8>(w, h, &page).unwrap();
+            }
+        }
+        let g = load(&p).0.unwrap();
+        assert_eq!((g.dims(), g.dtype()), ([3, 2, 2], crate::io::DType::I16));
+        let want: Vec<f32> = (0..12).map(|i| value(i) as f32).collect();
+        assert!(want.iter().any(|&v| v < 0.0));
+        assert_eq!(g.data().to_vec(), want);
     }
 
     #[test]
