@@ -558,13 +558,8 @@ mod tests {
 
     /// The span of the line `o + t d` in the unit cell at `cell` (slabs), if any.
     fn clip(cell: [usize; 3], o: DVec3, d: DVec3) -> Option<CellSpan> {
-        let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-        for a in 0..3 {
-            let (lo, hi) = (cell[a] as f64, cell[a] as f64 + 1.0);
-            let (ta, tb) = ((lo - o[a]) / d[a], (hi - o[a]) / d[a]);
-            t0 = t0.max(ta.min(tb));
-            t1 = t1.min(ta.max(tb));
-        }
+        let lo = DVec3::new(cell[0] as f64, cell[1] as f64, cell[2] as f64);
+        let (t0, t1) = crate::math::clip_to_box(&Ray::new(o, d), lo, lo + 1.0, f64::NEG_INFINITY, f64::INFINITY)?;
         (t0 < t1).then_some(CellSpan { cell, t_enter: t0, t_exit: t1 })
     }
 
@@ -574,7 +569,7 @@ mod tests {
         let c = DVec3::new(span.cell[0] as f64, span.cell[1] as f64, span.cell[2] as f64);
         let u0 = r.origin + r.dir * span.t_enter - c;
         let u1 = r.origin + r.dir * span.t_exit - c;
-        let fb = trilinear(v, u1.clamp(DVec3::ZERO, DVec3::ONE)) - iso;
+        let fb = trilinear(v, clamp_unit(u1)) - iso;
         let rejected = matches!(along_ray(v, span, r, iso, Method::Exact, entry), Along::Rejected { .. });
         let (cubic, f0) = exact_cubic(v, u0, r, iso, entry);
         (rejected, cubic.first_root(0.0, span.t_exit - span.t_enter, f0, fb, EXACT_TOLERANCE_CELLS))
