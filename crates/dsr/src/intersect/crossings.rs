@@ -73,8 +73,8 @@ pub fn crossings<'a>(
 impl<'a> Search<'a> {
     /// Every crossing along this search's ray with `t` in `[t_min, t_max]`.
     pub fn crossings(self, t_min: f64, t_max: f64) -> Crossings<'a> {
-        let (walk, entry) = match self.field.walk_span(self.ray, self.ray.dir.recip(), t_min, t_max) {
-            Some((t0, t1, entry)) => (Some(self.field.walk_over(self.ray, t0, t1)), entry),
+        let (walk, entry) = match self.field.walk_span(self.ray, self.inv, t_min, t_max) {
+            Some((t0, t1, entry)) => (Some(self.field.walk_over(self.ray, self.inv, t0, t1)), entry),
             None => (None, Entry::Unknown),
         };
         let visitor = AllCrossings { entry, kept: [None; 2], next: 2, resume_past: false };

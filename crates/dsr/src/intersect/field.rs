@@ -74,15 +74,17 @@ impl<'a> Field<'a> {
     }
 
     /// The hierarchical walk over `[t0, t1]` from [`Field::walk_span`],
-    /// built where the caller binds it (a walk is a few hundred bytes, and
-    /// moving it out of an `Option` cost a copy per ray).
+    /// `inv` the reciprocal of the ray's direction, built where the caller
+    /// binds it (a walk is a few hundred bytes, and moving it out of an
+    /// `Option` cost a copy per ray).
     ///
     /// A span shorter than [`FLAT_WALK_CELLS`] is walked cell by cell,
     /// without the blocks: there the blocks' setup costs more than the
     /// empty cells they would skip.
     #[inline(always)]
-    pub fn walk_over(&self, ray: &Ray, t0: f64, t1: f64) -> HierWalk<'a> {
-        self.walk_flat_below(ray, t0, t1, FLAT_WALK_CELLS)
+    pub fn walk_over(&self, ray: &Ray, inv: DVec3, t0: f64, t1: f64) -> HierWalk<'a> {
+        let blocks = if self.walks_flat(ray, t0, t1, FLAT_WALK_CELLS) { None } else { self.blocks };
+        HierWalk::from_clipped(ray, inv, self.classes.cell_dims(), blocks, self.classes.iso(), t0, t1)
     }
 
     /// Whether a walk over `[t0, t1]` goes cell by cell: without blocks, or
@@ -92,26 +94,17 @@ impl<'a> Field<'a> {
         self.blocks.is_none() || (t1 - t0) * ray.dir.abs().max_element() < flat_cells
     }
 
-    /// The walk over `[t0, t1]`, cell by cell when it spans fewer than
-    /// `flat_cells` cells along the ray's main axis, else over the blocks.
-    #[inline(always)]
-    pub fn walk_flat_below(&self, ray: &Ray, t0: f64, t1: f64, flat_cells: f64) -> HierWalk<'a> {
-        let blocks = if self.walks_flat(ray, t0, t1, flat_cells) { None } else { self.blocks };
-        HierWalk::from_clipped(ray, self.classes.cell_dims(), blocks, self.classes.iso(), t0, t1)
-    }
-
     /// The cell-by-cell walk over `[t0, t1]` (from [`Field::walk_span`]),
     /// `inv` the reciprocal of the ray's direction.
     #[inline(always)]
     pub fn cell_walk(&self, ray: &Ray, inv: DVec3, t0: f64, t1: f64) -> Dda {
-        let cd = self.classes.cell_dims().map(|n| n as i64);
-        Dda::in_box(ray, inv, [0; 3], cd, 1.0, t0, t1)
+        Dda::from_clipped(ray, inv, self.classes.cell_dims(), t0, t1)
     }
 
     /// The walk over `[t0, t1]` (from [`Field::walk_span`]) over the blocks,
-    /// if there are any.
+    /// if there are any, `inv` the reciprocal of the ray's direction.
     #[inline(always)]
-    pub fn block_walk(&self, ray: &Ray, t0: f64, t1: f64) -> HierWalk<'a> {
-        HierWalk::from_clipped(ray, self.classes.cell_dims(), self.blocks, self.classes.iso(), t0, t1)
+    pub fn block_walk(&self, ray: &Ray, inv: DVec3, t0: f64, t1: f64) -> HierWalk<'a> {
+        HierWalk::from_clipped(ray, inv, self.classes.cell_dims(), self.blocks, self.classes.iso(), t0, t1)
     }
 }

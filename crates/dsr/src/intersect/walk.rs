@@ -79,7 +79,7 @@ impl<'a> Search<'a> {
     #[inline(always)]
     pub fn start(&self, t_min: f64, t_max: f64) -> Option<(HierWalk<'a>, Entry)> {
         let (t0, t1, entry) = self.field.walk_span(self.ray, self.inv, t_min, t_max)?;
-        Some((self.field.walk_over(self.ray, t0, t1), entry))
+        Some((self.field.walk_over(self.ray, self.inv, t0, t1), entry))
     }
 
     /// Runs the walk over `[t0, t1]` (from [`Field::walk_span`]) to its
@@ -98,7 +98,7 @@ impl<'a> Search<'a> {
         if field.walks_flat(ray, t0, t1, flat_cells) {
             self.walk(&mut field.cell_walk(ray, self.inv, t0, t1), visitor)
         } else {
-            self.walk(&mut field.block_walk(ray, t0, t1), visitor)
+            self.walk(&mut field.block_walk(ray, self.inv, t0, t1), visitor)
         }
     }
 

@@ -10,7 +10,7 @@
 //!
 //! Direction components equal to `+0.0` or `-0.0` never step along that axis.
 
-use crate::math::{clip_to_box, max_of, min_of, DVec3, Ray};
+use crate::math::{clip_to_box_inv, max_of, min_of, DVec3, Ray};
 
 /// One cell along a ray and the ray-parameter interval inside it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,16 +57,19 @@ impl Dda {
             return None;
         }
         let hi = DVec3::new(cell_dims[0] as f64, cell_dims[1] as f64, cell_dims[2] as f64);
-        let (t0, t1) = clip_to_box(ray, DVec3::ZERO, hi, t_min, t_max)?;
-        Some(Self::from_clipped(ray, cell_dims, t0, t1))
+        let inv = ray.dir.recip();
+        let (t0, t1) = clip_to_box_inv(ray, inv, DVec3::ZERO, hi, t_min, t_max)?;
+        Some(Self::from_clipped(ray, inv, cell_dims, t0, t1))
     }
 
     /// As [`Dda::new`] for an interval `[t0, t1]` already inside the grid
-    /// box (no clipping); `cell_dims` must have no zero.
-    pub fn from_clipped(ray: &Ray, cell_dims: [usize; 3], t0: f64, t1: f64) -> Self {
+    /// box (no clipping), `inv` the reciprocal of the ray's direction
+    /// (`ray.dir.recip()`); `cell_dims` must have no zero.
+    #[inline(always)]
+    pub fn from_clipped(ray: &Ray, inv: DVec3, cell_dims: [usize; 3], t0: f64, t1: f64) -> Self {
         debug_assert!(!cell_dims.contains(&0));
         let hi = cell_dims.map(|n| n as i64);
-        Self::in_box(ray, ray.dir.recip(), [0; 3], hi, 1.0, t0, t1)
+        Self::in_box(ray, inv, [0; 3], hi, 1.0, t0, t1)
     }
 
     /// A walk over the cells `lo..hi` (per axis, exclusive `hi`) of a lattice
@@ -300,7 +303,9 @@ mod tests {
             let dims = [5, 6, 7];
             let s = cells(r, dims);
             assert_tiles(&s);
-            if let Some((t0, t1)) = clip_to_box(&r, DVec3::ZERO, DVec3::new(5.0, 6.0, 7.0), 0.0, f64::INFINITY) {
+            if let Some((t0, t1)) =
+                crate::math::clip_to_box(&r, DVec3::ZERO, DVec3::new(5.0, 6.0, 7.0), 0.0, f64::INFINITY)
+            {
                 assert!(!s.is_empty());
                 assert!((s[0].t_enter - t0).abs() < 1e-12);
                 assert!((s.last().unwrap().t_exit - t1).abs() < 1e-9 * (1.0 + t1));

@@ -10,7 +10,7 @@
 
 use super::dda::{CellSpan, Dda};
 use crate::classify::{MinMaxBlocks, BLOCK_CELLS};
-use crate::math::{clip_to_box, DVec3, Ray};
+use crate::math::{clip_to_box_inv, DVec3, Ray};
 
 /// One step of a hierarchical walk.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,21 +101,23 @@ impl<'b> HierWalk<'b> {
             return None;
         }
         let hi = DVec3::new(cell_dims[0] as f64, cell_dims[1] as f64, cell_dims[2] as f64);
-        let (t0, t1) = clip_to_box(ray, DVec3::ZERO, hi, t_min, t_max)?;
-        Some(Self::from_clipped(ray, cell_dims, blocks, iso, t0, t1))
+        let inv = ray.dir.recip();
+        let (t0, t1) = clip_to_box_inv(ray, inv, DVec3::ZERO, hi, t_min, t_max)?;
+        Some(Self::from_clipped(ray, inv, cell_dims, blocks, iso, t0, t1))
     }
 
-    /// As [`HierWalk::new`] for an interval already inside the grid box.
+    /// As [`HierWalk::new`] for an interval already inside the grid box,
+    /// `inv` the reciprocal of the ray's direction (`ray.dir.recip()`).
     #[inline(always)]
     pub fn from_clipped(
         ray: &Ray,
+        inv: DVec3,
         cell_dims: [usize; 3],
         blocks: Option<&'b MinMaxBlocks>,
         iso: f64,
         t0: f64,
         t1: f64,
     ) -> Self {
-        let inv = ray.dir.recip();
         let cd = cell_dims.map(|n| n as i64);
         let outer = match blocks {
             None => Dda::in_box(ray, inv, [0; 3], cd, 1.0, t0, t1),
