@@ -175,7 +175,8 @@ fn read(r: &mut impl Read, size: Size, path: &Path, warnings: &mut Vec<String>) 
             }
             Samples::F32(data)
         }
-        // signed bytes widened to i16 there
+        // every other mode in its stored type (read_native widens mode 0's
+        // signed bytes to i16)
         scalar => read_native(r, count, scalar, info.endian, path)?,
     };
     let data = permute(data, info.file_dims, info.axes);
