@@ -36,7 +36,6 @@ use super::method::Method;
 use super::walk::{plain_crossing, Search, Visitor};
 use crate::math::Ray;
 use crate::traverse::{CellSpan, HierWalk};
-use crate::volume::sample::cell_corners;
 
 /// One crossing of the isosurface along a ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -156,7 +155,7 @@ impl Visitor for AllCrossings {
     fn transverse(&mut self, search: &mut Search, span: &CellSpan) -> ControlFlow<Crossing> {
         search.stats.cells_visited += 1;
         search.stats.cell_tests += 1;
-        let corners = cell_corners(search.field.grid, span.cell);
+        let corners = search.corners(span.cell);
         let found =
             cell::cell_crossings(&corners, span, search.ray, search.field.classes.iso(), search.method, self.entry);
         self.entry = Entry::Value(found.exit);

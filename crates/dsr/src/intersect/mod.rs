@@ -31,7 +31,7 @@ pub use crossings::{crossings, Crossing, Crossings};
 pub use field::{Field, FLAT_BOUNDED_WALK_CELLS, FLAT_WALK_CELLS};
 pub use hit::{Hit, TraversalStats};
 pub use method::Method;
-pub use walk::{FirstCrossing, Search, Visitor};
+pub use walk::{CornerCache, FirstCrossing, Search, Visitor};
 
 /// The first crossing of `iso` along `ray` (index space) with `t` in `[t_min, t_max]`.
 pub fn first_hit(
@@ -42,26 +42,19 @@ pub fn first_hit(
     method: Method,
     stats: &mut TraversalStats,
 ) -> Option<Hit> {
-    first_hit_walked_flat_below(field, ray, (t_min, t_max), method, stats, FLAT_WALK_CELLS)
+    let search = Search::new(field, ray, method, stats);
+    first_hit_walked_flat_below(search, (t_min, t_max), FLAT_WALK_CELLS)
 }
 
-/// [`first_hit`] over `span`, walking cell by cell a span shorter than
+/// [`first_hit`] of `search` over `span`, walking cell by cell a span shorter than
 /// `flat_cells` cells ([`FLAT_WALK_CELLS`] for any span; for one that a
 /// conservative bound of where the surfaces lie has cut to the data, as
 /// the camera bound does, [`FLAT_BOUNDED_WALK_CELLS`]: the same hit, found
 /// with the walk suited to the span). Out of line: inlined into the
 /// tracer's search it cost 3% more instructions per camera ray.
 #[inline(never)]
-pub(crate) fn first_hit_walked_flat_below(
-    field: &Field,
-    ray: &Ray,
-    span: (f64, f64),
-    method: Method,
-    stats: &mut TraversalStats,
-    flat_cells: f64,
-) -> Option<Hit> {
-    let mut search = Search::new(field, ray, method, stats);
-    let (t0, t1, entry) = field.walk_span(ray, search.inv, span.0, span.1)?;
+pub(crate) fn first_hit_walked_flat_below(mut search: Search, span: (f64, f64), flat_cells: f64) -> Option<Hit> {
+    let (t0, t1, entry) = search.field.walk_span(search.ray, search.inv, span.0, span.1)?;
     match search.walk_between(t0, t1, flat_cells, &mut FirstCrossing::new(entry)) {
         ControlFlow::Break(hit) => Some(hit),
         ControlFlow::Continue(()) => None,

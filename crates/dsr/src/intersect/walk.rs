@@ -23,6 +23,7 @@ use super::hit::{Hit, TraversalStats};
 use super::method::Method;
 use crate::math::{clamp_unit, DVec3, Ray};
 use crate::traverse::{CellSpan, HierWalk, Step, Walk};
+use crate::volume::cell_cache::CellCache;
 use crate::volume::sample::cell_corners;
 
 /// What a surface search along one ray through one field carries: the field,
@@ -40,7 +41,14 @@ pub struct Search<'a> {
     /// The reciprocal of the ray's direction, per axis (`ray.dir.recip()`),
     /// computed once for the clips and the DDA.
     pub inv: DVec3,
+    /// Where the cell tests read corner values through, if anywhere
+    /// ([`Search::with_corner_cache`]).
+    pub corners: Option<&'a mut CornerCache>,
 }
+
+/// The corner values of the cells tested last ([`cell_corners`]), shared
+/// by the searches of one tracer.
+pub type CornerCache = CellCache<[f64; 8]>;
 
 /// What a walk asks of its user at each step. Each hook returns
 /// `ControlFlow::Break` to end the walk with a value, or `Continue` to go on.
@@ -70,7 +78,24 @@ impl<'a> Search<'a> {
     /// A search along `ray` (index space) through `field` by `method`, adding to `stats`.
     #[inline(always)]
     pub fn new(field: &'a Field<'a>, ray: &'a Ray, method: Method, stats: &'a mut TraversalStats) -> Self {
-        Search { field, ray, method, stats, inv: ray.dir.recip() }
+        Search { field, ray, method, stats, inv: ray.dir.recip(), corners: None }
+    }
+
+    /// This search, its cell tests reading corner values through `cache`
+    /// (the same values, read once for neighbouring rays).
+    #[inline(always)]
+    pub fn with_corner_cache(self, cache: &'a mut CornerCache) -> Self {
+        Search { corners: Some(cache), ..self }
+    }
+
+    /// The corner values of `cell`, through the corner cache if there is one.
+    #[inline(always)]
+    pub fn corners(&mut self, cell: [usize; 3]) -> [f64; 8] {
+        let grid = self.field.grid;
+        match &mut self.corners {
+            Some(cache) => *cache.get(grid, cell, |v| *v = cell_corners(grid, cell)),
+            None => cell_corners(grid, cell),
+        }
     }
 
     /// The walk along the ray over `[t_min, t_max]` ([`Field::walk_span`]),
@@ -161,7 +186,7 @@ impl<'a> Search<'a> {
     #[inline(always)]
     pub fn test_transverse(&mut self, span: &CellSpan, entry: &mut Entry) -> Option<(f64, bool)> {
         self.stats.cell_tests += 1;
-        let corners = cell_corners(self.field.grid, span.cell);
+        let corners = self.corners(span.cell);
         match cell::intersect_cell(&corners, span, self.ray, self.field.classes.iso(), self.method, *entry) {
             CellResult::Hit { t, entering } => Some((t, entering)),
             CellResult::Miss(exit) => {

@@ -33,11 +33,13 @@ use super::shadow::{self, FastShadow};
 use super::stats::RenderStats;
 use super::FULL_SPAN;
 use crate::intersect::{
-    first_hit_walked_flat_below, Field, Hit, Search, TraversalStats, FLAT_BOUNDED_WALK_CELLS, FLAT_WALK_CELLS,
+    first_hit_walked_flat_below, CornerCache, Field, Hit, Search, TraversalStats, FLAT_BOUNDED_WALK_CELLS,
+    FLAT_WALK_CELLS,
 };
 use crate::math::{DAffine3, DVec3, Ray};
 use crate::scene::slice::SliceHit;
 use crate::scene::{AmbientOcclusion, Light, ShadowMode};
+use crate::shade::surface::GradientCache;
 use crate::shade::{self, SurfacePoint};
 
 /// A `nearest` mask that searches every surface.
@@ -138,6 +140,10 @@ pub struct Tracer<'p, 's> {
     /// The hits shaded since the seed was set: with the seed, the key of
     /// a hit's sample points.
     shaded: u64,
+    /// The cells shaded last, with their corner gradients.
+    gradient_cache: GradientCache,
+    /// The cells tested last, with their corner values.
+    corner_cache: CornerCache,
     /// The work done so far.
     pub stats: RenderStats,
 }
@@ -185,6 +191,8 @@ impl<'p, 's> Tracer<'p, 's> {
             footprint: None,
             seed: 0,
             shaded: 0,
+            gradient_cache: GradientCache::default(),
+            corner_cache: CornerCache::default(),
             stats: RenderStats::default(),
         }
     }
@@ -279,7 +287,8 @@ impl<'p, 's> Tracer<'p, 's> {
                 // a span from the camera bound starts at the data
                 let flat = if span == FULL_SPAN { FLAT_WALK_CELLS } else { FLAT_BOUNDED_WALK_CELLS };
                 let span = (t_min.max(span.0), t_best.min(span.1));
-                if let Some(hit) = first_hit_walked_flat_below(field, &r, span, method, &mut trav, flat) {
+                let search = Search::new(field, &r, method, &mut trav).with_corner_cache(&mut self.corner_cache);
+                if let Some(hit) = first_hit_walked_flat_below(search, span, flat) {
                     t_best = hit.t;
                     best = Some((hit.t, Target::Surface(si, hit)));
                 }
@@ -335,10 +344,10 @@ impl<'p, 's> Tracer<'p, 's> {
 
     /// The shading frame of the hit at `t` on `target` (see [`SurfacePoint`]).
     #[inline]
-    pub fn surface_point(&self, ray: &Ray, t: f64, target: &Target) -> SurfacePoint {
+    pub fn surface_point(&mut self, ray: &Ray, t: f64, target: &Target) -> SurfacePoint {
         let scene = self.prep.scene();
         match *target {
-            Target::Surface(si, hit) => SurfacePoint::on_volume(scene, si, ray, t, &hit),
+            Target::Surface(si, hit) => SurfacePoint::on_volume(scene, si, ray, t, &hit, &mut self.gradient_cache),
             Target::Plane(pi) => SurfacePoint::on_plane(ray, t, &scene.planes[pi], self.prep.spawn_offset(None)),
             Target::Cap { surface, clip, plane } => self.cap_point(ray, t, surface, clip, plane),
             Target::Slice(k, h) => self.slice_point(ray, t, k, h),
@@ -592,7 +601,7 @@ impl<'p, 's> Tracer<'p, 's> {
             }
             let (field, to_index) = self.surfaces[si];
             let r = ray.transformed(&to_index);
-            let search = Search::new(&field, &r, method, trav);
+            let search = Search::new(&field, &r, method, trav).with_corner_cache(&mut self.corner_cache);
             let verdict = shadow::fast_test(search, 0.0, t_walk, own_surface == Some(si), &mut self.pending);
             match verdict {
                 FastShadow::Interior => {

@@ -42,6 +42,7 @@ use super::phong::Material;
 use crate::intersect::Hit;
 use crate::math::{DVec3, Ray};
 use crate::scene::{Plane, Scene};
+use crate::volume::cell_cache::CellCache;
 use crate::volume::sample::{
     cell_corners, corners_and_gradients, interpolate_corners, smooth_gradient, trilinear, trilinear_gradient, value_at,
 };
@@ -75,6 +76,10 @@ impl std::str::FromStr for NormalMethod {
     }
 }
 
+/// The corner values and corner gradients of the cells shaded last
+/// ([`corners_and_gradients`]).
+pub type GradientCache = CellCache<([f64; 8], [DVec3; 8])>;
+
 /// What shading needs of a hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfacePoint {
@@ -96,8 +101,9 @@ pub struct SurfacePoint {
 
 impl SurfacePoint {
     /// The frame of a hit on surface `si` of `scene` at parameter `t` of
-    /// the world-space `ray`, with normals by the scene's [`NormalMethod`].
-    pub fn on_volume(scene: &Scene, si: usize, ray: &Ray, t: f64, hit: &Hit) -> Self {
+    /// the world-space `ray`, with normals by the scene's [`NormalMethod`];
+    /// the cell's corner values and gradients come through `cache`.
+    pub fn on_volume(scene: &Scene, si: usize, ray: &Ray, t: f64, hit: &Hit, cache: &mut GradientCache) -> Self {
         let surface = &scene.surfaces[si];
         let volume = &scene.volumes[surface.volume];
         let p = ray.at(t);
@@ -109,15 +115,17 @@ impl SurfacePoint {
             && ((settings.shadows != crate::scene::ShadowMode::Off && !scene.lights.is_empty())
                 || settings.ambient_occlusion.is_some());
         // the corner values, and with them the gradients from one read of the samples
-        let mut grads = [DVec3::ZERO; 8];
-        let corners = if settings.normals == NormalMethod::Central || terminator {
-            corners_and_gradients(volume.grid(), hit.cell, &mut grads)
+        const NO_GRADIENTS: [DVec3; 8] = [DVec3::ZERO; 8];
+        let (corners, grads) = if settings.normals == NormalMethod::Central || terminator {
+            let grid = volume.grid();
+            let (v, g) = cache.get(grid, hit.cell, |(v, g)| *v = corners_and_gradients(grid, hit.cell, g));
+            (*v, g)
         } else {
-            cell_corners(volume.grid(), hit.cell)
+            (cell_corners(volume.grid(), hit.cell), &NO_GRADIENTS)
         };
         let g_interp = trilinear_gradient(&corners, hit.local);
         let g_index = match settings.normals {
-            NormalMethod::Central => interpolate_corners(&grads, hit.local),
+            NormalMethod::Central => interpolate_corners(grads, hit.local),
             NormalMethod::Smooth => smooth_gradient(volume.grid(), hit.cell, hit.local).1,
             NormalMethod::Trilinear => g_interp,
         };
@@ -147,7 +155,7 @@ impl SurfacePoint {
             // the ray came from the side of values below iso if it enters
             let outside = hit.entering;
             let shift =
-                super::terminator::offset_with_geometric(&corners, &grads, g_interp, hit.local, surface.iso, outside);
+                super::terminator::offset_with_geometric(&corners, grads, g_interp, hit.local, surface.iso, outside);
             point.shadow_spawn = point.spawn + volume.world_from_index().transform_vector3(shift);
         }
         point

@@ -25,6 +25,7 @@
 //!   grid counts its NaN samples once ([`Grid::nan_count`]); with none, none
 //!   of this costs anything.
 
+pub mod cell_cache;
 mod grid;
 pub mod labels;
 pub mod sample;
