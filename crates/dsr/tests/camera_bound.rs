@@ -5,10 +5,11 @@
 //! cameras, clip planes, placed volumes, NaN, anti-aliasing and shadows.
 
 use crate::common::*;
+use dsr::colormap::Colormap;
 use dsr::math::{DVec3, Ray};
 use dsr::render::camera_bound::CameraBound;
 use dsr::render::RenderOutput;
-use dsr::scene::{Antialias, Camera, Clip, HalfSpace, Light, Projection, ShadowBound, ShadowMode, Transform};
+use dsr::scene::{Antialias, Camera, Clip, HalfSpace, Light, Projection, ShadowBound, ShadowMode, Slice, Transform};
 use dsr::traverse::Dda;
 use dsr::{render_scene, Control, Prepared};
 
@@ -102,6 +103,26 @@ fn bit_identical_with_clips_placement_nan_shadows_and_antialiasing() {
         s.samples = 3;
         s.antialias = Antialias::Adaptive;
         same_with_and_without(&format!("{name}, adaptive"), &mut s);
+        // an opaque slice through the grid, where no surface is too
+        // (adaptive anti-aliasing once drew background there: issue 20)
+        for antialias in [Antialias::Grid, Antialias::Adaptive] {
+            let mut s = noisy_scene(cam, Transform::default(), false);
+            let (point, normal) = Slice::axis_plane(&s.volumes[0], 2, 9.5);
+            let colormap = Colormap::from_name("magma").unwrap();
+            let slice = Slice {
+                volume: 0,
+                point,
+                normal,
+                colormap,
+                range: (-1.0, 1.0),
+                opacity: 1.0,
+                lit: true,
+                shadows: false,
+            };
+            s.slices.push(slice);
+            s.antialias = antialias;
+            same_with_and_without(&format!("{name}, slice, {antialias:?}"), &mut s);
+        }
     }
 }
 
@@ -112,39 +133,68 @@ fn before_and_after_the_bound_a_camera_ray_meets_only_exterior_cells() {
     for (name, cam) in cameras() {
         let mut s = noisy_scene(cam, Transform::default(), false);
         s.settings.camera_bound = ShadowBound::On;
-        let prep = Prepared::new(&s).unwrap();
-        let bound = CameraBound::build(&prep).unwrap();
-        let (classes, to_index) = (prep.classes(0), *s.volumes[0].index_from_world());
-        let cd = classes.cell_dims();
-        let mut rng = Rng(5);
-        let (mut checked, mut empty) = (0, 0);
-        for y in 0..s.height {
-            for x in 0..s.width {
-                let (lo, hi) = bound.span(x, y);
-                empty += usize::from(bound.is_empty(x, y));
-                for _ in 0..3 {
-                    let ray: Ray = s.camera.ray(x, y, rng.next(), rng.next(), s.width, s.height);
-                    let r = ray.transformed(&to_index);
-                    let parts = if lo > hi { vec![(0.0, f64::INFINITY)] } else { vec![(0.0, lo), (hi, f64::INFINITY)] };
-                    for (t0, t1) in parts.into_iter().filter(|(t0, t1)| t1 > t0) {
-                        let Some(dda) = Dda::new(&r, cd, t0, t1) else { continue };
-                        for span in dda {
-                            let idx = classes.cell_index(span.cell);
-                            assert!(
-                                !classes.is_transverse_or_no_data(idx) && !classes.is_interior(idx),
-                                "{name}: pixel ({x}, {y}) cell {:?} at t {} outside [{lo}, {hi}]",
-                                span.cell,
-                                span.t_enter
-                            );
-                            checked += 1;
-                        }
-                    }
-                }
-            }
-        }
+        let (checked, empty) = only_exterior_outside_the_bound(name, &s);
         assert!(checked > 1000, "{name}: {checked} cells checked");
         if name.starts_with("outside") {
             assert!(empty > 100, "{name}: {empty} empty pixels");
         }
     }
+}
+
+/// Where a cell spans many pixels, single cells are rasterised instead of
+/// groups of 2³: more boxes, the same image, the same promise ray by ray.
+#[test]
+fn large_cells_are_rasterised_one_by_one_with_the_same_image() {
+    let centre = DVec3::new(10.0, 8.0, 9.0);
+    let cam = perspective(DVec3::new(25.0, -12.0, 20.0), centre, 70.0);
+    let mut small = noisy_scene(cam, Transform::default(), false);
+    let (on_small, _) = same_with_and_without("40 x 36", &mut small);
+    // eight times the pixels across: a cell at the grid's centre is some
+    // eight pixels wide (at 40 x 36, one)
+    let mut large = noisy_scene(cam, Transform::default(), false);
+    (large.width, large.height) = (320, 288);
+    let (on_large, _) = same_with_and_without("320 x 288", &mut large);
+    // about four transverse cells to a group: well over twice the boxes
+    let (b_small, b_large) = (on_small.stats.camera_bound_boxes, on_large.stats.camera_bound_boxes);
+    assert!(b_large > 2 * b_small, "boxes: {b_small} at 40 x 36, {b_large} at 320 x 288");
+    large.settings.camera_bound = ShadowBound::On;
+    let (checked, _) = only_exterior_outside_the_bound("320 x 288", &large);
+    assert!(checked > 10_000, "{checked} cells checked");
+}
+
+/// Walks three random camera rays per pixel of `s` before and after its
+/// camera bound and asserts they meet only exterior cells; returns the
+/// cells checked and the pixels the bound says are empty.
+fn only_exterior_outside_the_bound(name: &str, s: &dsr::Scene) -> (usize, usize) {
+    let prep = Prepared::new(s).unwrap();
+    let bound = CameraBound::build(&prep).unwrap();
+    let (classes, to_index) = (prep.classes(0), *s.volumes[0].index_from_world());
+    let cd = classes.cell_dims();
+    let mut rng = Rng(5);
+    let (mut checked, mut empty) = (0, 0);
+    for y in 0..s.height {
+        for x in 0..s.width {
+            let (lo, hi) = bound.span(x, y);
+            empty += usize::from(bound.is_empty(x, y));
+            for _ in 0..3 {
+                let ray: Ray = s.camera.ray(x, y, rng.next(), rng.next(), s.width, s.height);
+                let r = ray.transformed(&to_index);
+                let parts = if lo > hi { vec![(0.0, f64::INFINITY)] } else { vec![(0.0, lo), (hi, f64::INFINITY)] };
+                for (t0, t1) in parts.into_iter().filter(|(t0, t1)| t1 > t0) {
+                    let Some(dda) = Dda::new(&r, cd, t0, t1) else { continue };
+                    for span in dda {
+                        let idx = classes.cell_index(span.cell);
+                        assert!(
+                            !classes.is_transverse_or_no_data(idx) && !classes.is_interior(idx),
+                            "{name}: pixel ({x}, {y}) cell {:?} at t {} outside [{lo}, {hi}]",
+                            span.cell,
+                            span.t_enter
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    (checked, empty)
 }

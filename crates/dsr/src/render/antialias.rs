@@ -98,7 +98,8 @@ pub(super) fn render(
         Some(Target::Slice(k, _)) => 1 + n_surfaces + n_planes + k as u32,
         Some(Target::Cap { surface, .. }) => 1 + n_surfaces + n_planes + n_slices + surface as u32,
     };
-    let no_planes = scene.planes.is_empty();
+    // a pixel no surface can reach may still show a plane or a slice
+    let no_planes = scene.planes.is_empty() && scene.slices.is_empty();
     // the centre ray's seed: that of the grid's middle sub-sample (odd
     // `samples`, where pass 2 reuses it), else one of its own
     let centre_sample = if s % 2 == 1 { (s / 2) * s + s / 2 } else { s * s };

@@ -9,7 +9,8 @@
 //! active box; both cost more than the cell test that finds the hit.
 //!
 //! # What
-//! Once per render, every group of `GROUP`³ cells holding a cell that is
+//! Once per render, every group of `GROUP`³ cells (single cells where a
+//! cell looks large: `FINE_RAYS_PER_CELL`) holding a cell that is
 //! not exterior is rasterised conservatively into the image: its box,
 //! grown by `GROW_CELLS`, is projected with [`Camera::footprint`]
 //! (which holds every continuous pixel position whose ray meets it), and
@@ -47,8 +48,18 @@ use crate::math::{box_corners, DAffine3, DVec3};
 use crate::scene::{Camera, Projection, Scene};
 use rayon::prelude::*;
 
-/// Edge, in cells, of the groups rasterised.
+/// Edge, in cells, of the groups rasterised where a cell looks small.
 const GROUP: usize = 2;
+
+/// Camera rays across one cell (its projected width in pixels, times
+/// samples per pixel along an axis) from which single cells are rasterised
+/// instead of `GROUP`³ groups: the bound gets tighter, so a ray starts
+/// nearer its first transverse cell, at the price of about four times the
+/// boxes. Measured with callgrind on the framed hydrogen
+/// (docs/benchmarks.md), where a cell at the volume's centre is 6.9 rays
+/// across at 512² (groups better by 1.6%), 10.3 at 768² (single cells
+/// better by 3.2%) and 13.7 at 1024² (better by 6.0%).
+const FINE_RAYS_PER_CELL: f64 = 8.0;
 
 /// How far, in cells, each group's box is grown before it is projected:
 /// far above the rounding of a ray's index-space point (about 1e-13 of the
@@ -98,7 +109,12 @@ impl CameraBound {
             let vol = &scene.volumes[scene.surfaces[si].volume];
             let m = vol.world_from_index();
             let all_interior = rays_may_start_inside(&scene.camera, m, classes.cell_dims());
-            splats.extend(group_splats(scene, classes, m, walk_box, all_interior));
+            // the group's edge a constant in each instance (no divisions)
+            splats.extend(if rays_per_cell(scene, m, walk_box) >= FINE_RAYS_PER_CELL {
+                group_splats::<1>(scene, classes, m, walk_box, all_interior)
+            } else {
+                group_splats::<GROUP>(scene, classes, m, walk_box, all_interior)
+            });
         }
         if !any {
             return None;
@@ -182,15 +198,29 @@ fn rays_may_start_inside(camera: &Camera, m: &DAffine3, cell_dims: [usize; 3]) -
     }
 }
 
+/// How many camera rays cross a cell at the centre of `walk_box` (placed
+/// by `m`) along the image's axes: its projected width in pixels, times
+/// the samples per pixel along an axis (0 where it does not project).
+fn rays_per_cell(scene: &Scene, m: &DAffine3, walk_box: [DVec3; 2]) -> f64 {
+    let lo = ((walk_box[0] + walk_box[1]) * 0.5).floor();
+    let corners = box_corners(lo, lo + 1.0).map(|c| m.transform_point3(c));
+    // the footprint has a margin of a pixel on each side
+    let px = match scene.camera.footprint(&corners, scene.width, scene.height) {
+        Some([x0, y0, x1, y1]) => ((x1 - x0).max(y1 - y0) - 2.0).max(0.0),
+        None => 0.0,
+    };
+    px * scene.samples as f64
+}
+
 /// The world box around `points`.
 fn world_box(points: &[DVec3]) -> (DVec3, DVec3) {
     points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
 }
 
-/// The projected boxes of the groups of `classes` inside `walk_box` that
-/// hold a transverse or no-data cell, or an interior cell on the grid's
-/// face (any interior cell with `all_interior`).
-fn group_splats(
+/// The projected boxes of the groups of `G`³ cells of `classes` inside
+/// `walk_box` that hold a transverse or no-data cell, or an interior cell
+/// on the grid's face (any interior cell with `all_interior`).
+fn group_splats<const G: usize>(
     scene: &Scene,
     classes: &CellClasses,
     m: &DAffine3,
@@ -200,20 +230,20 @@ fn group_splats(
     let cd = classes.cell_dims();
     let c0: [usize; 3] = std::array::from_fn(|a| (walk_box[0][a].max(0.0) as usize).min(cd[a]));
     let c1: [usize; 3] = std::array::from_fn(|a| (walk_box[1][a].ceil().max(0.0) as usize).min(cd[a]));
-    let (g0, g1) = (c0.map(|c| c / GROUP), c1.map(|c| c.div_ceil(GROUP)));
+    let (g0, g1) = (c0.map(|c| c / G), c1.map(|c| c.div_ceil(G)));
     let on_face = |a: usize, c: usize| c == 0 || c + 1 == cd[a];
     (g0[2]..g1[2].max(g0[2]))
         .into_par_iter()
         .flat_map_iter(|gz| {
             let mut out = Vec::new();
-            let mut marked = vec![false; cd[0].div_ceil(GROUP)];
+            let mut marked = vec![false; cd[0].div_ceil(G)];
             for gy in g0[1]..g1[1] {
                 let (mut first, mut last) = (usize::MAX, 0);
-                for z in gz * GROUP..((gz + 1) * GROUP).min(cd[2]) {
-                    for y in gy * GROUP..((gy + 1) * GROUP).min(cd[1]) {
+                for z in gz * G..((gz + 1) * G).min(cd[2]) {
+                    for y in gy * G..((gy + 1) * G).min(cd[1]) {
                         let mut mark = |x: usize| {
-                            marked[x / GROUP] = true;
-                            (first, last) = (first.min(x / GROUP), last.max(x / GROUP));
+                            marked[x / G] = true;
+                            (first, last) = (first.min(x / G), last.max(x / G));
                         };
                         classes.transverse_or_no_data_in_row(y, z).for_each(&mut mark);
                         if all_interior || on_face(1, y) || on_face(2, z) {
@@ -229,8 +259,8 @@ fn group_splats(
                 }
                 for gx in first..last.saturating_add(1).min(marked.len()) {
                     if std::mem::replace(&mut marked[gx], false) {
-                        let lo = [gx, gy, gz].map(|g| g * GROUP);
-                        let hi: [usize; 3] = std::array::from_fn(|a| (lo[a] + GROUP).min(cd[a]));
+                        let lo = [gx, gy, gz].map(|g| g * G);
+                        let hi: [usize; 3] = std::array::from_fn(|a| (lo[a] + G).min(cd[a]));
                         out.extend(splat(scene, m, lo, hi));
                     }
                 }
@@ -241,7 +271,9 @@ fn group_splats(
 }
 
 /// The projection of the cells `lo..hi` (placed by `m`), grown by
-/// `GROW_CELLS`; `None` where it covers no pixel.
+/// `GROW_CELLS`; `None` where it covers no pixel. Inlined into both
+/// instances of [`group_splats`], as it was into the one before.
+#[inline(always)]
 fn splat(scene: &Scene, m: &DAffine3, lo: [usize; 3], hi: [usize; 3]) -> Option<Splat> {
     let f = |v: [usize; 3]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
     let corners = box_corners(f(lo) - GROW_CELLS, f(hi) + GROW_CELLS).map(|c| m.transform_point3(c));
