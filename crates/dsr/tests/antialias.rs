@@ -136,3 +136,42 @@ fn the_filtered_checker_floor_does_not_alias_near_the_horizon() {
         "far floor: filtered {filtered:.2} levels from the 3×3 grid, point-sampled {point:.2}"
     );
 }
+
+/// A slice where no surface is: adaptive anti-aliasing draws it wherever
+/// the grid loop does (it once drew the background outside the surfaces'
+/// footprints and the camera bound's cells).
+#[test]
+fn adaptive_draws_a_slice_beside_the_surfaces() {
+    use dsr::colormap::Colormap;
+    use dsr::scene::{Slice, Volume};
+    let mut s = ball_over_checker(1, Antialias::Grid, 60);
+    s.planes.clear();
+    // a second volume beside the ball's, with a slice through it and no surface
+    let beside = Transform { translate: DVec3::new(0.0, 30.0, 0.0), ..Transform::default() };
+    let grid = sphere_field(24, DVec3::splat(11.5), 8.0);
+    s.volumes.push(Volume::new("beside", std::sync::Arc::new(grid), &beside).unwrap());
+    let (point, normal) = Slice::axis_plane(&s.volumes[1], 2, 11.5);
+    let colormap = Colormap::from_name("gray").unwrap();
+    s.slices.push(Slice {
+        volume: 1,
+        point,
+        normal,
+        colormap,
+        range: (-10.0, 10.0),
+        opacity: 1.0,
+        lit: false,
+        shadows: false,
+    });
+    s.camera = perspective(DVec3::new(40.0, 0.0, 60.0), DVec3::new(11.5, 28.0, 11.5), 45.0);
+    let seen = |o: &RenderOutput| o.depth.iter().filter(|d| d.is_finite()).count();
+    let mut ball_only = s.clone();
+    ball_only.slices.clear();
+    let ball = seen(&render_scene(&ball_only, &Control::default()).unwrap());
+    let grid_out = render_scene(&s, &Control::default()).unwrap();
+    assert!(seen(&grid_out) > ball + 300, "the slice is in view: {} pixels hit, {ball} without it", seen(&grid_out));
+    s.antialias = Antialias::Adaptive;
+    let adaptive = render_scene(&s, &Control::default()).unwrap();
+    // one ray per pixel either way: the same pixels hit, at the same depths
+    assert_eq!(seen(&adaptive), seen(&grid_out));
+    assert!(adaptive.depth.iter().zip(&grid_out.depth).all(|(a, b)| a.to_bits() == b.to_bits()));
+}
