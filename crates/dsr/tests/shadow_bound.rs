@@ -9,11 +9,17 @@ use dsr::scene::{Light, ShadowBound, ShadowMode, Transform};
 use dsr::traverse::Dda;
 use dsr::{render_scene, Control, Prepared};
 
-/// [`noisy_balls`] (no NaN) lit by `lights`.
+/// [`noisy_balls`] (no NaN) lit by `lights`, 48² pixels.
 fn noisy_scene(lights: Vec<Light>) -> dsr::Scene {
+    noisy_scene_of(lights, 48)
+}
+
+/// [`noisy_scene`] at `n`² pixels: from 320² on, a cell is more than 8
+/// camera rays across, and the bounds rasterise single cells, not groups.
+fn noisy_scene_of(lights: Vec<Light>, n: u32) -> dsr::Scene {
     let grid = noisy_balls(false);
     let cam = perspective(DVec3::new(60.0, -30.0, 40.0), DVec3::new(10.0, 8.0, 9.0), 35.0);
-    one_surface_scene(grid, Transform::default(), 0.0, cam, lights, 48, 48)
+    one_surface_scene(grid, Transform::default(), 0.0, cam, lights, n, n)
 }
 
 #[test]
@@ -25,13 +31,26 @@ fn past_the_walk_limit_a_shadow_ray_meets_only_exterior_cells() {
         Light::Point { position: DVec3::new(-40.0, 9.0, 5.0), color: DVec3::ONE },
         Light::Directional { direction: DVec3::new(-1.0, 0.5, -0.7).normalize(), color: DVec3::ONE },
     ];
-    let s = noisy_scene(lights.to_vec());
-    let prep = Prepared::new(&s).unwrap();
+    // groups of cells at 48², single cells at 320² (more than twice the boxes)
+    let mut boxes = Vec::new();
+    for n in [48, 320] {
+        let s = noisy_scene_of(lights.to_vec(), n);
+        boxes.push(walk_limits_leave_only_exterior_cells(&s, &lights));
+    }
+    assert!(boxes[1] > 2 * boxes[0], "boxes: {boxes:?}");
+}
+
+/// Checks 4000 random shadow rays per light of `s` past their walk limits;
+/// returns the boxes the bounds rasterised.
+fn walk_limits_leave_only_exterior_cells(s: &dsr::Scene, lights: &[Light]) -> u64 {
+    let prep = Prepared::new(s).unwrap();
     let (classes, to_index) = (prep.classes(0), *s.volumes[0].index_from_world());
     let cd = classes.cell_dims();
     let mut rng = Rng(3);
-    for light in &lights {
+    let mut boxes = 0;
+    for light in lights {
         let bound = LightDepth::build(&prep, light).expect("every light here lies outside the volume");
+        boxes += bound.boxes;
         let (mut cut, mut checked) = (0, 0);
         for _ in 0..4000 {
             // origins in and around the grid's world box [3, 17.7] x [-2, 16.7] x [1, 18.1]
@@ -58,6 +77,7 @@ fn past_the_walk_limit_a_shadow_ray_meets_only_exterior_cells() {
         // the bound must actually shorten rays, and leave cells to check
         assert!(cut > 2000 && checked > 1000, "{light:?}: {cut} rays cut, {checked} cells checked");
     }
+    boxes
 }
 
 #[test]
@@ -76,8 +96,13 @@ fn shadows_with_the_bound_equal_the_naive_search() {
         Light::Point { position: DVec3::new(10.0, 8.0, 9.0), color: DVec3::splat(0.3) },
         Light::Directional { direction: DVec3::new(-1.0, 0.5, -0.7).normalize(), color: DVec3::splat(0.5) },
     ];
-    for method in [dsr::intersect::Method::Linear, dsr::intersect::Method::Exact] {
-        let mut s = noisy_scene(lights.clone());
+    for (method, n) in [
+        (dsr::intersect::Method::Linear, 48),
+        (dsr::intersect::Method::Exact, 48),
+        // single cells in the bound
+        (dsr::intersect::Method::Exact, 320),
+    ] {
+        let mut s = noisy_scene_of(lights.clone(), n);
         s.settings.intersection = method;
         s.settings.shadows = ShadowMode::Naive;
         let naive = render_scene(&s, &Control::default()).unwrap();
@@ -86,7 +111,7 @@ fn shadows_with_the_bound_equal_the_naive_search() {
             s.settings.shadow_bound = mode;
             let fast = render_scene(&s, &Control::default()).unwrap();
             let differ = fast.image.pixels.iter().zip(&naive.image.pixels).filter(|(a, b)| a != b).count();
-            assert_eq!(differ, 0, "{method:?} {mode:?}: {differ} pixels differ from naive shadows");
+            assert_eq!(differ, 0, "{method:?} {mode:?} {n}²: {differ} pixels differ from naive shadows");
             assert_eq!(fast.stats.shadow_bound_boxes > 0, mode == ShadowBound::On, "{:?}", fast.stats);
         }
     }

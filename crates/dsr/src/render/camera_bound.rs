@@ -110,7 +110,7 @@ impl CameraBound {
             let m = vol.world_from_index();
             let all_interior = rays_may_start_inside(&scene.camera, m, classes.cell_dims());
             // the group's edge a constant in each instance (no divisions)
-            splats.extend(if rays_per_cell(scene, m, walk_box) >= FINE_RAYS_PER_CELL {
+            splats.extend(if fine_cells(scene, m, walk_box) {
                 group_splats::<1>(scene, classes, m, walk_box, all_interior)
             } else {
                 group_splats::<GROUP>(scene, classes, m, walk_box, all_interior)
@@ -196,6 +196,14 @@ fn rays_may_start_inside(camera: &Camera, m: &DAffine3, cell_dims: [usize; 3]) -
         }
         Projection::Orthographic { .. } => !corners.iter().all(|c| (*c - camera.eye()).dot(camera.forward()) > 0.0),
     }
+}
+
+/// Whether the cells of a surface whose walk box is `walk_box` (placed by
+/// `m`) are rasterised one by one rather than in groups, here and in the
+/// lights' depth bounds ([`super::light_depth`]): where a cell at the
+/// walk box's centre is at least [`FINE_RAYS_PER_CELL`] camera rays across.
+pub(crate) fn fine_cells(scene: &Scene, m: &DAffine3, walk_box: [DVec3; 2]) -> bool {
+    rays_per_cell(scene, m, walk_box) >= FINE_RAYS_PER_CELL
 }
 
 /// How many camera rays cross a cell at the centre of `walk_box` (placed

@@ -136,7 +136,12 @@ impl LightDepth {
         for (si, classes) in prep.distinct_classes() {
             let m = scene.volumes[scene.surfaces[si].volume].world_from_index();
             let walk_box = prep.walk_box(si).expect("distinct_classes lists surfaces with a walk box");
-            boxes += raster::rasterise(&map, &mut depth, classes, m, walk_box);
+            // single cells where camera rays, hence shadow rays, are dense
+            boxes += if super::camera_bound::fine_cells(scene, m, walk_box) {
+                raster::rasterise::<1>(&map, &mut depth, classes, m, walk_box)
+            } else {
+                raster::rasterise::<{ raster::GROUP }>(&map, &mut depth, classes, m, walk_box)
+            };
         }
         Some(LightDepth { view: map, depth, boxes })
     }

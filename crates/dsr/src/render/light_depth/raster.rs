@@ -8,18 +8,20 @@ use crate::classify::CellClasses;
 use crate::math::{DAffine3, DVec3};
 use rayon::prelude::*;
 
-/// Edge, in cells, of the groups in which transverse cells are rasterised.
-const GROUP: usize = 2;
+/// Edge, in cells, of the groups in which transverse cells are rasterised
+/// where a cell is few camera rays across (single cells above: see
+/// [`crate::render::camera_bound::fine_cells`]).
+pub(super) const GROUP: usize = 2;
 
 /// Rasterises the transverse cells, and the interior cells on the grid's
 /// faces, of `classes` (index space mapped to world by `m`) into `depth`;
-/// returns how many boxes. Transverse cells go in groups of `GROUP`³
+/// returns how many boxes. Transverse cells go in groups of `G`³
 /// cells: the box of each group holding one is rasterised once, at the
 /// least depth of the transverse cells in it (which bounds them all), in
 /// a quarter or so of the work of one box per cell. Slabs of groups are
 /// rasterised in parallel into maps of their own, merged by taking the
 /// least depth (atomic minima cost more than the merge).
-pub(super) fn rasterise(
+pub(super) fn rasterise<const G: usize>(
     view: &LightView,
     depth: &mut [f64],
     classes: &CellClasses,
@@ -31,23 +33,23 @@ pub(super) fn rasterise(
     // the cells of the walk box (every cell that is not exterior lies in it)
     let c0: [usize; 3] = std::array::from_fn(|a| (walk_box[0][a].max(0.0) as usize).min(cd[a]));
     let c1: [usize; 3] = std::array::from_fn(|a| (walk_box[1][a].ceil().max(0.0) as usize).min(cd[a]));
-    let (g0, g1) = (c0.map(|c| c / GROUP), c1.map(|c| c.div_ceil(GROUP)));
+    let (g0, g1) = (c0.map(|c| c / G), c1.map(|c| c.div_ceil(G)));
     let texels = depth.len();
     let slabs_per_part = (g1[2].saturating_sub(g0[2])).div_ceil(4 * rayon::current_num_threads()).max(1);
     let (part, n) = (g0[2]..g1[2].max(g0[2]))
         .into_par_iter()
         .with_min_len(slabs_per_part)
         .fold(
-            || (vec![f64::INFINITY; texels], 0u64, vec![f64::INFINITY; cd[0].div_ceil(GROUP)]),
+            || (vec![f64::INFINITY; texels], 0u64, vec![f64::INFINITY; cd[0].div_ceil(G)]),
             |(mut map, mut n, mut nearest), gz| {
                 for gy in g0[1]..g1[1] {
                     // per group of the row, the least depth of its transverse
                     // (and no-data) cells
                     let (mut lo, mut hi) = (usize::MAX, 0);
-                    for z in gz * GROUP..((gz + 1) * GROUP).min(cd[2]) {
-                        for y in gy * GROUP..((gy + 1) * GROUP).min(cd[1]) {
+                    for z in gz * G..((gz + 1) * G).min(cd[2]) {
+                        for y in gy * G..((gy + 1) * G).min(cd[1]) {
                             for x in classes.transverse_or_no_data_in_row(y, z) {
-                                let g = x / GROUP;
+                                let g = x / G;
                                 nearest[g] = nearest[g].min(lin.z_min([x, y, z]));
                                 (lo, hi) = (lo.min(g), hi.max(g));
                             }
@@ -56,7 +58,7 @@ pub(super) fn rasterise(
                     for gx in lo..hi.saturating_add(1).min(nearest.len()) {
                         let z = std::mem::replace(&mut nearest[gx], f64::INFINITY);
                         if z.is_finite() {
-                            let (_, uv_lo, uv_hi) = lin.bounds([gx * GROUP, gy * GROUP, gz * GROUP], GROUP as f64);
+                            let (_, uv_lo, uv_hi) = lin.bounds([gx * G, gy * G, gz * G], G as f64);
                             view.splat(&mut map, z, uv_lo, uv_hi);
                             n += 1;
                         }
