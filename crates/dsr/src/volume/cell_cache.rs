@@ -4,7 +4,7 @@
 //! that shading needs, so that neighbouring rays meeting the same cell
 //! read its samples once.
 //!
-//! At 1024² a cell of the framed hydrogen spans about six pixels, and a
+//! At 1024² a cell of the framed hydrogen spans about nine pixels, and a
 //! tile's rows are traced one after another, so most cells a ray tests or
 //! shades were met by a ray of the tile just before. The cache is
 //! direct-mapped: a cell's slot is the low two bits of each of its indices,
